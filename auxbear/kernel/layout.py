@@ -1,0 +1,83 @@
+"""Array layouts shared by the Numba kernel and the Python around it.
+
+This module imports nothing heavy, so the CLI and the study loader can use the layouts
+without loading Numba. Every array crossing into the kernel is float64.
+
+State vector ``y`` (10,), SI units::
+
+    0 x_r   1 y_r   2 x_r'  3 y_r'      rotor centre [m], velocity [m/s]
+    4 x_b   5 y_b   6 x_b'  7 y_b'      auxiliary bearing centre [m], velocity [m/s]
+    8 I_x   9 I_y                       integral of rotor displacement for the PID law [m s]
+
+Parameter vector ``P`` (N_PARAMS,): the constants of the right-hand side, indexed below.
+Mount schedule ``mount`` (n, 3): rows ``[t_from, c_b, k_b]`` sorted by ``t_from``; row 0 has
+``t_from = -inf`` and holds the initial mount.
+Actuation ``act`` (n, 5): rows ``[Re A, Im A, w, t_on, t_off]``, one rotating component
+``A exp(i w t)`` of the prescribed bearing orbit, active for ``t_on <= t < t_off``.
+"""
+
+# --- state -------------------------------------------------------------------------------
+N_STATE = 10
+XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY = range(N_STATE)
+
+# --- parameters ----------------------------------------------------------------------------
+(
+    P_M_R,  # rotor mass [kg]
+    P_UNB,  # unbalance force amplitude m_r e Omega^2 [N]
+    P_PHI,  # unbalance phase [rad]
+    P_OMEGA,  # rotor speed [rad/s]
+    P_M_B,  # auxiliary bearing mass [kg]
+    P_C_R,  # auxiliary bearing radial clearance [m]
+    P_MU,  # friction coefficient [-]
+    P_HZ_K,  # Hertz K = pi E* l_b [N/m]
+    P_HZ_C,  # Hertz C = R_r R_b K / R* [N]
+    P_DELTA_STAR,  # largest penetration the contact law can invert [m]
+    P_C_M,  # magnetic bearing clearance [m]
+    P_F_MAX,  # k_m / k_f, saturated magnetic bearing force [N]
+    P_K_F,  # k_f [1/(V^2/m^2)]: tanh argument scale
+    P_V0,  # bias voltage [V]
+    P_KP,  # proportional gain [V/m]
+    P_KD,  # derivative gain [V s/m]
+    P_KI,  # integral gain [V/(m s)]
+) = range(17)
+N_PARAMS = 17
+
+# --- kernel status codes --------------------------------------------------------------------
+STATUS_OK = 0
+STATUS_NONFINITE = 1
+STATUS_CONTACT_LAW_LIMIT = 2
+STATUS_STATOR_CONTACT = 3
+
+STATUS_NAMES = {
+    STATUS_OK: "ok",
+    STATUS_NONFINITE: "nonfinite",
+    STATUS_CONTACT_LAW_LIMIT: "contact_law_limit",
+    STATUS_STATOR_CONTACT: "stator_contact",
+}
+STATUS_REASONS = {
+    STATUS_OK: "",
+    STATUS_NONFINITE: "state became non-finite (numerical blow-up)",
+    STATUS_CONTACT_LAW_LIMIT: (
+        "penetration exceeded delta*, beyond which the Hertz line-contact law (eq. 7) "
+        "has no solution"
+    ),
+    STATUS_STATOR_CONTACT: "rotor reached the magnetic bearing clearance c_m (stator contact)",
+}
+
+# --- per-trajectory accumulators filled by the kernel ---------------------------------------
+(
+    A_PEAK_FORCE,  # largest contact force seen at any step [N]
+    A_PEAK_TIME,  # time of that peak [s]
+    A_FIRST_CONTACT,  # first time with contact [s], -1 if none
+    A_LAST_CONTACT,  # last time with contact [s], -1 if none
+    A_MAX_BEARING,  # largest |z_b| [m]
+    A_N_CONTACT_EVENTS,  # number of separate contact intervals
+    A_WIN_STEPS,  # steps in the final window
+    A_WIN_CONTACT_STEPS,  # steps in contact in the final window
+    A_WIN_FORCE_SUM,  # sum of contact force over the final window [N]
+    A_WIN_SYNC_RE,  # sum of Re(z_r exp(-i Omega t)) over the final window [m]
+    A_WIN_SYNC_IM,  # sum of Im(z_r exp(-i Omega t)) over the final window [m]
+    A_STATUS_TIME,  # time at which a failure status was raised [s], -1 if none
+    A_STEPS,  # steps completed
+) = range(13)
+N_ACCUM = 13

@@ -1,0 +1,163 @@
+"""Physical parameters of the rotor / auxiliary bearing / magnetic bearing system, SI units.
+
+Frozen, validated models whose defaults are the paper's Table 1 (``system: paper-table1``),
+plus the constants the paper states only indirectly, derived as MODEL.md tabulates. YAML
+overrides are merged into these at the edge (``auxbear.study``); nothing downstream sees
+units other than SI.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+_STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class Rotor(BaseModel):
+    """Rigid disc rotor (Table 1)."""
+
+    model_config = _STRICT
+    mass: float = Field(4.25, gt=0, description="m_r [kg]")
+    radius: float = Field(15.0e-3, gt=0, description="R_r [m]")
+    eccentricity: float = Field(1.0e-4, ge=0, description="unbalance eccentricity e [m]")
+    unbalance_phase_deg: float = Field(0.0, description="phi [deg]")
+    speed: float = Field(1000.0, gt=0, description="Omega [rad/s]")
+    youngs_modulus: float = Field(2.1e11, gt=0, description="E_r [Pa]")
+    poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="nu_r [-]")
+
+
+class AuxiliaryBearing(BaseModel):
+    """Nominally rigid auxiliary (touchdown) bearing ring (Table 1)."""
+
+    model_config = _STRICT
+    mass: float = Field(0.18, gt=0, description="m_b [kg]")
+    radius: float = Field(15.4e-3, gt=0, description="R_b [m]")
+    length: float = Field(10.0e-3, gt=0, description="l_b [m]")
+    clearance: float = Field(0.5e-3, gt=0, description="radial clearance c_r [m]")
+    youngs_modulus: float = Field(2.1e11, gt=0, description="E_b [Pa]")
+    poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="nu_b [-]")
+
+
+class Mount(BaseModel):
+    """Spring and damper of the hydraulic coupling between actuator and bearing (Table 1)."""
+
+    model_config = _STRICT
+    stiffness: float = Field(6.0e7, gt=0, description="k_b [N/m]")
+    damping: float = Field(2500.0, ge=0, description="c_b [N s/m]")
+
+
+class MagneticBearing(BaseModel):
+    """Eight-pole differential magnetic bearing under PID control (eq. 3).
+
+    The paper gives performance figures, not k_m, k_f, V0 and the gains; ``gains()`` derives
+    them (MODEL.md). ``V0`` defaults to ``F_max / k_i``.
+    """
+
+    model_config = _STRICT
+    clearance: float = Field(0.8e-3, gt=0, description="c_m [m]")
+    F_max: float = Field(2500.0, gt=0, description="maximum radial force k_m/k_f [N]")
+    k_i: float = Field(241.0, gt=0, description="current (voltage) gain [N/A]")
+    V0: Optional[float] = Field(None, gt=0, description="bias; default F_max / k_i")
+    w_n: float = Field(440.0, gt=0, description="levitated natural frequency [rad/s]")
+    zeta: float = Field(0.1, ge=0, description="levitated damping ratio [-]")
+    w_I: float = Field(10.0, ge=0, description="integral corner K_i/K_p [rad/s]")
+
+
+class Contact(BaseModel):
+    """Rotor / auxiliary bearing contact."""
+
+    model_config = _STRICT
+    friction: float = Field(0.05, ge=0, description="Coulomb coefficient mu [-]")
+
+
+@dataclass(frozen=True)
+class MagneticBearingGains:
+    """Constants of eq. 3 derived from the performance figures (MODEL.md table)."""
+
+    k_m: float  # [N m^2 / V^2]
+    k_f: float  # [m^2 / V^2]
+    V0: float  # bias [V]
+    k_s: float  # negative stiffness 4 k_m V0^2 / c_m^3 [N/m]
+    K_p: float  # [V/m]
+    K_d: float  # [V s/m]
+    K_i: float  # [V/(m s)]
+
+
+@dataclass(frozen=True)
+class HertzConstants:
+    """Constants of the line-contact law (eqs. 5-7) in the form delta = (f/K)(2/3 + ln(C/f))."""
+
+    E_star: float  # [Pa]
+    R_star: float  # [m]
+    K: float  # pi E* l_b [N/m]
+    C: float  # R_r R_b K / R* [N]
+    f_star: float  # largest force of the monotonic branch, C e^{-1/3} [N]
+    delta_star: float  # its penetration, f*/K [m]
+
+
+class System(BaseModel):
+    """The whole system. Defaults are Table 1 of the paper."""
+
+    model_config = _STRICT
+    rotor: Rotor = Rotor()
+    bearing: AuxiliaryBearing = AuxiliaryBearing()
+    mount: Mount = Mount()
+    magnetic_bearing: MagneticBearing = MagneticBearing()
+    contact: Contact = Contact()
+
+    @model_validator(mode="after")
+    def _geometry(self) -> "System":
+        c_r = self.bearing.clearance
+        if self.magnetic_bearing.clearance <= c_r:
+            raise ValueError(
+                f"magnetic_bearing.clearance (c_m = {self.magnetic_bearing.clearance:g} m) must "
+                f"exceed bearing.clearance (c_r = {c_r:g} m) so the auxiliary bearing protects "
+                "the magnetic bearing (MODEL.md erratum); raise c_m or lower c_r"
+            )
+        if self.bearing.radius <= c_r:
+            raise ValueError(
+                f"bearing.radius (R_b = {self.bearing.radius:g} m) must exceed bearing.clearance "
+                f"(c_r = {c_r:g} m)"
+            )
+        return self
+
+    # --- derived constants ----------------------------------------------------------------
+    def gains(self) -> MagneticBearingGains:
+        mb = self.magnetic_bearing
+        V0 = mb.V0 if mb.V0 is not None else mb.F_max / mb.k_i
+        k_m = mb.k_i * mb.clearance**2 / (4.0 * V0)  # from k_i = 4 k_m V0 / c_m^2
+        k_f = k_m / mb.F_max  # from F_max = k_m / k_f
+        k_s = 4.0 * k_m * V0**2 / mb.clearance**3
+        m_r = self.rotor.mass
+        K_p = (m_r * mb.w_n**2 + k_s) / mb.k_i
+        K_d = 2.0 * mb.zeta * mb.w_n * m_r / mb.k_i
+        return MagneticBearingGains(k_m, k_f, V0, k_s, K_p, K_d, K_p * mb.w_I)
+
+    def hertz(self) -> HertzConstants:
+        r, b = self.rotor, self.bearing
+        inv_e = (1 - r.poisson_ratio**2) / r.youngs_modulus + (
+            1 - b.poisson_ratio**2
+        ) / b.youngs_modulus
+        E_star = 1.0 / inv_e
+        R_star = b.radius * (b.radius - b.clearance) / b.clearance  # eq. 6 as printed
+        K = math.pi * E_star * b.length
+        C = r.radius * b.radius * K / R_star
+        f_star = C * math.exp(-1.0 / 3.0)
+        return HertzConstants(E_star, R_star, K, C, f_star, f_star / K)
+
+    @property
+    def unbalance_force(self) -> float:
+        """m_r e Omega^2 [N] (425 N for Table 1)."""
+        return self.rotor.mass * self.rotor.eccentricity * self.rotor.speed**2
+
+
+SYSTEMS = {"paper-table1": System}
+
+
+def paper_table1() -> System:
+    """Table 1 of the paper with MODEL.md's derived constants."""
+    return System()
