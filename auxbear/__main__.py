@@ -1,0 +1,3 @@
+from auxbear.cli import main
+
+main()

@@ -1,0 +1,123 @@
+"""Command-line interface. Thin: parse, call the library, print. Heavy imports (numba, h5py,
+matplotlib) happen inside the commands so ``auxbear --help`` is instant."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Optional
+
+import typer
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="auxbear: rotor / auxiliary bearing contact studies (magnetic bearing systems).",
+)
+
+EXIT_BAD_INPUT = 2
+
+
+def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
+    typer.echo(f"error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _guard(fn):
+    """Run ``fn`` turning ``StudyError`` into a one-line message and exit code 2."""
+    from auxbear.errors import StudyError
+
+    try:
+        return fn()
+    except StudyError as e:
+        _fail(str(e))
+    except KeyboardInterrupt:
+        _fail("interrupted; nothing was written", 130)
+
+
+@app.command()
+def run(
+    study: Path = typer.Argument(..., help="study YAML file"),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="HDF5 file [<name>.h5]"),
+    workers: int = typer.Option(1, "-j", "--workers", min=1, help="worker processes"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
+    quiet: bool = typer.Option(False, "-q", "--quiet", help="no progress bar"),
+):
+    """Run every case of a study and store trajectories and metrics in HDF5."""
+
+    def go():
+        from auxbear.pipeline import run_study
+
+        out = run_study(study, output, workers=workers, force=force, progress=not quiet)
+        typer.echo(f"wrote {out}", err=True)
+
+    _guard(go)
+
+
+@app.command()
+def show(
+    results: Path = typer.Argument(..., help="HDF5 results file"),
+    as_json: bool = typer.Option(False, "--json", help="print a JSON list of cases"),
+):
+    """Print the cases of a results file with their metrics (and where the file came from)."""
+
+    def go():
+        from auxbear.show import show_results
+
+        show_results(results, as_json)
+
+    _guard(go)
+
+
+@app.command()
+def report(
+    results: Path = typer.Argument(..., help="HDF5 run file"),
+    outdir: Path = typer.Option(Path("results/figures"), "-o", "--outdir"),
+):
+    """Write the paper's four panels (orbits, bearing deflection, contact force) per case."""
+
+    def go():
+        from auxbear.report.figures import report_run
+
+        for path in report_run(results, outdir):
+            typer.echo(f"wrote {path}", err=True)
+
+    _guard(go)
+
+
+@app.command()
+def figure(
+    number: int = typer.Argument(..., help="paper figure: 3, 4, 5 or 6"),
+    results: Path = typer.Argument(..., help="HDF5 run file of that figure's study"),
+    output: Path = typer.Option(..., "-o", "--output", help="PNG file"),
+    case: Optional[str] = typer.Option(None, help="case to draw [the first]"),
+):
+    """Draw one of the paper's figures in its layout from a run file."""
+
+    def go():
+        from auxbear.report.figures import paper_figure
+
+        typer.echo(f"wrote {paper_figure(number, results, output, case)}", err=True)
+
+    _guard(go)
+
+
+@app.command()
+def bench(
+    t_end: float = typer.Option(0.2, help="simulated time per trajectory [s]"),
+):
+    """Benchmark the Figure 4 trajectory: wall time per simulated second, ratio to scipy."""
+    from auxbear.bench import main
+
+    main(t_end)
+
+
+def main() -> None:  # console-script entry point
+    try:
+        app()
+    except BrokenPipeError:
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Figures from results files: the only package that imports matplotlib."""

@@ -1,0 +1,54 @@
+"""``auxbear show``: a results file's cases and metrics, as a table or JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from auxbear.store import case_records, file_info, open_results
+
+_COLUMNS = (
+    ("outcome", "outcome", "{}"),
+    ("peak_contact_force", "peak f_c [N]", "{:.0f}"),
+    ("final_mean_contact_force", "mean f_c [N]", "{:.0f}"),
+    ("final_contact_fraction", "contact frac", "{:.3f}"),
+    ("sync_amplitude", "|sync| [mm]", "mm"),
+    ("sync_phase_lag_deg", "lag [deg]", "{:.1f}"),
+    ("max_bearing_deflection_cr", "max |z_b|/c_r", "{:.3f}"),
+    ("last_contact_time", "last contact [s]", "{:.4f}"),
+)
+
+
+def _fmt(value, fmt):
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "-"
+    if fmt == "mm":
+        return f"{value * 1e3:.4f}"
+    return fmt.format(value)
+
+
+def show_results(path, as_json: bool = False) -> None:
+    with open_results(path) as h5:
+        records = case_records(h5)
+        info = file_info(h5)
+    if as_json:
+        print(json.dumps(records, indent=2))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title=f"{path}: study '{info.get('study_name')}'")
+    table.add_column("case")
+    for _, title, _ in _COLUMNS:
+        table.add_column(title, justify="right")
+    for rec in records:
+        table.add_row(rec["case"], *(_fmt(rec.get(k), f) for k, _, f in _COLUMNS))
+    console = Console(width=None if Console().is_terminal else 160)
+    console.print(table)
+    console.print(
+        f"auxbear {info.get('auxbear_version')}, commit {info.get('git_commit')}, "
+        f"written {info.get('created_utc')}"
+    )
+    diverged = [r for r in records if r.get("outcome") == "diverged"]
+    for r in diverged:
+        console.print(f"diverged: {r['case']} at t = {r.get('status_time')} s: {r.get('status_reason')}")
