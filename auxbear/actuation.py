@@ -50,7 +50,7 @@ class Actuation(BaseModel):
     components: list[Component] = []
 
     @model_validator(mode="after")
-    def _consistent(self) -> "Actuation":
+    def _consistent(self) -> Actuation:
         if self.stop is not None and self.stop <= self.start:
             raise ValueError(f"stop ({self.stop:g} s) must be after start ({self.start:g} s)")
         if self.kind == "elliptical" and self.minor_amplitude is None:

@@ -34,13 +34,21 @@ def _unwrap_model(annotation) -> type | None:
     return None
 
 
+def _model_names(cls=BaseModel) -> set[str]:
+    names = set()
+    for sub in cls.__subclasses__():
+        names |= {sub.__name__} | _model_names(sub)
+    return names
+
+
 def format_loc(loc: tuple, prefix: str = "") -> str:
+    tags = _model_names()
     out = prefix
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
-        elif part in ("function-after", "function-plain") or "[" in str(part):
-            continue  # pydantic's union/validator tags, meaningless to a user
+        elif part in tags or "[" in str(part) or str(part).startswith("function-"):
+            continue  # pydantic's union and validator tags, meaningless to a user
         else:
             out += f".{part}" if out else str(part)
     return out
@@ -52,7 +60,7 @@ def from_validation_error(
     """Turn the first error of a pydantic ``ValidationError`` into a one-line ``StudyError``."""
     e = err.errors(include_url=False)[0]
     loc = tuple(e["loc"])
-    where = format_loc(loc, prefix) or "(top level)"
+    where = format_loc(loc, prefix) or "study"
     kind = e["type"]
     if kind == "extra_forbidden":
         parent = _model_at(model, loc[:-1])

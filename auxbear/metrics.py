@@ -73,7 +73,9 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, c_r: float, phi: flo
         "sync_amplitude": float(sync_amp),
         "sync_phase_lag_deg": float(lag),
         "max_bearing_deflection_cr": float(acc[L.A_MAX_BEARING] / c_r),
-        "last_contact_time": float(acc[L.A_LAST_CONTACT]) if acc[L.A_LAST_CONTACT] >= 0 else math.nan,
+        "last_contact_time": float(acc[L.A_LAST_CONTACT])
+        if acc[L.A_LAST_CONTACT] >= 0
+        else math.nan,
         "contact_events": int(acc[L.A_N_CONTACT_EVENTS]),
         "status": L.STATUS_NAMES[status],
         "status_reason": L.STATUS_REASONS[status],

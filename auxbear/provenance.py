@@ -21,7 +21,10 @@ def git_commit() -> str:
             return "unknown"
         dirty = subprocess.run(
             ["git", "status", "--porcelain", "--untracked-files=no"],
-            cwd=here, capture_output=True, text=True, timeout=5,
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=5,
         )
         return sha.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
     except (OSError, subprocess.SubprocessError):
@@ -36,7 +39,7 @@ def provenance() -> dict:
     return {
         "auxbear_version": auxbear.__version__,
         "git_commit": git_commit(),
-        "created_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "python_version": platform.python_version(),
         "numpy_version": numpy.__version__,
         "numba_version": numba.__version__,

@@ -42,7 +42,11 @@ def progress_bar(total: int, description: str, enabled: bool = True):
     """A rich progress bar on stderr: count, rate, elapsed and remaining time."""
     from rich.console import Console
     from rich.progress import (
-        BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
         TimeRemainingColumn,
     )
 

@@ -35,14 +35,15 @@ def show_results(path, as_json: bool = False) -> None:
         print(json.dumps(records, indent=2))
         return
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title=f"{path}: study '{info.get('study_name')}'")
+    table = Table(title=escape(f"{path}: study '{info.get('study_name')}'"))
     table.add_column("case")
     for _, title, _ in _COLUMNS:
         table.add_column(title, justify="right")
     for rec in records:
-        table.add_row(rec["case"], *(_fmt(rec.get(k), f) for k, _, f in _COLUMNS))
+        table.add_row(escape(rec["case"]), *(_fmt(rec.get(k), f) for k, _, f in _COLUMNS))
     console = Console(width=None if Console().is_terminal else 160)
     console.print(table)
     console.print(
@@ -51,4 +52,8 @@ def show_results(path, as_json: bool = False) -> None:
     )
     diverged = [r for r in records if r.get("outcome") == "diverged"]
     for r in diverged:
-        console.print(f"diverged: {r['case']} at t = {r.get('status_time')} s: {r.get('status_reason')}")
+        console.print(
+            escape(
+                f"diverged: {r['case']} at t = {r.get('status_time')} s: {r.get('status_reason')}"
+            )
+        )

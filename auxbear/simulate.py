@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from auxbear.kernel import layout as L
-from auxbear.metrics import metrics_from_accumulators
 from auxbear.kernel.pack import pack_parameters
+from auxbear.metrics import metrics_from_accumulators
 from auxbear.study import ResolvedCase
 
 

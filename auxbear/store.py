@@ -86,8 +86,13 @@ class RunWriter:
             ("bearing", result.bearing, "m", "auxiliary bearing centre"),
             ("contact_force", result.contact_force, "N", "normal contact force"),
         ):
-            ds = g.create_dataset(name, data=np.ascontiguousarray(data), compression="gzip",
-                                  compression_opts=4, shuffle=True)
+            ds = g.create_dataset(
+                name,
+                data=np.ascontiguousarray(data),
+                compression="gzip",
+                compression_opts=4,
+                shuffle=True,
+            )
             ds.attrs["units"] = units
             ds.attrs["long_name"] = long_name
             ds.dims[0].attach_scale(t)
@@ -101,8 +106,13 @@ class RunWriter:
         g.attrs["swept"] = _json(case.swept)
         g.attrs["definition"] = _json(case.definition)
         g.attrs["integration"] = _json(
-            {"method": "rk4", "dt": case.dt, "t_end": case.t_end, "save_every": case.save_every,
-             "final_window_start": case.window_start}
+            {
+                "method": "rk4",
+                "dt": case.dt,
+                "t_end": case.t_end,
+                "save_every": case.save_every,
+                "final_window_start": case.window_start,
+            }
         )
 
     def commit(self) -> None:

@@ -61,7 +61,7 @@ class Initial(BaseModel):
     pid_integral: Pair = (0.0, 0.0)
 
     @model_validator(mode="after")
-    def _velocity_once(self) -> "Initial":
+    def _velocity_once(self) -> Initial:
         if (self.V is None) != (self.beta_deg is None):
             raise ValueError("give V and beta_deg together (eq. 15), or rotor_velocity")
         if self.V is not None and self.rotor_velocity is not None:
@@ -77,7 +77,7 @@ class Event(BaseModel):
     set: dict[Literal["mount.damping", "mount.stiffness"], float] = Field(min_length=1)
 
     @model_validator(mode="after")
-    def _positive(self) -> "Event":
+    def _positive(self) -> Event:
         for key, value in self.set.items():
             if value < 0 or (key == "mount.stiffness" and value == 0):
                 raise ValueError(f"{key} must be {'> 0' if 'stiff' in key else '>= 0'}")
@@ -123,7 +123,7 @@ class Study(BaseModel):
     sweep: dict[str, Union[SweepRange, list[float]]] = {}
 
     @model_validator(mode="after")
-    def _checks(self) -> "Study":
+    def _checks(self) -> Study:
         names = [c.name for c in self.cases]
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
@@ -170,7 +170,7 @@ def set_path(case: dict, path: str, value: float) -> None:
 def label(paths: list[str], values: tuple) -> str:
     short = [p.rsplit(".", 1)[-1] for p in paths]
     names = short if len(set(short)) == len(short) else paths
-    return ",".join(f"{n}={v:.10g}" for n, v in zip(names, values))
+    return ",".join(f"{n}={v:.10g}" for n, v in zip(names, values, strict=True))
 
 
 # --- resolution -----------------------------------------------------------------------------
@@ -264,7 +264,9 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
     except ValidationError as e:
         raise from_validation_error(e, Case, source, where) from None
     overrides = merge(study.parameters, case.parameters)
-    system = build_system(overrides, source, f"{where}.parameters" if case.parameters else "parameters")
+    system = build_system(
+        overrides, source, f"{where}.parameters" if case.parameters else "parameters"
+    )
     changes = mount_changes(system, case.events)
     mounts = [(system.mount.damping, system.mount.stiffness)] + [(c, k) for _, c, k in changes]
     integ = study.integration
@@ -318,20 +320,28 @@ def load_study(path: str | Path) -> LoadedStudy:
 def expand(loaded: LoadedStudy, extra_axes: dict[str, list[float]] | None = None):
     """All cases of the study: each case crossed with the sweep (and any ``extra_axes``)."""
     study, source = loaded.study, loaded.source
-    axes = {p: (v.values() if isinstance(v, SweepRange) else list(v)) for p, v in study.sweep.items()}
+    axes = {
+        p: (v.values() if isinstance(v, SweepRange) else list(v)) for p, v in study.sweep.items()
+    }
     axes.update(extra_axes or {})
     paths = list(axes)
     out = []
     for i, raw_case in enumerate(loaded.raw["cases"]):
         for values in itertools.product(*(axes[p] for p in paths)):
             case = copy.deepcopy(raw_case)
-            for p, v in zip(paths, values):
+            for p, v in zip(paths, values, strict=True):
                 set_path(case, p, v)
             if paths:
                 case["name"] = f"{raw_case['name']}[{label(paths, values)}]"
-            out.append(resolve_case(study, case, source, f"cases[{i}]", dict(zip(paths, values))))
+            out.append(
+                resolve_case(
+                    study, case, source, f"cases[{i}]", dict(zip(paths, values, strict=True))
+                )
+            )
     out = [dataclasses.replace(c, index=i) for i, c in enumerate(out)]
     names = [c.name for c in out]
     if len(set(names)) != len(names):
-        raise StudyError(f"{source}: sweep values give duplicate case names; space them further apart")
+        raise StudyError(
+            f"{source}: sweep values give duplicate case names; space them further apart"
+        )
     return out

@@ -110,7 +110,7 @@ class System(BaseModel):
     contact: Contact = Contact()
 
     @model_validator(mode="after")
-    def _geometry(self) -> "System":
+    def _geometry(self) -> System:
         c_r = self.bearing.clearance
         if self.magnetic_bearing.clearance <= c_r:
             raise ValueError(

@@ -49,9 +49,14 @@ def load_traces(path) -> list[Trace]:
             r, b = g["rotor"][()], g["bearing"][()]
             out.append(
                 Trace(
-                    name, g["t"][()], r[:, 0] + 1j * r[:, 1], b[:, 0] + 1j * b[:, 1],
-                    g["contact_force"][()], params["bearing"]["clearance"],
-                    params["rotor"]["speed"], str(g.attrs["outcome"]),
+                    name,
+                    g["t"][()],
+                    r[:, 0] + 1j * r[:, 1],
+                    b[:, 0] + 1j * b[:, 1],
+                    g["contact_force"][()],
+                    params["bearing"]["clearance"],
+                    params["rotor"]["speed"],
+                    str(g.attrs["outcome"]),
                 )
             )
     if not out:
@@ -83,10 +88,15 @@ def _orbit(ax, z, c_r, title, xlabel, ylabel):
 
 def orbit_panels(axes, tr: Trace) -> None:
     _orbit(axes[0], tr.rotor, tr.c_r, "(a) stationary frame", "$x_r$ [mm]", "$y_r$ [mm]")
-    _orbit(axes[1], tr.rotating, tr.c_r, "(b) synchronously rotating frame",
-           "$u_r$ [mm]", "$v_r$ [mm]")
-    axes[1].annotate("", xy=(0.9 * tr.c_r * MM, 0), xytext=(0, 0),
-                     arrowprops={"arrowstyle": "->", "color": "tab:red"})
+    _orbit(
+        axes[1], tr.rotating, tr.c_r, "(b) synchronously rotating frame", "$u_r$ [mm]", "$v_r$ [mm]"
+    )
+    axes[1].annotate(
+        "",
+        xy=(0.9 * tr.c_r * MM, 0),
+        xytext=(0, 0),
+        arrowprops={"arrowstyle": "->", "color": "tab:red"},
+    )
     axes[1].text(0.5 * tr.c_r * MM, 0.05 * tr.c_r * MM, "unbalance", color="tab:red", fontsize=8)
 
 
@@ -129,16 +139,19 @@ def paper_figure(number: int, results, output, case: str | None = None) -> Path:
         fig.suptitle(f"Figure {number}: rotor response, {tr.name} ({tr.outcome})", fontsize=11)
     elif number == 5:
         tr = _pick(traces, case)
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4.2), layout="constrained",
-                                 gridspec_kw={"width_ratios": [1, 1.6]})
+        fig, axes = plt.subplots(
+            1, 2, figsize=(10, 4.2), layout="constrained", gridspec_kw={"width_ratios": [1, 1.6]}
+        )
         bearing_panel(axes[0], tr)
         force_panel(axes[1], tr)
         fig.suptitle(f"Figure 5: bearing deflection and contact force, {tr.name}", fontsize=11)
     elif number == 6:
         if len(traces) < 2:
-            raise StudyError(f"{results}: Figure 6 needs two cases (damping changed at 0 and later)")
+            raise StudyError(
+                f"{results}: Figure 6 needs two cases (damping changed at 0 and later)"
+            )
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained", sharey=True)
-        for ax, tr, tag in zip(axes, traces[:2], "ab"):
+        for ax, tr, tag in zip(axes, traces[:2], "ab", strict=True):
             force_panel(ax, tr, f"({tag}) {tr.name}: {tr.outcome}")
         fig.suptitle("Figure 6: contact force, mount damping raised to 17500 N s/m", fontsize=11)
     else:

@@ -1,0 +1,38 @@
+"""Test helpers: building cases from small YAML snippets, and simulating them."""
+
+import textwrap
+
+import numpy as np
+
+from auxbear.simulate import simulate
+from auxbear.study import load_study_text
+
+
+def study_text(
+    body: str,
+    t_end: float = 0.01,
+    dt: float = 2e-6,
+    save_every: int = 1,
+    final_window: float | None = None,
+) -> str:
+    final_window = final_window or min(0.05, t_end / 2)
+    window = f"metrics: {{final_window: {final_window}}}\n"
+    return (
+        "name: test\n"
+        f"integration: {{dt: {dt}, t_end: {t_end}, save_every: {save_every}}}\n"
+        + window
+        + textwrap.dedent(body)
+    )
+
+
+def cases_from(body: str, **kw):
+    return load_study_text(study_text(body, **kw), "<test>").cases()
+
+
+def run_one(body: str, **kw):
+    (case,) = cases_from(body, **kw)
+    return case, simulate(case)
+
+
+def complex_xy(a: np.ndarray) -> np.ndarray:
+    return a[:, 0] + 1j * a[:, 1]
