@@ -135,3 +135,17 @@ def test_friction_acts_tangentially_in_the_direction_of_rotation_on_the_bearing(
     fc = rhs(0.0, y, pack_parameters(system), mount_schedule(system), np.zeros((0, 5)), dydt)
     bearing_force = system.bearing.mass * complex(dydt[L.VXB], dydt[L.VYB])
     assert bearing_force == pytest.approx((1 + 0.05j) * fc, rel=1e-12)
+
+
+@pytest.mark.parametrize("act_name", ACTUATIONS)
+@pytest.mark.parametrize("k", range(5))
+def test_plain_python_rhs_used_by_the_benchmark_matches_the_kernel(act_name, k):
+    from auxbear.reference_rhs import make_python_rhs
+
+    system = SYSTEMS["phased-unbalance-high-friction"]
+    acts = actuation_array(ACTUATIONS[act_name], system)
+    P, mount = pack_parameters(system), mount_schedule(system, [(0.01, 17500.0, 6e7)])
+    y, t = states()[k], 0.0123
+    dydt = np.empty(L.N_STATE)
+    rhs(t, y, P, mount, acts, dydt)
+    np.testing.assert_allclose(make_python_rhs(P, mount, acts)(t, y), dydt, rtol=1e-12, atol=1e-12)

@@ -150,9 +150,11 @@ def paper_figure(number: int, results, output, case: str | None = None) -> Path:
             raise StudyError(
                 f"{results}: Figure 6 needs two cases (damping changed at 0 and later)"
             )
-        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained", sharey=True)
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), layout="constrained")
+        top = 1.05 * max(float(np.max(tr.force)) for tr in traces[:2])
         for ax, tr, tag in zip(axes, traces[:2], "ab", strict=True):
             force_panel(ax, tr, f"({tag}) {tr.name}: {tr.outcome}")
+            ax.set_ylim(0, top)
         fig.suptitle("Figure 6: contact force, mount damping raised to 17500 N s/m", fontsize=11)
     else:
         raise StudyError(f"no layout for figure {number}; use 3, 4, 5 or 6")
