@@ -1,7 +1,9 @@
-"""Per-trajectory metrics and the coarse outcome, from the kernel's accumulators.
+"""Per-trajectory metrics, features and class, from the kernel's accumulators.
 
-All statistics are over the final window (``metrics.final_window``, default the last 0.05 s)
-and are taken at every integration step, not only at saved rows.
+All final statistics are over the final window: the last whole number of revolutions within
+``metrics.final_window`` (default 0.05 s) of ``t_end``, sampled at every integration step.
+``accumulate_history`` computes the same accumulators from sampled signals in numpy, so the
+classifier can be tested on constructed signals and checked against the kernel.
 """
 
 from __future__ import annotations
@@ -10,13 +12,14 @@ import math
 
 import numpy as np
 
+from auxbear.classify import classify
 from auxbear.kernel import layout as L
-
-OUTCOMES = ("no_contact", "recovered", "persistent", "diverged")
 
 # Metric name -> unit, in the order ``auxbear show`` prints them.
 METRIC_UNITS = {
     "outcome": "",
+    "whirl": "",
+    "recovery_time": "s",
     "peak_contact_force": "N",
     "final_mean_contact_force": "N",
     "final_contact_fraction": "1",
@@ -25,6 +28,19 @@ METRIC_UNITS = {
     "max_bearing_deflection_cr": "1 (fraction of c_r)",
     "last_contact_time": "s",
     "contact_events": "1",
+    "final_contact_events": "1",
+    "harmonic_1x": "m",
+    "harmonic_1x_backward": "m",
+    "harmonic_4x": "m",
+    "contact_force_4x": "N",
+    "rel_sync_forward": "m",
+    "rel_sync_backward": "m",
+    "contact_fraction_h1": "1",
+    "contact_fraction_h2": "1",
+    "mean_force_h1": "N",
+    "mean_force_h2": "N",
+    "window_revolutions": "1",
+    "outcome_reason": "",
     "status": "",
     "status_reason": "",
     "status_time": "s",
@@ -41,43 +57,142 @@ def wrap_deg(angle: float) -> float:
     return a
 
 
-def metrics_from_accumulators(acc: np.ndarray, status: int, c_r: float, phi: float) -> dict:
-    """Metrics of one trajectory. ``phi`` is the unbalance phase [rad], ``c_r`` [m].
+def _mean_c(acc, k, n):
+    return complex(acc[k], acc[k + 1]) / n
 
-    The synchronous vector is the mean of ``u + i v = z_r exp(-i Omega t)`` over the final
-    window; its phase lag is ``phi - arg(mean)`` (MODEL.md).
+
+def _ratio(a, b):
+    return a / b if b > 0 else math.nan
+
+
+def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
+    """Metrics and class of one trajectory of ``case`` (a ``ResolvedCase``).
+
+    Synchronous vector: the mean of ``u + i v = z_r exp(-i Omega t)`` over the final window,
+    phase lag ``phi - arg(mean)`` in (-180, 180] (MODEL.md). ``harmonic_4x`` is the 4 Omega
+    content of the rotating-frame orbit (the stationary lines at 5 Omega and -3 Omega, root
+    sum square); ``contact_force_4x`` the amplitude of the contact force's 4 Omega line.
     """
-    n_win = acc[L.A_WIN_STEPS]
-    ok = status == L.STATUS_OK and n_win > 0
-    if ok:
-        sync = complex(acc[L.A_WIN_SYNC_RE], acc[L.A_WIN_SYNC_IM]) / n_win
-        frac = acc[L.A_WIN_CONTACT_STEPS] / n_win
-        mean_force = acc[L.A_WIN_FORCE_SUM] / n_win
-        sync_amp = abs(sync)
+    c_r = case.system.bearing.clearance
+    phi = math.radians(case.system.rotor.unbalance_phase_deg)
+    n = acc[L.A_WIN_STEPS]
+    n1 = acc[L.A_H1_STEPS]
+    n2 = n - n1
+    nan = math.nan
+    usable = status == L.STATUS_OK and n > 0
+    if usable:
+        sync = _mean_c(acc, L.A_WIN_SYNC, n)
         lag = wrap_deg(math.degrees(phi - math.atan2(sync.imag, sync.real)))
+        h4 = math.hypot(abs(_mean_c(acc, L.A_WIN_P5, n)), abs(_mean_c(acc, L.A_WIN_M3, n)))
+        win = {
+            "final_mean_contact_force": acc[L.A_WIN_FORCE_SUM] / n,
+            "final_contact_fraction": acc[L.A_WIN_CONTACT_STEPS] / n,
+            "sync_amplitude": abs(sync),
+            "sync_phase_lag_deg": lag,
+            "harmonic_1x": abs(sync),
+            "harmonic_1x_backward": abs(_mean_c(acc, L.A_WIN_ANTI, n)),
+            "harmonic_4x": h4,
+            "contact_force_4x": 2 * abs(_mean_c(acc, L.A_WIN_FORCE_4X, n)),
+            "rel_sync_forward": abs(_mean_c(acc, L.A_WIN_REL_FWD, n)),
+            "rel_sync_backward": abs(_mean_c(acc, L.A_WIN_REL_BWD, n)),
+            "contact_fraction_h1": _ratio(acc[L.A_H1_CONTACT_STEPS], n1),
+            "contact_fraction_h2": _ratio(
+                acc[L.A_WIN_CONTACT_STEPS] - acc[L.A_H1_CONTACT_STEPS], n2
+            ),
+            "mean_force_h1": _ratio(acc[L.A_H1_FORCE_SUM], n1),
+            "mean_force_h2": _ratio(acc[L.A_WIN_FORCE_SUM] - acc[L.A_H1_FORCE_SUM], n2),
+        }
     else:
-        frac = mean_force = sync_amp = lag = math.nan
-    if status != L.STATUS_OK:
-        outcome = "diverged"
-    elif acc[L.A_FIRST_CONTACT] < 0:
-        outcome = "no_contact"
-    elif acc[L.A_WIN_CONTACT_STEPS] > 0:
-        outcome = "persistent"
-    else:
-        outcome = "recovered"
-    return {
-        "outcome": outcome,
-        "peak_contact_force": float(acc[L.A_PEAK_FORCE]),
-        "final_mean_contact_force": float(mean_force),
-        "final_contact_fraction": float(frac),
-        "sync_amplitude": float(sync_amp),
-        "sync_phase_lag_deg": float(lag),
-        "max_bearing_deflection_cr": float(acc[L.A_MAX_BEARING] / c_r),
-        "last_contact_time": float(acc[L.A_LAST_CONTACT])
-        if acc[L.A_LAST_CONTACT] >= 0
-        else math.nan,
-        "contact_events": int(acc[L.A_N_CONTACT_EVENTS]),
+        win = dict.fromkeys(
+            (
+                "final_mean_contact_force",
+                "final_contact_fraction",
+                "sync_amplitude",
+                "sync_phase_lag_deg",
+                "harmonic_1x",
+                "harmonic_1x_backward",
+                "harmonic_4x",
+                "contact_force_4x",
+                "rel_sync_forward",
+                "rel_sync_backward",
+                "contact_fraction_h1",
+                "contact_fraction_h2",
+                "mean_force_h1",
+                "mean_force_h2",
+            ),
+            nan,
+        )
+    last = float(acc[L.A_LAST_CONTACT]) if acc[L.A_LAST_CONTACT] >= 0 else nan
+    features = {
+        **win,
         "status": L.STATUS_NAMES[status],
         "status_reason": L.STATUS_REASONS[status],
-        "status_time": float(acc[L.A_STATUS_TIME]) if acc[L.A_STATUS_TIME] >= 0 else math.nan,
+        "touched": acc[L.A_FIRST_CONTACT] >= 0,
+        "window_revolutions": int(case.window_revolutions),
+        "rel_angular_momentum": acc[L.A_WIN_REL_ANGMOM],
+        "quiet_tail_fraction": 1.0
+        if math.isnan(last)
+        else (case.t_end - max(last, case.window_start)) / (case.t_end - case.window_start),
     }
+    outcome, whirl, reason = classify(features)
+    return {
+        "outcome": outcome,
+        "whirl": whirl,
+        "outcome_reason": reason,
+        "recovery_time": last if outcome == "recovered" else nan,
+        "peak_contact_force": float(acc[L.A_PEAK_FORCE]),
+        "max_bearing_deflection_cr": float(acc[L.A_MAX_BEARING] / c_r),
+        "last_contact_time": last,
+        "contact_events": int(acc[L.A_N_CONTACT_EVENTS]),
+        "final_contact_events": int(acc[L.A_WIN_EVENTS]),
+        "window_revolutions": int(case.window_revolutions),
+        "status": features["status"],
+        "status_reason": features["status_reason"],
+        "status_time": float(acc[L.A_STATUS_TIME]) if acc[L.A_STATUS_TIME] >= 0 else nan,
+        **{k: float(v) for k, v in win.items()},
+    }
+
+
+def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.ndarray:
+    """The kernel's accumulators computed in numpy from sampled signals.
+
+    ``t`` (N,) [s], ``state`` (N, 10) in the kernel layout, ``force`` (N,) [N]. With every
+    step sampled this equals the kernel's accumulators up to summation order.
+    """
+    acc = np.zeros(L.N_ACCUM)
+    contact = force > 0
+    starts = contact & ~np.concatenate([[False], contact[:-1]])
+    acc[L.A_PEAK_FORCE] = force.max(initial=0.0)
+    acc[L.A_PEAK_TIME] = t[np.argmax(force)] if contact.any() else 0.0
+    acc[L.A_FIRST_CONTACT] = t[contact][0] if contact.any() else -1.0
+    acc[L.A_LAST_CONTACT] = t[contact][-1] if contact.any() else -1.0
+    acc[L.A_MAX_BEARING] = np.hypot(state[:, L.XB], state[:, L.YB]).max()
+    acc[L.A_N_CONTACT_EVENTS] = starts.sum()
+    acc[L.A_STATUS_TIME] = -1.0
+    acc[L.A_STEPS] = t.size - 1
+    w = t >= window_start
+    h1 = w & (t < window_mid)
+    acc[L.A_WIN_STEPS] = w.sum()
+    acc[L.A_WIN_CONTACT_STEPS] = (w & contact).sum()
+    acc[L.A_WIN_FORCE_SUM] = force[w & contact].sum()
+    acc[L.A_WIN_EVENTS] = (w & starts).sum()
+    acc[L.A_H1_STEPS] = h1.sum()
+    acc[L.A_H1_CONTACT_STEPS] = (h1 & contact).sum()
+    acc[L.A_H1_FORCE_SUM] = force[h1 & contact].sum()
+    tw, sw = t[w], state[w]
+    zr = sw[:, L.XR] + 1j * sw[:, L.YR]
+    rel = zr - (sw[:, L.XB] + 1j * sw[:, L.YB])
+    rel_dot = (sw[:, L.VXR] - sw[:, L.VXB]) + 1j * (sw[:, L.VYR] - sw[:, L.VYB])
+    acc[L.A_WIN_REL_ANGMOM] = (np.conj(rel) * rel_dot).imag.sum()
+    e1 = np.exp(-1j * omega * tw)
+    for k, z in (
+        (L.A_WIN_SYNC, zr * e1),
+        (L.A_WIN_ANTI, zr / e1),
+        (L.A_WIN_P5, zr * e1**5),
+        (L.A_WIN_M3, zr / e1**3),
+        (L.A_WIN_REL_FWD, rel * e1),
+        (L.A_WIN_REL_BWD, rel / e1),
+        (L.A_WIN_FORCE_4X, force[w] * e1**4),
+    ):
+        acc[k], acc[k + 1] = z.sum().real, z.sum().imag
+    return acc

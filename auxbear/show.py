@@ -9,6 +9,7 @@ from auxbear.store import case_records, file_info, open_results
 
 _COLUMNS = (
     ("outcome", "outcome", "{}"),
+    ("whirl", "whirl", "{}"),
     ("peak_contact_force", "peak f_c [N]", "{:.0f}"),
     ("final_mean_contact_force", "mean f_c [N]", "{:.0f}"),
     ("final_contact_fraction", "contact frac", "{:.3f}"),

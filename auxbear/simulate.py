@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,11 +48,11 @@ def simulate(case: ResolvedCase) -> CaseResult:
         case.n_steps,
         case.save_every,
         case.window_start,
+        case.window_mid,
         out_t,
         out_y,
         out_fc,
         acc,
     )
-    phi = math.radians(case.system.rotor.unbalance_phase_deg)
-    metrics = metrics_from_accumulators(acc, status, case.system.bearing.clearance, phi)
+    metrics = metrics_from_accumulators(acc, status, case)
     return CaseResult(case.name, out_t[:n_saved], out_y[:n_saved], out_fc[:n_saved], metrics)

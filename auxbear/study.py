@@ -187,7 +187,9 @@ class ResolvedCase:
     n_steps: int
     save_every: int
     t_end: float
-    window_start: float
+    window_start: float  # final window [window_start, t_end], a whole number of revolutions
+    window_mid: float  # splits the window in halves (steadiness test)
+    window_revolutions: int  # 0 when the window is shorter than one revolution
     swept: dict[str, float] = field(default_factory=dict)
     definition: dict = field(default_factory=dict)
     index: int = 0  # position in the study's expansion order
@@ -281,10 +283,25 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         n_steps=n_steps,
         save_every=integ.save_every,
         t_end=integ.t_end,
-        window_start=integ.t_end - study.metrics.final_window,
+        **final_window(system, integ, study.metrics.final_window),
         swept=swept,
         definition=case.model_dump(mode="json", exclude_defaults=True),
     )
+
+
+def final_window(system: System, integ: Integration, length: float) -> dict:
+    """The last whole number of revolutions within ``length`` seconds of ``t_end``, on the
+    step grid (so harmonic sums over it do not leak); the raw length if under a revolution."""
+    period = 2 * math.pi / system.rotor.speed
+    revs = math.floor(length / period)
+    span = revs * period if revs >= 1 else length
+    n_win = max(2, round(span / integ.dt))
+    start = integ.t_end - n_win * integ.dt
+    return {
+        "window_start": start,
+        "window_mid": start + (n_win // 2) * integ.dt,
+        "window_revolutions": revs,
+    }
 
 
 @dataclass

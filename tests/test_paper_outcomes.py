@@ -43,7 +43,7 @@ def test_figure3_single_bounce_then_contact_free(paper_runs):
 def test_figure4_persistent_forward_synchronous_rub(paper_runs):
     case, res = paper_runs["beta+135"]
     m = res.metrics
-    assert m["outcome"] == "persistent"
+    assert m["outcome"] == "persistent_rub"
     assert m["contact_events"] > 1  # "a number of bounce-like contacts"
     assert m["final_contact_fraction"] == 1.0  # a rub, not bouncing
     assert abs(m["sync_phase_lag_deg"] - 30.0) < PHASE_BAND_DEG  # "around 30 deg"
@@ -76,7 +76,7 @@ def test_figure6a_early_damping_prevents_persistent_contact(paper_runs):
 def test_figure6b_late_damping_leaves_the_rub_with_4_omega_attenuated(paper_runs):
     case, res = paper_runs["damped-at-50ms"]
     base_case, base = paper_runs["beta+135"]
-    assert res.metrics["outcome"] == "persistent"
+    assert res.metrics["outcome"] == "persistent_rub"
     w = final_window(case, res)
     wb = final_window(base_case, base)
     f4 = harmonic(res.contact_force[w], res.t[w], 4000.0)

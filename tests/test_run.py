@@ -89,7 +89,9 @@ def test_opens_in_xarray(runs):
     assert ds["rotor"].dims == ("t", "xy")
     assert list(ds["xy"].values.astype(str)) == ["x", "y"]
     assert ds["t"].attrs["units"] == "s"
-    assert ds.attrs["outcome"] in ("recovered", "persistent", "no_contact")
+    # a 5 ms final window is under one revolution: the classifier will not guess
+    assert ds.attrs["outcome"] == "unresolved"
+    assert "revolutions" in ds.attrs["outcome_reason"]
     with h5py.File(one, "r") as h5:
         np.testing.assert_array_equal(
             ds["rotor"].values, h5["cases/bounce[beta_deg=135]/rotor"][()]

@@ -65,6 +65,9 @@ STATUS_REASONS = {
 }
 
 # --- per-trajectory accumulators filled by the kernel ---------------------------------------
+# Sums over the final window are taken at every step; complex sums are stored as (re, im)
+# pairs, starting at the index named. The window spans a whole number of revolutions, so
+# the harmonic sums are free of leakage between multiples of Omega.
 (
     A_PEAK_FORCE,  # largest contact force seen at any step [N]
     A_PEAK_TIME,  # time of that peak [s]
@@ -72,12 +75,22 @@ STATUS_REASONS = {
     A_LAST_CONTACT,  # last time with contact [s], -1 if none
     A_MAX_BEARING,  # largest |z_b| [m]
     A_N_CONTACT_EVENTS,  # number of separate contact intervals
+    A_STATUS_TIME,  # time at which a failure status was raised [s], -1 if none
+    A_STEPS,  # steps completed
     A_WIN_STEPS,  # steps in the final window
     A_WIN_CONTACT_STEPS,  # steps in contact in the final window
     A_WIN_FORCE_SUM,  # sum of contact force over the final window [N]
-    A_WIN_SYNC_RE,  # sum of Re(z_r exp(-i Omega t)) over the final window [m]
-    A_WIN_SYNC_IM,  # sum of Im(z_r exp(-i Omega t)) over the final window [m]
-    A_STATUS_TIME,  # time at which a failure status was raised [s], -1 if none
-    A_STEPS,  # steps completed
-) = range(13)
-N_ACCUM = 13
+    A_WIN_EVENTS,  # contact intervals starting inside the final window
+    A_H1_STEPS,  # the same three for the first half of the window
+    A_H1_CONTACT_STEPS,
+    A_H1_FORCE_SUM,
+    A_WIN_REL_ANGMOM,  # sum of Im(conj(r) r'), r = z_r - z_b [m^2/s]: whirl direction
+) = range(16)
+A_WIN_SYNC = 16  # z_r exp(-i Omega t): synchronous vector (eq. 8) [m]
+A_WIN_ANTI = 18  # z_r exp(+i Omega t): backward synchronous [m]
+A_WIN_P5 = 20  # z_r exp(-5 i Omega t) [m]  } the rotating-frame orbit's 4 Omega content
+A_WIN_M3 = 22  # z_r exp(+3 i Omega t) [m]  }
+A_WIN_REL_FWD = 24  # r exp(-i Omega t) [m]
+A_WIN_REL_BWD = 26  # r exp(+i Omega t) [m]
+A_WIN_FORCE_4X = 28  # f_c exp(-4 i Omega t) [N]
+N_ACCUM = 30

@@ -15,9 +15,16 @@ from auxbear.kernel.rhs import contact_force, rhs
 
 
 @njit(cache=True)
-def _accumulate(acc, t, y, fc, in_contact_before, window_start, omega):
+def _add(acc, k, z):
+    acc[k] += z.real
+    acc[k + 1] += z.imag
+
+
+@njit(cache=True)
+def _accumulate(acc, t, y, fc, in_contact_before, window_start, window_mid, omega):
     """Update the accumulators with the state ``y`` at time ``t`` (contact force ``fc``)."""
     in_contact = fc > 0.0
+    starts = in_contact and not in_contact_before
     if in_contact:
         if fc > acc[L.A_PEAK_FORCE]:
             acc[L.A_PEAK_FORCE] = fc
@@ -25,21 +32,37 @@ def _accumulate(acc, t, y, fc, in_contact_before, window_start, omega):
         if acc[L.A_FIRST_CONTACT] < 0.0:
             acc[L.A_FIRST_CONTACT] = t
         acc[L.A_LAST_CONTACT] = t
-        if not in_contact_before:
+        if starts:
             acc[L.A_N_CONTACT_EVENTS] += 1.0
     rb = math.sqrt(y[L.XB] ** 2 + y[L.YB] ** 2)
     if rb > acc[L.A_MAX_BEARING]:
         acc[L.A_MAX_BEARING] = rb
     if t >= window_start:
         acc[L.A_WIN_STEPS] += 1.0
+        if t < window_mid:
+            acc[L.A_H1_STEPS] += 1.0
         if in_contact:
             acc[L.A_WIN_CONTACT_STEPS] += 1.0
             acc[L.A_WIN_FORCE_SUM] += fc
-        c = math.cos(omega * t)
-        s = math.sin(omega * t)
-        # z_r exp(-i Omega t): the rotor in the synchronously rotating frame (eq. 8).
-        acc[L.A_WIN_SYNC_RE] += y[L.XR] * c + y[L.YR] * s
-        acc[L.A_WIN_SYNC_IM] += y[L.YR] * c - y[L.XR] * s
+            if t < window_mid:
+                acc[L.A_H1_CONTACT_STEPS] += 1.0
+                acc[L.A_H1_FORCE_SUM] += fc
+            if starts:
+                acc[L.A_WIN_EVENTS] += 1.0
+        e1 = complex(math.cos(omega * t), -math.sin(omega * t))  # exp(-i Omega t)
+        e1c = e1.conjugate()
+        zr = complex(y[L.XR], y[L.YR])
+        rel = zr - complex(y[L.XB], y[L.YB])
+        rel_dot = complex(y[L.VXR] - y[L.VXB], y[L.VYR] - y[L.VYB])
+        acc[L.A_WIN_REL_ANGMOM] += (rel.conjugate() * rel_dot).imag
+        _add(acc, L.A_WIN_SYNC, zr * e1)
+        _add(acc, L.A_WIN_ANTI, zr * e1c)
+        e2 = e1 * e1
+        _add(acc, L.A_WIN_P5, zr * e2 * e2 * e1)
+        _add(acc, L.A_WIN_M3, zr * e1c * e1c * e1c)
+        _add(acc, L.A_WIN_REL_FWD, rel * e1)
+        _add(acc, L.A_WIN_REL_BWD, rel * e1c)
+        _add(acc, L.A_WIN_FORCE_4X, fc * e2 * e2)
     return in_contact
 
 
@@ -64,13 +87,14 @@ def _check(y, P):
 
 @njit(cache=True)
 def integrate_rk4(
-    y0, P, mount, act, dt, n_steps, save_every, window_start, out_t, out_y, out_fc, acc
+    y0, P, mount, act, dt, n_steps, save_every, window_start, window_mid, out_t, out_y, out_fc, acc
 ):
     """Integrate ``n_steps`` RK4 steps of size ``dt`` [s] from ``y0`` at t = 0.
 
     Every ``save_every`` steps (and at step 0) the time, the full state and the contact force
     go to row ``k`` of ``out_t`` (n_save,), ``out_y`` (n_save, 10) and ``out_fc`` (n_save,),
-    with ``n_save = n_steps // save_every + 1``. ``acc`` (N_ACCUM,) receives the accumulators.
+    with ``n_save = n_steps // save_every + 1``. ``acc`` (N_ACCUM,) receives the accumulators
+    over the final window ``[window_start, t_end]``, split at ``window_mid``.
 
     Returns ``(status, n_saved)``; on failure the history holds the rows saved before it and
     ``acc[A_STATUS_TIME]`` the time at which the failure was detected.
@@ -96,7 +120,7 @@ def integrate_rk4(
         if fc < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-        in_contact = _accumulate(acc, t, y, fc, in_contact, window_start, omega)
+        in_contact = _accumulate(acc, t, y, fc, in_contact, window_start, window_mid, omega)
         if i % save_every == 0:
             out_t[n_saved] = t
             out_y[n_saved, :] = y
