@@ -7,7 +7,6 @@ import pytest
 from auxbear.kernel import layout as L
 from auxbear.metrics import accumulate_history, metrics_from_accumulators
 from auxbear.simulate import simulate
-
 from tests.helpers import cases_from
 
 OMEGA = 1000.0
