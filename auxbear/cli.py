@@ -23,16 +23,29 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
     raise typer.Exit(code)
 
 
+def _sigterm_as_interrupt() -> None:
+    import signal
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, handler)
+
+
 def _guard(fn):
-    """Run ``fn`` turning ``StudyError`` into a one-line message and exit code 2."""
+    """Run ``fn`` turning ``StudyError`` into a one-line message and exit code 2 (130 when
+    interrupted, with completed work kept)."""
     from auxbear.errors import StudyError
 
+    _sigterm_as_interrupt()
     try:
         return fn()
-    except StudyError as e:
-        _fail(str(e))
     except KeyboardInterrupt:
-        _fail("interrupted; nothing was written", 130)
+        _fail("interrupted", 130)
+    except StudyError as e:
+        from auxbear.pipeline import Interrupted
+
+        _fail(str(e), 130 if isinstance(e, Interrupted) else EXIT_BAD_INPUT)
 
 
 @app.command()
@@ -41,6 +54,7 @@ def run(
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="HDF5 file [<name>.h5]"),
     workers: int = typer.Option(1, "-j", "--workers", min=1, help="worker processes"),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
+    resume: bool = typer.Option(False, "--resume", help="finish an interrupted run"),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="no progress bar"),
 ):
     """Run every case of a study and store trajectories and metrics in HDF5."""
@@ -48,7 +62,9 @@ def run(
     def go():
         from auxbear.pipeline import run_study
 
-        out = run_study(study, output, workers=workers, force=force, progress=not quiet)
+        out = run_study(
+            study, output, workers=workers, force=force, progress=not quiet, resume=resume
+        )
         typer.echo(f"wrote {out}", err=True)
 
     _guard(go)

@@ -19,8 +19,11 @@ def _work(case: ResolvedCase) -> tuple[ResolvedCase, CaseResult]:
     return case, simulate(case)
 
 
-def _warm() -> None:
-    """Load (or compile) the kernel once per worker, before the first case."""
+def _worker_init() -> None:
+    """Leave Ctrl-C to the parent (which saves what is done), and load the kernel once."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     import auxbear.kernel.rk4  # noqa: F401
 
 
@@ -34,7 +37,7 @@ def run_cases(
         return
     ctx = multiprocessing.get_context("spawn")
     chunksize = max(1, len(cases) // (workers * 16))
-    with ctx.Pool(min(workers, len(cases)), initializer=_warm) as pool:
+    with ctx.Pool(min(workers, len(cases)), initializer=_worker_init) as pool:
         yield from pool.imap_unordered(_work, cases, chunksize=chunksize)
 
 
@@ -65,13 +68,14 @@ def progress_bar(total: int, description: str, enabled: bool = True):
 
 
 def iterate_with_progress(
-    results: Iterable, total: int, description: str, enabled: bool = True
+    results: Iterable, total: int, description: str, enabled: bool = True, completed: int = 0
 ) -> Iterator:
+    """Yield from ``results`` while showing progress; ``completed`` were done before."""
     import time
 
     start = time.perf_counter()
     with progress_bar(total, description, enabled) as bar:
-        task = bar.add_task(description, total=total, rate="")
+        task = bar.add_task(description, total=total, completed=completed, rate="")
         for i, item in enumerate(results, 1):
             rate = i / max(time.perf_counter() - start, 1e-9)
             bar.update(task, advance=1, rate=f"{rate:.1f} traj/s")

@@ -1,9 +1,9 @@
-"""HDF5 results files: layout, writing (atomically) and reading.
+"""HDF5 results files: layout, writing and reading.
 
 Layout of a run file (``file_kind = "run"``)::
 
     /                       attrs: file_kind, format_version, study_name, study_yaml,
-                                   auxbear_version, git_commit, created_utc, ...
+                                   identity, auxbear_version, git_commit, created_utc, ...
     /cases/<case>/t             (N,)   [s]   time of each saved row (dimension scale "t")
     /cases/<case>/xy            (2,)         coordinate labels "x", "y" (dimension scale)
     /cases/<case>/rotor         (N, 2) [m]   rotor centre x_r, y_r
@@ -12,13 +12,12 @@ Layout of a run file (``file_kind = "run"``)::
                             attrs: the metrics (``auxbear.metrics.METRIC_UNITS``), ``units``
                                    (JSON: metric -> unit), ``parameters`` (JSON: the fully
                                    resolved system, SI, with derived constants), ``swept``
-                                   (JSON: study path -> value), ``definition`` (JSON: the case)
+                                   (JSON: study path -> value), ``definition`` (JSON: the case),
+                                   ``integration`` (JSON), ``index`` (position in the study)
 
 Every dataset carries a ``units`` attribute. Each case group opens as an xarray Dataset with
-``xarray.open_dataset(path, engine="h5netcdf", group="cases/<case>")``.
-
-A file is written to ``<out>.partial`` and renamed into place only when complete, so a
-results file that exists is never half-written.
+``xarray.open_dataset(path, engine="h5netcdf", group="cases/<case>")``. Map files
+(``file_kind = "map"``) are described in ``auxbear.mapstore``.
 """
 
 from __future__ import annotations
@@ -26,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
@@ -36,9 +35,15 @@ from auxbear.errors import StudyError
 from auxbear.metrics import METRIC_UNITS
 
 FORMAT_VERSION = 1
+HISTORY = {  # dataset -> (units, long name)
+    "t": ("s", "time"),
+    "rotor": ("m", "rotor centre"),
+    "bearing": ("m", "auxiliary bearing centre"),
+    "contact_force": ("N", "normal contact force"),
+}
 
 
-def _json(obj) -> str:
+def to_json(obj) -> str:
     return json.dumps(obj, sort_keys=True, allow_nan=True)
 
 
@@ -53,81 +58,87 @@ def resolved_parameters(system) -> dict:
     return out
 
 
-class RunWriter:
-    """Writes one run file. Use as a context manager; ``commit()`` renames it into place."""
+@dataclass
+class CaseRecord:
+    """One case as stored: attributes (metrics and description) and optional history."""
 
-    def __init__(self, path: str | Path, root_attrs: dict, overwrite: bool = False):
-        self.path = Path(path)
-        if self.path.exists() and not overwrite:
-            raise StudyError(f"{self.path}: output exists; choose another -o or pass --force")
-        if not self.path.parent.exists():
-            raise StudyError(f"{self.path.parent}: output directory does not exist; create it")
-        self.partial = self.path.with_name(self.path.name + ".partial")
-        try:
-            self.h5 = h5py.File(self.partial, "w")
-        except OSError as e:
-            raise StudyError(f"{self.partial}: cannot write ({e})") from None
-        for key, value in root_attrs.items():
-            self.h5.attrs[key] = value
-        self.h5.attrs["format_version"] = FORMAT_VERSION
-        self.cases = self.h5.create_group("cases")
-        self.committed = False
+    name: str
+    attrs: dict
+    arrays: dict = field(default_factory=dict)
 
-    def add(self, case, result) -> None:
-        g = self.cases.create_group(result.name)
-        t = g.create_dataset("t", data=result.t)
-        t.attrs["units"] = "s"
-        t.attrs["long_name"] = "time"
-        t.make_scale("t")
-        xy = g.create_dataset("xy", data=np.array([b"x", b"y"]))
-        xy.make_scale("xy")
-        for name, data, units, long_name in (
-            ("rotor", result.rotor, "m", "rotor centre"),
-            ("bearing", result.bearing, "m", "auxiliary bearing centre"),
-            ("contact_force", result.contact_force, "N", "normal contact force"),
-        ):
-            ds = g.create_dataset(
+    @property
+    def index(self) -> int:
+        return int(self.attrs["index"])
+
+    @classmethod
+    def from_result(cls, case, result, history: bool = True, describe: bool = True):
+        attrs = dict(result.metrics)
+        attrs["index"] = case.index
+        attrs["swept"] = to_json(case.swept)
+        if describe:
+            attrs["units"] = to_json(METRIC_UNITS)
+            attrs["parameters"] = to_json(resolved_parameters(case.system))
+            attrs["definition"] = to_json(case.definition)
+            attrs["integration"] = to_json(
+                {
+                    "method": "rk4",
+                    "dt": case.dt,
+                    "t_end": case.t_end,
+                    "save_every": case.save_every,
+                    "final_window_start": case.window_start,
+                }
+            )
+        arrays = {}
+        if history:
+            arrays = {
+                "t": result.t,
+                "rotor": result.rotor,
+                "bearing": result.bearing,
+                "contact_force": result.contact_force,
+            }
+        return cls(result.name, attrs, arrays)
+
+    @classmethod
+    def from_group(cls, group: h5py.Group):
+        arrays = {k: group[k][()] for k in HISTORY if k in group}
+        return cls(group.name.rsplit("/", 1)[-1], dict(group.attrs), arrays)
+
+
+def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
+    g = parent.create_group(rec.name)
+    for key, value in rec.attrs.items():
+        g.attrs[key] = value
+    if not rec.arrays:
+        return
+    t = g.create_dataset("t", data=rec.arrays["t"])
+    t.make_scale("t")
+    xy = g.create_dataset("xy", data=np.array([b"x", b"y"]))
+    xy.make_scale("xy")
+    for name, (units, long_name) in HISTORY.items():
+        ds = (
+            t
+            if name == "t"
+            else g.create_dataset(
                 name,
-                data=np.ascontiguousarray(data),
+                data=np.ascontiguousarray(rec.arrays[name]),
                 compression="gzip",
                 compression_opts=4,
                 shuffle=True,
             )
-            ds.attrs["units"] = units
-            ds.attrs["long_name"] = long_name
-            ds.dims[0].attach_scale(t)
-            if data.ndim == 2:
-                ds.dims[1].attach_scale(xy)
-        for key, value in result.metrics.items():
-            g.attrs[key] = value
-        g.attrs["index"] = case.index
-        g.attrs["units"] = _json(METRIC_UNITS)
-        g.attrs["parameters"] = _json(resolved_parameters(case.system))
-        g.attrs["swept"] = _json(case.swept)
-        g.attrs["definition"] = _json(case.definition)
-        g.attrs["integration"] = _json(
-            {
-                "method": "rk4",
-                "dt": case.dt,
-                "t_end": case.t_end,
-                "save_every": case.save_every,
-                "final_window_start": case.window_start,
-            }
         )
+        ds.attrs["units"] = units
+        ds.attrs["long_name"] = long_name
+        if name != "t":
+            ds.dims[0].attach_scale(t)
+            if ds.ndim == 2:
+                ds.dims[1].attach_scale(xy)
 
-    def commit(self) -> None:
-        self.h5.close()
-        os.replace(self.partial, self.path)
-        self.committed = True
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, exc_type, exc, tb):
-        if not self.committed:
-            self.h5.close()
-            self.partial.unlink(missing_ok=True)
-        return False
+def copy_cases(h5: h5py.File, entries) -> None:
+    """Write the cases of ``entries`` (``(batch_file, name)``, in order) under ``/cases``."""
+    cases = h5.create_group("cases", track_order=True)
+    for batch, name in entries:
+        write_record(cases, CaseRecord.from_group(batch["cases"][name]))
 
 
 # --- reading -------------------------------------------------------------------------------
@@ -145,30 +156,34 @@ def open_results(path: str | Path) -> h5py.File:
     return h5
 
 
-def _plain(value):
+def plain(value):
+    """An HDF5 attribute value as plain JSON-able Python (NaN -> None)."""
     if isinstance(value, (np.floating, float)):
         v = float(value)
         return None if math.isnan(v) else v
-    if isinstance(value, np.integer):
-        return int(value)
+    if isinstance(value, (np.integer, np.bool_)):
+        return value.item()
     if isinstance(value, bytes):
         return value.decode()
     return value
 
 
+def record_dict(name: str, attrs, extra: dict | None = None) -> dict:
+    """One case as ``show --json`` prints it."""
+    rec = {"case": name}
+    for key in METRIC_UNITS:
+        if key in attrs:
+            rec[key] = plain(attrs[key])
+    rec["parameters"] = json.loads(attrs.get("swept", "{}"))
+    rec.update(extra or {})
+    return rec
+
+
 def case_records(h5: h5py.File) -> list[dict]:
-    """One dict per case: ``case``, the metrics, and ``parameters`` (swept path -> value)."""
-    records = []
+    """One dict per case of a run file, in study order."""
     groups = sorted(h5["cases"].items(), key=lambda item: int(item[1].attrs.get("index", 0)))
-    for name, g in groups:
-        rec = {"case": name}
-        for key in METRIC_UNITS:
-            if key in g.attrs:
-                rec[key] = _plain(g.attrs[key])
-        rec["parameters"] = json.loads(g.attrs.get("swept", "{}"))
-        records.append(rec)
-    return records
+    return [record_dict(name, g.attrs) for name, g in groups]
 
 
 def file_info(h5: h5py.File) -> dict:
-    return {k: _plain(v) for k, v in h5.attrs.items() if k != "study_yaml"}
+    return {k: plain(v) for k, v in h5.attrs.items() if k != "study_yaml"}

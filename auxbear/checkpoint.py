@@ -1,0 +1,204 @@
+"""Crash-safe collection of results: completed batches on disk, a lock, resume.
+
+HDF5 has no journal, so a file being written when the process dies may be unreadable. The
+parent therefore never writes the results file while cases run. It collects results in
+``<out>.parts/``:
+
+- ``manifest.json``: the identity (hash) of the study that owns the directory;
+- ``batch-NNNNNN.h5``: completed cases, each batch written as ``.tmp`` and renamed into
+  place when closed, so a batch that exists is complete;
+- ``<out>.lock`` (beside the output): an ``flock`` held while running; the kernel releases
+  it when the process dies, however it dies.
+
+Killed at any moment, a run loses at most the cases not yet in a batch. ``--resume`` reads
+the batches, skips their cases, and finishes; the final file is assembled from the batches
+(in case order) into ``<out>.partial`` and renamed into place, then the parts are removed.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import shutil
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import h5py
+
+from auxbear.errors import StudyError
+
+FLUSH_CASES = 64  # a batch holds at most this many cases ...
+FLUSH_SECONDS = 2.0  # ... or what completed within this many seconds
+
+
+class ResultSink:
+    """Owns ``<out>``'s lock and parts directory for one run (or map)."""
+
+    def __init__(
+        self,
+        out: Path,
+        identity: str,
+        *,
+        resume: bool,
+        force: bool,
+        write_case: Callable[[h5py.Group, object], None],
+    ):
+        self.out = Path(out)
+        self.identity = identity
+        self.write_case = write_case
+        if not self.out.parent.exists():
+            raise StudyError(f"{self.out.parent}: output directory does not exist; create it")
+        self.parts = self.out.with_name(self.out.name + ".parts")
+        self.partial = self.out.with_name(self.out.name + ".partial")
+        self._lock(self.out.with_name(self.out.name + ".lock"))
+        self._prepare(resume, force)
+        self.pending: list = []
+        self.last_flush = time.monotonic()
+        self.n_batches = len(self.batch_files())
+
+    # --- set-up -----------------------------------------------------------------------
+    def _lock(self, path: Path) -> None:
+        try:
+            self.lock_file = open(path, "a+")  # noqa: SIM115 - held for the sink's lifetime
+        except OSError as e:
+            raise StudyError(f"{path}: cannot create the lock file ({e})") from None
+        try:
+            fcntl.flock(self.lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.lock_file.seek(0)
+            holder = self.lock_file.read().strip() or "another process"
+            self.lock_file.close()
+            raise StudyError(
+                f"{self.out}: another auxbear run ({holder}) is writing this output; wait for "
+                "it or choose another -o"
+            ) from None
+        self.lock_file.seek(0)
+        self.lock_file.truncate()
+        self.lock_file.write(f"pid {os.getpid()}")
+        self.lock_file.flush()
+
+    def _prepare(self, resume: bool, force: bool) -> None:
+        manifest = self.parts / "manifest.json"
+        if force:
+            shutil.rmtree(self.parts, ignore_errors=True)
+            self.partial.unlink(missing_ok=True)
+        elif self.out.exists() and not self.parts.exists():
+            if resume and self._output_identity() == self.identity:
+                raise AlreadyComplete(self.out)
+            if resume:
+                raise StudyError(
+                    f"{self.out}: exists and was written by a different study definition; "
+                    "it cannot be resumed (use another -o, or --force to overwrite)"
+                )
+            raise StudyError(f"{self.out}: output exists; choose another -o, --resume, or --force")
+        elif self.parts.exists():
+            if not resume:
+                raise StudyError(
+                    f"{self.out}: an interrupted run left {self.parts.name}; pass --resume to "
+                    "finish it or --force to start over"
+                )
+            try:
+                owner = json.loads(manifest.read_text())["identity"]
+            except (OSError, ValueError, KeyError):
+                owner = None
+            if owner != self.identity:
+                raise StudyError(
+                    f"{self.out}: the interrupted run in {self.parts.name} belongs to a different "
+                    "study definition; it cannot be resumed (use --force to start over)"
+                )
+        self.parts.mkdir(exist_ok=True)
+        if not manifest.exists():
+            tmp = manifest.with_suffix(".tmp")
+            tmp.write_text(json.dumps({"identity": self.identity}))
+            os.replace(tmp, manifest)
+        for stale in self.parts.glob("*.tmp"):
+            stale.unlink()  # a batch that was being written when the run died
+
+    def _output_identity(self) -> str | None:
+        try:
+            with h5py.File(self.out, "r") as h5:
+                return h5.attrs.get("identity")
+        except OSError:
+            return None
+
+    # --- batches --------------------------------------------------------------------------
+    def batch_files(self) -> list[Path]:
+        return sorted(self.parts.glob("batch-*.h5"))
+
+    def done(self) -> dict[str, dict]:
+        """Cases already in completed batches: name -> attrs (the case's metrics etc.)."""
+        out = {}
+        for path in self.batch_files():
+            try:
+                with h5py.File(path, "r") as h5:
+                    for name, g in h5["cases"].items():
+                        out[name] = dict(g.attrs)
+            except (OSError, KeyError):
+                path.unlink()  # cannot happen for a renamed batch; be safe if it does
+        return out
+
+    def add(self, item) -> None:
+        self.pending.append(item)
+        if len(self.pending) >= FLUSH_CASES or time.monotonic() - self.last_flush >= FLUSH_SECONDS:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.pending:
+            return
+        final = self.parts / f"batch-{self.n_batches:06d}.h5"
+        tmp = final.with_suffix(".h5.tmp")
+        with h5py.File(tmp, "w") as h5:
+            cases = h5.create_group("cases")
+            for item in self.pending:
+                self.write_case(cases, item)
+        os.replace(tmp, final)
+        self.n_batches += 1
+        self.pending = []
+        self.last_flush = time.monotonic()
+
+    # --- the end -----------------------------------------------------------------------------
+    def finish(
+        self, assemble: Callable[[h5py.File, list[tuple[h5py.File, str]]], None], root_attrs: dict
+    ) -> Path:
+        """Assemble the batches into the final file with ``assemble(h5, [(batch, name)...])``."""
+        self.flush()
+        files = [h5py.File(p, "r") for p in self.batch_files()]
+        try:
+            entries = [(f, name) for f in files for name in f["cases"]]
+            entries.sort(key=lambda e: int(e[0]["cases"][e[1]].attrs["index"]))
+            with h5py.File(self.partial, "w") as h5:
+                for key, value in root_attrs.items():
+                    h5.attrs[key] = value
+                h5.attrs["identity"] = self.identity
+                assemble(h5, entries)
+        finally:
+            for f in files:
+                f.close()
+        os.replace(self.partial, self.out)
+        shutil.rmtree(self.parts, ignore_errors=True)
+        Path(self.lock_file.name).unlink(missing_ok=True)
+        return self.out
+
+    def close(self) -> None:
+        """Keep completed work on the way out (Ctrl-C, errors): write what is pending."""
+        try:
+            self.flush()
+        finally:
+            self.lock_file.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        self.close()
+        return False
+
+
+class AlreadyComplete(Exception):
+    """``--resume`` on an output that a finished run of the same study already wrote."""
+
+    def __init__(self, path: Path):
+        super().__init__(f"{path}: already complete; nothing to resume")
+        self.path = path
