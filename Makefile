@@ -22,15 +22,39 @@ $(RUNS)/%.h5: studies/%.yaml $(STAMP) auxbear/*.py auxbear/kernel/*.py
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) run $< -o $@ --force -j 2
 
-figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5
+MAPS_DEPS := $(STAMP) auxbear/*.py auxbear/kernel/*.py
+
+# Basin of attraction over the disturbance of eq. 15 (beta x V), Table 1 system.
+$(RUNS)/map-beta-v.h5: $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --beta-range -180:175:72 --v-range 0.05:0.5:10 -o $@ --force -j 2
+
+# Sensitivity: where persistent rub exists against mount damping (V = 0.3 m/s).
+$(RUNS)/map-damping-beta.h5: $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --axis initial.beta_deg=-180:175:72 --axis mount.damping=2500:20000:8 -o $@ --force -j 2
+
+# Which actuation phases recover the Figure 4 rub (Figures 7 and 8 need one).
+$(RUNS)/map-phase.h5: studies/paper-fig7-phase-map-base.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --axis actuation.phase_deg=-180:170:36 --axis actuation.start=0,0.01,0.05 --refine 0 -o $@ --force -j 2
+
+figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
+         $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5
 	@mkdir -p $(FIGS)
 	$(AUXBEAR) figure 3 $(RUNS)/paper-fig3.h5 -o $(FIGS)/fig3.png
 	$(AUXBEAR) figure 4 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig4.png
 	$(AUXBEAR) figure 5 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig5.png
 	$(AUXBEAR) figure 6 $(RUNS)/paper-fig6.h5 -o $(FIGS)/fig6.png
+	$(AUXBEAR) figure 7 $(RUNS)/paper-fig7.h5 -o $(FIGS)/fig7.png
+	$(AUXBEAR) figure 8 $(RUNS)/paper-fig7.h5 -o $(FIGS)/fig8.png
+	$(AUXBEAR) basin $(RUNS)/map-beta-v.h5 -o $(FIGS)/map-beta-v.png
+	$(AUXBEAR) basin $(RUNS)/map-damping-beta.h5 -o $(FIGS)/map-damping-beta.png
+	$(AUXBEAR) basin $(RUNS)/map-phase.h5 -o $(FIGS)/fig7-phase-map.png
 	$(AUXBEAR) show $(RUNS)/paper-fig3.h5
 	$(AUXBEAR) show $(RUNS)/paper-fig4.h5
 	$(AUXBEAR) show $(RUNS)/paper-fig6.h5
+	$(AUXBEAR) show $(RUNS)/paper-fig7.h5
 
 test: $(STAMP)
 	$(BIN)/pytest -q

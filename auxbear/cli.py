@@ -70,6 +70,62 @@ def run(
     _guard(go)
 
 
+@app.command("map")
+def map_(
+    beta_range: Optional[str] = typer.Option(
+        None, "--beta-range", help="initial.beta_deg axis, start:stop:num [deg]"
+    ),
+    v_range: Optional[str] = typer.Option(
+        None, "--v-range", help="initial.V axis, start:stop:num [m/s]"
+    ),
+    axis: Optional[list[str]] = typer.Option(
+        None, "--axis", help="any study path as an axis: PATH=start:stop:num or PATH=v1,v2"
+    ),
+    base: Optional[Path] = typer.Option(None, "--base", help="base study [Table 1, t_end 0.2 s]"),
+    case: Optional[str] = typer.Option(None, "--case", help="case of the base study [first]"),
+    output: Path = typer.Option(Path("map.h5"), "-o", "--output", help="HDF5 map file"),
+    workers: int = typer.Option(1, "-j", "--workers", min=1, help="worker processes"),
+    refine_levels: int = typer.Option(
+        2,
+        "--refine",
+        min=0,
+        max=8,
+        help="boundary refinement levels: coarse grid every 2**N points, refined where classes disagree; 0 = full grid",
+    ),
+    keep_histories: bool = typer.Option(False, "--keep-histories", help="store every trajectory"),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
+    resume: bool = typer.Option(False, "--resume", help="finish an interrupted map"),
+    quiet: bool = typer.Option(False, "-q", "--quiet", help="no progress bar"),
+):
+    """Basin-of-attraction map over one or two study parameters (beta x V by default)."""
+
+    def go():
+        from auxbear.maps import Axis, parse_axis, parse_values
+        from auxbear.pipeline import run_map
+
+        axes = []
+        if beta_range is not None:
+            axes.append(Axis("initial.beta_deg", parse_values(beta_range, "--beta-range")))
+        if v_range is not None:
+            axes.append(Axis("initial.V", parse_values(v_range, "--v-range")))
+        axes += [parse_axis(spec) for spec in axis or []]
+        out = run_map(
+            axes,
+            output,
+            base=base,
+            case_name=case,
+            workers=workers,
+            refine_levels=refine_levels,
+            keep_histories=keep_histories,
+            force=force,
+            resume=resume,
+            progress=not quiet,
+        )
+        typer.echo(f"wrote {out}", err=True)
+
+    _guard(go)
+
+
 @app.command()
 def show(
     results: Path = typer.Argument(..., help="HDF5 results file"),
@@ -103,7 +159,7 @@ def report(
 
 @app.command()
 def figure(
-    number: int = typer.Argument(..., help="paper figure: 3, 4, 5 or 6"),
+    number: int = typer.Argument(..., help="paper figure: 3 to 8"),
     results: Path = typer.Argument(..., help="HDF5 run file of that figure's study"),
     output: Path = typer.Option(..., "-o", "--output", help="PNG file"),
     case: Optional[str] = typer.Option(None, help="case to draw [the first]"),
@@ -114,6 +170,22 @@ def figure(
         from auxbear.report.figures import paper_figure
 
         typer.echo(f"wrote {paper_figure(number, results, output, case)}", err=True)
+
+    _guard(go)
+
+
+@app.command()
+def basin(
+    results: Path = typer.Argument(..., help="HDF5 map file"),
+    output: Path = typer.Option(..., "-o", "--output", help="PNG file"),
+    title: Optional[str] = typer.Option(None, help="figure title"),
+):
+    """Draw a map file's basin of attraction (classes coloured) and class fractions."""
+
+    def go():
+        from auxbear.report.basin import basin_figure
+
+        typer.echo(f"wrote {basin_figure(results, output, title)}", err=True)
 
     _guard(go)
 

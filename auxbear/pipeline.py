@@ -6,11 +6,13 @@ import hashlib
 import json
 from pathlib import Path
 
+import numpy as np
+
 import auxbear
 from auxbear.checkpoint import AlreadyComplete, ResultSink
 from auxbear.errors import StudyError
 from auxbear.provenance import provenance
-from auxbear.runner import iterate_with_progress, run_cases
+from auxbear.runner import CaseRunner, ProgressReporter, iterate_with_progress, run_cases
 from auxbear.store import CaseRecord, copy_cases, write_record
 from auxbear.study import load_study
 
@@ -73,3 +75,145 @@ def run_study(
                 f"{sink.parts}; rerun with --resume to finish"
             ) from None
         return sink.finish(copy_cases, root)
+
+
+# --- maps ------------------------------------------------------------------------------------
+DEFAULT_MAP_BASE = """\
+name: map
+description: "Table 1 system, eq. 15 initial conditions (built-in base of auxbear map)"
+system: paper-table1
+integration: {method: rk4, dt: 2.0e-6, t_end: 0.2, save_every: 5}
+cases:
+  - name: map
+    initial: {V: 0.3, beta_deg: 135}
+"""
+
+
+def run_map(
+    axes,
+    output,
+    base=None,
+    case_name=None,
+    workers=1,
+    refine_levels=0,
+    keep_histories=False,
+    force=False,
+    resume=False,
+    progress=True,
+) -> Path:
+    import dataclasses
+
+    from auxbear.maps import check_axes, flat_index, refine, shape_of
+    from auxbear.mapstore import cell_name, write_map
+    from auxbear.study import load_study_text, resolve_case, set_path
+
+    check_axes(axes)
+    loaded = load_study(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
+    raw_cases = loaded.raw["cases"]
+    names = [c["name"] for c in raw_cases]
+    if case_name is None:
+        k = 0
+    elif case_name in names:
+        k = names.index(case_name)
+    else:
+        raise StudyError(f"--case {case_name}: no such case in the base study; cases: {names}")
+    base_raw = raw_cases[k]
+    shape = shape_of(axes)
+    paths = [a.path for a in axes]
+
+    def case_at(idx):
+        raw = json.loads(json.dumps(base_raw))
+        values = tuple(a.values[i] for a, i in zip(axes, idx, strict=True))
+        for p, v in zip(paths, values, strict=True):
+            set_path(raw, p, v)
+        raw["name"] = cell_name(base_raw["name"], axes, idx)
+        case = resolve_case(
+            loaded.study, raw, loaded.source, f"cases[{k}]", dict(zip(paths, values, strict=True))
+        )
+        case = dataclasses.replace(case, index=flat_index(idx, shape))
+        if not keep_histories:  # two saved rows: the kernel needs somewhere to write
+            case = dataclasses.replace(case, save_every=case.n_steps)
+        return case
+
+    # Validate every point before anything runs (a bad value fails in the first second).
+    grid = {idx: case_at(idx) for idx in np.ndindex(*shape)}
+    out = Path(output)
+    axes_json = [{"path": a.path, "values": list(a.values)} for a in axes]
+    ident = identity(
+        "map",
+        loaded.raw,
+        {
+            "axes": axes_json,
+            "case": base_raw["name"],
+            "refine": refine_levels,
+            "histories": keep_histories,
+        },
+    )
+    root = {
+        "file_kind": "map",
+        "study_name": loaded.study.name,
+        "study_yaml": loaded.text,
+        "base_case": base_raw["name"],
+        "axes": json.dumps(axes_json),
+        "refine_levels": refine_levels,
+        "grid_count": len(grid),
+        **provenance(),
+    }
+
+    def describe(case, result):
+        return CaseRecord.from_result(case, result, history=keep_histories, describe=keep_histories)
+
+    try:
+        sink = ResultSink(out, ident, resume=resume, force=force, write_case=write_record)
+    except AlreadyComplete as done:
+        print(f"{done}")
+        return out
+    with (
+        sink,
+        CaseRunner(workers) as runner,
+        ProgressReporter(0, loaded.study.name, enabled=progress) as bar,
+    ):
+        done = {int(a["index"]): a for a in sink.done().values()}
+        by_flat = {flat_index(idx, shape): idx for idx in grid}
+        records = {by_flat[i]: a for i, a in done.items()}
+        planned = 0
+
+        def simulate_points(points):
+            nonlocal planned
+            planned += len(points)
+            bar.set_total(planned)
+            todo = []
+            for p in points:
+                if p in records:
+                    bar.advance()
+                else:
+                    todo.append(grid[p])
+            for case, result in runner.run(todo):
+                idx = by_flat[case.index]
+                rec = describe(case, result)
+                records[idx] = rec.attrs
+                sink.add(rec)
+                bar.advance()
+            return {p: f"{records[p]['outcome']}|{records[p]['whirl']}" for p in points}
+
+        try:
+            labels, simulated = refine(shape, refine_levels, simulate_points)
+        except KeyboardInterrupt:
+            sink.flush()
+            raise Interrupted(
+                f"interrupted; {len(records)} trajectories are saved in {sink.parts}; rerun "
+                "with --resume to finish"
+            ) from None
+        cells = {idx: tuple(lbl.split("|")) for idx, lbl in labels.items()}
+        root["simulated_count"] = len(simulated)
+
+        def assemble(h5, entries):
+            write_map(
+                h5,
+                axes,
+                cells,
+                {i: records[i] for i in simulated},
+                entries if keep_histories else [],
+            )
+
+        return sink.finish(assemble, root)

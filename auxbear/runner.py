@@ -2,13 +2,14 @@
 
 Workers only simulate; results come back to the one parent process that writes HDF5. Each
 case is deterministic and independent, so results are identical for any worker count.
-Workers start with ``spawn`` (no inherited HDF5 or Numba state) and load the compiled
-kernel from Numba's cache.
+Workers start with ``spawn`` (no inherited HDF5 or Numba state), ignore Ctrl-C (the parent
+saves what is done) and load the compiled kernel from Numba's cache once each.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import time
 from collections.abc import Iterable, Iterator
 
 from auxbear.simulate import CaseResult, simulate
@@ -20,63 +21,100 @@ def _work(case: ResolvedCase) -> tuple[ResolvedCase, CaseResult]:
 
 
 def _worker_init() -> None:
-    """Leave Ctrl-C to the parent (which saves what is done), and load the kernel once."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     import auxbear.kernel.rk4  # noqa: F401
 
 
-def run_cases(
-    cases: list[ResolvedCase], workers: int = 1
-) -> Iterator[tuple[ResolvedCase, CaseResult]]:
-    """Yield ``(case, result)`` as cases finish (completion order when ``workers > 1``)."""
-    if workers <= 1 or len(cases) <= 1:
-        for case in cases:
-            yield _work(case)
-        return
-    ctx = multiprocessing.get_context("spawn")
-    chunksize = max(1, len(cases) // (workers * 16))
-    with ctx.Pool(min(workers, len(cases)), initializer=_worker_init) as pool:
-        yield from pool.imap_unordered(_work, cases, chunksize=chunksize)
+class CaseRunner:
+    """A pool kept open across several batches of cases (e.g. a map's refinement levels)."""
+
+    def __init__(self, workers: int = 1):
+        self.workers = workers
+        self.pool = None
+
+    def __enter__(self):
+        if self.workers > 1:
+            ctx = multiprocessing.get_context("spawn")
+            self.pool = ctx.Pool(self.workers, initializer=_worker_init)
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if self.pool is not None:
+            if exc_type is None:
+                self.pool.close()
+            else:
+                self.pool.terminate()
+            self.pool.join()
+        return False
+
+    def run(self, cases: list[ResolvedCase]) -> Iterator[tuple[ResolvedCase, CaseResult]]:
+        """Yield ``(case, result)`` as cases finish (completion order with a pool)."""
+        if self.pool is None or len(cases) <= 1:
+            for case in cases:
+                yield _work(case)
+            return
+        chunksize = max(1, min(8, len(cases) // (self.workers * 16)))
+        yield from self.pool.imap_unordered(_work, cases, chunksize=chunksize)
 
 
-def progress_bar(total: int, description: str, enabled: bool = True):
-    """A rich progress bar on stderr: count, rate, elapsed and remaining time."""
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
+def run_cases(cases: list[ResolvedCase], workers: int = 1):
+    """Yield ``(case, result)`` for every case, with a pool of ``workers`` processes."""
+    with CaseRunner(workers) as runner:
+        yield from runner.run(cases)
 
-    return Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("{task.fields[rate]}"),
-        TimeElapsedColumn(),
-        TextColumn("eta"),
-        TimeRemainingColumn(),
-        console=Console(stderr=True),
-        disable=not enabled,
-        transient=False,
-    )
+
+class ProgressReporter:
+    """A rich progress bar on stderr: count, trajectories per second, elapsed, remaining."""
+
+    def __init__(self, total: int, description: str, enabled: bool = True, completed: int = 0):
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+
+        self.bar = Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[rate]}"),
+            TimeElapsedColumn(),
+            TextColumn("eta"),
+            TimeRemainingColumn(),
+            console=Console(stderr=True),
+            disable=not enabled,
+        )
+        self.task = self.bar.add_task(description, total=total, completed=completed, rate="")
+        self.start = time.perf_counter()
+        self.count = 0
+
+    def __enter__(self):
+        self.bar.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        return self.bar.__exit__(*exc)
+
+    def advance(self) -> None:
+        self.count += 1
+        rate = self.count / max(time.perf_counter() - self.start, 1e-9)
+        self.bar.update(self.task, advance=1, rate=f"{rate:.1f} traj/s")
+
+    def set_total(self, total: int) -> None:
+        self.bar.update(self.task, total=total)
 
 
 def iterate_with_progress(
     results: Iterable, total: int, description: str, enabled: bool = True, completed: int = 0
 ) -> Iterator:
     """Yield from ``results`` while showing progress; ``completed`` were done before."""
-    import time
-
-    start = time.perf_counter()
-    with progress_bar(total, description, enabled) as bar:
-        task = bar.add_task(description, total=total, completed=completed, rate="")
-        for i, item in enumerate(results, 1):
-            rate = i / max(time.perf_counter() - start, 1e-9)
-            bar.update(task, advance=1, rate=f"{rate:.1f} traj/s")
+    with ProgressReporter(total, description, enabled, completed) as progress:
+        for item in results:
+            progress.advance()
             yield item

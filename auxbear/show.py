@@ -28,10 +28,29 @@ def _fmt(value, fmt):
     return fmt.format(value)
 
 
+def _fractions(h5) -> dict:
+    g = h5["map"]
+    names = [n.decode() for n in g["class_name"][()]]
+    return dict(
+        zip(
+            names,
+            zip(g["class_fraction"][()], g["class_fraction_stderr"][()], strict=True),
+            strict=True,
+        )
+    )
+
+
 def show_results(path, as_json: bool = False) -> None:
     with open_results(path) as h5:
-        records = case_records(h5)
         info = file_info(h5)
+        if info.get("file_kind") == "map":
+            from auxbear.mapstore import map_records
+
+            records = map_records(h5)
+            fractions = _fractions(h5)
+        else:
+            records = case_records(h5)
+            fractions = None
     if as_json:
         print(json.dumps(records, indent=2))
         return
@@ -52,6 +71,13 @@ def show_results(path, as_json: bool = False) -> None:
         f"written {info.get('created_utc')}"
     )
     diverged = [r for r in records if r.get("outcome") == "diverged"]
+    if fractions:
+        console.print(
+            f"{info.get('simulated_count')} of {info.get('grid_count')} grid points simulated "
+            f"(refinement levels {info.get('refine_levels')})"
+        )
+        for name, (p, err) in fractions.items():
+            console.print(f"  {name:15s} {p:7.3f} +- {err:.3f}")
     for r in diverged:
         console.print(
             escape(

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -40,8 +41,8 @@ class Trace:
 
 def load_traces(path) -> list[Trace]:
     with open_results(path) as h5:
-        if h5.attrs.get("file_kind") != "run":
-            raise StudyError(f"{path}: not a run file (figures need trajectories)")
+        if "cases" not in h5 or not len(h5["cases"]):
+            raise StudyError(f"{path}: holds no trajectories (a map run without --keep-histories)")
         groups = sorted(h5["cases"].items(), key=lambda kv: int(kv[1].attrs.get("index", 0)))
         out = []
         for name, g in groups:
@@ -116,6 +117,7 @@ def force_panel(ax, tr: Trace, title="(b) contact force") -> None:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("$f_c$ [N]")
     ax.set_xlim(tr.t[0], tr.t[-1])
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(5))
     ax.set_ylim(bottom=0)
     ax.set_title(title, fontsize=10)
 
@@ -130,7 +132,7 @@ def _save(fig, path: Path) -> Path:
 
 
 def paper_figure(number: int, results, output, case: str | None = None) -> Path:
-    """Figure ``number`` (3-6) of the paper in its layout, from a run of its study."""
+    """Figure ``number`` (3-8) of the paper in its layout, from a run of its study."""
     traces = load_traces(results)
     if number in (3, 4):
         tr = _pick(traces, case)
@@ -156,16 +158,41 @@ def paper_figure(number: int, results, output, case: str | None = None) -> Path:
             force_panel(ax, tr, f"({tag}) {tr.name}: {tr.outcome}")
             ax.set_ylim(0, top)
         fig.suptitle("Figure 6: contact force, mount damping raised to 17500 N s/m", fontsize=11)
+    elif number in (7, 8):
+        if len(traces) < 3:
+            raise StudyError(f"{results}: Figure {number} needs three cases (three start delays)")
+        fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), layout="constrained")
+        top = 1.05 * max(float(np.max(tr.force)) for tr in traces[:3])
+        for ax, tr, tag in zip(axes, traces[:3], "abc", strict=True):
+            if number == 7:
+                bearing_panel(ax, tr, f"({tag}) {tr.name}")
+            else:
+                force_panel(ax, tr, f"({tag}) {tr.name}: {tr.outcome}")
+                ax.set_ylim(0, top)
+        what = "bearing deflection" if number == 7 else "contact force"
+        fig.suptitle(
+            f"Figure {number}: {what} with actuated forward synchronous bearing motion", fontsize=11
+        )
     else:
-        raise StudyError(f"no layout for figure {number}; use 3, 4, 5 or 6")
+        raise StudyError(f"no layout for figure {number}; use 3 to 8")
     return _save(fig, output)
 
 
 def report_run(results, outdir) -> list[Path]:
-    """One PNG per case with the paper's four panels."""
+    """Figures for any results file: per case the paper's four panels (run files, and map
+    files with histories), and for map files the basin map with class fractions."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     paths = []
+    with open_results(results) as h5:
+        kind = h5.attrs["file_kind"]
+        has_cases = "cases" in h5 and len(h5["cases"]) > 0
+    if kind == "map":
+        from auxbear.report.basin import basin_figure
+
+        paths.append(basin_figure(results, outdir / f"{Path(results).stem}-basin.png"))
+        if not has_cases:
+            return paths
     for tr in load_traces(results):
         fig, axes = plt.subplots(2, 2, figsize=(9, 8.5), layout="constrained")
         orbit_panels(axes[0], tr)

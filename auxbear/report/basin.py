@@ -1,0 +1,115 @@
+"""Basin-of-attraction map figures from map files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
+from matplotlib.patches import Patch  # noqa: E402
+
+from auxbear.classify import CLASSES  # noqa: E402
+from auxbear.errors import StudyError  # noqa: E402
+from auxbear.store import open_results  # noqa: E402
+
+COLOURS = {
+    "no_contact": "#a6cee3",
+    "recovered": "#1f78b4",
+    "persistent_rub": "#e31a1c",
+    "intermittent": "#ff7f00",
+    "unresolved": "#bdbdbd",
+    "diverged": "#000000",
+}
+AXIS_LABELS = {
+    "initial.beta_deg": r"$\beta$ [deg]",
+    "initial.V": "V [m/s]",
+    "mount.damping": "$c_b$ [N s/m]",
+    "mount.stiffness": "$k_b$ [N/m]",
+    "actuation.phase_deg": r"actuation phase $\phi_b$ [deg]",
+    "actuation.start": "actuation start [s]",
+    "magnetic_bearing.w_I": "$w_I$ [rad/s]",
+}
+PAPER_POINTS = [(-135.0, 0.3, "Fig. 3"), (135.0, 0.3, "Fig. 4")]
+
+
+def _edges(v: np.ndarray) -> np.ndarray:
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def basin_figure(path, output, title: str | None = None) -> Path:
+    with open_results(path) as h5:
+        if h5.attrs["file_kind"] != "map":
+            raise StudyError(f"{path}: not a map file (auxbear map writes them)")
+        axes = json.loads(h5.attrs["axes"])
+        g = h5["map"]
+        cls = g["class"][()]
+        whirl = g["whirl"][()]
+        sim = g["simulated"][()].astype(bool)
+        frac = g["class_fraction"][()]
+        err = g["class_fraction_stderr"][()]
+        info = dict(h5.attrs)
+    cmap = ListedColormap([COLOURS[c] for c in CLASSES])
+    norm = BoundaryNorm(np.arange(len(CLASSES) + 1) - 0.5, len(CLASSES))
+    fig, (ax, axf) = plt.subplots(
+        1, 2, figsize=(12, 4.8), layout="constrained", gridspec_kw={"width_ratios": [3, 1]}
+    )
+    x = np.array(axes[0]["values"])
+    if len(axes) == 2:
+        y = np.array(axes[1]["values"])
+        ax.pcolormesh(_edges(x), _edges(y), cls.T, cmap=cmap, norm=norm)
+        back = (whirl == 2) & (cls == CLASSES.index("persistent_rub"))
+        if back.any():
+            xi, yi = np.nonzero(back)
+            ax.plot(x[xi], y[yi], "x", color="w", ms=4, label="backward whirl")
+        xs, ys = np.nonzero(sim)
+        ax.plot(x[xs], y[ys], ".", color="k", ms=1.5, alpha=0.5)
+        ax.set_ylabel(AXIS_LABELS.get(axes[1]["path"], axes[1]["path"]))
+        if [a["path"] for a in axes] == ["initial.beta_deg", "initial.V"]:
+            for bx, vy, name in PAPER_POINTS:
+                ax.plot(bx, vy, marker="*", ms=14, mfc="yellow", mec="k")
+                ax.annotate(
+                    name,
+                    (bx, vy),
+                    xytext=(6, 6),
+                    textcoords="offset points",
+                    fontsize=9,
+                    color="k",
+                    bbox={"boxstyle": "round,pad=0.2", "fc": "w", "alpha": 0.8},
+                )
+    else:
+        ax.pcolormesh(_edges(x), [0, 1], cls[None, :], cmap=cmap, norm=norm)
+        ax.set_yticks([])
+    ax.set_xlabel(AXIS_LABELS.get(axes[0]["path"], axes[0]["path"]))
+    ax.set_title(
+        title
+        or f"{info.get('study_name')}: contact modes "
+        f"({info.get('simulated_count')} of {info.get('grid_count')} simulated, "
+        "dots)",
+        fontsize=10,
+    )
+    handles = [Patch(color=COLOURS[c], label=c) for c in CLASSES]
+    ax.legend(
+        handles=handles,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.13),
+        ncol=6,
+        fontsize=8,
+        frameon=False,
+    )
+    axf.barh(range(len(CLASSES)), frac, xerr=err, color=[COLOURS[c] for c in CLASSES])
+    axf.set_yticks(range(len(CLASSES)), CLASSES, fontsize=8)
+    axf.invert_yaxis()
+    axf.set_xlim(0, 1)
+    axf.set_xlabel("fraction of the map (± std. error)")
+    path_out = Path(output)
+    fig.savefig(path_out, dpi=110)
+    plt.close(fig)
+    return path_out

@@ -1,0 +1,205 @@
+"""Maps: axis syntax, the refinement planner, and small real maps (paper points, workers,
+refined against full)."""
+
+import json
+import subprocess
+import sys
+
+import h5py
+import numpy as np
+import pytest
+
+from auxbear.errors import StudyError
+from auxbear.maps import Axis, class_fractions, parse_axis, parse_values, refine
+
+
+def test_range_syntax_includes_both_ends():
+    assert parse_values("-180:175:72", "x")[0] == -180.0
+    assert parse_values("-180:175:72", "x")[-1] == 175.0
+    assert len(parse_values("-180:175:72", "x")) == 72
+    assert parse_values("0.05:0.5:10", "x")[1] == pytest.approx(0.1)
+    assert parse_values("1,2.5,4", "x") == (1.0, 2.5, 4.0)
+    assert parse_axis("mount.damping=2500:20000:8") == Axis(
+        "mount.damping", tuple(np.linspace(2500, 20000, 8))
+    )
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ("initial.beta_deg=1:2", "not a range"),
+        ("initial.beta_deg=1:2:0", "not a range"),
+        ("initial.beta_deg=a,b", "not a range"),
+        ("beta=1:2:3", "must be initial.<key>"),
+        ("initial.beta_deg", "PATH=start:stop:num"),
+    ],
+)
+def test_bad_axis_is_a_clean_error(spec, message):
+    with pytest.raises(StudyError, match=message):
+        parse_axis(spec)
+
+
+def disk_labels(shape):
+    """A known basin: a disk of one class in a field of another, plus a thin band."""
+    labels = {}
+    for idx in np.ndindex(*shape):
+        i, j = idx
+        inside = (i - 20) ** 2 + ((j - 8) * 2.0) ** 2 < 120
+        band = 40 <= i <= 44
+        labels[idx] = "rub" if inside else ("band" if band else "free")
+    return labels
+
+
+@pytest.mark.parametrize("levels", [0, 1, 2, 3])
+def test_refinement_reproduces_the_full_grid_with_fewer_simulations(levels):
+    shape = (57, 17)
+    truth = disk_labels(shape)
+    calls = []
+
+    def sim(points):
+        calls.append(len(points))
+        return {p: truth[p] for p in points}
+
+    labels, simulated = refine(shape, levels, sim)
+    assert labels == truth
+    assert sum(calls) == len(simulated)  # nothing simulated twice
+    if levels == 0:
+        assert len(simulated) == 57 * 17
+    else:
+        assert len(simulated) < 0.7 * 57 * 17
+
+
+def test_refinement_in_one_dimension():
+    truth = {(i,): ("a" if 10 <= i <= 30 else "b") for i in range(50)}
+    labels, simulated = refine((50,), 3, lambda pts: {p: truth[p] for p in pts})
+    assert labels == truth and len(simulated) < 30
+
+
+def test_class_fractions_and_standard_error():
+    p, err = class_fractions(["a"] * 30 + ["b"] * 10, ("a", "b", "c"))
+    np.testing.assert_allclose(p, [0.75, 0.25, 0.0])
+    np.testing.assert_allclose(err, np.sqrt(p * (1 - p) / 40))
+
+
+def auxbear(*args, check=True):
+    proc = subprocess.run(
+        [sys.executable, "-m", "auxbear", *map(str, args)], capture_output=True, text=True
+    )
+    if check and proc.returncode != 0:
+        raise AssertionError(proc.stderr)
+    return proc
+
+
+@pytest.mark.slow
+def test_small_map_classifies_the_paper_points_for_1_and_2_workers(tmp_path):
+    outs = []
+    for j in (1, 2):
+        out = tmp_path / f"m{j}.h5"
+        auxbear(
+            "map", "--beta-range", "-135:135:2", "--v-range", "0.3:0.3:1", "-o", out, "-j", j, "-q"
+        )
+        outs.append(out)
+    recs = [json.loads(auxbear("show", o, "--json").stdout) for o in outs]
+    assert recs[0] == recs[1]
+    by_beta = {r["parameters"]["initial.beta_deg"]: r for r in recs[0]}
+    assert by_beta[-135.0]["outcome"] == "recovered"
+    assert (by_beta[135.0]["outcome"], by_beta[135.0]["whirl"]) == ("persistent_rub", "forward")
+    assert all(r["simulated"] for r in recs[0])
+    with h5py.File(outs[0]) as a, h5py.File(outs[1]) as b:
+        for name in ("class", "whirl", "final_mean_contact_force", "sync_phase_lag_deg"):
+            np.testing.assert_array_equal(a["map"][name][()], b["map"][name][()])
+
+
+@pytest.fixture(scope="module")
+def full_and_refined(tmp_path_factory):
+    d = tmp_path_factory.mktemp("maps")
+    base = d / "base.yaml"
+    base.write_text(
+        "name: quick\nintegration: {dt: 2.0e-6, t_end: 0.12, save_every: 5}\n"
+        "metrics: {final_window: 0.04}\n"
+        "cases:\n  - name: m\n    initial: {V: 0.3, beta_deg: 135}\n"
+    )
+    args = [
+        "--beta-range",
+        "-180:160:18",
+        "--v-range",
+        "0.1:0.5:5",
+        "--base",
+        base,
+        "-q",
+        "-j",
+        "2",
+    ]
+    auxbear("map", *args, "--refine", "0", "-o", d / "full.h5")
+    auxbear("map", *args, "--refine", "2", "-o", d / "refined.h5")
+    return d / "full.h5", d / "refined.h5"
+
+
+@pytest.mark.slow
+def test_refined_and_full_maps_agree(full_and_refined):
+    full, refined = full_and_refined
+    with h5py.File(full) as a, h5py.File(refined) as b:
+        np.testing.assert_array_equal(a["map/class"][()], b["map/class"][()])
+        np.testing.assert_array_equal(a["map/whirl"][()], b["map/whirl"][()])
+        assert b.attrs["simulated_count"] < a.attrs["simulated_count"] == 90
+        sim = b["map/simulated"][()].astype(bool)
+        # simulated cells carry the same metrics as in the full map; filled ones carry none
+        np.testing.assert_array_equal(
+            a["map/final_mean_contact_force"][()][sim], b["map/final_mean_contact_force"][()][sim]
+        )
+        assert np.all(np.isnan(b["map/peak_contact_force"][()][~sim]))
+
+
+@pytest.mark.slow
+def test_map_file_reads_as_xarray_and_shows_every_cell(full_and_refined):
+    xr = pytest.importorskip("xarray")
+    _, refined = full_and_refined
+    ds = xr.open_dataset(refined, engine="h5netcdf", group="map")
+    assert ds["class"].dims == ("initial.beta_deg", "initial.V")
+    assert ds["class"].shape == (18, 5)
+    assert ds["class_fraction"].sum() == pytest.approx(1.0)
+    assert "persistent_rub" in ds["class"].attrs["flag_meanings"]
+    assert ds["trapped_fraction_along_initial.V"].dims == ("initial.V",)
+    ds.close()
+    recs = json.loads(auxbear("show", refined, "--json").stdout)
+    assert len(recs) == 90
+    assert {r["simulated"] for r in recs} == {True, False}
+    filled = next(r for r in recs if not r["simulated"])
+    assert filled["outcome"] and filled["peak_contact_force"] is None
+    assert set(recs[0]["parameters"]) == {"initial.beta_deg", "initial.V"}
+    for key in (
+        "case",
+        "outcome",
+        "peak_contact_force",
+        "final_mean_contact_force",
+        "final_contact_fraction",
+        "sync_amplitude",
+        "sync_phase_lag_deg",
+        "max_bearing_deflection_cr",
+        "last_contact_time",
+    ):
+        assert key in recs[0]
+
+
+@pytest.mark.slow
+def test_map_report_writes_the_basin_figure(full_and_refined, tmp_path):
+    _, refined = full_and_refined
+    auxbear("report", refined, "-o", tmp_path)
+    assert (tmp_path / "refined-basin.png").stat().st_size > 10_000
+
+
+def test_map_rejects_three_axes(tmp_path):
+    proc = auxbear(
+        "map",
+        "--beta-range",
+        "0:1:2",
+        "--v-range",
+        "0.1:0.2:2",
+        "--axis",
+        "mount.damping=2500,5000",
+        "-o",
+        tmp_path / "x.h5",
+        check=False,
+    )
+    assert proc.returncode == 2 and "one or two axes" in proc.stderr
+    assert not (tmp_path / "x.h5").exists()
