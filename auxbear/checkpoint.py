@@ -29,8 +29,10 @@ import h5py
 
 from auxbear.errors import StudyError
 
-FLUSH_CASES = 64  # a batch holds at most this many cases ...
-FLUSH_SECONDS = 2.0  # ... or what completed within this many seconds
+# A batch holds at most FLUSH_CASES cases, or what completed within FLUSH_SECONDS: the most
+# a kill can lose. AUXBEAR_BATCH_CASES overrides the first (the crash tests use 1).
+FLUSH_CASES = int(os.environ.get("AUXBEAR_BATCH_CASES", "64"))
+FLUSH_SECONDS = 2.0
 
 
 class ResultSink:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -119,6 +120,10 @@ def run_map(
         raise StudyError(f"--case {case_name}: no such case in the base study; cases: {names}")
     base_raw = raw_cases[k]
     shape = shape_of(axes)
+    from auxbear.study import MAX_CASES
+
+    if math.prod(shape) > MAX_CASES:
+        raise StudyError(f"the map grid has {math.prod(shape)} points, more than {MAX_CASES}")
     paths = [a.path for a in axes]
 
     def case_at(idx):

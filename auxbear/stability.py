@@ -5,7 +5,7 @@ Per axis the model linearises (friction and saturation ignored) to the 5-state s
 bearing on its mount, and, in contact, a contact spring of the Hertz law's tangent stiffness
 at a reference force. RK4 is stable for an eigenvalue ``lam`` when ``|R(lam dt)| <= 1`` with
 ``R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24``; the limit is the largest dt that keeps every
-eigenvalue inside that region.
+eigenvalue of a decaying (or neutral) mode inside that region.
 """
 
 from __future__ import annotations
@@ -68,6 +68,9 @@ def rk4_step_limit(system: System, mounts: list[tuple[float, float]]) -> StepLim
             for kc in (0.0, k_c)
         ]
     )
+    # A growing mode (an unstable controller, say) is physics, not a step-size question:
+    # the limit is set by the decaying modes, and the trajectory shows what the growth does.
+    eigs = eigs[eigs.real <= 0]
     rate = float(np.max(np.abs(eigs)))
 
     def stable(dt):

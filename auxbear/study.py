@@ -31,7 +31,7 @@ from auxbear.yamlio import parse_yaml, read_yaml
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 Pair = tuple[float, float]
 PARAMETER_SECTIONS = tuple(System.model_fields)
-MOUNT_KEYS = {"mount.damping": "damping", "mount.stiffness": "stiffness"}
+MAX_CASES = 1_000_000  # beyond this, expansion alone would exhaust a laptop's memory
 
 
 class Integration(BaseModel):
@@ -212,6 +212,23 @@ def build_system(overrides: dict, source: str, prefix: str = "parameters") -> Sy
         raise from_validation_error(e, System, source, prefix) from None
 
 
+def check_initial(y0: np.ndarray, system: System, source: str, where: str) -> None:
+    """An initial state must be one the model can start from."""
+    c_m, c_r = system.magnetic_bearing.clearance, system.bearing.clearance
+    if max(abs(y0[L.XR]), abs(y0[L.YR])) >= c_m:
+        raise StudyError(
+            f"{source}: {where}.initial.rotor_position is at or beyond the magnetic bearing "
+            f"clearance c_m = {c_m:g} m; start the rotor inside it"
+        )
+    gap = math.hypot(y0[L.XR] - y0[L.XB], y0[L.YR] - y0[L.YB]) - c_r
+    delta_star = system.hertz().delta_star
+    if gap >= delta_star:
+        raise StudyError(
+            f"{source}: {where}.initial: the rotor starts {gap:.3g} m into the auxiliary bearing, "
+            f"beyond the contact law's limit delta* = {delta_star:.3g} m; start it closer in"
+        )
+
+
 def initial_state(initial: Initial, system: System) -> np.ndarray:
     c_r = system.bearing.clearance
     y0 = np.zeros(L.N_STATE)
@@ -273,10 +290,12 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
     mounts = [(system.mount.damping, system.mount.stiffness)] + [(c, k) for _, c, k in changes]
     integ = study.integration
     n_steps = check_step(integ, system, mounts, source)
+    y0 = initial_state(case.initial, system)
+    check_initial(y0, system, source, where)
     return ResolvedCase(
         name=case.name,
         system=system,
-        y0=initial_state(case.initial, system),
+        y0=y0,
         actuation=actuation_array(case.actuations(), system),
         mount=mount_schedule(system, changes),
         dt=integ.dt,
@@ -342,6 +361,12 @@ def expand(loaded: LoadedStudy, extra_axes: dict[str, list[float]] | None = None
     }
     axes.update(extra_axes or {})
     paths = list(axes)
+    count = len(loaded.raw["cases"]) * math.prod(len(v) for v in axes.values())
+    if count > MAX_CASES:
+        raise StudyError(
+            f"{source}: the study expands to {count} cases, more than {MAX_CASES}; split it, "
+            "or use auxbear map with refinement"
+        )
     out = []
     for i, raw_case in enumerate(loaded.raw["cases"]):
         for values in itertools.product(*(axes[p] for p in paths)):

@@ -34,10 +34,10 @@ def parse_yaml(text: str, source: str):
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "unknown place"
-        problem = (e.problem or e.context or "invalid YAML").strip()
+        problem = " ".join((e.problem or e.context or "invalid YAML").split())
         raise StudyError(f"{source}: YAML syntax error at {where}: {problem}") from None
-    except yaml.YAMLError as e:
-        raise StudyError(f"{source}: YAML error: {e}") from None
+    except yaml.YAMLError as e:  # e.g. a character YAML does not accept
+        raise StudyError(f"{source}: YAML error: {' '.join(str(e).split())}") from None
 
 
 def read_yaml(path: str | Path):
