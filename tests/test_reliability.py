@@ -104,8 +104,12 @@ def test_kill_9_at_random_moments_then_resume_equals_an_uninterrupted_run(refere
 
 
 @pytest.mark.slow
-def test_ctrl_c_keeps_completed_cases_and_resume_finishes(reference, tmp_path):
-    study, ref = reference
+def test_ctrl_c_keeps_completed_cases_and_resume_finishes(tmp_path):
+    # Long enough (24 cases of 0.3 s) that the interrupt always lands mid-run.
+    study = tmp_path / "long.yaml"
+    study.write_text(STUDY.replace("t_end: 0.12", "t_end: 0.3").replace("num: 36", "num: 24"))
+    ref = tmp_path / "ref.h5"
+    subprocess.run(cmd("run", study, "-o", ref, "-q", "-j", "2"), env=ENV, check=True)
     out = tmp_path / "out.h5"
     proc = subprocess.Popen(
         cmd("run", study, "-o", out, "-q", "-j", "2"),
@@ -120,9 +124,7 @@ def test_ctrl_c_keeps_completed_cases_and_resume_finishes(reference, tmp_path):
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    if proc.returncode == 0:
-        pytest.skip("the run finished before the interrupt arrived")
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err
     assert "--resume" in err and len(err.strip().splitlines()) == 1
     assert not out.exists() and list(parts.glob("batch-*.h5"))
     again = subprocess.run(
