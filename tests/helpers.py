@@ -36,3 +36,18 @@ def run_one(body: str, **kw):
 
 def complex_xy(a: np.ndarray) -> np.ndarray:
     return a[:, 0] + 1j * a[:, 1]
+
+
+# The keys `auxbear show --json` must give every object (issue: core, and maps).
+SHOW_JSON_KEYS = (
+    "case",
+    "outcome",
+    "peak_contact_force",
+    "final_mean_contact_force",
+    "final_contact_fraction",
+    "sync_amplitude",
+    "sync_phase_lag_deg",
+    "max_bearing_deflection_cr",
+    "last_contact_time",
+    "parameters",
+)

@@ -11,6 +11,7 @@ import pytest
 
 from auxbear.errors import StudyError
 from auxbear.maps import Axis, class_fractions, parse_axis, parse_values, refine
+from tests.helpers import SHOW_JSON_KEYS
 
 
 def test_range_syntax_includes_both_ends():
@@ -167,18 +168,7 @@ def test_map_file_reads_as_xarray_and_shows_every_cell(full_and_refined):
     filled = next(r for r in recs if not r["simulated"])
     assert filled["outcome"] and filled["peak_contact_force"] is None
     assert set(recs[0]["parameters"]) == {"initial.beta_deg", "initial.V"}
-    for key in (
-        "case",
-        "outcome",
-        "peak_contact_force",
-        "final_mean_contact_force",
-        "final_contact_fraction",
-        "sync_amplitude",
-        "sync_phase_lag_deg",
-        "max_bearing_deflection_cr",
-        "last_contact_time",
-    ):
-        assert key in recs[0]
+    assert set(SHOW_JSON_KEYS) <= set(recs[0])
 
 
 @pytest.mark.slow

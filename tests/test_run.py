@@ -10,6 +10,8 @@ import h5py
 import numpy as np
 import pytest
 
+from tests.helpers import SHOW_JSON_KEYS
+
 STUDY = textwrap.dedent(
     """
     name: small
@@ -131,20 +133,8 @@ def test_show_json_keys(runs):
     _, one, _ = runs
     records = json.loads(auxbear("show", one, "--json").stdout)
     assert [r["case"] for r in records][:2] == ["bounce[beta_deg=135]", "bounce[beta_deg=180]"]
-    keys = {
-        "case",
-        "outcome",
-        "peak_contact_force",
-        "final_mean_contact_force",
-        "final_contact_fraction",
-        "sync_amplitude",
-        "sync_phase_lag_deg",
-        "max_bearing_deflection_cr",
-        "last_contact_time",
-        "parameters",
-    }
     for r in records:
-        assert keys <= set(r)
+        assert set(SHOW_JSON_KEYS) <= set(r)
         assert set(r["parameters"]) == {"initial.beta_deg"}
     table = auxbear("show", one).stdout
     assert "bounce[beta_deg=135]" in table and "diverged" in table
