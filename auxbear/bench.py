@@ -136,3 +136,54 @@ def main(t_end: float = 0.2, repeats: int = 3) -> None:
             f"{'-' if wall is None else f'{wall / t_rk4:.1f}x':>7s}"
         )
     print(f"scipy DOP853 / Numba RK4 wall-time ratio: {t_sp / t_rk4:.1f}")
+
+
+# --- runner overhead --------------------------------------------------------------------------
+OVERHEAD_STUDY = """
+name: overhead
+integration: {{dt: 2.0e-6, t_end: {t_end}, save_every: 1000}}
+metrics: {{final_window: {window}}}
+cases:
+  - name: c
+    initial: {{V: 0.3, beta_deg: 135}}
+sweep:
+  initial.beta_deg: {{start: -180, stop: 179, num: {n}}}
+"""
+
+
+def runner_overhead(n: int = 400, t_end: float = 0.004) -> None:
+    """Per-trajectory cost of the process pool and of Dask (local cluster, 2 workers) on
+    short trajectories, against simulating in-process, all in this run. Start-up (workers
+    started and the kernel loaded, measured with a first batch of 8) is reported apart."""
+    from auxbear.cluster import DaskRunner
+    from auxbear.runner import CaseRunner
+
+    text = OVERHEAD_STUDY.format(t_end=t_end, window=t_end / 2, n=n)
+    cases = load_study_text(text, "overhead").cases()
+    simulate(cases[0])
+    t0 = time.perf_counter()
+    for c in cases:
+        simulate(c)
+    serial = time.perf_counter() - t0
+    rows = [("in-process, 1 core", 0.0, serial)]
+    for name, make in (
+        ("process pool, 2 workers", lambda: CaseRunner(2)),
+        ("Dask local cluster, 2 workers", lambda: DaskRunner("local:2")),
+    ):
+        t0 = time.perf_counter()
+        with make() as runner:
+            sum(1 for _ in runner.run(cases[:8]))  # start-up: workers up, kernel loaded
+            started = time.perf_counter()
+            done = sum(1 for _ in runner.run(cases))
+            wall = time.perf_counter() - started
+        assert done == n
+        rows.append((name, started - t0, wall))
+    print(f"{n} trajectories of {t_end * 1e3:g} ms (about {serial / n * 1e3:.2f} ms of work each)")
+    print(
+        f"{'runner':32s} {'start-up [s]':>12s} {'wall [s]':>9s} {'per traj [ms]':>14s} "
+        f"{'vs in-process':>14s}"
+    )
+    for name, startup, wall in rows:
+        print(
+            f"{name:32s} {startup:12.2f} {wall:9.3f} {wall / n * 1e3:14.3f} {wall / serial:13.2f}x"
+        )

@@ -16,6 +16,7 @@ app = typer.Typer(
 )
 
 EXIT_BAD_INPUT = 2
+CLUSTER_HELP = "run on Dask: a scheduler address (tcp://host:8786) or local:N worker processes"
 
 
 def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
@@ -55,6 +56,7 @@ def run(
     workers: int = typer.Option(1, "-j", "--workers", min=1, help="worker processes"),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     resume: bool = typer.Option(False, "--resume", help="finish an interrupted run"),
+    cluster: Optional[str] = typer.Option(None, "--cluster", help=CLUSTER_HELP),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="no progress bar"),
 ):
     """Run every case of a study and store trajectories and metrics in HDF5."""
@@ -63,7 +65,13 @@ def run(
         from auxbear.pipeline import run_study
 
         out = run_study(
-            study, output, workers=workers, force=force, progress=not quiet, resume=resume
+            study,
+            output,
+            workers=workers,
+            force=force,
+            progress=not quiet,
+            resume=resume,
+            cluster=cluster,
         )
         typer.echo(f"wrote {out}", err=True)
 
@@ -95,6 +103,7 @@ def map_(
     keep_histories: bool = typer.Option(False, "--keep-histories", help="store every trajectory"),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     resume: bool = typer.Option(False, "--resume", help="finish an interrupted map"),
+    cluster: Optional[str] = typer.Option(None, "--cluster", help=CLUSTER_HELP),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="no progress bar"),
 ):
     """Basin-of-attraction map over one or two study parameters (beta x V by default)."""
@@ -120,6 +129,7 @@ def map_(
             force=force,
             resume=resume,
             progress=not quiet,
+            cluster=cluster,
         )
         typer.echo(f"wrote {out}", err=True)
 
@@ -193,11 +203,17 @@ def basin(
 @app.command()
 def bench(
     t_end: float = typer.Option(0.2, help="simulated time per trajectory [s]"),
+    what: str = typer.Option("all", help="trajectory | runners | all"),
 ):
-    """Benchmark the Figure 4 trajectory: wall time per simulated second, ratio to scipy."""
-    from auxbear.bench import main
+    """Benchmarks: the Figure 4 trajectory against scipy (wall time per simulated second),
+    and the per-trajectory overhead of the process pool and of Dask."""
+    from auxbear import bench
 
-    main(t_end)
+    if what in ("trajectory", "all"):
+        bench.main(t_end)
+    if what in ("runners", "all"):
+        print()
+        bench.runner_overhead()
 
 
 def main() -> None:  # console-script entry point

@@ -13,7 +13,7 @@ import auxbear
 from auxbear.checkpoint import AlreadyComplete, ResultSink
 from auxbear.errors import StudyError
 from auxbear.provenance import provenance
-from auxbear.runner import CaseRunner, ProgressReporter, iterate_with_progress, run_cases
+from auxbear.runner import ProgressReporter, iterate_with_progress
 from auxbear.store import CaseRecord, copy_cases, write_record
 from auxbear.study import load_study
 
@@ -31,6 +31,16 @@ def identity(kind: str, raw_study: dict, extra=None) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+def _stopped(sink, done_count: int, total: int, what: str, cause: BaseException):
+    """The error for a run that stopped early (Ctrl-C, lost cluster), after saving its work."""
+    sink.flush()
+    why = "interrupted" if isinstance(cause, KeyboardInterrupt) else str(cause)
+    return Interrupted(
+        f"{why}; {done_count} of {total} {what} are saved in {sink.parts}; rerun with "
+        "--resume to finish"
+    )
+
+
 def run_study(
     study_path,
     output=None,
@@ -38,6 +48,7 @@ def run_study(
     force: bool = False,
     progress=True,
     resume: bool = False,
+    cluster: str | None = None,
 ) -> Path:
     loaded = load_study(study_path)
     cases = loaded.cases()  # every case validated before anything runs or is written
@@ -56,11 +67,13 @@ def run_study(
     except AlreadyComplete as done:
         print(f"{done}")
         return out
-    with sink:
+    from auxbear.cluster import ClusterLost, make_runner
+
+    with sink, make_runner(workers, cluster) as runner:
         finished = sink.done()
         todo = [c for c in cases if c.name not in finished]
         results = iterate_with_progress(
-            run_cases(todo, workers),
+            runner.run(todo),
             len(cases),
             loaded.study.name,
             enabled=progress,
@@ -69,12 +82,8 @@ def run_study(
         try:
             for case, result in results:
                 sink.add(CaseRecord.from_result(case, result))
-        except KeyboardInterrupt:
-            sink.flush()
-            raise Interrupted(
-                f"interrupted; {len(sink.done())} of {len(cases)} cases are saved in "
-                f"{sink.parts}; rerun with --resume to finish"
-            ) from None
+        except (KeyboardInterrupt, ClusterLost) as e:
+            raise _stopped(sink, len(sink.done()), len(cases), "cases", e) from None
         return sink.finish(copy_cases, root)
 
 
@@ -101,6 +110,7 @@ def run_map(
     force=False,
     resume=False,
     progress=True,
+    cluster: str | None = None,
 ) -> Path:
     import dataclasses
 
@@ -173,9 +183,11 @@ def run_map(
     except AlreadyComplete as done:
         print(f"{done}")
         return out
+    from auxbear.cluster import ClusterLost, make_runner
+
     with (
         sink,
-        CaseRunner(workers) as runner,
+        make_runner(workers, cluster) as runner,
         ProgressReporter(0, loaded.study.name, enabled=progress) as bar,
     ):
         done = {int(a["index"]): a for a in sink.done().values()}
@@ -203,12 +215,8 @@ def run_map(
 
         try:
             labels, simulated = refine(shape, refine_levels, simulate_points)
-        except KeyboardInterrupt:
-            sink.flush()
-            raise Interrupted(
-                f"interrupted; {len(records)} trajectories are saved in {sink.parts}; rerun "
-                "with --resume to finish"
-            ) from None
+        except (KeyboardInterrupt, ClusterLost) as e:
+            raise _stopped(sink, len(records), len(grid), "trajectories", e) from None
         cells = {idx: tuple(lbl.split("|")) for idx, lbl in labels.items()}
         root["simulated_count"] = len(simulated)
 
