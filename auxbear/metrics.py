@@ -40,6 +40,17 @@ METRIC_UNITS = {
     "mean_force_h1": "N",
     "mean_force_h2": "N",
     "window_revolutions": "1",
+    "friction_energy": "J",
+    "actuator_energy": "J",
+    "actuator_net_energy": "J",
+    "peak_stroke": "m",
+    "saturation_fraction": "1",
+    "supervisor_detect_time": "s",
+    "supervisor_stop_time": "s",
+    "supervisor_starts": "1",
+    "time_to_recover": "s",
+    "unbalance_phase_estimate_deg": "deg",
+    "unbalance_phase_estimate_std_deg": "deg",
     "outcome_reason": "",
     "status": "",
     "status_reason": "",
@@ -135,7 +146,23 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
         else (case.t_end - max(last, case.window_start)) / (case.t_end - case.window_start),
     }
     outcome, whirl, reason = classify(features)
+    detect = float(acc[L.A_SUP_DETECT]) if acc[L.A_SUP_DETECT] >= 0 else nan
+    control = {
+        "friction_energy": float(acc[L.A_FRICTION_ENERGY]),
+        "actuator_energy": float(acc[L.A_ACT_ENERGY]),
+        "actuator_net_energy": float(acc[L.A_ACT_NET_ENERGY]),
+        "peak_stroke": float(acc[L.A_STROKE_PEAK]),
+        "saturation_fraction": float(acc[L.A_SAT_STEPS] / max(acc[L.A_STEPS] + 1, 1)),
+        "supervisor_detect_time": detect,
+        "supervisor_stop_time": float(acc[L.A_SUP_STOP]) if acc[L.A_SUP_STOP] >= 0 else nan,
+        "supervisor_starts": int(acc[L.A_SUP_STARTS]),
+        # from the supervisor's start to the last contact, when that ended in recovery
+        "time_to_recover": last - detect
+        if outcome == "recovered" and not math.isnan(detect)
+        else nan,
+    }
     return {
+        **control,
         "outcome": outcome,
         "whirl": whirl,
         "outcome_reason": reason,

@@ -1,6 +1,7 @@
 """The model's right-hand side in plain Python (no Numba), for comparisons with other
-integrators (``auxbear bench``: scipy ``solve_ivp``). Same equations as ``kernel.rhs``; the
-contact law is inverted with scipy's Lambert W."""
+integrators (``auxbear bench``: scipy ``solve_ivp``). Same equations as ``kernel.rhs`` for
+open-loop actuation without actuator limits (no closed-loop law, no supervisor); the contact
+law is inverted with scipy's Lambert W."""
 
 from __future__ import annotations
 
@@ -35,7 +36,7 @@ def make_python_rhs(P: np.ndarray, mount: np.ndarray, act: np.ndarray):
         return -f_max * math.tanh(k_f * g)
 
     def f(t, y):
-        xr, yr, vxr, vyr, xb, yb, vxb, vyb, ix, iy = y
+        xr, yr, vxr, vyr, xb, yb, vxb, vyb, ix, iy = y[: L.XP]
         fmx, fmy = magnetic(xr, vxr, ix), magnetic(yr, vyr, iy)
         dx, dy = xr - xb, yr - yb
         dr = math.hypot(dx, dy)
@@ -69,6 +70,8 @@ def make_python_rhs(P: np.ndarray, mount: np.ndarray, act: np.ndarray):
                 (fby - c_b * vyb - k_b * yb + fcy) / m_b,
                 xr,
                 yr,
+                0.0,  # actuator state: no closed-loop law here
+                0.0,
             ]
         )
 

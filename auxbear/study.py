@@ -21,6 +21,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from auxbear.actuation import Actuation, actuation_array
+from auxbear.control import Actuator, Control, Supervisor, control_array
 from auxbear.errors import StudyError, from_validation_error
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import mount_schedule
@@ -91,6 +92,9 @@ class Case(BaseModel):
     initial: Initial = Initial()
     parameters: dict[str, dict[str, Any]] = {}
     actuation: Union[Actuation, list[Actuation], None] = None
+    actuator: Optional[Actuator] = None
+    control: Optional[Control] = None
+    supervisor: Optional[Supervisor] = None
     events: list[Event] = []
 
     def actuations(self) -> list[Actuation]:
@@ -141,20 +145,29 @@ class Study(BaseModel):
 
 
 # --- paths into a case ------------------------------------------------------------------
+CASE_SECTIONS = ("initial", "actuation", "actuator", "control", "supervisor")
+
+
 def check_path(path: str) -> None:
     head, _, rest = path.partition(".")
-    if not rest or (head not in ("initial", "actuation") and head not in PARAMETER_SECTIONS):
+    if not rest or (head not in CASE_SECTIONS and head not in PARAMETER_SECTIONS):
         raise ValueError(
-            f"sweep path '{path}' must be initial.<key>, actuation.<key> or "
-            f"<section>.<key> with section one of {', '.join(PARAMETER_SECTIONS)}"
+            f"sweep path '{path}' must be <section>.<key> with section one of "
+            f"{', '.join(CASE_SECTIONS + PARAMETER_SECTIONS)}"
         )
 
 
 def set_path(case: dict, path: str, value: float) -> None:
     """Set ``path`` (e.g. ``initial.beta_deg``, ``mount.damping``) in a raw case dict."""
     head, _, rest = path.partition(".")
-    if head == "initial":
-        case.setdefault("initial", {})[rest] = value
+    if head in ("initial", "actuator", "control", "supervisor"):
+        section = case.get(head)
+        if head != "initial" and not isinstance(section, dict):
+            raise StudyError(
+                f"cannot sweep '{path}' in case '{case.get('name')}': the case has no {head} "
+                "section to vary; add one"
+            )
+        case.setdefault(head, {})[rest] = value
     elif head == "actuation":
         act = case.get("actuation")
         if not isinstance(act, dict):
@@ -183,6 +196,7 @@ class ResolvedCase:
     y0: np.ndarray
     actuation: np.ndarray
     mount: np.ndarray
+    ctrl: np.ndarray  # control array (layout.C_*); the supervisor's phase is set at run time
     dt: float
     n_steps: int
     save_every: int
@@ -193,6 +207,7 @@ class ResolvedCase:
     swept: dict[str, float] = field(default_factory=dict)
     definition: dict = field(default_factory=dict)
     index: int = 0  # position in the study's expansion order
+    supervisor: Optional[Supervisor] = None
 
 
 def merge(base: dict, override: dict) -> dict:
@@ -298,6 +313,8 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         y0=y0,
         actuation=actuation_array(case.actuations(), system),
         mount=mount_schedule(system, changes),
+        ctrl=control_array(case.actuator, case.control, case.supervisor),
+        supervisor=case.supervisor,
         dt=integ.dt,
         n_steps=n_steps,
         save_every=integ.save_every,

@@ -41,7 +41,7 @@ def reference_final_state():
 
     def f(t, y):
         out = np.empty(L.N_STATE)
-        rhs(t, y, P, case.mount, case.actuation, out)
+        rhs(t, y, P, case.mount, case.actuation, case.ctrl, out, np.empty(L.N_DIAG))
         return out
 
     sol = solve_ivp(f, (0, T_END), case.y0, method="DOP853", rtol=1e-13, atol=1e-20)

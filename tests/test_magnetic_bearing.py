@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from auxbear.control import control_array
 from auxbear.kernel import layout as L
 from auxbear.kernel.forces import magnetic_force
 from auxbear.kernel.pack import mount_schedule, pack_parameters
@@ -17,6 +18,7 @@ from auxbear.system import MagneticBearing, Rotor, System
 
 SYS = System()
 G = SYS.gains()
+NO_CONTROL = control_array(None, None, None)
 
 
 def eq3(z, vc, mb: MagneticBearing, g):
@@ -87,8 +89,8 @@ def rotor_eigenvalues(system: System) -> np.ndarray:
         yp, ym = np.zeros(L.N_STATE), np.zeros(L.N_STATE)
         yp[k], ym[k] = scale[k], -scale[k]
         fp, fm = np.empty(L.N_STATE), np.empty(L.N_STATE)
-        rhs(0.0, yp, P, mount, act, fp)
-        rhs(0.0, ym, P, mount, act, fm)
+        rhs(0.0, yp, P, mount, act, NO_CONTROL, fp, np.empty(L.N_DIAG))
+        rhs(0.0, ym, P, mount, act, NO_CONTROL, fm, np.empty(L.N_DIAG))
         J[:, col] = (fp[idx] - fm[idx]) / (2 * scale[k])
     return np.linalg.eigvals(J)
 

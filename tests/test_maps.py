@@ -31,7 +31,7 @@ def test_range_syntax_includes_both_ends():
         ("initial.beta_deg=1:2", "not a range"),
         ("initial.beta_deg=1:2:0", "not a range"),
         ("initial.beta_deg=a,b", "not a range"),
-        ("beta=1:2:3", "must be initial.<key>"),
+        ("beta=1:2:3", "must be <section>.<key>"),
         ("initial.beta_deg", "PATH=start:stop:num"),
     ],
 )

@@ -13,6 +13,7 @@ import pytest
 from scipy.optimize import brentq
 
 from auxbear.actuation import Actuation, actuation_array
+from auxbear.control import control_array
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import mount_schedule, pack_parameters
 from auxbear.kernel.rhs import rhs
@@ -63,9 +64,24 @@ def reference_derivative(system: System, t, y, actuations):
     ar = (fm - contact + unb) / r.mass
     ab = (m.stiffness * zp + m.damping * vp + contact - m.damping * vb - m.stiffness * zb) / b.mass
     return np.array(
-        [vr.real, vr.imag, ar.real, ar.imag, vb.real, vb.imag, ab.real, ab.imag, zr.real, zr.imag]
+        [
+            vr.real,
+            vr.imag,
+            ar.real,
+            ar.imag,
+            vb.real,
+            vb.imag,
+            ab.real,
+            ab.imag,
+            zr.real,
+            zr.imag,
+            0.0,
+            0.0,
+        ]  # no closed-loop law: the actuator state stays
     )
 
+
+NO_CONTROL = control_array(None, None, None)
 
 SYSTEMS = {
     "table1": System(),
@@ -105,6 +121,8 @@ def states():
                 zb.imag,
                 *rng.normal(0, 0.05, 2),
                 *rng.normal(0, 1e-6, 2),
+                0.0,
+                0.0,
             ]
         )
         out.append(y)
@@ -120,7 +138,14 @@ def test_rhs_matches_equations(sys_name, act_name, k):
     t = 0.0123
     dydt = np.empty(L.N_STATE)
     fc = rhs(
-        t, y, pack_parameters(system), mount_schedule(system), actuation_array(acts, system), dydt
+        t,
+        y,
+        pack_parameters(system),
+        mount_schedule(system),
+        actuation_array(acts, system),
+        NO_CONTROL,
+        dydt,
+        np.empty(L.N_DIAG),
     )
     ref = reference_derivative(system, t, y, acts)
     assert fc >= 0
@@ -132,7 +157,16 @@ def test_friction_acts_tangentially_in_the_direction_of_rotation_on_the_bearing(
     y = np.zeros(L.N_STATE)
     y[L.XR] = 5.1e-4  # contact at +x, normal n = +1
     dydt = np.empty(L.N_STATE)
-    fc = rhs(0.0, y, pack_parameters(system), mount_schedule(system), np.zeros((0, 5)), dydt)
+    fc = rhs(
+        0.0,
+        y,
+        pack_parameters(system),
+        mount_schedule(system),
+        np.zeros((0, 5)),
+        NO_CONTROL,
+        dydt,
+        np.empty(L.N_DIAG),
+    )
     bearing_force = system.bearing.mass * complex(dydt[L.VXB], dydt[L.VYB])
     assert bearing_force == pytest.approx((1 + 0.05j) * fc, rel=1e-12)
 
@@ -147,5 +181,5 @@ def test_plain_python_rhs_used_by_the_benchmark_matches_the_kernel(act_name, k):
     P, mount = pack_parameters(system), mount_schedule(system, [(0.01, 17500.0, 6e7)])
     y, t = states()[k], 0.0123
     dydt = np.empty(L.N_STATE)
-    rhs(t, y, P, mount, acts, dydt)
+    rhs(t, y, P, mount, acts, NO_CONTROL, dydt, np.empty(L.N_DIAG))
     np.testing.assert_allclose(make_python_rhs(P, mount, acts)(t, y), dydt, rtol=1e-12, atol=1e-12)

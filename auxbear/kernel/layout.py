@@ -8,17 +8,21 @@ State vector ``y`` (10,), SI units::
     0 x_r   1 y_r   2 x_r'  3 y_r'      rotor centre [m], velocity [m/s]
     4 x_b   5 y_b   6 x_b'  7 y_b'      auxiliary bearing centre [m], velocity [m/s]
     8 I_x   9 I_y                       integral of rotor displacement for the PID law [m s]
+    10 x_p  11 y_p                      actuator (piezo) displacement of a closed-loop law [m];
+                                        open-loop orbits are fed forward exactly, not through it
 
 Parameter vector ``P`` (N_PARAMS,): the constants of the right-hand side, indexed below.
 Mount schedule ``mount`` (n, 3): rows ``[t_from, c_b, k_b]`` sorted by ``t_from``; row 0 has
 ``t_from = -inf`` and holds the initial mount.
 Actuation ``act`` (n, 5): rows ``[Re A, Im A, w, t_on, t_off]``, one rotating component
 ``A exp(i w t)`` of the prescribed bearing orbit, active for ``t_on <= t < t_off``.
+Control ``ctrl`` (N_CTRL,): the closed-loop law (eq. 14), the actuator's limits and the
+supervisor; the slots marked "runtime" are written by the integrator between steps.
 """
 
 # --- state -------------------------------------------------------------------------------
-N_STATE = 10
-XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY = range(N_STATE)
+N_STATE = 12
+XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY, XP, YP = range(N_STATE)
 
 # --- parameters ----------------------------------------------------------------------------
 (
@@ -39,8 +43,35 @@ XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY = range(N_STATE)
     P_KP,  # proportional gain [V/m]
     P_KD,  # derivative gain [V s/m]
     P_KI,  # integral gain [V/(m s)]
-) = range(17)
-N_PARAMS = 17
+    P_R_R,  # rotor radius [m] (surface speed for the friction power)
+) = range(18)
+N_PARAMS = 18
+
+# --- control --------------------------------------------------------------------------------
+LAW_NONE, LAW_BEARING, LAW_RELATIVE, LAW_ANTICIPATION, LAW_FORCE = range(5)
+LAW_NAMES = ("none", "bearing", "relative", "anticipation", "force")
+(
+    C_LAW,  # LAW_* code
+    C_G1,  # law gains: bearing: delta_stiffness [N/m]; relative: gain [-];
+    C_G2,  #   anticipation: gain [-]; force: gain [-] (C_G1); bearing: delta_damping
+    C_G3,  #   [N s/m], relative: rate_gain [s], anticipation: lookahead [s] (C_G2);
+    #          anticipation: trigger_radius [m] (C_G3)
+    C_TAU,  # actuator time constant [s]
+    C_STROKE,  # largest actuator displacement |z_p| [m] (inf: none)
+    C_FORCE_LIMIT,  # largest actuator force |k_b z_p + c_b z_p'| [N] (inf: none)
+    C_SUP,  # 1: supervisor enabled
+    C_SUP_AMP,  # its bearing orbit amplitude [m]
+    C_SUP_PHASE,  # its orbit's absolute phase, phi_est + phi_b [rad]
+    C_SUP_DETECT_REVS,  # revolutions of contact that count as persistent
+    C_SUP_DETECT_FRAC,  # contact fraction a revolution needs to count
+    C_SUP_STOP_REVS,  # contact-free revolutions after which the orbit stops
+    C_SUP_ON,  # runtime: 1 while the supervisor's orbit runs
+) = range(14)
+N_CTRL = 14
+
+# Per-step diagnostics the right-hand side writes into ``diag`` (N_DIAG,).
+D_STROKE, D_ACT_POWER, D_FRICTION_POWER, D_SATURATED = range(4)
+N_DIAG = 4
 
 # --- kernel status codes --------------------------------------------------------------------
 STATUS_OK = 0
@@ -93,4 +124,14 @@ A_WIN_M3 = 22  # z_r exp(+3 i Omega t) [m]  }
 A_WIN_REL_FWD = 24  # r exp(-i Omega t) [m]
 A_WIN_REL_BWD = 26  # r exp(+i Omega t) [m]
 A_WIN_FORCE_4X = 28  # f_c exp(-4 i Omega t) [N]
-N_ACCUM = 30
+(
+    A_ACT_ENERGY,  # integral of |actuator power| [J] (heating scales with it)
+    A_ACT_NET_ENERGY,  # integral of actuator power [J]
+    A_FRICTION_ENERGY,  # energy dissipated by friction at the contact [J]
+    A_STROKE_PEAK,  # largest |z_p| [m]
+    A_SAT_STEPS,  # steps with the actuator at its stroke or force limit
+    A_SUP_DETECT,  # first time the supervisor found persistent contact [s], -1 if never
+    A_SUP_STOP,  # last time it stopped its orbit [s], -1 if never
+    A_SUP_STARTS,  # times it started its orbit
+) = range(30, 38)
+N_ACCUM = 38

@@ -29,6 +29,7 @@ def pack_parameters(system: System) -> np.ndarray:
     P[L.P_KP] = g.K_p
     P[L.P_KD] = g.K_d
     P[L.P_KI] = g.K_i
+    P[L.P_R_R] = system.rotor.radius
     return P
 
 

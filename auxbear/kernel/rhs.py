@@ -1,9 +1,10 @@
 """Right-hand side of the rotor / auxiliary bearing / magnetic bearing model (eqs. 1-7).
 
-``rhs(t, y, P, mount, act, dydt)`` writes ``dy/dt`` into ``dydt`` and returns the contact
-force [N] at ``(t, y)``, or -1.0 when the penetration is beyond the contact law's limit
-(``dydt`` is then undefined). It is integrator-agnostic: fixed-step and adaptive steppers
-call it the same way. Layouts of ``y``, ``P``, ``mount`` and ``act`` are in ``layout``.
+``rhs(t, y, P, mount, act, ctrl, dydt, diag)`` writes ``dy/dt`` into ``dydt`` and per-step
+diagnostics into ``diag`` (``layout.D_*``), and returns the contact force [N] at ``(t, y)``,
+or -1.0 when the penetration is beyond the contact law's limit (``dydt`` is then undefined).
+It is integrator-agnostic. Layouts of ``y``, ``P``, ``mount``, ``act`` and ``ctrl`` are in
+``layout``.
 """
 
 import math
@@ -38,7 +39,64 @@ def contact_force(y, P):
 
 
 @njit(cache=True)
-def rhs(t, y, P, mount, act, dydt):
+def _feedforward(t, omega, m_b, c_b, k_b, act, ctrl):
+    """Actuator displacement and velocity that make the free bearing follow the prescribed
+    orbit: each component A exp(i w t) times the mount's gain (k_b - m_b w^2 + i w c_b) /
+    (k_b + i w c_b) (MODEL.md). The supervisor's orbit, while on, is one more component."""
+    zp = 0j
+    vp = 0j
+    n = act.shape[0]
+    for j in range(n + 1):
+        if j < n:
+            if not (act[j, 3] <= t < act[j, 4]):
+                continue
+            amp = complex(act[j, 0], act[j, 1])
+            w = act[j, 2]
+        else:
+            if ctrl[L.C_SUP_ON] == 0.0:
+                continue
+            amp = ctrl[L.C_SUP_AMP] * complex(
+                math.cos(ctrl[L.C_SUP_PHASE]), math.sin(ctrl[L.C_SUP_PHASE])
+            )
+            w = omega
+        gain = complex(k_b - m_b * w * w, w * c_b) / complex(k_b, w * c_b)
+        comp = gain * amp * complex(math.cos(w * t), math.sin(w * t))
+        zp += comp
+        vp += 1j * w * comp
+    return zp, vp
+
+
+@njit(cache=True)
+def _command(law, ctrl, zr, vr, zb, vb, zs, c_b, k_b):
+    """Commanded actuator displacement of a closed-loop law (eq. 14), and its rate.
+
+    ``zs`` is the actuator state; the actuator follows its command with time constant tau.
+    """
+    tau = ctrl[L.C_TAU]
+    g1, g2, g3 = ctrl[L.C_G1], ctrl[L.C_G2], ctrl[L.C_G3]
+    cmd = 0j
+    if law == L.LAW_BEARING:  # (i): the mount gains delta_stiffness and delta_damping
+        cmd = -(g1 * zb + g2 * vb) / k_b
+    elif law == L.LAW_RELATIVE:  # (ii): follow the rotor-bearing relative motion
+        cmd = g1 * (zr - zb) + g2 * (vr - vb)
+    elif law == L.LAW_ANTICIPATION:  # (iii): move towards where the rotor will be
+        pred = zr + g2 * vr
+        r = abs(pred)
+        if r > g3:
+            cmd = g1 * (r - g3) * pred / r
+    elif law == L.LAW_FORCE:  # (iv): yield to the coupling force, cmd = -g1 F / k_b.
+        # F = k_b (zs - zb) + c_b (zs' - zb') and zs' = (cmd - zs) / tau: solved exactly.
+        rate = (-g1 * (zs - zb) + g1 * c_b * vb / k_b - zs) / (tau + g1 * c_b / k_b)
+        cmd = zs + tau * rate
+    stroke = ctrl[L.C_STROKE]
+    saturated = abs(cmd) > stroke
+    if saturated:
+        cmd *= stroke / abs(cmd)
+    return cmd, (cmd - zs) / tau, saturated
+
+
+@njit(cache=True)
+def rhs(t, y, P, mount, act, ctrl, dydt, diag):
     xr, yr, vxr, vyr = y[L.XR], y[L.YR], y[L.VXR], y[L.VYR]
     xb, yb, vxb, vyb = y[L.XB], y[L.YB], y[L.VXB], y[L.VYB]
 
@@ -56,40 +114,57 @@ def rhs(t, y, P, mount, act, dydt):
     dr = math.sqrt(dx * dx + dy * dy)
     delta = dr - P[L.P_C_R]
     fc = 0.0
+    mu = P[L.P_MU]
+    friction_power = 0.0
     if delta > 0.0:
         if delta >= P[L.P_DELTA_STAR]:
             return -1.0
         fc = hertz_force(delta, P[L.P_HZ_K], P[L.P_HZ_C])
         nx = dx / dr
         ny = dy / dr
-        mu = P[L.P_MU]
         fcx = fc * (nx - mu * ny)
         fcy = fc * (ny + mu * nx)
+        # slip of the rotor surface over the bearing bore, along i n: Omega R_r plus the
+        # tangential relative velocity of the centres
+        slip = P[L.P_OMEGA] * P[L.P_R_R] + (-ny * (vxr - vxb) + nx * (vyr - vyb))
+        friction_power = mu * fc * abs(slip)
 
     # Unbalance m_r e Omega^2 exp(i (Omega t + phi)) (eq. 2, erratum fixed).
     ph = P[L.P_OMEGA] * t + P[L.P_PHI]
     fux = P[L.P_UNB] * math.cos(ph)
     fuy = P[L.P_UNB] * math.sin(ph)
 
-    # Mount in force now, and the actuator's force k_b z_p + c_b z_p'. For a target
-    # component A exp(i w t) of the bearing orbit this is (k_b - m_b w^2 + i w c_b) A exp(i w t).
+    # Actuator: fed-forward orbits plus a closed-loop law, within stroke and force limits.
     row = mount_at(t, mount)
     c_b = mount[row, 1]
     k_b = mount[row, 2]
     m_b = P[L.P_M_B]
-    fbx = 0.0
-    fby = 0.0
-    for j in range(act.shape[0]):
-        if act[j, 3] <= t < act[j, 4]:
-            w = act[j, 2]
-            zr_ = k_b - m_b * w * w
-            zi_ = w * c_b
-            ar = zr_ * act[j, 0] - zi_ * act[j, 1]
-            ai = zr_ * act[j, 1] + zi_ * act[j, 0]
-            c = math.cos(w * t)
-            s = math.sin(w * t)
-            fbx += ar * c - ai * s
-            fby += ar * s + ai * c
+    zr = complex(xr, yr)
+    vr = complex(vxr, vyr)
+    zb = complex(xb, yb)
+    vb = complex(vxb, vyb)
+    zp, vp = _feedforward(t, P[L.P_OMEGA], m_b, c_b, k_b, act, ctrl)
+    saturated = False
+    stroke = ctrl[L.C_STROKE]
+    if abs(zp) > stroke:
+        scale = stroke / abs(zp)
+        zp *= scale
+        vp *= scale
+        saturated = True
+    law = int(ctrl[L.C_LAW])
+    state_rate = 0j
+    if law != L.LAW_NONE:
+        zs = complex(y[L.XP], y[L.YP])
+        _, state_rate, sat = _command(law, ctrl, zr, vr, zb, vb, zs, c_b, k_b)
+        saturated = saturated or sat
+        zp += zs
+        vp += state_rate
+    f_act = k_b * zp + c_b * vp
+    f_limit = ctrl[L.C_FORCE_LIMIT]
+    if abs(f_act) > f_limit:
+        f_act *= f_limit / abs(f_act)
+        saturated = True
+    coupling = f_act - k_b * zb - c_b * vb  # force of the coupling on the bearing
 
     m_r = P[L.P_M_R]
     dydt[L.XR] = vxr
@@ -98,8 +173,14 @@ def rhs(t, y, P, mount, act, dydt):
     dydt[L.VYR] = (fmy - fcy + fuy) / m_r
     dydt[L.XB] = vxb
     dydt[L.YB] = vyb
-    dydt[L.VXB] = (fbx - c_b * vxb - k_b * xb + fcx) / m_b
-    dydt[L.VYB] = (fby - c_b * vyb - k_b * yb + fcy) / m_b
+    dydt[L.VXB] = (coupling.real + fcx) / m_b
+    dydt[L.VYB] = (coupling.imag + fcy) / m_b
     dydt[L.IX] = xr
     dydt[L.IY] = yr
+    dydt[L.XP] = state_rate.real
+    dydt[L.YP] = state_rate.imag
+    diag[L.D_STROKE] = abs(zp)
+    diag[L.D_ACT_POWER] = (coupling.conjugate() * vp).real
+    diag[L.D_FRICTION_POWER] = friction_power
+    diag[L.D_SATURATED] = 1.0 if saturated else 0.0
     return fc

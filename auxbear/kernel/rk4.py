@@ -21,9 +21,16 @@ def _add(acc, k, z):
 
 
 @njit(cache=True)
-def _accumulate(acc, t, y, fc, in_contact_before, window_start, window_mid, omega):
+def _accumulate(acc, t, y, fc, in_contact_before, window_start, window_mid, omega, diag, dt):
     """Update the accumulators with the state ``y`` at time ``t`` (contact force ``fc``)."""
     in_contact = fc > 0.0
+    acc[L.A_ACT_ENERGY] += abs(diag[L.D_ACT_POWER]) * dt
+    acc[L.A_ACT_NET_ENERGY] += diag[L.D_ACT_POWER] * dt
+    acc[L.A_FRICTION_ENERGY] += diag[L.D_FRICTION_POWER] * dt
+    if diag[L.D_STROKE] > acc[L.A_STROKE_PEAK]:
+        acc[L.A_STROKE_PEAK] = diag[L.D_STROKE]
+    if diag[L.D_SATURATED] > 0.0:
+        acc[L.A_SAT_STEPS] += 1.0
     starts = in_contact and not in_contact_before
     if in_contact:
         if fc > acc[L.A_PEAK_FORCE]:
@@ -72,6 +79,28 @@ def init_accumulators(acc):
     acc[L.A_FIRST_CONTACT] = -1.0
     acc[L.A_LAST_CONTACT] = -1.0
     acc[L.A_STATUS_TIME] = -1.0
+    acc[L.A_SUP_DETECT] = -1.0
+    acc[L.A_SUP_STOP] = -1.0
+
+
+@njit(cache=True)
+def _supervise(ctrl, acc, t, rev_fraction, persist, free):
+    """The recovery procedure of the paper's conclusion 3, once per revolution: start the
+    synchronous bearing orbit after ``detect_revs`` revolutions of persistent contact, stop it
+    after ``stop_revs`` contact-free ones. Returns the updated run counters."""
+    persist = persist + 1 if rev_fraction >= ctrl[L.C_SUP_DETECT_FRAC] else 0
+    free = free + 1 if rev_fraction == 0.0 else 0
+    if ctrl[L.C_SUP_ON] == 0.0 and persist >= ctrl[L.C_SUP_DETECT_REVS]:
+        ctrl[L.C_SUP_ON] = 1.0
+        acc[L.A_SUP_STARTS] += 1.0
+        if acc[L.A_SUP_DETECT] < 0.0:
+            acc[L.A_SUP_DETECT] = t
+        free = 0
+    elif ctrl[L.C_SUP_ON] != 0.0 and free >= ctrl[L.C_SUP_STOP_REVS]:
+        ctrl[L.C_SUP_ON] = 0.0
+        acc[L.A_SUP_STOP] = t
+        persist = 0
+    return persist, free
 
 
 @njit(cache=True)
@@ -87,7 +116,20 @@ def _check(y, P):
 
 @njit(cache=True)
 def integrate_rk4(
-    y0, P, mount, act, dt, n_steps, save_every, window_start, window_mid, out_t, out_y, out_fc, acc
+    y0,
+    P,
+    mount,
+    act,
+    ctrl_in,
+    dt,
+    n_steps,
+    save_every,
+    window_start,
+    window_mid,
+    out_t,
+    out_y,
+    out_fc,
+    acc,
 ):
     """Integrate ``n_steps`` RK4 steps of size ``dt`` [s] from ``y0`` at t = 0.
 
@@ -101,6 +143,15 @@ def integrate_rk4(
     """
     n = y0.shape[0]
     y = y0.copy()
+    ctrl = ctrl_in.copy()  # the supervisor's runtime slots change; the caller's do not
+    diag = np.empty(L.N_DIAG)
+    scratch = np.empty(L.N_DIAG)
+    rev_period = 2.0 * math.pi / P[L.P_OMEGA]
+    rev = 0
+    rev_steps = 0
+    rev_contact = 0
+    persist = 0
+    free = 0
     k1 = np.empty(n)
     k2 = np.empty(n)
     k3 = np.empty(n)
@@ -116,11 +167,21 @@ def integrate_rk4(
         return status, n_saved
     for i in range(n_steps + 1):
         t = i * dt
-        fc = rhs(t, y, P, mount, act, k1)
+        if ctrl[L.C_SUP] != 0.0 and int(t / rev_period) > rev:
+            rev = int(t / rev_period)
+            persist, free = _supervise(ctrl, acc, t, rev_contact / max(rev_steps, 1), persist, free)
+            rev_steps = 0
+            rev_contact = 0
+        fc = rhs(t, y, P, mount, act, ctrl, k1, diag)
         if fc < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-        in_contact = _accumulate(acc, t, y, fc, in_contact, window_start, window_mid, omega)
+        rev_steps += 1
+        if fc > 0.0:
+            rev_contact += 1
+        in_contact = _accumulate(
+            acc, t, y, fc, in_contact, window_start, window_mid, omega, diag, dt
+        )
         if i % save_every == 0:
             out_t[n_saved] = t
             out_y[n_saved, :] = y
@@ -130,17 +191,17 @@ def integrate_rk4(
             break
         for k in range(n):
             tmp[k] = y[k] + 0.5 * dt * k1[k]
-        if rhs(t + 0.5 * dt, tmp, P, mount, act, k2) < 0.0:
+        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k2, scratch) < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
         for k in range(n):
             tmp[k] = y[k] + 0.5 * dt * k2[k]
-        if rhs(t + 0.5 * dt, tmp, P, mount, act, k3) < 0.0:
+        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k3, scratch) < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
         for k in range(n):
             tmp[k] = y[k] + dt * k3[k]
-        if rhs(t + dt, tmp, P, mount, act, k4) < 0.0:
+        if rhs(t + dt, tmp, P, mount, act, ctrl, k4, scratch) < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
         for k in range(n):

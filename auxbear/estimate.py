@@ -1,0 +1,87 @@
+"""Unbalance phase from the levitated synchronous response ("estimated by on-line testing
+under normal operating conditions", the paper says).
+
+The rotor levitates contact-free on its steady unbalance orbit; position sensors add
+Gaussian noise (``sensor_noise`` per axis). The synchronous vector of the record,
+``S = mean(z exp(-i Omega t))`` over whole revolutions, is the model's response
+``X exp(i phi)`` (``auxbear.linear``) plus noise, so ``phi_est = arg S - arg X``. Its
+standard error is ``sensor_noise / (|S| sqrt(N))`` for N samples (each noise component of the
+mean has variance ``sensor_noise^2 / N``); the model's own linearisation error (~1e-4 rad
+for Table 1) is below that at any useful noise level.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auxbear.linear import unbalance_response
+from auxbear.system import System
+
+SAMPLE_RATE = 10_000.0  # [Hz] sensor sampling
+SEED = 12345  # the estimate is reproducible: same system, same noise draw
+
+
+@dataclass(frozen=True)
+class PhaseEstimate:
+    phase: float  # [rad], wrapped to (-pi, pi]
+    std: float  # [rad], standard error
+    samples: int
+
+
+def _wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@functools.lru_cache(maxsize=64)
+def estimate_unbalance_phase(
+    system: System, sensor_noise: float, duration: float, seed: int = SEED
+) -> PhaseEstimate:
+    from auxbear.control import control_array
+    from auxbear.kernel import layout as L
+    from auxbear.kernel.pack import mount_schedule, pack_parameters
+    from auxbear.kernel.rk4 import integrate_rk4
+
+    omega = system.rotor.speed
+    period = 2 * math.pi / omega
+    revs = max(1, math.floor(duration / period))
+    dt = 2e-6
+    save_every = max(1, round(1.0 / SAMPLE_RATE / dt))
+    n_steps = round(revs * period / dt)
+    n_steps -= n_steps % save_every
+    phi = math.radians(system.rotor.unbalance_phase_deg)
+    X = unbalance_response(system) * complex(math.cos(phi), math.sin(phi))
+    y0 = np.zeros(L.N_STATE)
+    y0[[L.XR, L.YR]] = X.real, X.imag
+    v0, i0 = 1j * omega * X, X / (1j * omega)
+    y0[[L.VXR, L.VYR]] = v0.real, v0.imag
+    y0[[L.IX, L.IY]] = i0.real, i0.imag
+    n_save = n_steps // save_every + 1
+    out_t, out_y, out_fc = np.empty(n_save), np.empty((n_save, L.N_STATE)), np.empty(n_save)
+    acc = np.empty(L.N_ACCUM)
+    integrate_rk4(
+        y0,
+        pack_parameters(system),
+        mount_schedule(system),
+        np.zeros((0, 5)),
+        control_array(None, None, None),
+        dt,
+        n_steps,
+        save_every,
+        0.0,
+        0.0,
+        out_t,
+        out_y,
+        out_fc,
+        acc,
+    )
+    t, z = out_t[:-1], out_y[:-1, L.XR] + 1j * out_y[:-1, L.YR]  # whole revolutions
+    rng = np.random.default_rng(seed)
+    measured = z + sensor_noise * (rng.standard_normal(z.size) + 1j * rng.standard_normal(z.size))
+    S = np.mean(measured * np.exp(-1j * omega * t))
+    model = unbalance_response(system)
+    estimate = _wrap(math.atan2(S.imag, S.real) - math.atan2(model.imag, model.real))
+    return PhaseEstimate(estimate, sensor_noise / (abs(S) * math.sqrt(z.size)), int(z.size))
