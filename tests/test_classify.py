@@ -139,6 +139,11 @@ def test_numpy_featurizer_matches_the_kernel():
     again = accumulate_history(
         res.t, res.state, res.contact_force, case.window_start, case.window_mid, OMEGA
     )
-    np.testing.assert_allclose(acc[L.A_WIN_STEPS : L.A_ACT_ENERGY], again[L.A_WIN_STEPS : L.A_ACT_ENERGY], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(
+        acc[L.A_WIN_STEPS : L.A_ACT_ENERGY],
+        again[L.A_WIN_STEPS : L.A_ACT_ENERGY],
+        rtol=1e-9,
+        atol=1e-12,
+    )
     assert acc[L.A_PEAK_FORCE] == again[L.A_PEAK_FORCE]
     assert acc[L.A_N_CONTACT_EVENTS] == again[L.A_N_CONTACT_EVENTS]
