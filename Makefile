@@ -39,8 +39,25 @@ $(RUNS)/map-phase.h5: studies/paper-fig7-phase-map-base.yaml $(MAPS_DEPS)
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) map --base $< --axis actuation.phase_deg=-180:170:36 --axis actuation.start=0,0.01,0.05 --refine 0 -o $@ --force -j 2
 
+# Active control: the supervisor's recovery over its orbit amplitude x phase, over the
+# contact modes of the beta x V map, and against the error of its unbalance phase reference.
+$(RUNS)/map-supervisor-amp-phase.h5: studies/control-supervisor.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --axis supervisor.phase_deg=-180:165:24 --axis supervisor.amplitude=2.5e-5:1.5e-4:6 --refine 1 -o $@ --force -j 2
+
+$(RUNS)/map-supervisor-modes.h5: studies/control-supervisor.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --beta-range -180:175:72 --v-range 0.05:0.5:10 -o $@ --force -j 2
+
+$(RUNS)/map-supervisor-phase-error.h5: studies/control-supervisor.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --axis supervisor.phase_error_deg=-180:170:36 --refine 0 -o $@ --force -j 2
+
+CONTROL := $(RUNS)/control-laws.h5 $(RUNS)/control-supervisor.h5 $(RUNS)/map-supervisor-amp-phase.h5 \
+           $(RUNS)/map-supervisor-modes.h5 $(RUNS)/map-supervisor-phase-error.h5
+
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
-         $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5
+         $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL)
 	@mkdir -p $(FIGS)
 	$(AUXBEAR) figure 3 $(RUNS)/paper-fig3.h5 -o $(FIGS)/fig3.png
 	$(AUXBEAR) figure 4 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig4.png
@@ -51,10 +68,17 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-beta-v.h5 -o $(FIGS)/map-beta-v.png
 	$(AUXBEAR) basin $(RUNS)/map-damping-beta.h5 -o $(FIGS)/map-damping-beta.png
 	$(AUXBEAR) basin $(RUNS)/map-phase.h5 -o $(FIGS)/fig7-phase-map.png
+	$(AUXBEAR) figure forces $(RUNS)/control-laws.h5 -o $(FIGS)/control-laws.png
+	$(AUXBEAR) report $(RUNS)/control-supervisor.h5 -o $(FIGS)
+	$(AUXBEAR) basin $(RUNS)/map-supervisor-amp-phase.h5 -o $(FIGS)/map-supervisor-amp-phase.png
+	$(AUXBEAR) basin $(RUNS)/map-supervisor-modes.h5 -o $(FIGS)/map-supervisor-modes.png
+	$(AUXBEAR) basin $(RUNS)/map-supervisor-phase-error.h5 -o $(FIGS)/map-supervisor-phase-error.png
 	$(AUXBEAR) show $(RUNS)/paper-fig3.h5
 	$(AUXBEAR) show $(RUNS)/paper-fig4.h5
 	$(AUXBEAR) show $(RUNS)/paper-fig6.h5
 	$(AUXBEAR) show $(RUNS)/paper-fig7.h5
+	$(AUXBEAR) show $(RUNS)/control-laws.h5
+	$(AUXBEAR) show $(RUNS)/control-supervisor.h5
 
 test: $(STAMP)
 	$(BIN)/pytest -q

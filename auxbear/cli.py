@@ -24,21 +24,13 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
     raise typer.Exit(code)
 
 
-def _sigterm_as_interrupt() -> None:
-    import signal
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGTERM, handler)
-
-
 def _guard(fn):
     """Run ``fn`` turning ``StudyError`` into a one-line message and exit code 2 (130 when
     interrupted, with completed work kept)."""
+    from auxbear import interrupt
     from auxbear.errors import StudyError
 
-    _sigterm_as_interrupt()
+    interrupt.install()
     try:
         return fn()
     except KeyboardInterrupt:
@@ -169,7 +161,7 @@ def report(
 
 @app.command()
 def figure(
-    number: int = typer.Argument(..., help="paper figure: 3 to 8"),
+    number: str = typer.Argument(..., help="paper figure 3 to 8, or 'forces' (every case)"),
     results: Path = typer.Argument(..., help="HDF5 run file of that figure's study"),
     output: Path = typer.Option(..., "-o", "--output", help="PNG file"),
     case: Optional[str] = typer.Option(None, help="case to draw [the first]"),
@@ -177,9 +169,15 @@ def figure(
     """Draw one of the paper's figures in its layout from a run file."""
 
     def go():
-        from auxbear.report.figures import paper_figure
+        from auxbear.errors import StudyError
+        from auxbear.report.figures import forces_figure, paper_figure
 
-        typer.echo(f"wrote {paper_figure(number, results, output, case)}", err=True)
+        if number == "forces":
+            typer.echo(f"wrote {forces_figure(results, output)}", err=True)
+        elif number.isdigit():
+            typer.echo(f"wrote {paper_figure(int(number), results, output, case)}", err=True)
+        else:
+            raise StudyError(f"figure '{number}': give a paper figure number (3-8) or 'forces'")
 
     _guard(go)
 
@@ -196,6 +194,36 @@ def basin(
         from auxbear.report.basin import basin_figure
 
         typer.echo(f"wrote {basin_figure(results, output, title)}", err=True)
+
+    _guard(go)
+
+
+@app.command("estimate-phase")
+def estimate_phase(
+    base: Optional[Path] = typer.Option(None, "--base", help="study whose system to use [Table 1]"),
+    sensor_noise: float = typer.Option(1e-6, help="position sensor noise per axis [m]"),
+    duration: float = typer.Option(0.1, help="levitated record length [s]"),
+    seed: int = typer.Option(12345, help="noise seed"),
+):
+    """Estimate the unbalance phase from the levitated synchronous response, with its error."""
+
+    def go():
+        import math
+
+        from auxbear.estimate import estimate_unbalance_phase
+        from auxbear.study import build_system, load_study, merge
+
+        system = build_system({}, "table1")
+        if base is not None:
+            loaded = load_study(base)
+            first = loaded.raw["cases"][0].get("parameters", {})
+            system = build_system(merge(loaded.study.parameters, first), str(base))
+        est = estimate_unbalance_phase(system, sensor_noise, duration, seed)
+        typer.echo(
+            f"unbalance phase estimate {math.degrees(est.phase):.3f} deg "
+            f"+- {math.degrees(est.std):.3f} deg (standard error, {est.samples} samples); "
+            f"true {system.rotor.unbalance_phase_deg:g} deg"
+        )
 
     _guard(go)
 

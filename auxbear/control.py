@@ -44,6 +44,7 @@ class Control(BaseModel):
     rate_gain: float = Field(0.0, description="[s]: relative law, on z_r' - z_b'")
     lookahead: float = Field(0.0, ge=0, description="[s]: anticipation, z_r + lookahead z_r'")
     trigger_radius: float = Field(0.0, ge=0, description="[m]: anticipation acts beyond it")
+    start: float = Field(0.0, ge=0, description="the law acts from this time [s]")
 
 
 class Supervisor(BaseModel):
@@ -79,6 +80,7 @@ def control_array(
     c[L.C_FORCE_LIMIT] = math.inf if act.force_limit is None else act.force_limit
     if control is not None:
         c[L.C_LAW] = LAW_CODES[control.law]
+        c[L.C_LAW_START] = control.start
         if control.law == "bearing":
             c[L.C_G1], c[L.C_G2] = control.delta_stiffness, control.delta_damping
         elif control.law == "relative":

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 import auxbear
+from auxbear import interrupt
 from auxbear.checkpoint import AlreadyComplete, ResultSink
 from auxbear.errors import StudyError
 from auxbear.provenance import provenance
@@ -82,6 +83,7 @@ def run_study(
         try:
             for case, result in results:
                 sink.add(CaseRecord.from_result(case, result))
+                interrupt.check()
         except (KeyboardInterrupt, ClusterLost) as e:
             raise _stopped(sink, len(sink.done()), len(cases), "cases", e) from None
         return sink.finish(copy_cases, root)
@@ -210,6 +212,7 @@ def run_map(
                 rec = describe(case, result)
                 records[idx] = rec.attrs
                 sink.add(rec)
+                interrupt.check()
                 bar.advance()
             return {p: f"{records[p]['outcome']}|{records[p]['whirl']}" for p in points}
 

@@ -183,3 +183,19 @@ def test_plain_python_rhs_used_by_the_benchmark_matches_the_kernel(act_name, k):
     dydt = np.empty(L.N_STATE)
     rhs(t, y, P, mount, acts, NO_CONTROL, dydt, np.empty(L.N_DIAG))
     np.testing.assert_allclose(make_python_rhs(P, mount, acts)(t, y), dydt, rtol=1e-12, atol=1e-12)
+
+
+def test_numba_cache_is_keyed_by_every_kernel_source():
+    """Numba's cache checks only a function's own file; a kernel edit elsewhere (rhs.py,
+    layout.py) must still force a recompile, so the cache directory hashes them all."""
+    import hashlib
+    import os
+    from pathlib import Path
+
+    import auxbear.kernel as kernel
+
+    here = Path(kernel.__file__).resolve().parent
+    digest = hashlib.sha256()
+    for source in sorted(here.glob("*.py")):
+        digest.update(source.name.encode() + source.read_bytes())
+    assert digest.hexdigest()[:16] in os.environ["NUMBA_CACHE_DIR"]

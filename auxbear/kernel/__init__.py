@@ -10,5 +10,32 @@ Rules for every module in this package:
 - Kernels never raise: they return a status code (``layout.STATUS_*``) and the Python
   wrapper turns it into a recorded outcome with a reason.
 
-This ``__init__`` imports nothing, so ``auxbear.kernel.layout`` stays cheap to import.
+Numba's cache checks only the source file of the function it caches, not the functions and
+constants it uses from other modules: after an edit of ``rhs.py`` alone, a cached
+``integrate_rk4`` would still run the old right-hand side. So the cache directory is keyed
+by a hash of every source file of this package (unless ``NUMBA_CACHE_DIR`` is set).
+
+This ``__init__`` imports only the standard library, so ``auxbear.kernel.layout`` stays
+cheap to import.
 """
+
+import hashlib
+import os
+import sys
+from pathlib import Path
+
+
+def _key_numba_cache() -> None:
+    if "NUMBA_CACHE_DIR" in os.environ:
+        return
+    here = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for source in sorted(here.glob("*.py")):
+        digest.update(source.name.encode() + source.read_bytes())
+    cache = here / "__pycache__" / f"numba-{digest.hexdigest()[:16]}"
+    os.environ["NUMBA_CACHE_DIR"] = str(cache)  # read by numba at import, and by workers
+    if "numba" in sys.modules:  # numba already imported: tell its live configuration
+        sys.modules["numba"].config.CACHE_DIR = str(cache)
+
+
+_key_numba_cache()

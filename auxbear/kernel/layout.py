@@ -66,8 +66,9 @@ LAW_NAMES = ("none", "bearing", "relative", "anticipation", "force")
     C_SUP_DETECT_FRAC,  # contact fraction a revolution needs to count
     C_SUP_STOP_REVS,  # contact-free revolutions after which the orbit stops
     C_SUP_ON,  # runtime: 1 while the supervisor's orbit runs
-) = range(14)
-N_CTRL = 14
+    C_LAW_START,  # the closed-loop law acts from this time [s]
+) = range(15)
+N_CTRL = 15
 
 # Per-step diagnostics the right-hand side writes into ``diag`` (N_DIAG,).
 D_STROKE, D_ACT_POWER, D_FRICTION_POWER, D_SATURATED = range(4)

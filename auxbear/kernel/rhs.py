@@ -67,12 +67,15 @@ def _feedforward(t, omega, m_b, c_b, k_b, act, ctrl):
 
 
 @njit(cache=True)
-def _command(law, ctrl, zr, vr, zb, vb, zs, c_b, k_b):
+def _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b):
     """Commanded actuator displacement of a closed-loop law (eq. 14), and its rate.
 
     ``zs`` is the actuator state; the actuator follows its command with time constant tau.
+    Before the law's start time the command is zero.
     """
     tau = ctrl[L.C_TAU]
+    if t < ctrl[L.C_LAW_START]:
+        law = L.LAW_NONE
     g1, g2, g3 = ctrl[L.C_G1], ctrl[L.C_G2], ctrl[L.C_G3]
     cmd = 0j
     if law == L.LAW_BEARING:  # (i): the mount gains delta_stiffness and delta_damping
@@ -155,7 +158,7 @@ def rhs(t, y, P, mount, act, ctrl, dydt, diag):
     state_rate = 0j
     if law != L.LAW_NONE:
         zs = complex(y[L.XP], y[L.YP])
-        _, state_rate, sat = _command(law, ctrl, zr, vr, zb, vb, zs, c_b, k_b)
+        _, state_rate, sat = _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b)
         saturated = saturated or sat
         zp += zs
         vp += state_rate

@@ -33,6 +33,9 @@ AXIS_LABELS = {
     "actuation.phase_deg": r"actuation phase $\phi_b$ [deg]",
     "actuation.start": "actuation start [s]",
     "magnetic_bearing.w_I": "$w_I$ [rad/s]",
+    "supervisor.phase_deg": r"supervisor orbit phase $\phi_b$ [deg]",
+    "supervisor.amplitude": "supervisor orbit amplitude [m]",
+    "supervisor.phase_error_deg": "error of the unbalance phase reference [deg]",
 }
 PAPER_POINTS = [(-135.0, 0.3, "Fig. 3"), (135.0, 0.3, "Fig. 4")]
 

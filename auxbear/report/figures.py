@@ -178,6 +178,24 @@ def paper_figure(number: int, results, output, case: str | None = None) -> Path:
     return _save(fig, output)
 
 
+def forces_figure(results, output, columns: int = 4) -> Path:
+    """Contact force against time for every case of a run file, in a grid (e.g. a set of
+    control laws side by side)."""
+    traces = load_traces(results)
+    rows = -(-len(traces) // columns)
+    fig, axes = plt.subplots(
+        rows, columns, figsize=(3.4 * columns, 2.6 * rows), layout="constrained", squeeze=False
+    )
+    top = 1.05 * max(float(np.max(tr.force)) for tr in traces)
+    for ax, tr in zip(axes.flat, traces, strict=False):
+        force_panel(ax, tr, f"{tr.name}: {tr.outcome}")
+        ax.set_ylim(0, top)
+        ax.title.set_fontsize(8)
+    for ax in list(axes.flat)[len(traces) :]:
+        ax.axis("off")
+    return _save(fig, output)
+
+
 def report_run(results, outdir) -> list[Path]:
     """Figures for any results file: per case the paper's four panels (run files, and map
     files with histories), and for map files the basin map with class fractions."""
