@@ -52,6 +52,27 @@ def supervisor_reference(case: ResolvedCase) -> tuple[float, dict]:
     return phase, info
 
 
+def state_scales(system) -> np.ndarray:
+    """A typical size of each state [SI], for the adaptive method's absolute tolerance:
+    clearance for positions, clearance x speed for velocities, clearance / speed for the
+    PID integral."""
+    c_r, w = system.bearing.clearance, system.rotor.speed
+    s = np.empty(L.N_STATE)
+    s[[L.XR, L.YR, L.XB, L.YB, L.XP, L.YP]] = c_r
+    s[[L.VXR, L.VYR, L.VXB, L.VYB]] = c_r * w
+    s[[L.IX, L.IY]] = c_r / w
+    return s
+
+
+def breakpoints(case: ResolvedCase) -> np.ndarray:
+    """Times where the right-hand side jumps: mount changes, actuation and law switching."""
+    times = set(case.mount[1:, 0].tolist())
+    for row in case.actuation:
+        times.update(v for v in (row[3], row[4]) if math.isfinite(v))
+    times.add(float(case.ctrl[L.C_LAW_START]))
+    return np.array(sorted(t for t in times if 0.0 < t < case.t_end), dtype=np.float64)
+
+
 def simulate(case: ResolvedCase) -> CaseResult:
     from auxbear.kernel.rk4 import integrate_rk4  # numba: imported only when simulating
 
@@ -64,9 +85,10 @@ def simulate(case: ResolvedCase) -> CaseResult:
     extra = {}
     if case.supervisor is not None:
         ctrl[L.C_SUP_PHASE], extra = supervisor_reference(case)
-    status, n_saved = integrate_rk4(
+    P = pack_parameters(case.system)
+    common = (
         case.y0,
-        pack_parameters(case.system),
+        P,
         case.mount,
         case.actuation,
         ctrl,
@@ -75,10 +97,16 @@ def simulate(case: ResolvedCase) -> CaseResult:
         case.save_every,
         case.window_start,
         case.window_mid,
-        out_t,
-        out_y,
-        out_fc,
-        acc,
     )
+    if case.method == "dopri5":
+        from auxbear.kernel.dopri5 import N_STATS, integrate_dopri5
+
+        atol = (case.atol if case.atol is not None else case.rtol) * state_scales(case.system)
+        stats = np.empty(N_STATS)
+        status, n_saved = integrate_dopri5(
+            *common, case.rtol, atol, breakpoints(case), out_t, out_y, out_fc, acc, stats
+        )
+    else:
+        status, n_saved = integrate_rk4(*common, out_t, out_y, out_fc, acc)
     metrics = {**metrics_from_accumulators(acc, status, case), **extra}
     return CaseResult(case.name, out_t[:n_saved], out_y[:n_saved], out_fc[:n_saved], metrics)

@@ -36,9 +36,16 @@ MAX_CASES = 1_000_000  # beyond this, expansion alone would exhaust a laptop's m
 
 
 class Integration(BaseModel):
+    """``rk4``: fixed step ``dt``. ``dopri5``: adaptive, to ``rtol``/``atol``; ``dt`` is then
+    the interval at which history and final-window statistics are sampled."""
+
     model_config = _STRICT
-    method: Literal["rk4"] = "rk4"
-    dt: float = Field(2.0e-6, gt=0, description="step [s]")
+    method: Literal["rk4", "dopri5"] = "rk4"
+    dt: float = Field(2.0e-6, gt=0, description="step (rk4) or sampling interval (dopri5) [s]")
+    rtol: float = Field(1.0e-6, gt=0, lt=1, description="dopri5 relative tolerance")
+    atol: Optional[float] = Field(
+        None, gt=0, description="dopri5 absolute tolerance, as a fraction of each state's scale"
+    )
     t_end: float = Field(gt=0, description="[s]")
     save_every: int = Field(5, ge=1, description="keep every n-th step in the history")
 
@@ -201,6 +208,9 @@ class ResolvedCase:
     n_steps: int
     save_every: int
     t_end: float
+    method: str
+    rtol: float
+    atol: Optional[float]
     window_start: float  # final window [window_start, t_end], a whole number of revolutions
     window_mid: float  # splits the window in halves (steadiness test)
     window_revolutions: int  # 0 when the window is shorter than one revolution
@@ -277,7 +287,7 @@ def _step_limit(system: System, mounts: tuple):
 
 def check_step(integ: Integration, system: System, mounts: list, source: str) -> int:
     lim = _step_limit(system, tuple(mounts))
-    if integ.dt > lim.dt_max:
+    if integ.method == "rk4" and integ.dt > lim.dt_max:
         raise StudyError(
             f"{source}: integration.dt = {integ.dt:g} s is above the RK4 stability limit "
             f"{lim.dt_max:.3g} s of this system's stiffest mode ({lim.stiffest_rate:.3g} rad/s, "
@@ -307,6 +317,11 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
     n_steps = check_step(integ, system, mounts, source)
     y0 = initial_state(case.initial, system)
     check_initial(y0, system, source, where)
+    if integ.method != "rk4" and case.supervisor is not None:
+        raise StudyError(
+            f"{source}: {where}.supervisor needs integration.method rk4 (it acts once per "
+            "revolution between fixed steps)"
+        )
     return ResolvedCase(
         name=case.name,
         system=system,
@@ -319,6 +334,9 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         n_steps=n_steps,
         save_every=integ.save_every,
         t_end=integ.t_end,
+        method=integ.method,
+        rtol=integ.rtol,
+        atol=integ.atol,
         **final_window(system, integ, study.metrics.final_window),
         swept=swept,
         definition=case.model_dump(mode="json", exclude_defaults=True),

@@ -1,0 +1,120 @@
+"""Per-trajectory accumulators shared by the integrators (layout in ``layout.A_*``).
+
+``track`` takes whole-run quantities (peaks, contact times and events, energies) at each
+step; ``window`` adds a sample to the final-window sums. Fixed-step RK4 calls both at every
+step; the adaptive method tracks at every accepted step and samples the window on a uniform
+grid through its dense output, so window means weigh time uniformly either way.
+"""
+
+import math
+
+from numba import njit
+
+from auxbear.kernel import layout as L
+
+
+@njit(cache=True)
+def add_c(acc, k, z):
+    acc[k] += z.real
+    acc[k + 1] += z.imag
+
+
+@njit(cache=True)
+def track(acc, t, y, fc, in_contact_before, diag, dt):
+    """Whole-run quantities at time ``t``; ``diag`` holds over the following ``dt``.
+    Returns whether ``y`` is in contact."""
+    in_contact = fc > 0.0
+    acc[L.A_ACT_ENERGY] += abs(diag[L.D_ACT_POWER]) * dt
+    acc[L.A_ACT_NET_ENERGY] += diag[L.D_ACT_POWER] * dt
+    acc[L.A_FRICTION_ENERGY] += diag[L.D_FRICTION_POWER] * dt
+    if diag[L.D_STROKE] > acc[L.A_STROKE_PEAK]:
+        acc[L.A_STROKE_PEAK] = diag[L.D_STROKE]
+    if diag[L.D_SATURATED] > 0.0:
+        acc[L.A_SAT_STEPS] += 1.0
+    if in_contact:
+        if fc > acc[L.A_PEAK_FORCE]:
+            acc[L.A_PEAK_FORCE] = fc
+            acc[L.A_PEAK_TIME] = t
+        if acc[L.A_FIRST_CONTACT] < 0.0:
+            acc[L.A_FIRST_CONTACT] = t
+        acc[L.A_LAST_CONTACT] = t
+        if not in_contact_before:
+            acc[L.A_N_CONTACT_EVENTS] += 1.0
+    rb = math.sqrt(y[L.XB] ** 2 + y[L.YB] ** 2)
+    if rb > acc[L.A_MAX_BEARING]:
+        acc[L.A_MAX_BEARING] = rb
+    return in_contact
+
+
+@njit(cache=True)
+def window(acc, t, y, fc, starts, window_start, window_mid, omega):
+    """Add the sample ``(t, y, fc)`` to the final-window sums (``starts``: a contact
+    interval begins at it)."""
+    in_contact = fc > 0.0
+    if t >= window_start:
+        acc[L.A_WIN_STEPS] += 1.0
+        if t < window_mid:
+            acc[L.A_H1_STEPS] += 1.0
+        if in_contact:
+            acc[L.A_WIN_CONTACT_STEPS] += 1.0
+            acc[L.A_WIN_FORCE_SUM] += fc
+            if t < window_mid:
+                acc[L.A_H1_CONTACT_STEPS] += 1.0
+                acc[L.A_H1_FORCE_SUM] += fc
+            if starts:
+                acc[L.A_WIN_EVENTS] += 1.0
+        e1 = complex(math.cos(omega * t), -math.sin(omega * t))  # exp(-i Omega t)
+        e1c = e1.conjugate()
+        zr = complex(y[L.XR], y[L.YR])
+        rel = zr - complex(y[L.XB], y[L.YB])
+        rel_dot = complex(y[L.VXR] - y[L.VXB], y[L.VYR] - y[L.VYB])
+        acc[L.A_WIN_REL_ANGMOM] += (rel.conjugate() * rel_dot).imag
+        add_c(acc, L.A_WIN_SYNC, zr * e1)
+        add_c(acc, L.A_WIN_ANTI, zr * e1c)
+        e2 = e1 * e1
+        add_c(acc, L.A_WIN_P5, zr * e2 * e2 * e1)
+        add_c(acc, L.A_WIN_M3, zr * e1c * e1c * e1c)
+        add_c(acc, L.A_WIN_REL_FWD, rel * e1)
+        add_c(acc, L.A_WIN_REL_BWD, rel * e1c)
+        add_c(acc, L.A_WIN_FORCE_4X, fc * e2 * e2)
+
+
+@njit(cache=True)
+def init_accumulators(acc):
+    acc[:] = 0.0
+    acc[L.A_FIRST_CONTACT] = -1.0
+    acc[L.A_LAST_CONTACT] = -1.0
+    acc[L.A_STATUS_TIME] = -1.0
+    acc[L.A_SUP_DETECT] = -1.0
+    acc[L.A_SUP_STOP] = -1.0
+
+
+@njit(cache=True)
+def supervise(ctrl, acc, t, rev_fraction, persist, free):
+    """The recovery procedure of the paper's conclusion 3, once per revolution: start the
+    synchronous bearing orbit after ``detect_revs`` revolutions of persistent contact, stop it
+    after ``stop_revs`` contact-free ones. Returns the updated run counters."""
+    persist = persist + 1 if rev_fraction >= ctrl[L.C_SUP_DETECT_FRAC] else 0
+    free = free + 1 if rev_fraction == 0.0 else 0
+    if ctrl[L.C_SUP_ON] == 0.0 and persist >= ctrl[L.C_SUP_DETECT_REVS]:
+        ctrl[L.C_SUP_ON] = 1.0
+        acc[L.A_SUP_STARTS] += 1.0
+        if acc[L.A_SUP_DETECT] < 0.0:
+            acc[L.A_SUP_DETECT] = t
+        free = 0
+    elif ctrl[L.C_SUP_ON] != 0.0 and free >= ctrl[L.C_SUP_STOP_REVS]:
+        ctrl[L.C_SUP_ON] = 0.0
+        acc[L.A_SUP_STOP] = t
+        persist = 0
+    return persist, free
+
+
+@njit(cache=True)
+def check_state(y, P):
+    for k in range(y.shape[0]):
+        if not math.isfinite(y[k]):
+            return L.STATUS_NONFINITE
+    c_m = P[L.P_C_M]
+    if abs(y[L.XR]) >= c_m or abs(y[L.YR]) >= c_m:
+        return L.STATUS_STATOR_CONTACT
+    return L.STATUS_OK
