@@ -41,6 +41,8 @@ METRIC_UNITS = {
     "mean_force_h2": "N",
     "window_revolutions": "1",
     "integration_steps": "1",
+    "early_exit_time": "s",
+    "early_exit_reason": "",
     "friction_energy": "J",
     "actuator_energy": "J",
     "actuator_net_energy": "J",
@@ -144,7 +146,8 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
         "rel_angular_momentum": acc[L.A_WIN_REL_ANGMOM],
         "quiet_tail_fraction": 1.0
         if math.isnan(last)
-        else (case.t_end - max(last, case.window_start)) / (case.t_end - case.window_start),
+        else (acc[L.A_WIN_END] - max(last, acc[L.A_WIN_START]))
+        / (acc[L.A_WIN_END] - acc[L.A_WIN_START]),
     }
     outcome, whirl, reason = classify(features)
     detect = float(acc[L.A_SUP_DETECT]) if acc[L.A_SUP_DETECT] >= 0 else nan
@@ -175,6 +178,8 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
         "final_contact_events": int(acc[L.A_WIN_EVENTS]),
         "window_revolutions": int(case.window_revolutions),
         "integration_steps": int(acc[L.A_STEPS]),
+        "early_exit_time": float(acc[L.A_EARLY_EXIT]) if acc[L.A_EARLY_EXIT] >= 0 else nan,
+        "early_exit_reason": L.EARLY_NAMES[int(acc[L.A_EARLY_REASON])],
         "status": features["status"],
         "status_reason": features["status_reason"],
         "status_time": float(acc[L.A_STATUS_TIME]) if acc[L.A_STATUS_TIME] >= 0 else nan,
@@ -199,6 +204,11 @@ def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.n
     acc[L.A_N_CONTACT_EVENTS] = starts.sum()
     acc[L.A_STATUS_TIME] = -1.0
     acc[L.A_STEPS] = t.size - 1
+    acc[L.A_WIN_START] = window_start
+    acc[L.A_WIN_END] = t[-1]
+    acc[L.A_EARLY_EXIT] = -1.0
+    for k in (L.A_SUP_DETECT, L.A_SUP_STOP):
+        acc[k] = -1.0
     w = t >= window_start
     h1 = w & (t < window_mid)
     acc[L.A_WIN_STEPS] = w.sum()

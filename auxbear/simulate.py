@@ -73,6 +73,15 @@ def breakpoints(case: ResolvedCase) -> np.ndarray:
     return np.array(sorted(t for t in times if 0.0 < t < case.t_end), dtype=np.float64)
 
 
+def early_exit_after(case: ResolvedCase) -> float:
+    """From when the steady-state detector may end the run: after the last mount change;
+    never with actuation, a control law or a supervisor (the contact-free motion is then
+    not the levitated rotor's decaying transient that the detector bounds)."""
+    if not case.early_exit or len(case.actuation) or case.ctrl[L.C_LAW] or case.ctrl[L.C_SUP]:
+        return math.inf
+    return float(case.mount[-1, 0]) if len(case.mount) > 1 else 0.0
+
+
 def simulate(case: ResolvedCase) -> CaseResult:
     from auxbear.kernel.rk4 import integrate_rk4  # numba: imported only when simulating
 
@@ -86,6 +95,7 @@ def simulate(case: ResolvedCase) -> CaseResult:
     if case.supervisor is not None:
         ctrl[L.C_SUP_PHASE], extra = supervisor_reference(case)
     P = pack_parameters(case.system)
+    P[L.P_EARLY_AFTER] = early_exit_after(case)
     common = (
         case.y0,
         P,

@@ -46,6 +46,7 @@ class Integration(BaseModel):
     atol: Optional[float] = Field(
         None, gt=0, description="dopri5 absolute tolerance, as a fraction of each state's scale"
     )
+    early_exit: bool = Field(False, description="stop once the class cannot change")
     t_end: float = Field(gt=0, description="[s]")
     save_every: int = Field(5, ge=1, description="keep every n-th step in the history")
 
@@ -209,6 +210,7 @@ class ResolvedCase:
     save_every: int
     t_end: float
     method: str
+    early_exit: bool
     rtol: float
     atol: Optional[float]
     window_start: float  # final window [window_start, t_end], a whole number of revolutions
@@ -335,6 +337,7 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         save_every=integ.save_every,
         t_end=integ.t_end,
         method=integ.method,
+        early_exit=integ.early_exit,
         rtol=integ.rtol,
         atol=integ.atol,
         **final_window(system, integ, study.metrics.final_window),

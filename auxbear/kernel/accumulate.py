@@ -87,6 +87,7 @@ def init_accumulators(acc):
     acc[L.A_STATUS_TIME] = -1.0
     acc[L.A_SUP_DETECT] = -1.0
     acc[L.A_SUP_STOP] = -1.0
+    acc[L.A_EARLY_EXIT] = -1.0
 
 
 @njit(cache=True)
@@ -118,3 +119,48 @@ def check_state(y, P):
     if abs(y[L.XR]) >= c_m or abs(y[L.YR]) >= c_m:
         return L.STATUS_STATOR_CONTACT
     return L.STATUS_OK
+
+
+# --- steady-state detection (early exit) ------------------------------------------------------
+FREE_REVS = 10  # contact-free revolutions before a recovery can be final
+RUB_REVS = 10  # revolutions of converged rub before it can be final
+RUB_FRACTION = 0.99  # contact fraction of a rub revolution
+RUB_SPREAD = 0.01  # spread of per-revolution mean forces of a converged rub, relative
+CLEARANCE_MARGIN = 0.8  # a final recovery's orbit bound stays inside this share of c_r
+
+
+@njit(cache=True)
+def steady(rev, P, frac, mean_force, transient, bearing, state):
+    """The steady-state detector, once per revolution. ``state`` (5 + RUB_REVS + 3,) holds
+    its memory: free run, rub run, then the last RUB_REVS mean forces and the last three
+    transient peaks. Returns an ``EARLY_*`` code: the class can no longer change.
+
+    Recovery is final when contact-free for FREE_REVS revolutions with the orbit bound
+    |X| + (peak transient |z_r - X exp(i(Omega t + phi))|) + (peak |z_b|) inside
+    CLEARANCE_MARGIN c_r and the transient not growing over three revolutions: a decaying
+    linear transient can then not reach the clearance. A rub is final when each of RUB_REVS
+    revolutions is in contact and their mean forces agree within RUB_SPREAD.
+    """
+    free = state[0] + 1 if frac == 0.0 else 0.0
+    rub = state[1] + 1 if frac >= RUB_FRACTION else 0.0
+    state[0], state[1] = free, rub
+    for k in range(RUB_REVS - 1):
+        state[5 + k] = state[6 + k]
+    state[5 + RUB_REVS - 1] = mean_force
+    t3 = 5 + RUB_REVS
+    state[t3], state[t3 + 1], state[t3 + 2] = state[t3 + 1], state[t3 + 2], transient
+    if free >= FREE_REVS:
+        xss = math.hypot(P[L.P_XSS_RE], P[L.P_XSS_IM])
+        if xss + transient + bearing < CLEARANCE_MARGIN * P[L.P_C_R] and transient <= state[t3]:
+            return L.EARLY_RECOVERED
+    if rub >= RUB_REVS:
+        lo = hi = state[5]
+        for k in range(RUB_REVS):
+            lo = min(lo, state[5 + k])
+            hi = max(hi, state[5 + k])
+        if hi - lo <= RUB_SPREAD * hi:
+            return L.EARLY_RUB
+    return L.EARLY_NONE
+
+
+N_STEADY = 5 + RUB_REVS + 3

@@ -22,7 +22,14 @@ import numpy as np
 from numba import njit
 
 from auxbear.kernel import layout as L
-from auxbear.kernel.accumulate import check_state, init_accumulators, track, window
+from auxbear.kernel.accumulate import (
+    N_STEADY,
+    check_state,
+    init_accumulators,
+    steady,
+    track,
+    window,
+)
 from auxbear.kernel.rhs import contact_force, rhs
 from auxbear.kernel.tableaux import DOPRI5_A, DOPRI5_C, DOPRI5_E
 
@@ -95,6 +102,22 @@ def integrate_dopri5(
     omega = P[L.P_OMEGA]
     c_r = P[L.P_C_R]
     t_end = n_samples * sample_dt
+    acc[L.A_WIN_START] = window_start
+    acc[L.A_WIN_END] = t_end
+    win_start = window_start
+    win_mid = window_mid
+    early = P[L.P_EARLY_AFTER] < math.inf
+    memory = np.zeros(N_STEADY)
+    xss = complex(P[L.P_XSS_RE], P[L.P_XSS_IM])
+    rev_period = 2.0 * math.pi / omega
+    rev = 0
+    rev_samples = 0
+    rev_contact = 0
+    rev_force = 0.0
+    rev_transient = 0.0
+    rev_bearing = 0.0
+    span = n_samples - round(window_start / sample_dt)
+    n_stop = n_samples
     n_saved = 0
     status = check_state(y, P)
     if status != L.STATUS_OK:
@@ -120,7 +143,7 @@ def integrate_dopri5(
         bp += 1
     h = FIRST_STEP
     while t < t_end * (1 - 1e-15):
-        limit = t_end - t
+        limit = t_end - t  # t_end moves in when the run ends early
         if bp < breakpoints.shape[0]:
             limit = min(limit, breakpoints[bp] - t)
         h = min(h, limit)
@@ -181,15 +204,48 @@ def integrate_dopri5(
                 continue
         # --- accepted: samples in (t, t + h] ----------------------------------------------
         t_new = t + h
-        while k_sample <= n_samples and k_sample * sample_dt <= t_new * (1 + 1e-14):
+        while k_sample <= n_stop and k_sample * sample_dt <= t_new * (1 + 1e-14):
             ts = k_sample * sample_dt
             _hermite(y, ynew, K[0], K[stages - 1], h, (ts - t) / h, ys)
             fcs = contact_force(ys, P)
             if fcs < 0.0:  # the interpolant overshoots where the steps did not: no force
                 fcs = 0.0
-            window(
-                acc, ts, ys, fcs, fcs > 0.0 and not sample_contact, window_start, window_mid, omega
-            )
+            if early and int(ts / rev_period) > rev:
+                rev = int(ts / rev_period)
+                if n_stop == n_samples and ts >= P[L.P_EARLY_AFTER]:
+                    code = steady(
+                        rev,
+                        P,
+                        rev_contact / max(rev_samples, 1),
+                        rev_force / max(rev_samples, 1),
+                        rev_transient,
+                        rev_bearing,
+                        memory,
+                    )
+                    if code != L.EARLY_NONE and k_sample + span < n_samples:
+                        # the class is settled: one final window from now, then stop
+                        win_start = ts
+                        win_mid = ts + (window_mid - window_start)
+                        n_stop = k_sample + span
+                        t_end = n_stop * sample_dt
+                        acc[L.A_EARLY_EXIT] = ts
+                        acc[L.A_EARLY_REASON] = code
+                        acc[L.A_WIN_START] = win_start
+                        acc[L.A_WIN_END] = t_end
+                rev_samples = 0
+                rev_contact = 0
+                rev_force = 0.0
+                rev_transient = 0.0
+                rev_bearing = 0.0
+            if early:
+                rev_samples += 1
+                if fcs > 0.0:
+                    rev_contact += 1
+                    rev_force += fcs
+                ph = complex(math.cos(omega * ts), math.sin(omega * ts))
+                rev_transient = max(rev_transient, abs(complex(ys[L.XR], ys[L.YR]) - xss * ph))
+                rev_bearing = max(rev_bearing, math.hypot(ys[L.XB], ys[L.YB]))
+            window(acc, ts, ys, fcs, fcs > 0.0 and not sample_contact, win_start, win_mid, omega)
             sample_contact = fcs > 0.0
             if k_sample % save_every == 0:
                 out_t[n_saved] = ts

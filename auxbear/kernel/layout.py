@@ -44,8 +44,11 @@ XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY, XP, YP = range(N_STATE)
     P_KD,  # derivative gain [V s/m]
     P_KI,  # integral gain [V/(m s)]
     P_R_R,  # rotor radius [m] (surface speed for the friction power)
-) = range(18)
-N_PARAMS = 18
+    P_XSS_RE,  # steady contact-free orbit X exp(i phi) of the linearised rotor [m] ...
+    P_XSS_IM,  # ... (auxbear.linear), for the early-exit transient bound
+    P_EARLY_AFTER,  # early exit may decide from this time on [s]; inf: never
+) = range(21)
+N_PARAMS = 21
 
 # --- control --------------------------------------------------------------------------------
 LAW_NONE, LAW_BEARING, LAW_RELATIVE, LAW_ANTICIPATION, LAW_FORCE = range(5)
@@ -134,5 +137,11 @@ A_WIN_FORCE_4X = 28  # f_c exp(-4 i Omega t) [N]
     A_SUP_DETECT,  # first time the supervisor found persistent contact [s], -1 if never
     A_SUP_STOP,  # last time it stopped its orbit [s], -1 if never
     A_SUP_STARTS,  # times it started its orbit
-) = range(30, 38)
-N_ACCUM = 38
+    A_WIN_START,  # the final window actually used [s] ...
+    A_WIN_END,  # ... (earlier than t_end after an early exit)
+    A_EARLY_EXIT,  # time the steady-state detector ended the run early [s], -1 if not
+    A_EARLY_REASON,  # EARLY_* code
+) = range(30, 42)
+N_ACCUM = 42
+EARLY_NONE, EARLY_RECOVERED, EARLY_RUB = range(3)
+EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub")

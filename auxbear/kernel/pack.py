@@ -5,6 +5,7 @@ import math
 import numpy as np
 
 from auxbear.kernel import layout as L
+from auxbear.linear import unbalance_response
 from auxbear.system import System
 
 
@@ -30,6 +31,9 @@ def pack_parameters(system: System) -> np.ndarray:
     P[L.P_KD] = g.K_d
     P[L.P_KI] = g.K_i
     P[L.P_R_R] = system.rotor.radius
+    x = unbalance_response(system) * complex(math.cos(P[L.P_PHI]), math.sin(P[L.P_PHI]))
+    P[L.P_XSS_RE], P[L.P_XSS_IM] = x.real, x.imag
+    P[L.P_EARLY_AFTER] = math.inf
     return P
 
 

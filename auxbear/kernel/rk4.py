@@ -11,7 +11,15 @@ import numpy as np
 from numba import njit
 
 from auxbear.kernel import layout as L
-from auxbear.kernel.accumulate import check_state, init_accumulators, supervise, track, window
+from auxbear.kernel.accumulate import (
+    N_STEADY,
+    check_state,
+    init_accumulators,
+    steady,
+    supervise,
+    track,
+    window,
+)
 from auxbear.kernel.rhs import contact_force, rhs
 
 
@@ -51,15 +59,26 @@ def integrate_rk4(
     rev = 0
     rev_steps = 0
     rev_contact = 0
+    rev_force = 0.0
+    rev_transient = 0.0
+    rev_bearing = 0.0
     persist = 0
     free = 0
+    early = P[L.P_EARLY_AFTER] < math.inf
+    memory = np.zeros(N_STEADY)
+    win_start = window_start
+    win_mid = window_mid
+    n_stop = n_steps
     k1 = np.empty(n)
     k2 = np.empty(n)
     k3 = np.empty(n)
     k4 = np.empty(n)
     tmp = np.empty(n)
     init_accumulators(acc)
+    acc[L.A_WIN_START] = window_start
+    acc[L.A_WIN_END] = n_steps * dt
     omega = P[L.P_OMEGA]
+    xss = complex(P[L.P_XSS_RE], P[L.P_XSS_IM])
     in_contact = False
     n_saved = 0
     status = check_state(y, P)
@@ -68,11 +87,30 @@ def integrate_rk4(
         return status, n_saved
     for i in range(n_steps + 1):
         t = i * dt
-        if ctrl[L.C_SUP] != 0.0 and int(t / rev_period) > rev:
+        if (early or ctrl[L.C_SUP] != 0.0) and int(t / rev_period) > rev:
             rev = int(t / rev_period)
-            persist, free = supervise(ctrl, acc, t, rev_contact / max(rev_steps, 1), persist, free)
+            frac = rev_contact / max(rev_steps, 1)
+            if ctrl[L.C_SUP] != 0.0:
+                persist, free = supervise(ctrl, acc, t, frac, persist, free)
+            if early and n_stop == n_steps and t >= P[L.P_EARLY_AFTER]:
+                code = steady(
+                    rev, P, frac, rev_force / max(rev_steps, 1), rev_transient, rev_bearing, memory
+                )
+                span = n_steps - round(window_start / dt)
+                if code != L.EARLY_NONE and i + span < n_steps:
+                    # the class is settled: one final window from now, then stop
+                    win_start = t
+                    win_mid = t + (window_mid - window_start)
+                    n_stop = i + span
+                    acc[L.A_EARLY_EXIT] = t
+                    acc[L.A_EARLY_REASON] = code
+                    acc[L.A_WIN_START] = win_start
+                    acc[L.A_WIN_END] = n_stop * dt
             rev_steps = 0
             rev_contact = 0
+            rev_force = 0.0
+            rev_transient = 0.0
+            rev_bearing = 0.0
         fc = rhs(t, y, P, mount, act, ctrl, k1, diag)
         if fc < 0.0:
             acc[L.A_STATUS_TIME] = t
@@ -80,14 +118,19 @@ def integrate_rk4(
         rev_steps += 1
         if fc > 0.0:
             rev_contact += 1
-        window(acc, t, y, fc, fc > 0.0 and not in_contact, window_start, window_mid, omega)
+            rev_force += fc
+        if early:
+            ph = complex(math.cos(omega * t), math.sin(omega * t))
+            rev_transient = max(rev_transient, abs(complex(y[L.XR], y[L.YR]) - xss * ph))
+            rev_bearing = max(rev_bearing, math.hypot(y[L.XB], y[L.YB]))
+        window(acc, t, y, fc, fc > 0.0 and not in_contact, win_start, win_mid, omega)
         in_contact = track(acc, t, y, fc, in_contact, diag, dt)
         if i % save_every == 0:
             out_t[n_saved] = t
             out_y[n_saved, :] = y
             out_fc[n_saved] = fc
             n_saved += 1
-        if i == n_steps:
+        if i == n_stop:
             break
         for k in range(n):
             tmp[k] = y[k] + 0.5 * dt * k1[k]
