@@ -91,6 +91,7 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check auxbear tests
 
 bench: $(STAMP)
+	$(BIN)/pip install --quiet -e '.[bench]'
 	$(AUXBEAR) bench
 
 clean:

@@ -1,17 +1,29 @@
-"""``auxbear bench``: the Figure 4 trajectory with fixed-step RK4 (Numba) against scipy's
-``solve_ivp`` (DOP853, plain-Python right-hand side) at matched accuracy, in one run.
+"""``auxbear bench`` / ``make bench``: one table of measurements, all taken side by side in
+this run (these machines are shared and noisy: only ratios within one run mean anything).
 
-Accuracy is measured against a converged reference (RK4 at dt = 0.5 us): the state error at
-20 ms (MODEL.md: long trajectories are only comparable statistically), and the final-window
-metrics. scipy's tolerance is the loosest of a ladder whose 20 ms error is no worse than
-RK4's at dt = 2 us. Times are best-of-n wall clock on one core; only ratios measured side by
-side in this run mean anything on a shared machine.
+1. Trajectories (Figure 4 rubbing, Figure 3 recovering, t_end 0.2 s): fixed RK4 at 2 us,
+   the adaptive Dormand-Prince 5(4), scipy ``solve_ivp`` DOP853 on a plain-Python RHS, and
+   CyRK's compiled DOP853, RK45, LSODA and Radau on the same RHS as a Numba cfunc. Each
+   adaptive solver runs at the loosest tolerance of a ladder whose state error at 20 ms,
+   against a converged reference (RK4 at 0.5 us), is no worse than RK4's; the final-window
+   metrics are shown beside it. Times are best of three (scipy: one run).
+2. The 72 x 10 beta x V map: trajectories per second for RK4, adaptive, adaptive + early
+   exit, adaptive + early exit + refinement, with class agreement against the RK4 map; and
+   1 vs 2 workers (parallel efficiency).
+3. ``auxbear --help``, and the first-run overhead with a warm Numba cache.
+4. Peak memory of a 100 x 100 map.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import resource
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -19,34 +31,45 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
 from auxbear.metrics import wrap_deg
 from auxbear.reference_rhs import make_python_rhs
-from auxbear.simulate import simulate
+from auxbear.simulate import simulate, state_scales
 from auxbear.study import load_study_text
 
 STUDY = """
-name: bench-fig4
-integration: {{dt: {dt}, t_end: {t_end}, save_every: {save_every}}}
+name: bench
+integration: {{method: {method}, dt: {dt}, t_end: {t_end}, save_every: {save_every}, rtol: {rtol}}}
 metrics: {{final_window: {window}}}
 cases:
-  - name: beta+135
-    initial: {{V: 0.3, beta_deg: 135}}
+  - name: c
+    initial: {{V: 0.3, beta_deg: {beta}}}
 """
-T_CHECK = 0.02  # [s] pointwise comparison time
+T_CHECK = 0.02  # [s] pointwise comparison time (MODEL.md: later, only statistics compare)
 POS = [L.XR, L.YR, L.XB, L.YB]
+LADDER = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+ROWS: list[tuple] = []
 
 
-def _case(dt, t_end, save_every):
-    text = STUDY.format(dt=dt, t_end=t_end, save_every=save_every, window=min(0.05, t_end / 2))
+def _case(beta, method="rk4", dt=2e-6, t_end=0.2, rtol=1e-6, save_every=None):
+    save_every = save_every or max(1, round(T_CHECK / dt / 100))
+    text = STUDY.format(
+        method=method,
+        dt=dt,
+        t_end=t_end,
+        save_every=save_every,
+        rtol=rtol,
+        window=min(0.05, t_end / 2),
+        beta=beta,
+    )
     (case,) = load_study_text(text, "bench").cases()
     return case
 
 
-def _state_at(res, t):
+def _at(res, t):
     k = int(np.argmin(np.abs(res.t - t)))
     assert abs(res.t[k] - t) < 1e-9
     return res.state[k]
 
 
-def _best_time(fn, repeats):
+def _best(fn, repeats=3):
     best, out = math.inf, None
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -55,87 +78,313 @@ def _best_time(fn, repeats):
     return best, out
 
 
-def _scipy_metrics(sol, case):
-    """Final-window metrics of a dense scipy solution, sampled at the RK4 step."""
+def _window_metrics(sample, case):
+    """Final-window metrics of an external solver from its dense output at the RK4 step."""
     from auxbear.kernel.rhs import contact_force
 
-    t = np.arange(case.window_start, case.t_end, case.dt)
-    y = sol.sol(t)
+    t = np.arange(case.window_start, case.t_end, 2e-6)
+    y = sample(t)
     P = pack_parameters(case.system)
-    fc = np.array([contact_force(y[:, k], P) for k in range(t.size)])
+    fc = np.array([max(contact_force(y[:, k], P), 0.0) for k in range(t.size)])
     z = (y[L.XR] + 1j * y[L.YR]) * np.exp(-1j * case.system.rotor.speed * t)
-    sync = z.mean()
+    s = z.mean()
     return {
         "final_mean_contact_force": float(fc.mean()),
-        "final_contact_fraction": float(np.mean(fc > 0)),
-        "sync_phase_lag_deg": wrap_deg(-math.degrees(math.atan2(sync.imag, sync.real))),
+        "sync_phase_lag_deg": wrap_deg(-math.degrees(math.atan2(s.imag, s.real))),
     }
 
 
-def main(t_end: float = 0.2, repeats: int = 3) -> None:
+def _row(group, name, wall, base, accuracy, metrics=None, note=""):
+    m = metrics or {}
+    stats = (
+        f"f_c {m['final_mean_contact_force']:.0f} N, lag {m['sync_phase_lag_deg']:.1f} deg"
+        if "final_mean_contact_force" in m
+        else ""
+    )
+    ROWS.append((group, name, wall, wall / base if base else None, accuracy, stats, note))
+
+
+def _ladder(err_of, target):
+    for rtol in LADDER:
+        err = err_of(rtol)
+        if err <= target:
+            return rtol, err
+    return None, None
+
+
+def trajectories(t_end: float = 0.2) -> None:
+    for label, beta in (("Figure 4 (rubbing)", 135), ("Figure 3 (recovering)", -135)):
+        _trajectory(label, beta, t_end)
+
+
+def _trajectory(label: str, beta: float, t_end: float) -> None:
     from scipy.integrate import solve_ivp
 
-    save = round(T_CHECK / 2e-6 / 100)  # a saved row lands exactly on T_CHECK for each dt
-    ref_case = _case(0.5e-6, t_end, save * 4)
-    rk4_case = _case(2e-6, t_end, save)
-    simulate(rk4_case)  # compile or load the cache outside the timing
+    ref = simulate(_case(beta, dt=0.5e-6, t_end=t_end, save_every=4 * round(T_CHECK / 2e-6 / 100)))
+    ref_check = _at(ref, T_CHECK)[POS]
+    rk4_case = _case(beta, t_end=t_end)
+    simulate(rk4_case)
+    t_rk4, rk4 = _best(lambda: simulate(rk4_case))
+    err_rk4 = float(np.max(np.abs(_at(rk4, T_CHECK)[POS] - ref_check)))
+    _row(
+        label,
+        "RK4, dt 2 us (Numba)",
+        t_rk4,
+        t_rk4,
+        f"{err_rk4:.1e} m",
+        rk4.metrics,
+        f"{rk4.metrics['integration_steps']} steps",
+    )
 
-    ref = simulate(ref_case)
-    ref_check = _state_at(ref, T_CHECK)[POS]
-    t_rk4, rk4 = _best_time(lambda: simulate(rk4_case), repeats)
-    err_rk4 = float(np.max(np.abs(_state_at(rk4, T_CHECK)[POS] - ref_check)))
+    def dp_err(rtol):
+        res = simulate(_case(beta, "dopri5", 2e-6, T_CHECK * 1.5, rtol))
+        return float(np.max(np.abs(_at(res, T_CHECK)[POS] - ref_check)))
+
+    matched, _ = _ladder(dp_err, err_rk4)
+    for rtol, why, early in (
+        (matched, "matched", False),
+        (1e-6, "default", False),
+        (1e-6, "default, early exit", True),
+    ):
+        if rtol is None:
+            continue
+        case = _case(beta, "dopri5", 2e-5, t_end, rtol, save_every=1)
+        case = dataclasses.replace(case, early_exit=early)
+        simulate(case)
+        wall, res = _best(lambda c=case: simulate(c))
+        accuracy = "(statistics)" if early else f"{dp_err(rtol):.1e} m"
+        note = f"{res.metrics['integration_steps']} steps" + (
+            f", stopped at {res.t[-1]:.3f} s" if early else ""
+        )
+        _row(
+            label,
+            f"Dormand-Prince 5(4), rtol {rtol:g} ({why})",
+            wall,
+            t_rk4,
+            accuracy,
+            res.metrics,
+            note,
+        )
 
     P = pack_parameters(rk4_case.system)
+    atol = state_scales(rk4_case.system)
     f = make_python_rhs(P, rk4_case.mount, rk4_case.actuation)
-    chosen = None
-    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-        sol = solve_ivp(f, (0, T_CHECK), rk4_case.y0, method="DOP853", rtol=rtol, atol=rtol * 1e-4)
-        err = float(np.max(np.abs(sol.y[POS, -1] - ref_check)))
-        if err <= err_rk4:
-            chosen = rtol
-            break
-    if chosen is None:
-        print("scipy DOP853 did not reach RK4's accuracy at rtol 1e-12; no ratio")
-        return
-    t_sp, sol = _best_time(
-        lambda: solve_ivp(
+
+    def sp_err(rtol):
+        sol = solve_ivp(f, (0, T_CHECK), rk4_case.y0, method="DOP853", rtol=rtol, atol=rtol * atol)
+        return float(np.max(np.abs(sol.y[POS, -1] - ref_check)))
+
+    rtol, err = _ladder(sp_err, err_rk4)
+    if rtol is not None:
+        t0 = time.perf_counter()
+        sol = solve_ivp(
             f,
             (0, t_end),
             rk4_case.y0,
             method="DOP853",
-            rtol=chosen,
-            atol=chosen * 1e-4,
+            rtol=rtol,
+            atol=rtol * atol,
             dense_output=True,
-        ),
-        1,
-    )
-    err_sp = float(np.max(np.abs(sol.sol(T_CHECK)[POS] - ref_check)))
-    sp_metrics = _scipy_metrics(sol, rk4_case)
+        )
+        wall = time.perf_counter() - t0
+        _row(
+            label,
+            f"scipy DOP853 (Python RHS), rtol {rtol:g}",
+            wall,
+            t_rk4,
+            f"{err:.1e} m",
+            _window_metrics(sol.sol, rk4_case),
+            f"{sol.nfev} RHS calls",
+        )
+    try:
+        from CyRK import nbsolve2_ivp
 
-    rows = [
-        ("reference RK4 dt=0.5us", None, 0.0, ref.metrics, None),
-        ("Numba RK4 dt=2us", t_rk4, err_rk4, rk4.metrics, None),
-        (f"scipy DOP853 rtol={chosen:g}", t_sp, err_sp, sp_metrics, sol.nfev),
+        from auxbear.cyrk_rhs import cyrk_rhs
+    except ImportError:
+        _row(label, "CyRK", math.nan, t_rk4, "not installed: pip install 'auxbear[bench]'")
+        return
+    cb, args = cyrk_rhs(P, rk4_case.mount, rk4_case.actuation, rk4_case.ctrl)
+    t_window = np.arange(rk4_case.window_start, t_end, 2e-6)
+    for method in ("DOP853", "RK45", "LSODA", "RADAU"):
+
+        def cy(rtol, t1, t_eval, method=method):
+            return nbsolve2_ivp(
+                cb.address,
+                (0.0, t1),
+                rk4_case.y0,
+                method=method,
+                rtol=rtol,
+                atols=rtol * atol,
+                args=args,
+                t_eval=t_eval,
+            )
+
+        def cy_err(rtol, cy=cy):
+            return float(
+                np.max(np.abs(cy(rtol, T_CHECK, np.array([T_CHECK])).y[POS, -1] - ref_check))
+            )
+
+        cy(1e-6, 1e-4, np.array([1e-4]))  # compile outside the timing
+        rtol, err = _ladder(cy_err, err_rk4)
+        if rtol is None:
+            _row(label, f"CyRK {method}", math.nan, t_rk4, "not reached at rtol 1e-12")
+            continue
+        wall, sol = _best(lambda r=rtol, cy=cy: cy(r, t_end, t_window))
+        metrics = _window_metrics(lambda t, s=sol: s.y[:, : t.size], rk4_case)
+        _row(
+            label,
+            f"CyRK {method} (compiled), rtol {rtol:g}",
+            wall,
+            t_rk4,
+            f"{err:.1e} m",
+            metrics,
+            f"{sol.steps_taken} steps",
+        )
+
+
+def maps() -> None:
+    from auxbear.maps import Axis
+    from auxbear.pipeline import run_map
+
+    axes = [
+        Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
+        Axis("initial.V", tuple(np.linspace(0.05, 0.5, 10))),
     ]
-    print(f"Figure 4 trajectory (V = 0.3 m/s, beta = +135 deg), t_end = {t_end:g} s, one core")
+    configs = [
+        ("RK4, full grid", {"method": "rk4"}, 0, 2),
+        ("adaptive", {"method": "dopri5", "dt": 2e-5}, 0, 2),
+        ("adaptive + early exit", {"method": "dopri5", "dt": 2e-5, "early_exit": True}, 0, 2),
+        (
+            "adaptive + early exit + refinement",
+            {"method": "dopri5", "dt": 2e-5, "early_exit": True},
+            2,
+            2,
+        ),
+        ("adaptive, 1 worker", {"method": "dopri5", "dt": 2e-5}, 0, 1),
+    ]
+    import h5py
+
+    with tempfile.TemporaryDirectory() as d:
+        results = {}
+        for name, integ, refine, workers in configs:
+            out = Path(d) / f"{len(results)}.h5"
+            t0 = time.perf_counter()
+            run_map(
+                axes, out, refine_levels=refine, workers=workers, progress=False, integration=integ
+            )
+            wall = time.perf_counter() - t0
+            with h5py.File(out) as h5:
+                results[name] = (
+                    wall,
+                    h5["map/class"][()],
+                    h5["map/whirl"][()],
+                    int(h5.attrs["simulated_count"]),
+                )
+        base_wall, base_cls, base_whirl, _ = results["RK4, full grid"]
+        for name, (wall, cls, whirl, n) in results.items():
+            agree = np.mean((cls == base_cls) & (whirl == base_whirl))
+            note = f"{n} simulated, {720 / wall:.0f} grid points/s"
+            if name == "adaptive, 1 worker":
+                eff = wall / (2 * results["adaptive"][0])
+                note += f"; parallel efficiency on 2 workers {eff:.0%}"
+            _row("72 x 10 map", name, wall, base_wall, f"{agree:.1%} classes agree", None, note)
+
+
+def start_up() -> None:
+    exe = [sys.executable, "-m", "auxbear"]
+    best = min(_timed(exe + ["--help"]) for _ in range(5))
+    _row("start-up", "auxbear --help", best, None, "", None, "numba, h5py, matplotlib not imported")
+    with tempfile.TemporaryDirectory() as d:
+        study = Path(d) / "tiny.yaml"
+        study.write_text(
+            STUDY.format(
+                method="rk4",
+                dt=2e-6,
+                t_end=0.001,
+                save_every=50,
+                rtol=1e-6,
+                window=0.0005,
+                beta=135,
+            )
+        )
+        run = exe + ["run", str(study), "-o", str(Path(d) / "t.h5"), "-q", "--force"]
+        _timed(run)  # warm the cache
+        wall = min(_timed(run) for _ in range(3))
+        compute = _best(lambda: simulate(_case(135, t_end=0.001, save_every=50)))[0]
+        _row(
+            "start-up",
+            "auxbear run, warm Numba cache",
+            wall,
+            None,
+            "",
+            None,
+            f"overhead {wall - compute:.2f} s over {compute * 1e3:.1f} ms of simulation",
+        )
+
+
+def _timed(cmd) -> float:
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, capture_output=True)
+    return time.perf_counter() - t0
+
+
+def memory() -> None:
+    with tempfile.TemporaryDirectory() as d:
+        cmd = [
+            sys.executable,
+            "-m",
+            "auxbear",
+            "map",
+            "--beta-range",
+            "-180:176.4:100",
+            "--v-range",
+            "0.05:0.5:100",
+            "--method",
+            "dopri5",
+            "--dt",
+            "2e-5",
+            "--early-exit",
+            "-j",
+            "1",
+            "-q",
+            "-o",
+            str(Path(d) / "m.h5"),
+        ]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        wall = _timed(cmd)
+        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        _row(
+            "memory",
+            "100 x 100 map (adaptive, early exit, refinement, 1 process)",
+            wall,
+            None,
+            f"peak {max(peak, before) / 1024:.0f} MB resident",
+            None,
+            "",
+        )
+
+
+def print_table() -> None:
     print(
-        f"{'method':28s} {'wall [s]':>9s} {'s per sim s':>11s} {'err@20ms [m]':>13s} "
-        f"{'mean f_c [N]':>12s} {'contact':>8s} {'lag [deg]':>9s} {'RHS calls':>10s} {'vs RK4':>7s}"
+        f"{'group':22s} {'what':58s} {'wall [s]':>9s} {'vs RK4':>7s}  {'accuracy / agreement':26s} "
+        f"{'final window':30s} notes"
     )
-    for name, wall, err, m, nfev in rows:
-        calls = (
-            nfev
-            if nfev is not None
-            else (4 * round(t_end / 2e-6) if wall and "RK4" in name else None)
-        )
-        print(
-            f"{name:28s} {'-' if wall is None else f'{wall:.3f}':>9s} "
-            f"{'-' if wall is None else f'{wall / t_end:.3f}':>11s} {err:13.2e} "
-            f"{m['final_mean_contact_force']:12.0f} {m['final_contact_fraction']:8.3f} "
-            f"{m['sync_phase_lag_deg']:9.1f} {'-' if calls is None else calls:>10} "
-            f"{'-' if wall is None else f'{wall / t_rk4:.1f}x':>7s}"
-        )
-    print(f"scipy DOP853 / Numba RK4 wall-time ratio: {t_sp / t_rk4:.1f}")
+    for group, name, wall, ratio, acc, stats, note in ROWS:
+        r = "" if ratio is None or math.isnan(ratio) else f"{ratio:.3f}"
+        w = "-" if wall is None or math.isnan(wall) else f"{wall:.3f}"
+        print(f"{group:22s} {name:58s} {w:>9s} {r:>7s}  {acc:26s} {stats:30s} {note}")
+
+
+def main(t_end: float = 0.2, parts=("trajectories", "maps", "start-up", "memory")) -> None:
+    ROWS.clear()
+    for part in parts:
+        {
+            "trajectories": lambda: trajectories(t_end),
+            "maps": maps,
+            "start-up": start_up,
+            "memory": memory,
+        }[part]()
+    print_table()
 
 
 # --- runner overhead --------------------------------------------------------------------------

@@ -93,6 +93,16 @@ def map_(
         help="boundary refinement levels: coarse grid every 2**N points, refined where classes disagree; 0 = full grid",
     ),
     keep_histories: bool = typer.Option(False, "--keep-histories", help="store every trajectory"),
+    method: Optional[str] = typer.Option(
+        None, "--method", help="override the base study's integrator: rk4 or dopri5"
+    ),
+    dt: Optional[float] = typer.Option(
+        None, "--dt", help="override integration.dt (rk4 step, dopri5 sampling interval) [s]"
+    ),
+    rtol: Optional[float] = typer.Option(None, "--rtol", help="override integration.rtol (dopri5)"),
+    early_exit: Optional[bool] = typer.Option(
+        None, "--early-exit/--no-early-exit", help="override integration.early_exit"
+    ),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     resume: bool = typer.Option(False, "--resume", help="finish an interrupted map"),
     cluster: Optional[str] = typer.Option(None, "--cluster", help=CLUSTER_HELP),
@@ -122,6 +132,16 @@ def map_(
             resume=resume,
             progress=not quiet,
             cluster=cluster,
+            integration={
+                k: v
+                for k, v in (
+                    ("method", method),
+                    ("dt", dt),
+                    ("rtol", rtol),
+                    ("early_exit", early_exit),
+                )
+                if v is not None
+            },
         )
         typer.echo(f"wrote {out}", err=True)
 
@@ -231,17 +251,20 @@ def estimate_phase(
 @app.command()
 def bench(
     t_end: float = typer.Option(0.2, help="simulated time per trajectory [s]"),
-    what: str = typer.Option("all", help="trajectory | runners | all"),
+    what: str = typer.Option(
+        "all", help="trajectories | maps | start-up | memory | runners | all (all but runners)"
+    ),
 ):
-    """Benchmarks: the Figure 4 trajectory against scipy (wall time per simulated second),
-    and the per-trajectory overhead of the process pool and of Dask."""
+    """Benchmarks, every row measured side by side in this run: trajectories against scipy
+    and CyRK at matched accuracy, map throughput, start-up, memory; 'runners': pool vs Dask."""
     from auxbear import bench
 
-    if what in ("trajectory", "all"):
-        bench.main(t_end)
-    if what in ("runners", "all"):
-        print()
+    if what == "runners":
         bench.runner_overhead()
+    elif what == "all":
+        bench.main(t_end)
+    else:
+        bench.main(t_end, parts=(what,))
 
 
 def main() -> None:  # console-script entry point

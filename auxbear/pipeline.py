@@ -113,6 +113,7 @@ def run_map(
     resume=False,
     progress=True,
     cluster: str | None = None,
+    integration: dict | None = None,
 ) -> Path:
     import dataclasses
 
@@ -122,6 +123,12 @@ def run_map(
 
     check_axes(axes)
     loaded = load_study(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
+    if integration:  # command-line overrides of the base study's integration settings
+        import yaml
+
+        raw = json.loads(json.dumps(loaded.raw))
+        raw["integration"] = {**raw.get("integration", {}), **integration}
+        loaded = load_study_text(yaml.safe_dump(raw, sort_keys=False), loaded.source)
     raw_cases = loaded.raw["cases"]
     names = [c["name"] for c in raw_cases]
     if case_name is None:

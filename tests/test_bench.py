@@ -1,20 +1,22 @@
-"""The benchmark runs end to end and reports its ratio (no timing is asserted)."""
+"""The benchmark runs end to end and reports its rows (no timing is asserted: only that the
+rows chosen "at matched accuracy" are matched)."""
 
 import re
 
-from auxbear.bench import main
+from auxbear import bench
 
 
-def test_bench_prints_matched_accuracy_table(capsys):
-    main(t_end=0.03, repeats=1)
+def test_trajectory_rows_are_at_matched_accuracy(capsys):
+    bench.main(t_end=0.03, parts=("trajectories",))
     out = capsys.readouterr().out
-    assert "Numba RK4 dt=2us" in out and "scipy DOP853 rtol=" in out
-    ratio = re.search(r"wall-time ratio: ([0-9.]+)", out)
-    assert ratio and float(ratio.group(1)) > 0
-    # scipy's row was chosen at matched accuracy: its 20 ms error is no worse than RK4's
-    errors = {
-        row.split()[0] + row.split()[1]: float(row.split()[-6])
-        for row in out.splitlines()
-        if row.startswith(("Numba", "scipy DOP853 rtol"))
-    }
-    assert errors["scipyDOP853"] <= errors["NumbaRK4"]
+    rows = [r for r in out.splitlines() if r.startswith("Figure 4")]
+    names = " ".join(rows)
+    assert "RK4, dt 2 us" in names and "Dormand-Prince 5(4)" in names and "scipy DOP853" in names
+    errors = {}
+    for row in rows:
+        m = re.search(r"\s(\d\.\de[-+]\d\d) m\s", row)
+        if m:
+            errors[row[:80]] = float(m.group(1))
+    rk4 = next(v for k, v in errors.items() if "RK4" in k)
+    matched = [v for k, v in errors.items() if "matched" in k or "scipy" in k or "CyRK" in k]
+    assert matched and all(v <= rk4 for v in matched)
