@@ -1,6 +1,10 @@
-"""Test helpers: building cases from small YAML snippets, and simulating them."""
+"""Test helpers: building cases from small YAML snippets, simulating them, and running
+auxbear in a subprocess until it has saved work."""
 
+import subprocess
+import sys
 import textwrap
+import time
 
 import numpy as np
 
@@ -51,3 +55,19 @@ SHOW_JSON_KEYS = (
     "last_contact_time",
     "parameters",
 )
+
+
+def start_until_saved(args, env, parts_dir, timeout=60.0) -> subprocess.Popen:
+    """Start ``python -m auxbear *args`` and return once its first batch is saved in
+    ``parts_dir`` (the run is then mid-way: something to kill or interrupt)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "auxbear", *map(str, args)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.time() + timeout
+    while not list(parts_dir.glob("batch-*.h5")) and time.time() < deadline:
+        time.sleep(0.02)
+    return proc

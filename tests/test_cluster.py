@@ -12,6 +12,8 @@ import h5py
 import numpy as np
 import pytest
 
+from tests.helpers import start_until_saved
+
 pytest.importorskip("distributed")
 pytestmark = pytest.mark.slow
 
@@ -111,20 +113,7 @@ def pool_map(tmp_path_factory):
     base = d / "base.yaml"
     base.write_text(BASE)
     out = d / "pool.h5"
-    auxbear(
-        "map",
-        "--base",
-        base,
-        "--beta-range",
-        "-180:170:36",
-        "--v-range",
-        "0.2:0.4:2",
-        "--refine",
-        "1",
-        "-q",
-        "-o",
-        out,
-    )
+    auxbear(*map_args(base, out))
     return base, out
 
 
@@ -162,24 +151,8 @@ def test_map_on_a_cluster_equals_the_pool(cluster, pool_map, tmp_path):
 def test_killing_a_worker_mid_run_still_completes_identically(cluster, pool_map, tmp_path):
     base, ref = pool_map
     out = tmp_path / "dask.h5"
-    run = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "auxbear",
-            *map(str, map_args(base, out)),
-            "--cluster",
-            cluster.address,
-        ],
-        env=ENV,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
     parts = tmp_path / "dask.h5.parts"
-    deadline = time.time() + 60
-    while not list(parts.glob("batch-*.h5")) and time.time() < deadline:
-        time.sleep(0.02)
+    run = start_until_saved([*map_args(base, out), "--cluster", cluster.address], ENV, parts)
     assert run.poll() is None  # the map is still running
     cluster.workers[0].kill()  # SIGKILL one of the two workers mid-run
     _, err = run.communicate(timeout=300)
@@ -190,24 +163,8 @@ def test_killing_a_worker_mid_run_still_completes_identically(cluster, pool_map,
 def test_lost_scheduler_ends_cleanly_and_resumes_on_the_pool(cluster, pool_map, tmp_path):
     base, ref = pool_map
     out = tmp_path / "dask.h5"
-    run = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "auxbear",
-            *map(str, map_args(base, out)),
-            "--cluster",
-            cluster.address,
-        ],
-        env=ENV,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
     parts = tmp_path / "dask.h5.parts"
-    deadline = time.time() + 60
-    while not list(parts.glob("batch-*.h5")) and time.time() < deadline:
-        time.sleep(0.02)
+    run = start_until_saved([*map_args(base, out), "--cluster", cluster.address], ENV, parts)
     assert run.poll() is None  # the map is still running
     cluster.scheduler.kill()
     _, err = run.communicate(timeout=300)

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from auxbear.errors import StudyError
 from auxbear.study import load_study_text
-from tests.helpers import run_one
+from tests.helpers import run_one, start_until_saved
 
 STUDY = textwrap.dedent(
     """
@@ -111,17 +111,8 @@ def test_ctrl_c_keeps_completed_cases_and_resume_finishes(tmp_path):
     ref = tmp_path / "ref.h5"
     subprocess.run(cmd("run", study, "-o", ref, "-q", "-j", "2"), env=ENV, check=True)
     out = tmp_path / "out.h5"
-    proc = subprocess.Popen(
-        cmd("run", study, "-o", out, "-q", "-j", "2"),
-        env=ENV,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
     parts = tmp_path / "out.h5.parts"
-    deadline = time.time() + 60
-    while not list(parts.glob("batch-*.h5")) and time.time() < deadline:
-        time.sleep(0.05)
+    proc = start_until_saved(["run", study, "-o", out, "-q", "-j", "2"], ENV, parts)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
