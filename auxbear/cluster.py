@@ -23,10 +23,10 @@ class ClusterLost(StudyError):
     """The connection to the Dask scheduler was lost mid-run."""
 
 
-def _simulate_chunk(cases: list[ResolvedCase]):
+def _simulate_chunk(items: list[tuple[int, ResolvedCase]]):
     from auxbear.simulate import simulate
 
-    return [(case, simulate(case)) for case in cases]
+    return [(position, simulate(case)) for position, case in items]  # results only
 
 
 def _warm() -> bool:
@@ -92,12 +92,14 @@ class DaskRunner:
             return
         from dask.distributed import as_completed
 
-        futures = self.client.map(_simulate_chunk, chunk(cases, self.workers()), pure=False)
+        chunks = chunk(list(enumerate(cases)), self.workers())
+        futures = self.client.map(_simulate_chunk, chunks, pure=False)
         try:
             for fut in as_completed(futures):
                 results = fut.result()
                 fut.release()
-                yield from results
+                for position, result in results:
+                    yield cases[position], result
         except (OSError, TimeoutError) as e:
             raise ClusterLost(
                 f"lost the Dask scheduler at {self.address} ({e.__class__.__name__})"

@@ -190,7 +190,7 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
 def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.ndarray:
     """The kernel's accumulators computed in numpy from sampled signals.
 
-    ``t`` (N,) [s], ``state`` (N, 10) in the kernel layout, ``force`` (N,) [N]. With every
+    ``t`` (N,) [s], ``state`` (N, N_STATE) in the kernel layout, ``force`` (N,) [N]. With every
     step sampled this equals the kernel's accumulators up to summation order.
     """
     acc = np.zeros(L.N_ACCUM)

@@ -16,8 +16,10 @@ from auxbear.simulate import CaseResult, simulate
 from auxbear.study import ResolvedCase
 
 
-def _work(case: ResolvedCase) -> tuple[ResolvedCase, CaseResult]:
-    return case, simulate(case)
+def _work(item: tuple[int, ResolvedCase]) -> tuple[int, CaseResult]:
+    # Only the result travels back: the parent has the case (less pickling on its core).
+    position, case = item
+    return position, simulate(case)
 
 
 def _worker_init() -> None:
@@ -53,10 +55,13 @@ class CaseRunner:
         """Yield ``(case, result)`` as cases finish (completion order with a pool)."""
         if self.pool is None or len(cases) <= 1:
             for case in cases:
-                yield _work(case)
+                yield case, simulate(case)
             return
         chunksize = max(1, min(8, len(cases) // (self.workers * 16)))
-        yield from self.pool.imap_unordered(_work, cases, chunksize=chunksize)
+        for position, result in self.pool.imap_unordered(
+            _work, enumerate(cases), chunksize=chunksize
+        ):
+            yield cases[position], result
 
 
 def run_cases(cases: list[ResolvedCase], workers: int = 1):

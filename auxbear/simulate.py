@@ -19,7 +19,7 @@ class CaseResult:
 
     name: str
     t: np.ndarray  # (N,) [s]
-    state: np.ndarray  # (N, 10) [layout.XR ...]
+    state: np.ndarray  # (N, N_STATE) [layout.XR ...]
     contact_force: np.ndarray  # (N,) [N]
     metrics: dict
 

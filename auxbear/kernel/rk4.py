@@ -43,7 +43,7 @@ def integrate_rk4(
     """Integrate ``n_steps`` RK4 steps of size ``dt`` [s] from ``y0`` at t = 0.
 
     Every ``save_every`` steps (and at step 0) the time, the full state and the contact force
-    go to row ``k`` of ``out_t`` (n_save,), ``out_y`` (n_save, 10) and ``out_fc`` (n_save,),
+    go to row ``k`` of ``out_t`` (n_save,), ``out_y`` (n_save, N_STATE) and ``out_fc`` (n_save,),
     with ``n_save = n_steps // save_every + 1``. ``acc`` (N_ACCUM,) receives the accumulators
     over the final window ``[window_start, t_end]``, split at ``window_mid``.
 
