@@ -280,14 +280,46 @@ def maps() -> None:
                     h5["map/whirl"][()],
                     int(h5.attrs["simulated_count"]),
                 )
+        _pool_efficiency(axes)
         base_wall, base_cls, base_whirl, _ = results["RK4, full grid"]
         for name, (wall, cls, whirl, n) in results.items():
             agree = np.mean((cls == base_cls) & (whirl == base_whirl))
             note = f"{n} simulated, {720 / wall:.0f} grid points/s"
             if name == "adaptive, 1 worker":
                 eff = wall / (2 * results["adaptive"][0])
-                note += f"; parallel efficiency on 2 workers {eff:.0%}"
+                note += f"; end-to-end parallel efficiency on 2 workers {eff:.0%}"
             _row("72 x 10 map", name, wall, base_wall, f"{agree:.1%} classes agree", None, note)
+
+
+def _pool_efficiency(axes) -> None:
+    """The execution engine alone: the map's 720 adaptive trajectories in-process, then on
+    a warm pool of 2 (workers started and the kernel loaded beforehand)."""
+    from auxbear.runner import CaseRunner
+
+    text = STUDY.format(
+        method="dopri5", dt=2e-5, t_end=0.2, save_every=10000, rtol=1e-6, window=0.05, beta=135
+    )
+    from auxbear.study import expand
+
+    cases = expand(load_study_text(text, "bench"), {a.path: list(a.values) for a in axes})
+    t0 = time.perf_counter()
+    for c in cases:
+        simulate(c)
+    serial = time.perf_counter() - t0
+    with CaseRunner(2) as runner:
+        sum(1 for _ in runner.run(cases[:8]))
+        t0 = time.perf_counter()
+        sum(1 for _ in runner.run(cases))
+        pooled = time.perf_counter() - t0
+    _row(
+        "72 x 10 map",
+        "adaptive, warm pool of 2 vs in-process",
+        pooled,
+        None,
+        f"efficiency {serial / (2 * pooled):.0%}",
+        None,
+        f"in-process {serial:.2f} s; start-up excluded",
+    )
 
 
 def start_up() -> None:

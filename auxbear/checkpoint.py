@@ -6,7 +6,10 @@ parent therefore never writes the results file while cases run. It collects resu
 
 - ``manifest.json``: the identity (hash) of the study that owns the directory;
 - ``batch-NNNNNN.h5``: completed cases, each batch written as ``.tmp`` and renamed into
-  place when closed, so a batch that exists is complete;
+  place when closed, so a batch that exists is complete. A batch is compact, because the
+  parent shares the machine with the workers: one string dataset ``records`` (a JSON object
+  per case: name and attributes) and, for cases with a history, ``histories/<case>/...``;
+  the documented per-case layout is written once, when the final file is assembled;
 - ``<out>.lock`` (beside the output): an ``flock`` held while running; the kernel releases
   it when the process dies, however it dies.
 
@@ -26,8 +29,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 import h5py
+import numpy as np
 
 from auxbear.errors import StudyError
+from auxbear.store import CaseRecord
 
 # A batch holds at most FLUSH_CASES cases, or what completed within FLUSH_SECONDS: the most
 # a kill can lose. AUXBEAR_BATCH_CASES overrides the first (the crash tests use 1).
@@ -45,11 +50,9 @@ class ResultSink:
         *,
         resume: bool,
         force: bool,
-        write_case: Callable[[h5py.Group, object], None],
     ):
         self.out = Path(out)
         self.identity = identity
-        self.write_case = write_case
         if not self.out.parent.exists():
             raise StudyError(f"{self.out.parent}: output directory does not exist; create it")
         self.parts = self.out.with_name(self.out.name + ".parts")
@@ -130,19 +133,22 @@ class ResultSink:
         return sorted(self.parts.glob("batch-*.h5"))
 
     def done(self) -> dict[str, dict]:
-        """Cases already in completed batches: name -> attrs (the case's metrics etc.)."""
-        out = {}
+        """Cases already in completed batches: name -> attributes (metrics etc.)."""
+        return {rec["name"]: rec["attrs"] for _, rec in self._records()}
+
+    def _records(self):
         for path in self.batch_files():
             try:
                 with h5py.File(path, "r") as h5:
-                    for name, g in h5["cases"].items():
-                        out[name] = dict(g.attrs)
+                    rows = h5["records"].asstr()[()]
             except (OSError, KeyError):
                 path.unlink()  # cannot happen for a renamed batch; be safe if it does
-        return out
+                continue
+            for row in rows:
+                yield path, json.loads(row)
 
-    def add(self, item) -> None:
-        self.pending.append(item)
+    def add(self, record: CaseRecord) -> None:
+        self.pending.append(record)
         if len(self.pending) >= FLUSH_CASES or time.monotonic() - self.last_flush >= FLUSH_SECONDS:
             self.flush()
 
@@ -152,31 +158,39 @@ class ResultSink:
         final = self.parts / f"batch-{self.n_batches:06d}.h5"
         tmp = final.with_suffix(".h5.tmp")
         with h5py.File(tmp, "w") as h5:
-            cases = h5.create_group("cases")
-            for item in self.pending:
-                self.write_case(cases, item)
+            rows = [
+                json.dumps({"name": r.name, "attrs": r.attrs}, default=_plain) for r in self.pending
+            ]
+            h5.create_dataset("records", data=rows, dtype=h5py.string_dtype())
+            for r in self.pending:
+                if r.arrays:
+                    g = h5.create_group(f"histories/{r.name}")
+                    for key, value in r.arrays.items():
+                        g.create_dataset(key, data=value)
         os.replace(tmp, final)
         self.n_batches += 1
         self.pending = []
         self.last_flush = time.monotonic()
 
     # --- the end -----------------------------------------------------------------------------
-    def finish(
-        self, assemble: Callable[[h5py.File, list[tuple[h5py.File, str]]], None], root_attrs: dict
-    ) -> Path:
-        """Assemble the batches into the final file with ``assemble(h5, [(batch, name)...])``."""
+    def finish(self, assemble: Callable[[h5py.File, list], None], root_attrs: dict) -> Path:
+        """Assemble the batches into the final file: ``assemble(h5, records)`` gets every
+        case as a ``CaseRecord`` in study order, whose history loads only when asked for."""
         self.flush()
-        files = [h5py.File(p, "r") for p in self.batch_files()]
+        files = {p: h5py.File(p, "r") for p in self.batch_files()}
         try:
-            entries = [(f, name) for f in files for name in f["cases"]]
-            entries.sort(key=lambda e: int(e[0]["cases"][e[1]].attrs["index"]))
+            records = [
+                CaseRecord(rec["name"], rec["attrs"], _History(files[path], rec["name"]))
+                for path, rec in self._records()
+            ]
+            records.sort(key=lambda r: r.index)
             with h5py.File(self.partial, "w") as h5:
                 for key, value in root_attrs.items():
                     h5.attrs[key] = value
                 h5.attrs["identity"] = self.identity
-                assemble(h5, entries)
+                assemble(h5, records)
         finally:
-            for f in files:
+            for f in files.values():
                 f.close()
         os.replace(self.partial, self.out)
         shutil.rmtree(self.parts, ignore_errors=True)
@@ -196,6 +210,27 @@ class ResultSink:
     def __exit__(self, exc_type, exc, tb):
         self.close()
         return False
+
+
+def _plain(value):
+    """JSON for the numpy scalars an attribute dict may hold."""
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot store {type(value).__name__} in a batch record")
+
+
+class _History:
+    """A case's history in a batch file, read only when the final file is assembled
+    (``write_record`` indexes it like the dict of arrays it stands for)."""
+
+    def __init__(self, h5: h5py.File, name: str):
+        self.group = h5.get(f"histories/{name}")
+
+    def __bool__(self) -> bool:
+        return self.group is not None
+
+    def __getitem__(self, key: str) -> np.ndarray:
+        return self.group[key][()]
 
 
 class AlreadyComplete(Exception):

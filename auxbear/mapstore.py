@@ -30,7 +30,7 @@ import numpy as np
 
 from auxbear.classify import CLASS_CODES, CLASSES, TRAPPED
 from auxbear.maps import Axis, class_fractions, flat_index
-from auxbear.store import CaseRecord, plain, record_dict, write_record
+from auxbear.store import plain, record_dict, write_record
 
 WHIRLS = ("", "forward", "backward")
 GRID_METRICS = (
@@ -52,7 +52,7 @@ GRID_METRICS = (
 
 def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histories) -> None:
     """``cells``: grid index -> (outcome, whirl); ``records``: grid index -> case attrs of
-    simulated cells; ``histories``: ``(batch, name)`` entries to copy under /cases."""
+    simulated cells; ``histories``: ``CaseRecord``s whose trajectories go under /cases."""
     shape = tuple(len(a.values) for a in axes)
     g = h5.create_group("map")
     scales = []
@@ -115,8 +115,7 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
         ds.dims[0].attach_scale(scales[k])
     if histories:
         cases = h5.create_group("cases", track_order=True)
-        for batch, name in histories:
-            rec = CaseRecord.from_group(batch["cases"][name])
+        for rec in histories:
             if rec.arrays:
                 write_record(cases, rec)
 

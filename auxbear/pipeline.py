@@ -15,7 +15,7 @@ from auxbear.checkpoint import AlreadyComplete, ResultSink
 from auxbear.errors import StudyError
 from auxbear.provenance import provenance
 from auxbear.runner import ProgressReporter, iterate_with_progress
-from auxbear.store import CaseRecord, copy_cases, write_record
+from auxbear.store import CaseRecord, copy_cases
 from auxbear.study import load_study
 
 
@@ -62,9 +62,7 @@ def run_study(
         **provenance(),
     }
     try:
-        sink = ResultSink(
-            out, identity("run", loaded.raw), resume=resume, force=force, write_case=write_record
-        )
+        sink = ResultSink(out, identity("run", loaded.raw), resume=resume, force=force)
     except AlreadyComplete as done:
         print(f"{done}")
         return out
@@ -188,7 +186,7 @@ def run_map(
         return CaseRecord.from_result(case, result, history=keep_histories, describe=keep_histories)
 
     try:
-        sink = ResultSink(out, ident, resume=resume, force=force, write_case=write_record)
+        sink = ResultSink(out, ident, resume=resume, force=force)
     except AlreadyComplete as done:
         print(f"{done}")
         return out

@@ -98,11 +98,6 @@ class CaseRecord:
             }
         return cls(result.name, attrs, arrays)
 
-    @classmethod
-    def from_group(cls, group: h5py.Group):
-        arrays = {k: group[k][()] for k in HISTORY if k in group}
-        return cls(group.name.rsplit("/", 1)[-1], dict(group.attrs), arrays)
-
 
 def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
     g = parent.create_group(rec.name)
@@ -134,11 +129,11 @@ def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
                 ds.dims[1].attach_scale(xy)
 
 
-def copy_cases(h5: h5py.File, entries) -> None:
-    """Write the cases of ``entries`` (``(batch_file, name)``, in order) under ``/cases``."""
+def copy_cases(h5: h5py.File, records: list[CaseRecord]) -> None:
+    """Write ``records`` (in order) under ``/cases``."""
     cases = h5.create_group("cases", track_order=True)
-    for batch, name in entries:
-        write_record(cases, CaseRecord.from_group(batch["cases"][name]))
+    for rec in records:
+        write_record(cases, rec)
 
 
 # --- reading -------------------------------------------------------------------------------
