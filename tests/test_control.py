@@ -14,6 +14,7 @@ from auxbear.kernel.pack import mount_schedule, pack_parameters
 from auxbear.kernel.rhs import rhs
 from auxbear.system import Rotor, System
 from tests.helpers import complex_xy, run_one
+from tests.test_linear_response import analytic_amplitude
 
 SYS = System(rotor=Rotor(eccentricity=0.0))
 C_B, K_B, M_B = SYS.mount.damping, SYS.mount.stiffness, SYS.bearing.mass
@@ -129,7 +130,8 @@ def test_phase_estimator_recovers_a_known_phase_within_its_stated_error(phase_de
     est = estimate_unbalance_phase(system, 1e-5, 0.1)
     error = math.remainder(est.phase - math.radians(phase_deg), 2 * math.pi)
     assert abs(error) < 4 * est.std
-    assert est.std == pytest.approx(1e-5 / (0.1235e-3 * math.sqrt(est.samples)), rel=0.02)
+    amplitude = abs(analytic_amplitude(system))  # the test suite's own closed form
+    assert est.std == pytest.approx(1e-5 / (amplitude * math.sqrt(est.samples)), rel=0.02)
 
 
 def test_phase_estimator_error_is_what_it_states():
