@@ -1,6 +1,8 @@
 """``auxbear bench`` / ``make bench``: one table of measurements, all taken side by side in
 this run (these machines are shared and noisy: only ratios within one run mean anything).
 
+0. The right-hand side: nanoseconds per call without and in contact, and the contact law's
+   inversion alone.
 1. Trajectories (Figure 4 rubbing, Figure 3 recovering, t_end 0.2 s): fixed RK4 at 2 us,
    the adaptive Dormand-Prince 5(4), scipy ``solve_ivp`` DOP853 on a plain-Python RHS, and
    CyRK's compiled DOP853, RK45, LSODA and Radau on the same RHS as a Numba cfunc. Each
@@ -96,6 +98,7 @@ def _window_metrics(sample, case):
 
 def _row(group, name, wall, base, accuracy, metrics=None, note=""):
     m = metrics or {}
+    wall = math.nan if wall is None else wall
     stats = (
         f"f_c {m['final_mean_contact_force']:.0f} N, lag {m['sync_phase_lag_deg']:.1f} deg"
         if "final_mean_contact_force" in m
@@ -322,6 +325,56 @@ def _pool_efficiency(axes) -> None:
     )
 
 
+def rhs_cost(n: int = 2_000_000) -> None:
+    """Nanoseconds per right-hand-side call, without and in contact, and the share of the
+    contact law's inversion (the profile that decides where kernel time goes)."""
+    from numba import njit
+
+    from auxbear.control import control_array
+    from auxbear.kernel.forces import hertz_force
+    from auxbear.kernel.pack import mount_schedule
+    from auxbear.kernel.rhs import rhs
+    from auxbear.system import System
+
+    @njit
+    def calls(n, y, P, mount, act, ctrl, out, diag):
+        s = 0.0
+        for i in range(n):
+            y[0] += 1e-15  # defeat hoisting
+            s += rhs(i * 1e-9, y, P, mount, act, ctrl, out, diag)
+        return s
+
+    @njit
+    def inversions(n, delta, K, C):
+        s = 0.0
+        for i in range(n):
+            s += hertz_force(delta + i * 1e-18, K, C)
+        return s
+
+    system = System()
+    P, mount = pack_parameters(system), mount_schedule(system)
+    act, ctrl = np.zeros((0, 5)), control_array(None, None, None)
+    out, diag = np.empty(L.N_STATE), np.empty(L.N_DIAG)
+    for label, x in (("no contact", -3e-4), ("in contact (2 kN)", -5.04e-4)):
+        y = np.zeros(L.N_STATE)
+        y[L.XR] = x
+        calls(10, y, P, mount, act, ctrl, out, diag)
+        wall = _best(lambda y=y: calls(n, y, P, mount, act, ctrl, out, diag))[0]
+        _row(
+            "right-hand side", f"one call, {label}", None, None, f"{wall / n * 1e9:.0f} ns per call"
+        )
+    h = system.hertz()
+    inversions(10, 4e-6, h.K, h.C)
+    wall = _best(lambda: inversions(n, 4e-6, h.K, h.C))[0]
+    _row(
+        "right-hand side",
+        "contact law inversion alone (Lambert W_-1)",
+        None,
+        None,
+        f"{wall / n * 1e9:.0f} ns per call",
+    )
+
+
 def start_up() -> None:
     exe = [sys.executable, "-m", "auxbear"]
     best = min(_timed(exe + ["--help"]) for _ in range(5))
@@ -407,11 +460,12 @@ def print_table() -> None:
         print(f"{group:22s} {name:58s} {w:>9s} {r:>7s}  {acc:26s} {stats:30s} {note}")
 
 
-def main(t_end: float = 0.2, parts=("trajectories", "maps", "start-up", "memory")) -> None:
+def main(t_end: float = 0.2, parts=("trajectories", "rhs", "maps", "start-up", "memory")) -> None:
     ROWS.clear()
     for part in parts:
         {
             "trajectories": lambda: trajectories(t_end),
+            "rhs": rhs_cost,
             "maps": maps,
             "start-up": start_up,
             "memory": memory,

@@ -252,7 +252,8 @@ def estimate_phase(
 def bench(
     t_end: float = typer.Option(0.2, help="simulated time per trajectory [s]"),
     what: str = typer.Option(
-        "all", help="trajectories | maps | start-up | memory | runners | all (all but runners)"
+        "all",
+        help="trajectories | rhs | maps | start-up | memory | runners | all (all but runners)",
     ),
 ):
     """Benchmarks, every row measured side by side in this run: trajectories against scipy
