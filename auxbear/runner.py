@@ -64,12 +64,6 @@ class CaseRunner:
             yield cases[position], result
 
 
-def run_cases(cases: list[ResolvedCase], workers: int = 1):
-    """Yield ``(case, result)`` for every case, with a pool of ``workers`` processes."""
-    with CaseRunner(workers) as runner:
-        yield from runner.run(cases)
-
-
 class ProgressReporter:
     """A rich progress bar on stderr: count, trajectories per second, elapsed, remaining."""
 

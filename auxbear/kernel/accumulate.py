@@ -129,9 +129,45 @@ RUB_SPREAD = 0.01  # spread of per-revolution mean forces of a converged rub, re
 CLEARANCE_MARGIN = 0.8  # a final recovery's orbit bound stays inside this share of c_r
 
 
+# Statistics of the current revolution, for the supervisor and the steady-state detector.
+R_COUNT, R_CONTACT, R_FORCE, R_TRANSIENT, R_BEARING = range(5)
+N_REV = 5
+
+
 @njit(cache=True)
-def steady(rev, P, frac, mean_force, transient, bearing, state):
-    """The steady-state detector, once per revolution. ``state`` (5 + RUB_REVS + 3,) holds
+def rev_add(rev, t, y, fc, xss, omega, bound):
+    """Add the sample ``(t, y, fc)`` to the revolution's statistics; with ``bound``, also
+    the orbit-bound terms the steady-state detector needs (``xss``: steady orbit)."""
+    rev[R_COUNT] += 1.0
+    if fc > 0.0:
+        rev[R_CONTACT] += 1.0
+        rev[R_FORCE] += fc
+    if bound:
+        ph = complex(math.cos(omega * t), math.sin(omega * t))
+        rev[R_TRANSIENT] = max(rev[R_TRANSIENT], abs(complex(y[L.XR], y[L.YR]) - xss * ph))
+        rev[R_BEARING] = max(rev[R_BEARING], math.hypot(y[L.XB], y[L.YB]))
+
+
+@njit(cache=True)
+def rev_fraction(rev):
+    return rev[R_CONTACT] / max(rev[R_COUNT], 1.0)
+
+
+@njit(cache=True)
+def settle(acc, t, code, window_start, window_mid, t_stop):
+    """Record an early exit decided at ``t``: the final window becomes ``[t, t_stop]``.
+    Returns its start and mid-point."""
+    acc[L.A_EARLY_EXIT] = t
+    acc[L.A_EARLY_REASON] = code
+    acc[L.A_WIN_START] = t
+    acc[L.A_WIN_END] = t_stop
+    return t, t + (window_mid - window_start)
+
+
+@njit(cache=True)
+def steady(P, rev, state):
+    """The steady-state detector, at the end of revolution ``rev`` (R_* statistics).
+    ``state`` (5 + RUB_REVS + 3,) holds
     its memory: free run, rub run, then the last RUB_REVS mean forces and the last three
     transient peaks. Returns an ``EARLY_*`` code: the class can no longer change.
 
@@ -141,12 +177,14 @@ def steady(rev, P, frac, mean_force, transient, bearing, state):
     linear transient can then not reach the clearance. A rub is final when each of RUB_REVS
     revolutions is in contact and their mean forces agree within RUB_SPREAD.
     """
+    frac = rev_fraction(rev)
+    transient, bearing = rev[R_TRANSIENT], rev[R_BEARING]
     free = state[0] + 1 if frac == 0.0 else 0.0
     rub = state[1] + 1 if frac >= RUB_FRACTION else 0.0
     state[0], state[1] = free, rub
     for k in range(RUB_REVS - 1):
         state[5 + k] = state[6 + k]
-    state[5 + RUB_REVS - 1] = mean_force
+    state[5 + RUB_REVS - 1] = rev[R_FORCE] / max(rev[R_COUNT], 1.0)
     t3 = 5 + RUB_REVS
     state[t3], state[t3 + 1], state[t3 + 2] = state[t3 + 1], state[t3 + 2], transient
     if free >= FREE_REVS:

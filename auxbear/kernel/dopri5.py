@@ -23,18 +23,22 @@ from numba import njit
 
 from auxbear.kernel import layout as L
 from auxbear.kernel.accumulate import (
+    N_REV,
     N_STEADY,
     check_state,
     init_accumulators,
+    rev_add,
+    settle,
     steady,
     track,
     window,
 )
 from auxbear.kernel.rhs import contact_force, rhs
-from auxbear.kernel.tableaux import DOPRI5_A, DOPRI5_C, DOPRI5_E
+from auxbear.kernel.tableaux import DOPRI5_A, DOPRI5_C, DOPRI5_E, DOPRI5_ERROR_ORDER
 
 EVENT_STEP = 1.0e-6  # [s] a step crossing a contact boundary is accepted at this size
 MIN_STEP = 1.0e-10  # [s] below this a failing step ends the run
+EXPONENT = -1.0 / (DOPRI5_ERROR_ORDER + 1)  # step update: h_new = h * 0.9 err^EXPONENT
 FIRST_STEP = 1.0e-6  # [s]
 S_ACCEPTED, S_REJECTED, S_CONTACT_REJECTED, S_RHS_CALLS = range(4)
 N_STATS = 4
@@ -111,11 +115,7 @@ def integrate_dopri5(
     xss = complex(P[L.P_XSS_RE], P[L.P_XSS_IM])
     rev_period = 2.0 * math.pi / omega
     rev = 0
-    rev_samples = 0
-    rev_contact = 0
-    rev_force = 0.0
-    rev_transient = 0.0
-    rev_bearing = 0.0
+    revs = np.zeros(N_REV)  # the current revolution's statistics
     span = n_samples - round(window_start / sample_dt)
     n_stop = n_samples
     n_saved = 0
@@ -187,7 +187,7 @@ def integrate_dopri5(
             continue
         if err > 1.0:
             stats[S_REJECTED] += 1
-            h *= max(0.2, 0.9 * err**-0.2)
+            h *= max(0.2, 0.9 * err**EXPONENT)
             continue
         # --- contact onset or separation inside the step? ----------------------------------
         if not all_contact and h > EVENT_STEP:
@@ -213,38 +213,15 @@ def integrate_dopri5(
             if early and int(ts / rev_period) > rev:
                 rev = int(ts / rev_period)
                 if n_stop == n_samples and ts >= P[L.P_EARLY_AFTER]:
-                    code = steady(
-                        rev,
-                        P,
-                        rev_contact / max(rev_samples, 1),
-                        rev_force / max(rev_samples, 1),
-                        rev_transient,
-                        rev_bearing,
-                        memory,
-                    )
+                    code = steady(P, revs, memory)
                     if code != L.EARLY_NONE and k_sample + span < n_samples:
                         # the class is settled: one final window from now, then stop
-                        win_start = ts
-                        win_mid = ts + (window_mid - window_start)
                         n_stop = k_sample + span
                         t_end = n_stop * sample_dt
-                        acc[L.A_EARLY_EXIT] = ts
-                        acc[L.A_EARLY_REASON] = code
-                        acc[L.A_WIN_START] = win_start
-                        acc[L.A_WIN_END] = t_end
-                rev_samples = 0
-                rev_contact = 0
-                rev_force = 0.0
-                rev_transient = 0.0
-                rev_bearing = 0.0
+                        win_start, win_mid = settle(acc, ts, code, window_start, window_mid, t_end)
+                revs[:] = 0.0
             if early:
-                rev_samples += 1
-                if fcs > 0.0:
-                    rev_contact += 1
-                    rev_force += fcs
-                ph = complex(math.cos(omega * ts), math.sin(omega * ts))
-                rev_transient = max(rev_transient, abs(complex(ys[L.XR], ys[L.YR]) - xss * ph))
-                rev_bearing = max(rev_bearing, math.hypot(ys[L.XB], ys[L.YB]))
+                rev_add(revs, ts, ys, fcs, xss, omega, True)
             window(acc, ts, ys, fcs, fcs > 0.0 and not sample_contact, win_start, win_mid, omega)
             sample_contact = fcs > 0.0
             if k_sample % save_every == 0:
@@ -265,7 +242,7 @@ def integrate_dopri5(
         if status != L.STATUS_OK:
             acc[L.A_STATUS_TIME] = t
             return status, n_saved
-        h *= 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**-0.2))
+        h *= 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**EXPONENT))
         if bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15):
             bp += 1
             fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)  # the right-hand side jumped

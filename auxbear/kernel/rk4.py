@@ -12,9 +12,13 @@ from numba import njit
 
 from auxbear.kernel import layout as L
 from auxbear.kernel.accumulate import (
+    N_REV,
     N_STEADY,
     check_state,
     init_accumulators,
+    rev_add,
+    rev_fraction,
+    settle,
     steady,
     supervise,
     track,
@@ -57,11 +61,7 @@ def integrate_rk4(
     scratch = np.empty(L.N_DIAG)
     rev_period = 2.0 * math.pi / P[L.P_OMEGA]
     rev = 0
-    rev_steps = 0
-    rev_contact = 0
-    rev_force = 0.0
-    rev_transient = 0.0
-    rev_bearing = 0.0
+    revs = np.zeros(N_REV)  # the current revolution's statistics
     persist = 0
     free = 0
     early = P[L.P_EARLY_AFTER] < math.inf
@@ -89,40 +89,21 @@ def integrate_rk4(
         t = i * dt
         if (early or ctrl[L.C_SUP] != 0.0) and int(t / rev_period) > rev:
             rev = int(t / rev_period)
-            frac = rev_contact / max(rev_steps, 1)
             if ctrl[L.C_SUP] != 0.0:
-                persist, free = supervise(ctrl, acc, t, frac, persist, free)
+                persist, free = supervise(ctrl, acc, t, rev_fraction(revs), persist, free)
             if early and n_stop == n_steps and t >= P[L.P_EARLY_AFTER]:
-                code = steady(
-                    rev, P, frac, rev_force / max(rev_steps, 1), rev_transient, rev_bearing, memory
-                )
+                code = steady(P, revs, memory)
                 span = n_steps - round(window_start / dt)
                 if code != L.EARLY_NONE and i + span < n_steps:
                     # the class is settled: one final window from now, then stop
-                    win_start = t
-                    win_mid = t + (window_mid - window_start)
                     n_stop = i + span
-                    acc[L.A_EARLY_EXIT] = t
-                    acc[L.A_EARLY_REASON] = code
-                    acc[L.A_WIN_START] = win_start
-                    acc[L.A_WIN_END] = n_stop * dt
-            rev_steps = 0
-            rev_contact = 0
-            rev_force = 0.0
-            rev_transient = 0.0
-            rev_bearing = 0.0
+                    win_start, win_mid = settle(acc, t, code, window_start, window_mid, n_stop * dt)
+            revs[:] = 0.0
         fc = rhs(t, y, P, mount, act, ctrl, k1, diag)
         if fc < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-        rev_steps += 1
-        if fc > 0.0:
-            rev_contact += 1
-            rev_force += fc
-        if early:
-            ph = complex(math.cos(omega * t), math.sin(omega * t))
-            rev_transient = max(rev_transient, abs(complex(y[L.XR], y[L.YR]) - xss * ph))
-            rev_bearing = max(rev_bearing, math.hypot(y[L.XB], y[L.YB]))
+        rev_add(revs, t, y, fc, xss, omega, early)
         window(acc, t, y, fc, fc > 0.0 and not in_contact, win_start, win_mid, omega)
         in_contact = track(acc, t, y, fc, in_contact, diag, dt)
         if i % save_every == 0:
