@@ -36,15 +36,17 @@ MAX_CASES = 1_000_000  # beyond this, expansion alone would exhaust a laptop's m
 
 
 class Integration(BaseModel):
-    """``rk4``: fixed step ``dt``. ``dopri5``: adaptive, to ``rtol``/``atol``; ``dt`` is then
-    the interval at which history and final-window statistics are sampled."""
+    """``rk4``: fixed step ``dt``. Adaptive, to ``rtol``/``atol``: ``dopri5`` (Dormand-Prince
+    5(4)), ``adams`` (variable-order Adams-Moulton) and ``auto`` (Dormand-Prince out of contact,
+    Adams in contact); ``dt`` is then the interval at which history and final-window
+    statistics are sampled."""
 
     model_config = _STRICT
-    method: Literal["rk4", "dopri5"] = "rk4"
-    dt: float = Field(2.0e-6, gt=0, description="step (rk4) or sampling interval (dopri5) [s]")
-    rtol: float = Field(1.0e-6, gt=0, lt=1, description="dopri5 relative tolerance")
+    method: Literal["rk4", "dopri5", "adams", "auto"] = "rk4"
+    dt: float = Field(2.0e-6, gt=0, description="step (rk4) or sampling interval (adaptive) [s]")
+    rtol: float = Field(1.0e-6, gt=0, lt=1, description="adaptive methods' relative tolerance")
     atol: Optional[float] = Field(
-        None, gt=0, description="dopri5 absolute tolerance, as a fraction of each state's scale"
+        None, gt=0, description="adaptive absolute tolerance, as a fraction of each state's scale"
     )
     early_exit: bool = Field(False, description="stop once the class cannot change")
     t_end: float = Field(gt=0, description="[s]")

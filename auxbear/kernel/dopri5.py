@@ -22,19 +22,18 @@ import numpy as np
 from numba import njit
 
 from auxbear.kernel import layout as L
-from auxbear.kernel.accumulate import (
-    N_REV,
-    N_STEADY,
-    check_state,
-    init_accumulators,
-    rev_add,
-    settle,
-    steady,
-    track,
-    window,
-)
+from auxbear.kernel.accumulate import N_REV, N_STEADY, check_state, init_accumulators, track
 from auxbear.kernel.rhs import contact_force, rhs
+from auxbear.kernel.sampling import (
+    N_SAMPLER,
+    S_SAVED,
+    S_T_END,
+    init_sampler,
+    next_sample_time,
+    take_sample,
+)
 from auxbear.kernel.tableaux import DOPRI5_A, DOPRI5_C, DOPRI5_E, DOPRI5_ERROR_ORDER
+from auxbear.kernel.vec import copy_into
 
 EVENT_STEP = 1.0e-6  # [s] a step crossing a contact boundary is accepted at this size
 MIN_STEP = 1.0e-10  # [s] below this a failing step ends the run
@@ -42,10 +41,17 @@ EXPONENT = -1.0 / (DOPRI5_ERROR_ORDER + 1)  # step update: h_new = h * 0.9 err^E
 FIRST_STEP = 1.0e-6  # [s]
 S_ACCEPTED, S_REJECTED, S_CONTACT_REJECTED, S_RHS_CALLS = range(4)
 N_STATS = 4
+# Verdicts of a trial step (``trial``).
+T_OK = 0  # accept
+T_CROSSED = 1  # accept; a contact boundary lies inside this event-sized step
+T_ERROR = 2  # reject: error estimate above tolerance
+T_CROSSING = 3  # reject: a contact boundary lies inside; shrink toward EVENT_STEP
+T_FAILED = 4  # reject: a stage past the contact law's limit, or non-finite
 
 
 @njit(cache=True)
-def _hermite(y0, y1, f0, f1, h, theta, out):
+def hermite(y0, y1, f0, f1, h, theta, out):
+    """Cubic Hermite interpolant on (y, f) at both ends of a step, at fraction ``theta``."""
     t2 = theta * theta
     t3 = t2 * theta
     h00 = 2 * t3 - 3 * t2 + 1
@@ -57,10 +63,71 @@ def _hermite(y0, y1, f0, f1, h, theta, out):
 
 
 @njit(cache=True)
-def _gap(y, c_r):
+def gap(y, c_r):
+    """Contact gap |z_r - z_b| - c_r: positive in contact."""
     dx = y[L.XR] - y[L.XB]
     dy = y[L.YR] - y[L.YB]
     return math.sqrt(dx * dx + dy * dy) - c_r
+
+
+@njit(cache=True, inline="always")
+def trial(t, y, fc, h, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol, atol, stats):
+    """One trial step of size ``h`` from ``(t, y)``, in contact when ``fc > 0``, with
+    ``K[0] = f(t, y)``. Fills the stages ``K`` (the last is f at ``ynew``) and ``diag_new``.
+    Returns ``(verdict, err, fc_new)``: a ``T_*`` code, the scaled error estimate and the
+    contact force at ``ynew``."""
+    n = y.shape[0]
+    stages = DOPRI5_C.shape[0]
+    any_contact = fc > 0.0
+    all_contact = fc > 0.0
+    for s in range(1, stages):
+        for k in range(n):
+            acc_k = 0.0
+            for j in range(s):
+                acc_k += DOPRI5_A[s, j] * K[j, k]
+            tmp[k] = y[k] + h * acc_k
+        if s == stages - 1:
+            copy_into(ynew, tmp)
+            fs = rhs(t + h, tmp, P, mount, act, ctrl, K[s], diag_new)
+        else:
+            fs = rhs(t + DOPRI5_C[s] * h, tmp, P, mount, act, ctrl, K[s], scratch)
+        stats[S_RHS_CALLS] += 1
+        if fs < 0.0 or not math.isfinite(fs):
+            return T_FAILED, math.inf, fs
+        any_contact = any_contact or fs > 0.0
+        all_contact = all_contact and fs > 0.0
+    err = 0.0
+    for k in range(n):
+        e = 0.0
+        for j in range(stages):
+            e += DOPRI5_E[j] * K[j, k]
+        sc = atol[k] + rtol * max(abs(y[k]), abs(ynew[k]))
+        err += (h * e / sc) ** 2
+    err = math.sqrt(err / n)
+    if not math.isfinite(err):
+        return T_FAILED, err, fs
+    if err > 1.0:
+        return T_ERROR, err, fs
+    if all_contact:
+        return T_OK, err, fs
+    crossing = any_contact
+    if not crossing:
+        for q in range(1, 4):
+            hermite(y, ynew, K[0], K[stages - 1], h, 0.25 * q, ys)
+            if gap(ys, P[L.P_C_R]) > 0.0:
+                crossing = True
+                break
+    if not crossing:
+        return T_OK, err, fs
+    return (T_CROSSING if h > EVENT_STEP else T_CROSSED), err, fs
+
+
+@njit(cache=True)
+def step_factor(err):
+    """The next step over this one after an accepted or error-rejected step."""
+    if err == 0.0:
+        return 5.0
+    return min(5.0, max(0.2, 0.9 * err**EXPONENT))
 
 
 @njit(cache=True)
@@ -91,8 +158,8 @@ def integrate_dopri5(
     Returns ``(status, n_saved)`` like ``integrate_rk4``.
     """
     n = y0.shape[0]
-    stages = DOPRI5_C.shape[0]
-    K = np.empty((stages, n))
+    last = DOPRI5_C.shape[0] - 1
+    K = np.empty((last + 1, n))
     y = y0.copy()
     ynew = np.empty(n)
     tmp = np.empty(n)
@@ -103,149 +170,108 @@ def integrate_dopri5(
     scratch = np.empty(L.N_DIAG)
     init_accumulators(acc)
     stats[:] = 0.0
-    omega = P[L.P_OMEGA]
-    c_r = P[L.P_C_R]
-    t_end = n_samples * sample_dt
     acc[L.A_WIN_START] = window_start
-    acc[L.A_WIN_END] = t_end
-    win_start = window_start
-    win_mid = window_mid
-    early = P[L.P_EARLY_AFTER] < math.inf
+    acc[L.A_WIN_END] = n_samples * sample_dt
     memory = np.zeros(N_STEADY)
-    xss = complex(P[L.P_XSS_RE], P[L.P_XSS_IM])
-    rev_period = 2.0 * math.pi / omega
-    rev = 0
     revs = np.zeros(N_REV)  # the current revolution's statistics
-    span = n_samples - round(window_start / sample_dt)
-    n_stop = n_samples
-    n_saved = 0
+    smp = np.empty(N_SAMPLER)
+    init_sampler(smp, n_samples, sample_dt, window_start, window_mid)
     status = check_state(y, P)
     if status != L.STATUS_OK:
         acc[L.A_STATUS_TIME] = 0.0
-        return status, n_saved
+        return status, 0
     t = 0.0
     fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
     stats[S_RHS_CALLS] += 1
     if fc < 0.0:
         acc[L.A_STATUS_TIME] = 0.0
-        return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-    # sample 0
-    window(acc, 0.0, y, fc, fc > 0.0, window_start, window_mid, omega)
-    sample_contact = fc > 0.0
-    out_t[0] = 0.0
-    out_y[0, :] = y
-    out_fc[0] = fc
-    n_saved = 1
-    k_sample = 1
+        return L.STATUS_CONTACT_LAW_LIMIT, 0
+    take_sample(
+        smp,
+        0.0,
+        y,
+        fc,
+        P,
+        acc,
+        revs,
+        memory,
+        sample_dt,
+        n_samples,
+        window_start,
+        window_mid,
+        save_every,
+        out_t,
+        out_y,
+        out_fc,
+    )
     in_contact = False
     bp = 0
     while bp < breakpoints.shape[0] and breakpoints[bp] <= 0.0:
         bp += 1
     h = FIRST_STEP
-    while t < t_end * (1 - 1e-15):
-        limit = t_end - t  # t_end moves in when the run ends early
+    while t < smp[S_T_END] * (1 - 1e-15):
+        limit = smp[S_T_END] - t  # the end moves in when the run ends early
         if bp < breakpoints.shape[0]:
             limit = min(limit, breakpoints[bp] - t)
         h = min(h, limit)
-        # --- trial step ---------------------------------------------------------------------
-        failed = False
-        stage_contact = fc > 0.0
-        all_contact = fc > 0.0
-        for s in range(1, stages):
-            for k in range(n):
-                acc_k = 0.0
-                for j in range(s):
-                    acc_k += DOPRI5_A[s, j] * K[j, k]
-                tmp[k] = y[k] + h * acc_k
-            if s == stages - 1:
-                ynew[:] = tmp
-                fs = rhs(t + h, tmp, P, mount, act, ctrl, K[s], diag_new)
-            else:
-                fs = rhs(t + DOPRI5_C[s] * h, tmp, P, mount, act, ctrl, K[s], scratch)
-            stats[S_RHS_CALLS] += 1
-            if fs < 0.0 or not math.isfinite(fs):
-                failed = True
-                break
-            stage_contact = stage_contact or fs > 0.0
-            all_contact = all_contact and fs > 0.0
-        if not failed:
-            err = 0.0
-            for k in range(n):
-                e = 0.0
-                for j in range(stages):
-                    e += DOPRI5_E[j] * K[j, k]
-                sc = atol[k] + rtol * max(abs(y[k]), abs(ynew[k]))
-                err += (h * e / sc) ** 2
-            err = math.sqrt(err / n)
-            failed = not math.isfinite(err)
-        if failed:  # past the contact law's limit, or non-finite: shrink and retry
+        verdict, err, fc_new = trial(
+            t, y, fc, h, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol, atol, stats
+        )
+        if verdict == T_FAILED:  # past the contact law's limit, or non-finite: shrink, retry
             stats[S_REJECTED] += 1
             if h <= MIN_STEP:
                 acc[L.A_STATUS_TIME] = t
-                return L.STATUS_CONTACT_LAW_LIMIT, n_saved
+                return L.STATUS_CONTACT_LAW_LIMIT, int(smp[S_SAVED])
             h *= 0.25
             continue
-        if err > 1.0:
+        if verdict == T_ERROR:
             stats[S_REJECTED] += 1
             h *= max(0.2, 0.9 * err**EXPONENT)
             continue
-        # --- contact onset or separation inside the step? ----------------------------------
-        if not all_contact and h > EVENT_STEP:
-            crossing = stage_contact
-            if not crossing:
-                for q in range(1, 4):
-                    _hermite(y, ynew, K[0], K[stages - 1], h, 0.25 * q, ys)
-                    if _gap(ys, c_r) > 0.0:
-                        crossing = True
-                        break
-            if crossing:
-                stats[S_CONTACT_REJECTED] += 1
-                h = max(0.25 * h, EVENT_STEP)
-                continue
+        if verdict == T_CROSSING:
+            stats[S_CONTACT_REJECTED] += 1
+            h = max(0.25 * h, EVENT_STEP)
+            continue
         # --- accepted: samples in (t, t + h] ----------------------------------------------
         t_new = t + h
-        while k_sample <= n_stop and k_sample * sample_dt <= t_new * (1 + 1e-14):
-            ts = k_sample * sample_dt
-            _hermite(y, ynew, K[0], K[stages - 1], h, (ts - t) / h, ys)
-            fcs = contact_force(ys, P)
-            if fcs < 0.0:  # the interpolant overshoots where the steps did not: no force
-                fcs = 0.0
-            if early and int(ts / rev_period) > rev:
-                rev = int(ts / rev_period)
-                if n_stop == n_samples and ts >= P[L.P_EARLY_AFTER]:
-                    code = steady(P, revs, memory)
-                    if code != L.EARLY_NONE and k_sample + span < n_samples:
-                        # the class is settled: one final window from now, then stop
-                        n_stop = k_sample + span
-                        t_end = n_stop * sample_dt
-                        win_start, win_mid = settle(acc, ts, code, window_start, window_mid, t_end)
-                revs[:] = 0.0
-            if early:
-                rev_add(revs, ts, ys, fcs, xss, omega, True)
-            window(acc, ts, ys, fcs, fcs > 0.0 and not sample_contact, win_start, win_mid, omega)
-            sample_contact = fcs > 0.0
-            if k_sample % save_every == 0:
-                out_t[n_saved] = ts
-                out_y[n_saved, :] = ys
-                out_fc[n_saved] = fcs
-                n_saved += 1
-            k_sample += 1
+        ts = next_sample_time(smp, sample_dt, t_new)
+        while ts >= 0.0:
+            hermite(y, ynew, K[0], K[last], h, (ts - t) / h, ys)
+            take_sample(
+                smp,
+                ts,
+                ys,
+                contact_force(ys, P),
+                P,
+                acc,
+                revs,
+                memory,
+                sample_dt,
+                n_samples,
+                window_start,
+                window_mid,
+                save_every,
+                out_t,
+                out_y,
+                out_fc,
+            )
+            ts = next_sample_time(smp, sample_dt, t_new)
         in_contact = track(acc, t, y, fc, in_contact, diag, h)
         t = t_new
-        y[:] = ynew
-        K[0, :] = K[stages - 1]
-        fc = contact_force(y, P)
-        diag[:] = diag_new
+        copy_into(y, ynew)
+        copy_into(K[0], K[last])
+        fc = fc_new  # the last stage is at ynew
+        copy_into(diag, diag_new)
         stats[S_ACCEPTED] += 1
         acc[L.A_STEPS] = stats[S_ACCEPTED]
         status = check_state(y, P)
         if status != L.STATUS_OK:
             acc[L.A_STATUS_TIME] = t
-            return status, n_saved
-        h *= 5.0 if err == 0.0 else min(5.0, max(0.2, 0.9 * err**EXPONENT))
+            return status, int(smp[S_SAVED])
+        h *= step_factor(err)
         if bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15):
             bp += 1
             fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)  # the right-hand side jumped
             stats[S_RHS_CALLS] += 1
     track(acc, t, y, fc, in_contact, diag, 0.0)
-    return L.STATUS_OK, n_saved
+    return L.STATUS_OK, int(smp[S_SAVED])

@@ -1,7 +1,9 @@
-"""Butcher tableaux of the embedded Runge-Kutta methods, as data for one generic stepper.
+"""Coefficients of the integration methods, as data for their generic steppers.
 
-Each tableau checks itself on import: the rows of A sum to c, and the weights b and the
-embedded weights b* each sum to one.
+- Butcher tableaux of the embedded Runge-Kutta methods. Each checks itself on import: the
+  rows of A sum to c, and the weights b and the embedded weights b* each sum to one.
+- The Adams-Moulton methods of orders 1 to 12 in Nordsieck form, with their error constants,
+  built as in Hindmarsh's LSODE (subroutine CFODE).
 """
 
 import numpy as np
@@ -36,3 +38,45 @@ def _check(a, b, b_star, c):
 
 
 _check(DOPRI5_A, DOPRI5_B, DOPRI5_B_STAR, DOPRI5_C)
+
+
+# Adams-Moulton in Nordsieck form. The Nordsieck array holds z_j = h^j y^(j) / j! for
+# j = 0..q; a step of order q corrects the predicted array by ADAMS_L[q-1, j] * Delta.
+# ADAMS_TEST[q-1] holds the error-test constants: [0] for the estimate at order q-1, [1] at
+# order q, [2] at order q+1 (the local error at order q is |Delta| / ADAMS_TEST[q-1, 1]).
+ADAMS_MAX_ORDER = 12
+
+
+def _adams_nordsieck(max_order):
+    """The l vectors come from p(x) = (x+1)(x+2)...(x+q-1): l_0 = the integral of p over
+    [-1, 0] / (q-1)!, l_j = (coefficient of x^(j-1) in p) / (j (q-1)!) for j >= 2, l_1 = 1."""
+    el = np.zeros((max_order, max_order + 1))
+    test = np.zeros((max_order, 3))
+    el[0, :2] = 1.0
+    test[0, 1], test[1, 0] = 2.0, 1.0
+    pc = np.zeros(max_order + 1)
+    pc[0] = 1.0
+    rqfac = 1.0
+    for q in range(2, max_order + 1):
+        rq1fac = rqfac
+        rqfac /= q
+        # pc <- coefficients of p(x) (x + q - 1)
+        pc[q - 1] = 0.0
+        for i in range(q - 1, 0, -1):
+            pc[i] = pc[i - 1] + (q - 1) * pc[i]
+        pc[0] *= q - 1
+        signs = (-1.0) ** np.arange(q)
+        pint = np.sum(signs * pc[:q] / np.arange(1, q + 1))  # integral of p over [-1, 0]
+        xpin = np.sum(signs * pc[:q] / np.arange(2, q + 2))  # integral of x p over [-1, 0]
+        el[q - 1, 0] = pint * rq1fac
+        el[q - 1, 1] = 1.0
+        el[q - 1, 2 : q + 1] = rq1fac * pc[1:q] / np.arange(2, q + 1)
+        ragq = 1.0 / (rqfac * xpin)
+        test[q - 1, 1] = ragq
+        if q < max_order:
+            test[q, 0] = ragq * rqfac / (q + 1)
+        test[q - 2, 2] = ragq
+    return el, test
+
+
+ADAMS_L, ADAMS_TEST = _adams_nordsieck(ADAMS_MAX_ORDER)

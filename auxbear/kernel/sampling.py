@@ -1,0 +1,104 @@
+"""The uniform sampling grid of the adaptive integrators.
+
+An adaptive method's steps are uneven, so the final-window sums, the steady-state detector's
+per-revolution statistics and the saved history are taken on the grid ``k * sample_dt``
+from the method's dense output: window means then weigh time uniformly, as with fixed-step
+RK4. Each integrator interpolates onto the grid points of an accepted step and hands every
+sample to ``take_sample``; the sampler's own state (next grid point, where the run now ends,
+the final window, the detector's revolution) lives in one small array, ``smp``.
+"""
+
+import math
+
+from numba import njit
+
+from auxbear.kernel import layout as L
+from auxbear.kernel.accumulate import rev_add, settle, steady, window
+
+# Sampler state slots.
+(
+    S_NEXT,  # index k of the next grid point to sample
+    S_STOP,  # last grid index of the run (moves in on an early exit)
+    S_T_END,  # S_STOP * sample_dt [s]
+    S_WIN_START,  # final window [s] (moves with an early exit)
+    S_WIN_MID,
+    S_REV,  # revolution of the last sample (early exit)
+    S_CONTACT,  # 1 if the last sample was in contact
+    S_SAVED,  # rows of history written
+    S_SAVE_IN,  # samples until the next saved row (a countdown: cheaper than k % save_every)
+) = range(9)
+N_SAMPLER = 9
+
+
+@njit(cache=True)
+def init_sampler(smp, n_samples, sample_dt, window_start, window_mid):
+    smp[S_NEXT] = 0.0
+    smp[S_STOP] = n_samples
+    smp[S_T_END] = n_samples * sample_dt
+    smp[S_WIN_START] = window_start
+    smp[S_WIN_MID] = window_mid
+    smp[S_REV] = 0.0
+    smp[S_CONTACT] = 0.0
+    smp[S_SAVED] = 0.0
+    smp[S_SAVE_IN] = 1.0
+
+
+@njit(cache=True, inline="always")
+def next_sample_time(smp, sample_dt, t_new):
+    """The next grid time if it lies in the step ending at ``t_new``, else -1."""
+    k = smp[S_NEXT]
+    if k <= smp[S_STOP] and k * sample_dt <= t_new * (1 + 1e-14):
+        return k * sample_dt
+    return -1.0
+
+
+@njit(cache=True)
+def _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, window_start,
+            window_mid):  # fmt: skip
+    """The steady-state detector's share of a sample: per-revolution statistics, and at each
+    new revolution its decision, which may end the run one final window from now."""
+    omega = P[L.P_OMEGA]
+    rev = int(ts / (2.0 * math.pi / omega))
+    if rev > smp[S_REV]:
+        smp[S_REV] = rev
+        span = n_samples - round(window_start / sample_dt)
+        if smp[S_STOP] == n_samples and ts >= P[L.P_EARLY_AFTER]:
+            code = steady(P, revs, memory)
+            if code != L.EARLY_NONE and k + span < n_samples:
+                smp[S_STOP] = k + span
+                smp[S_T_END] = (k + span) * sample_dt
+                smp[S_WIN_START], smp[S_WIN_MID] = settle(
+                    acc, ts, code, window_start, window_mid, smp[S_T_END]
+                )
+        revs[:] = 0.0
+    xss = complex(P[L.P_XSS_RE], P[L.P_XSS_IM])
+    rev_add(revs, ts, ys, fcs, xss, omega, True)
+
+
+@njit(cache=True, inline="always")
+def take_sample(
+    smp, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, window_start, window_mid,
+    save_every, out_t, out_y, out_fc,
+):  # fmt: skip
+    """Add the grid sample ``(ts, ys, fcs)`` at index ``smp[S_NEXT]`` to the window sums, the
+    steady-state detector (early exit) and the history."""
+    k = int(smp[S_NEXT])
+    if fcs < 0.0:  # the interpolant overshoots where the steps did not: no force
+        fcs = 0.0
+    if P[L.P_EARLY_AFTER] < math.inf:
+        _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, window_start,
+                window_mid)  # fmt: skip
+    in_contact = fcs > 0.0
+    starts = in_contact and smp[S_CONTACT] == 0.0
+    window(acc, ts, ys, fcs, starts, smp[S_WIN_START], smp[S_WIN_MID], P[L.P_OMEGA])
+    smp[S_CONTACT] = 1.0 if in_contact else 0.0
+    smp[S_SAVE_IN] -= 1.0
+    if smp[S_SAVE_IN] <= 0.0:
+        smp[S_SAVE_IN] = save_every
+        n = int(smp[S_SAVED])
+        out_t[n] = ts
+        for j in range(ys.shape[0]):
+            out_y[n, j] = ys[j]
+        out_fc[n] = fcs
+        smp[S_SAVED] = n + 1
+    smp[S_NEXT] = k + 1
