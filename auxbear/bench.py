@@ -4,14 +4,15 @@ this run (these machines are shared and noisy: only ratios within one run mean a
 0. The right-hand side: nanoseconds per call without and in contact, and the contact law's
    inversion alone.
 1. Trajectories (Figure 4 rubbing, Figure 3 recovering, t_end 0.2 s): fixed RK4 at 2 us,
-   the adaptive Dormand-Prince 5(4), scipy ``solve_ivp`` DOP853 on a plain-Python RHS, and
-   CyRK's compiled DOP853, RK45, LSODA and Radau on the same RHS as a Numba cfunc. Each
-   adaptive solver runs at the loosest tolerance of a ladder whose state error at 20 ms,
-   against a converged reference (RK4 at 0.5 us), is no worse than RK4's; the final-window
-   metrics are shown beside it. Times are best of three (scipy: one run).
-2. The 72 x 10 beta x V map: trajectories per second for RK4, adaptive, adaptive + early
-   exit, adaptive + early exit + refinement, with class agreement against the RK4 map; and
-   1 vs 2 workers (parallel efficiency).
+   our adaptive methods (Dormand-Prince 5(4), Adams-Moulton, and ``auto``, which switches
+   between them at contact onset and separation), scipy ``solve_ivp`` DOP853 on a
+   plain-Python RHS, and CyRK's compiled DOP853, RK45, LSODA and Radau on the same RHS as a
+   Numba cfunc. Each adaptive solver runs at the loosest tolerance of a ladder whose state
+   error at 20 ms, against a converged reference (RK4 at 0.5 us), is no worse than RK4's;
+   the final-window metrics are shown beside it. Times are best of three (scipy: one run).
+2. The 72 x 10 beta x V map: trajectories per second for RK4, Dormand-Prince, ``auto``,
+   ``auto`` + early exit, ``auto`` + early exit + boundary refinement, with class agreement
+   against the RK4 map; and 1 vs 2 workers (parallel efficiency).
 3. ``auxbear --help``, and the first-run overhead with a warm Numba cache.
 4. Peak memory of a 100 x 100 map.
 """
@@ -48,6 +49,13 @@ T_CHECK = 0.02  # [s] pointwise comparison time (MODEL.md: later, only statistic
 POS = [L.XR, L.YR, L.XB, L.YB]
 LADDER = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 ROWS: list[tuple] = []
+# Our adaptive methods: (method, title, with early-exit and default-tolerance rows).
+OUR_METHODS = (
+    ("dopri5", "Dormand-Prince 5(4)", True),
+    ("adams", "Adams-Moulton, orders 1-12", False),
+    ("auto", "auto (Dormand-Prince, Adams in contact)", True),
+)
+MAP_METHOD = {"method": "auto", "dt": 2e-5, "rtol": 1e-6}  # the maps' adaptive settings
 
 
 def _case(beta, method="rk4", dt=2e-6, t_end=0.2, rtol=1e-6, save_every=None):
@@ -139,35 +147,28 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
         f"{rk4.metrics['integration_steps']} steps",
     )
 
-    def dp_err(rtol):
-        res = simulate(_case(beta, "dopri5", 2e-6, T_CHECK * 1.5, rtol))
-        return float(np.max(np.abs(_at(res, T_CHECK)[POS] - ref_check)))
+    for method, title, early_rows in OUR_METHODS:
 
-    matched, _ = _ladder(dp_err, err_rk4)
-    for rtol, why, early in (
-        (matched, "matched", False),
-        (1e-6, "default", False),
-        (1e-6, "default, early exit", True),
-    ):
-        if rtol is None:
-            continue
-        case = _case(beta, "dopri5", 2e-5, t_end, rtol, save_every=1)
-        case = dataclasses.replace(case, early_exit=early)
-        simulate(case)
-        wall, res = _best(lambda c=case: simulate(c))
-        accuracy = "(statistics)" if early else f"{dp_err(rtol):.1e} m"
-        note = f"{res.metrics['integration_steps']} steps" + (
-            f", stopped at {res.t[-1]:.3f} s" if early else ""
-        )
-        _row(
-            label,
-            f"Dormand-Prince 5(4), rtol {rtol:g} ({why})",
-            wall,
-            t_rk4,
-            accuracy,
-            res.metrics,
-            note,
-        )
+        def err_of(rtol, method=method):
+            res = simulate(_case(beta, method, 2e-6, T_CHECK * 1.5, rtol))
+            return float(np.max(np.abs(_at(res, T_CHECK)[POS] - ref_check)))
+
+        matched, _ = _ladder(err_of, err_rk4)
+        runs = [(matched, "matched", False)]
+        if early_rows:
+            runs += [(matched, "matched, early exit", True), (1e-6, "default", False)]
+        for rtol, why, early in runs:
+            if rtol is None:
+                continue
+            case = _case(beta, method, 2e-5, t_end, rtol, save_every=1)
+            case = dataclasses.replace(case, early_exit=early)
+            simulate(case)
+            wall, res = _best(lambda c=case: simulate(c))
+            accuracy = "(statistics)" if early else f"{err_of(rtol):.1e} m"
+            note = f"{res.metrics['integration_steps']} steps" + (
+                f", stopped at {res.t[-1]:.3f} s" if early else ""
+            )
+            _row(label, f"{title}, rtol {rtol:g} ({why})", wall, t_rk4, accuracy, res.metrics, note)
 
     P = pack_parameters(rk4_case.system)
     atol = state_scales(rk4_case.system)
@@ -253,17 +254,14 @@ def maps() -> None:
         Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
         Axis("initial.V", tuple(np.linspace(0.05, 0.5, 10))),
     ]
+    early = {**MAP_METHOD, "early_exit": True}
     configs = [
         ("RK4, full grid", {"method": "rk4"}, 0, 2),
-        ("adaptive", {"method": "dopri5", "dt": 2e-5}, 0, 2),
-        ("adaptive + early exit", {"method": "dopri5", "dt": 2e-5, "early_exit": True}, 0, 2),
-        (
-            "adaptive + early exit + refinement",
-            {"method": "dopri5", "dt": 2e-5, "early_exit": True},
-            2,
-            2,
-        ),
-        ("adaptive, 1 worker", {"method": "dopri5", "dt": 2e-5}, 0, 1),
+        ("Dormand-Prince", {"method": "dopri5", "dt": 2e-5}, 0, 2),
+        ("adaptive", MAP_METHOD, 0, 2),
+        ("adaptive + early exit", early, 0, 2),
+        ("adaptive + early exit + refinement", early, 2, 2),
+        ("adaptive, 1 worker", MAP_METHOD, 0, 1),
     ]
     import h5py
 
@@ -299,9 +297,7 @@ def _pool_efficiency(axes) -> None:
     a warm pool of 2 (workers started and the kernel loaded beforehand)."""
     from auxbear.runner import CaseRunner
 
-    text = STUDY.format(
-        method="dopri5", dt=2e-5, t_end=0.2, save_every=10000, rtol=1e-6, window=0.05, beta=135
-    )
+    text = STUDY.format(**MAP_METHOD, t_end=0.2, save_every=10000, window=0.05, beta=135)
     from auxbear.study import expand
 
     cases = expand(load_study_text(text, "bench"), {a.path: list(a.values) for a in axes})
@@ -425,7 +421,7 @@ def memory() -> None:
             "--v-range",
             "0.05:0.5:100",
             "--method",
-            "dopri5",
+            MAP_METHOD["method"],
             "--dt",
             "2e-5",
             "--early-exit",

@@ -94,12 +94,14 @@ def map_(
     ),
     keep_histories: bool = typer.Option(False, "--keep-histories", help="store every trajectory"),
     method: Optional[str] = typer.Option(
-        None, "--method", help="override the base study's integrator: rk4 or dopri5"
+        None, "--method", help="override the base study's integrator: rk4, dopri5, adams or auto"
     ),
     dt: Optional[float] = typer.Option(
-        None, "--dt", help="override integration.dt (rk4 step, dopri5 sampling interval) [s]"
+        None, "--dt", help="override integration.dt (rk4 step, adaptive sampling interval) [s]"
     ),
-    rtol: Optional[float] = typer.Option(None, "--rtol", help="override integration.rtol (dopri5)"),
+    rtol: Optional[float] = typer.Option(
+        None, "--rtol", help="override integration.rtol (adaptive methods)"
+    ),
     early_exit: Optional[bool] = typer.Option(
         None, "--early-exit/--no-early-exit", help="override integration.early_exit"
     ),

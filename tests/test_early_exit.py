@@ -25,7 +25,9 @@ sweep:
 """
 
 
-@pytest.mark.parametrize("method, dt", [("rk4", 2e-6), ("dopri5", 2e-5)])
+@pytest.mark.parametrize(
+    "method, dt", [("rk4", 2e-6), ("dopri5", 2e-5), ("adams", 2e-5), ("auto", 2e-5)]
+)
 def test_early_exit_gives_the_same_classes(method, dt):
     full = load_study_text(GRID.format(method=method, dt=dt, ee="false"), "g").cases()
     early = load_study_text(GRID.format(method=method, dt=dt, ee="true"), "g").cases()

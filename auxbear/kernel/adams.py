@@ -16,8 +16,9 @@ there costs nothing extra.
   order, the step is rescaled by the largest of the factors the error estimates at orders
   q-1, q and q+1 allow, and only when that gains at least 10 %.
 - Contact onset is never stepped over, exactly as in ``dopri5``: a step whose start, end,
-  corrector iterates or interpolated gap (at 1/4, 1/2, 3/4 of the step) disagree about contact
-  is retracted and shrunk, down to ``EVENT_STEP``, at which size a crossing step is accepted.
+  corrector iterates or interpolated gap (at ``GAP_CHECKS`` interior points) disagree about
+  contact is retracted and shrunk, down to ``EVENT_STEP``, at which size a crossing step is
+  accepted.
   The force law is not smooth at onset or separation, so the method restarts at order 1 after
   a crossing, and after every breakpoint (where the right-hand side jumps).
 - Dense output is the Nordsieck polynomial itself, y(t_n + s h) = sum_j z_j s^j, of the
@@ -46,7 +47,9 @@ from auxbear.kernel.dopri5 import (
     T_CROSSING,
     T_ERROR,
     T_FAILED,
-    hermite,
+    dense,
+    dense_term,
+    step_end,
     step_factor,
     trial,
 )
@@ -66,6 +69,15 @@ FIRST_STEP = 1.0e-6  # [s] the first step, and the step after a restart at most
 MAX_CORRECTOR = 3  # corrector iterations (right-hand-side calls) per step attempt
 FIRST_GROWTH = 1.0e4  # largest step growth after a (re)start, as in LSODE ...
 GROWTH = 10.0  # ... and later; 2 after a failure
+# Adams steps run at this fraction of the tolerances. Dormand-Prince controls the error of a
+# lower-order companion and keeps the 5th-order solution (local extrapolation); Adams
+# controls the error of the solution it keeps. At one rtol, Adams' global error is therefore
+# about ten times Dormand-Prince's (measured on Figures 3 and 4 and the smooth case), and
+# with this factor one rtol means about one accuracy for every method.
+TOLERANCE_SCALE = 0.1
+# Interior points of an Adams step at which the gap is checked for a contact between the
+# evaluations: more than Dormand-Prince's three, which has six stages inside the step too.
+GAP_CHECKS = 7
 
 
 @njit(cache=True)
@@ -162,6 +174,7 @@ def integrate_adams(
     ewt = np.empty(n)  # inverse error weights
     tmp = np.empty(n)
     ys = np.empty(n)
+    r5 = np.empty(n)
     ctrl = ctrl_in.copy()
     diag = np.empty(L.N_DIAG)
     diag_new = np.empty(L.N_DIAG)
@@ -226,8 +239,9 @@ def integrate_adams(
         if rk:
             # --- a Dormand-Prince step ---------------------------------------------------
             h = min(h, limit)
+            t_new, t_eval = step_end(t, h, breakpoints, bp)
             verdict, err, fc_new = trial(
-                t, y, fc, h, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol,
+                t, y, fc, h, t_eval, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol,
                 atol, stats,
             )  # fmt: skip
             if verdict == T_FAILED:
@@ -245,10 +259,11 @@ def integrate_adams(
                 stats[S_CONTACT_REJECTED] += 1
                 h = max(0.25 * h, EVENT_STEP)
                 continue
-            t_new = t + h
             ts = next_sample_time(smp, sample_dt, t_new)
+            if ts >= 0.0:
+                dense_term(K, h, r5)
             while ts >= 0.0:
-                hermite(y, ynew, K[0], K[last], h, (ts - t) / h, ys)
+                dense(y, ynew, K[0], K[last], r5, h, (ts - t) / h, ys)
                 take_sample(
                     smp,
                     ts,
@@ -278,10 +293,10 @@ def integrate_adams(
                 h = limit
                 wait = q + 1
             for k in range(n):
-                ewt[k] = 1.0 / (atol[k] + rtol * abs(z[0, k]))
+                ewt[k] = 1.0 / (TOLERANCE_SCALE * (atol[k] + rtol * abs(z[0, k])))
             copy_rows(z_start, z, q + 1)
             _predict(z, q)
-            t_new = t + h
+            t_new, t_eval = step_end(t, h, breakpoints, bp)
             # corrector: functional iteration
             copy_into(yi, z[0])
             acor[:] = 0.0
@@ -293,7 +308,7 @@ def integrate_adams(
             dcor_prev = 0.0
             m = 0
             while True:
-                fs = rhs(t_new, yi, P, mount, act, ctrl, tmp, diag_new)
+                fs = rhs(t_eval, yi, P, mount, act, ctrl, tmp, diag_new)
                 stats[S_RHS_CALLS] += 1
                 if fs < 0.0 or not math.isfinite(fs):
                     law_failed = True
@@ -366,8 +381,8 @@ def integrate_adams(
             if not all_contact and h > EVENT_STEP:
                 crossing = any_contact
                 if not crossing:
-                    for i in range(1, 4):
-                        if _gap_corrected(z, el, acor, q, -0.25 * i, c_r) > 0.0:
+                    for i in range(1, GAP_CHECKS + 1):
+                        if _gap_corrected(z, el, acor, q, -i / (GAP_CHECKS + 1), c_r) > 0.0:
                             crossing = True
                             break
                 if crossing:

@@ -11,9 +11,11 @@ driven by the tableau in ``tableaux``.
   only a step below ``MIN_STEP`` that still reaches there ends the run with that status.
 - Steps end exactly at ``breakpoints`` (mount changes, actuation switching), where the
   right-hand side jumps.
-- Dense output: cubic Hermite on (y, f) at both ends of the step (f is free: FSAL). The
-  history and the final-window sums are sampled on the uniform grid ``k * sample_dt``; the
-  whole-run quantities (peaks, contact times, energies) are tracked at every accepted step.
+- Dense output: Shampine's 4th-order continuous extension (one more combination of the
+  stages; f at both ends is free: FSAL). The history and the final-window sums are sampled
+  on the uniform grid ``k * sample_dt``; the whole-run quantities (peaks, contact times,
+  energies) are tracked at every accepted step. The contact check inside a trial step uses
+  the cheaper cubic Hermite interpolant.
 """
 
 import math
@@ -32,7 +34,13 @@ from auxbear.kernel.sampling import (
     next_sample_time,
     take_sample,
 )
-from auxbear.kernel.tableaux import DOPRI5_A, DOPRI5_C, DOPRI5_E, DOPRI5_ERROR_ORDER
+from auxbear.kernel.tableaux import (
+    DOPRI5_A,
+    DOPRI5_C,
+    DOPRI5_DENSE,
+    DOPRI5_E,
+    DOPRI5_ERROR_ORDER,
+)
 from auxbear.kernel.vec import copy_into
 
 EVENT_STEP = 1.0e-6  # [s] a step crossing a contact boundary is accepted at this size
@@ -63,6 +71,28 @@ def hermite(y0, y1, f0, f1, h, theta, out):
 
 
 @njit(cache=True)
+def dense_term(K, h, r5):
+    """The step's own term of the continuous extension: r5 = h sum_j d_j K_j."""
+    for k in range(K.shape[1]):
+        acc = 0.0
+        for j in range(K.shape[0]):
+            acc += DOPRI5_DENSE[j] * K[j, k]
+        r5[k] = h * acc
+
+
+@njit(cache=True)
+def dense(y0, y1, f0, f1, r5, h, theta, out):
+    """The 4th-order continuous extension at fraction ``theta`` of an accepted step:
+    y0 + th (r2 + (1-th) (r3 + th (r4 + (1-th) r5))) with r2 = y1 - y0, r3 = h f0 - r2,
+    r4 = r2 - h f1 - r3."""
+    for k in range(y0.shape[0]):
+        r2 = y1[k] - y0[k]
+        r3 = h * f0[k] - r2
+        r4 = r2 - h * f1[k] - r3
+        out[k] = y0[k] + theta * (r2 + (1 - theta) * (r3 + theta * (r4 + (1 - theta) * r5[k])))
+
+
+@njit(cache=True)
 def gap(y, c_r):
     """Contact gap |z_r - z_b| - c_r: positive in contact."""
     dx = y[L.XR] - y[L.XB]
@@ -71,9 +101,23 @@ def gap(y, c_r):
 
 
 @njit(cache=True, inline="always")
-def trial(t, y, fc, h, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol, atol, stats):
+def step_end(t, h, breakpoints, bp):
+    """``(t_new, t_eval)`` of a step of size ``h`` from ``t``: a step that reaches the next
+    breakpoint ends exactly there, and the right-hand side at its end is evaluated just
+    before it (the left limit: the step must not see the jump it ends at)."""
+    if bp < breakpoints.shape[0] and t + h >= breakpoints[bp] * (1 - 1e-15):
+        return breakpoints[bp], np.nextafter(breakpoints[bp], -np.inf)
+    return t + h, t + h
+
+
+@njit(cache=True, inline="always")
+def trial(
+    t, y, fc, h, t_eval, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol, atol,
+    stats,
+):  # fmt: skip
     """One trial step of size ``h`` from ``(t, y)``, in contact when ``fc > 0``, with
-    ``K[0] = f(t, y)``. Fills the stages ``K`` (the last is f at ``ynew``) and ``diag_new``.
+    ``K[0] = f(t, y)`` and the last stage at ``t_eval`` (``step_end``). Fills the stages
+    ``K`` (the last is f at ``ynew``) and ``diag_new``.
     Returns ``(verdict, err, fc_new)``: a ``T_*`` code, the scaled error estimate and the
     contact force at ``ynew``."""
     n = y.shape[0]
@@ -88,7 +132,7 @@ def trial(t, y, fc, h, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch,
             tmp[k] = y[k] + h * acc_k
         if s == stages - 1:
             copy_into(ynew, tmp)
-            fs = rhs(t + h, tmp, P, mount, act, ctrl, K[s], diag_new)
+            fs = rhs(t_eval, tmp, P, mount, act, ctrl, K[s], diag_new)
         else:
             fs = rhs(t + DOPRI5_C[s] * h, tmp, P, mount, act, ctrl, K[s], scratch)
         stats[S_RHS_CALLS] += 1
@@ -164,6 +208,7 @@ def integrate_dopri5(
     ynew = np.empty(n)
     tmp = np.empty(n)
     ys = np.empty(n)
+    r5 = np.empty(n)
     ctrl = ctrl_in.copy()
     diag = np.empty(L.N_DIAG)
     diag_new = np.empty(L.N_DIAG)
@@ -214,8 +259,26 @@ def integrate_dopri5(
         if bp < breakpoints.shape[0]:
             limit = min(limit, breakpoints[bp] - t)
         h = min(h, limit)
+        t_new, t_eval = step_end(t, h, breakpoints, bp)
         verdict, err, fc_new = trial(
-            t, y, fc, h, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol, atol, stats
+            t,
+            y,
+            fc,
+            h,
+            t_eval,
+            P,
+            mount,
+            act,
+            ctrl,
+            K,
+            ynew,
+            tmp,
+            ys,
+            diag_new,
+            scratch,
+            rtol,
+            atol,
+            stats,
         )
         if verdict == T_FAILED:  # past the contact law's limit, or non-finite: shrink, retry
             stats[S_REJECTED] += 1
@@ -233,10 +296,11 @@ def integrate_dopri5(
             h = max(0.25 * h, EVENT_STEP)
             continue
         # --- accepted: samples in (t, t + h] ----------------------------------------------
-        t_new = t + h
         ts = next_sample_time(smp, sample_dt, t_new)
+        if ts >= 0.0:
+            dense_term(K, h, r5)
         while ts >= 0.0:
-            hermite(y, ynew, K[0], K[last], h, (ts - t) / h, ys)
+            dense(y, ynew, K[0], K[last], r5, h, (ts - t) / h, ys)
             take_sample(
                 smp,
                 ts,

@@ -27,6 +27,18 @@ DOPRI5_B_STAR = np.array(
     [5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40]
 )
 DOPRI5_E = DOPRI5_B - DOPRI5_B_STAR  # error weights
+# Shampine's (1986) 4th-order continuous extension, as in Hairer's DOPRI5 (CONTD5).
+DOPRI5_DENSE = np.array(
+    [
+        -12715105075 / 11282082432,
+        0,
+        87487479700 / 32700410799,
+        -10690763975 / 1880347072,
+        701980252875 / 199316789632,
+        -1453857185 / 822651844,
+        69997945 / 29380423,
+    ]
+)
 DOPRI5_ORDER = 5
 DOPRI5_ERROR_ORDER = 4
 
