@@ -114,10 +114,11 @@ class DaskRunner:
             raise
 
 
-def make_runner(workers: int, cluster: str | None):
-    """The runner a command asked for: a local pool, or a Dask cluster."""
+def make_runner(workers: int, cluster: str | None, warm_case=None, parent_fds=()):
+    """The runner a command asked for: a local pool (``runner.CaseRunner``, with its warm
+    start), or a Dask cluster."""
     if cluster is None:
         from auxbear.runner import CaseRunner
 
-        return CaseRunner(workers)
+        return CaseRunner(workers, warm_case, parent_fds)
     return DaskRunner(cluster)

@@ -68,7 +68,8 @@ def run_study(
         return out
     from auxbear.cluster import ClusterLost, make_runner
 
-    with sink, make_runner(workers, cluster) as runner:
+    warm = {"warm_case": cases[0], "parent_fds": (sink.lock_file.fileno(),)} if cases else {}
+    with sink, make_runner(workers, cluster, **warm) as runner:
         finished = sink.done()
         todo = [c for c in cases if c.name not in finished]
         results = iterate_with_progress(
@@ -194,7 +195,12 @@ def run_map(
 
     with (
         sink,
-        make_runner(workers, cluster) as runner,
+        make_runner(
+            workers,
+            cluster,
+            warm_case=next(iter(grid.values())),
+            parent_fds=(sink.lock_file.fileno(),),
+        ) as runner,
         ProgressReporter(0, loaded.study.name, enabled=progress) as bar,
     ):
         done = {int(a["index"]): a for a in sink.done().values()}

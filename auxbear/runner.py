@@ -2,12 +2,20 @@
 
 Workers only simulate; results come back to the one parent process that writes HDF5. Each
 case is deterministic and independent, so results are identical for any worker count.
-Workers start with ``spawn`` (no inherited HDF5 or Numba state), ignore Ctrl-C (the parent
-saves what is done) and load the compiled kernel from Numba's cache once each.
+Workers ignore Ctrl-C (the parent saves what is done).
+
+How workers start decides the parallel efficiency of short maps: a spawned worker imports
+numpy, Numba and auxbear and loads the compiled kernel from Numba's cache, about 0.8 s of
+a core each. Given a ``warm_case``, the parent simulates it (loading the kernel once) and
+then forks the workers where the platform can, so they inherit the loaded kernel and start
+at once. They close the parent's descriptors they must not hold (the run's lock), and
+take back the default SIGTERM so that ``terminate`` stops them. Elsewhere, or without a
+warm case, workers are spawned.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
 import time
 from collections.abc import Iterable, Iterator
@@ -22,24 +30,60 @@ def _work(item: tuple[int, ResolvedCase]) -> tuple[int, CaseResult]:
     return position, simulate(case)
 
 
-def _worker_init() -> None:
+def _short(case: ResolvedCase) -> ResolvedCase:
+    """Ten steps of ``case``: the same kernel and types, for loading the compiled code."""
+    n = 10
+    return dataclasses.replace(
+        case,
+        n_steps=n,
+        t_end=n * case.dt,
+        save_every=1,
+        window_start=0.0,
+        window_mid=n * case.dt / 2,
+        window_revolutions=0,
+        early_exit=False,
+        supervisor=None,
+    )
+
+
+def _worker_init(parent_fds: tuple[int, ...] = ()) -> None:
+    import os
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the parent's handler sets a flag only
+    for fd in parent_fds:  # a forked worker must not keep the run's lock alive
+        try:
+            os.close(fd)
+        except OSError:
+            pass
     import auxbear.kernel.rk4  # noqa: F401
 
 
 class CaseRunner:
     """A pool kept open across several batches of cases (e.g. a map's refinement levels)."""
 
-    def __init__(self, workers: int = 1):
+    def __init__(
+        self,
+        workers: int = 1,
+        warm_case: ResolvedCase | None = None,
+        parent_fds: tuple[int, ...] = (),
+    ):
         self.workers = workers
+        self.warm_case = warm_case
+        self.parent_fds = parent_fds
         self.pool = None
 
     def __enter__(self):
         if self.workers > 1:
-            ctx = multiprocessing.get_context("spawn")
-            self.pool = ctx.Pool(self.workers, initializer=_worker_init)
+            method = "spawn"
+            if self.warm_case is not None and "fork" in multiprocessing.get_all_start_methods():
+                simulate(_short(self.warm_case))  # loads the kernel, for the workers to inherit
+                method = "fork"
+            ctx = multiprocessing.get_context(method)
+            self.pool = ctx.Pool(
+                self.workers, initializer=_worker_init, initargs=(self.parent_fds,)
+            )
         return self
 
     def __exit__(self, exc_type, exc, tb):
