@@ -53,7 +53,7 @@ ROWS: list[tuple] = []
 OUR_METHODS = (
     ("dopri5", "Dormand-Prince 5(4)", True),
     ("adams", "Adams-Moulton, orders 1-12", False),
-    ("auto", "auto (Dormand-Prince, Adams in contact)", True),
+    ("auto", "auto", True),
 )
 MAP_METHOD = {"method": "auto", "dt": 2e-5, "rtol": 1e-6}  # the maps' adaptive settings
 
@@ -258,10 +258,10 @@ def maps() -> None:
     configs = [
         ("RK4, full grid", {"method": "rk4"}, 0, 2),
         ("Dormand-Prince", {"method": "dopri5", "dt": 2e-5}, 0, 2),
-        ("adaptive", MAP_METHOD, 0, 2),
-        ("adaptive + early exit", early, 0, 2),
-        ("adaptive + early exit + refinement", early, 2, 2),
-        ("adaptive, 1 worker", MAP_METHOD, 0, 1),
+        ("auto", MAP_METHOD, 0, 2),
+        ("auto + early exit", early, 0, 2),
+        ("auto + early exit + refinement", early, 2, 2),
+        ("auto, 1 worker", MAP_METHOD, 0, 1),
     ]
     import h5py
 
@@ -286,8 +286,8 @@ def maps() -> None:
         for name, (wall, cls, whirl, n) in results.items():
             agree = np.mean((cls == base_cls) & (whirl == base_whirl))
             note = f"{n} simulated, {720 / wall:.0f} grid points/s"
-            if name == "adaptive, 1 worker":
-                eff = wall / (2 * results["adaptive"][0])
+            if name == "auto, 1 worker":
+                eff = wall / (2 * results["auto"][0])
                 note += f"; end-to-end parallel efficiency on 2 workers {eff:.0%}"
             _row("72 x 10 map", name, wall, base_wall, f"{agree:.1%} classes agree", None, note)
 
@@ -312,7 +312,7 @@ def _pool_efficiency(axes) -> None:
         pooled = time.perf_counter() - t0
     _row(
         "72 x 10 map",
-        "adaptive, warm pool of 2 vs in-process",
+        "auto, warm pool of 2 vs in-process",
         pooled,
         None,
         f"efficiency {serial / (2 * pooled):.0%}",
@@ -436,7 +436,7 @@ def memory() -> None:
         peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         _row(
             "memory",
-            "100 x 100 map (adaptive, early exit, refinement, 1 process)",
+            "100 x 100 map (auto, early exit, refinement, 1 process)",
             wall,
             None,
             f"peak {max(peak, before) / 1024:.0f} MB resident",
