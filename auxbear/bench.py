@@ -9,7 +9,8 @@ this run (these machines are shared and noisy: only ratios within one run mean a
    plain-Python RHS, and CyRK's compiled DOP853, RK45, LSODA and Radau on the same RHS as a
    Numba cfunc. Each adaptive solver runs at the loosest tolerance of a ladder whose state
    error at 20 ms, against a converged reference (RK4 at 0.5 us), is no worse than RK4's;
-   the final-window metrics are shown beside it. Times are best of three (scipy: one run).
+   the final-window metrics are shown beside it. Times are the best of five rounds in which
+   every row runs once in turn (scipy: one run).
 2. The 72 x 10 beta x V map: trajectories per second for RK4, Dormand-Prince, ``auto``,
    ``auto`` + early exit, ``auto`` + early exit + boundary refinement, with class agreement
    against the RK4 map; and 1 vs 2 workers (parallel efficiency).
@@ -49,6 +50,7 @@ T_CHECK = 0.02  # [s] pointwise comparison time (MODEL.md: later, only statistic
 POS = [L.XR, L.YR, L.XB, L.YB]
 LADDER = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 ROWS: list[tuple] = []
+ROUNDS = 5  # interleaved repeats of each trajectory row; the best counts
 # Our adaptive methods: (method, title, with early-exit and default-tolerance rows).
 OUR_METHODS = (
     ("dopri5", "Dormand-Prince 5(4)", True),
@@ -128,24 +130,35 @@ def trajectories(t_end: float = 0.2) -> None:
         _trajectory(label, beta, t_end)
 
 
+def _round_robin(runs, rounds=ROUNDS):
+    """Best wall time of each callable over ``rounds`` interleaved rounds (a noisy spell then
+    slows one repeat of every row, not every repeat of one row), and its last result."""
+    best, out = [math.inf] * len(runs), [None] * len(runs)
+    for _ in range(rounds):
+        for i, run in enumerate(runs):
+            t0 = time.perf_counter()
+            out[i] = run()
+            best[i] = min(best[i], time.perf_counter() - t0)
+    return best, out
+
+
 def _trajectory(label: str, beta: float, t_end: float) -> None:
+    """One trajectory's rows. Every row is a (name, run, describe) entry, timed together in
+    ``_round_robin``; ``describe(result)`` gives the accuracy, metrics and note columns."""
     from scipy.integrate import solve_ivp
 
     ref = simulate(_case(beta, dt=0.5e-6, t_end=t_end, save_every=4 * round(T_CHECK / 2e-6 / 100)))
     ref_check = _at(ref, T_CHECK)[POS]
     rk4_case = _case(beta, t_end=t_end)
-    simulate(rk4_case)
-    t_rk4, rk4 = _best(lambda: simulate(rk4_case))
+    rk4 = simulate(rk4_case)
     err_rk4 = float(np.max(np.abs(_at(rk4, T_CHECK)[POS] - ref_check)))
-    _row(
-        label,
-        "RK4, dt 2 us (Numba)",
-        t_rk4,
-        t_rk4,
-        f"{err_rk4:.1e} m",
-        rk4.metrics,
-        f"{rk4.metrics['integration_steps']} steps",
-    )
+    rows = [
+        (
+            "RK4, dt 2 us (Numba)",
+            lambda: simulate(rk4_case),
+            lambda r: (f"{err_rk4:.1e} m", r.metrics, f"{r.metrics['integration_steps']} steps"),
+        )
+    ]
 
     for method, title, early_rows in OUR_METHODS:
 
@@ -160,15 +173,21 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
         for rtol, why, early in runs:
             if rtol is None:
                 continue
-            case = _case(beta, method, 2e-5, t_end, rtol, save_every=1)
-            case = dataclasses.replace(case, early_exit=early)
-            simulate(case)
-            wall, res = _best(lambda c=case: simulate(c))
-            accuracy = "(statistics)" if early else f"{err_of(rtol):.1e} m"
-            note = f"{res.metrics['integration_steps']} steps" + (
-                f", stopped at {res.t[-1]:.3f} s" if early else ""
+            case = dataclasses.replace(
+                _case(beta, method, 2e-5, t_end, rtol, save_every=1), early_exit=early
             )
-            _row(label, f"{title}, rtol {rtol:g} ({why})", wall, t_rk4, accuracy, res.metrics, note)
+            simulate(case)  # compile outside the timing
+            accuracy = "(statistics)" if early else f"{err_of(rtol):.1e} m"
+
+            def describe(r, accuracy=accuracy, early=early):
+                note = f"{r.metrics['integration_steps']} steps"
+                return (
+                    accuracy,
+                    r.metrics,
+                    note + (f", stopped at {r.t[-1]:.3f} s" if early else ""),
+                )
+
+            rows.append((f"{title}, rtol {rtol:g} ({why})", lambda c=case: simulate(c), describe))
 
     P = pack_parameters(rk4_case.system)
     atol = state_scales(rk4_case.system)
@@ -178,72 +197,72 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
         sol = solve_ivp(f, (0, T_CHECK), rk4_case.y0, method="DOP853", rtol=rtol, atol=rtol * atol)
         return float(np.max(np.abs(sol.y[POS, -1] - ref_check)))
 
-    rtol, err = _ladder(sp_err, err_rk4)
-    if rtol is not None:
+    scipy_row = None  # one run only: at 13x RK4, noise does not matter
+    sp_rtol, sp_error = _ladder(sp_err, err_rk4)
+    if sp_rtol is not None:
         t0 = time.perf_counter()
         sol = solve_ivp(
-            f,
-            (0, t_end),
-            rk4_case.y0,
-            method="DOP853",
-            rtol=rtol,
-            atol=rtol * atol,
+            f, (0, t_end), rk4_case.y0, method="DOP853", rtol=sp_rtol, atol=sp_rtol * atol,
             dense_output=True,
-        )
-        wall = time.perf_counter() - t0
-        _row(
-            label,
-            f"scipy DOP853 (Python RHS), rtol {rtol:g}",
-            wall,
-            t_rk4,
-            f"{err:.1e} m",
-            _window_metrics(sol.sol, rk4_case),
-            f"{sol.nfev} RHS calls",
+        )  # fmt: skip
+        scipy_row = (
+            f"scipy DOP853 (Python RHS), rtol {sp_rtol:g}",
+            time.perf_counter() - t0,
+            (f"{sp_error:.1e} m", _window_metrics(sol.sol, rk4_case), f"{sol.nfev} RHS calls"),
         )
     try:
         from CyRK import nbsolve2_ivp
 
         from auxbear.cyrk_rhs import cyrk_rhs
     except ImportError:
-        _row(label, "CyRK", math.nan, t_rk4, "not installed: pip install 'auxbear[bench]'")
-        return
-    cb, args = cyrk_rhs(P, rk4_case.mount, rk4_case.actuation, rk4_case.ctrl)
-    t_window = np.arange(rk4_case.window_start, t_end, 2e-6)
-    for method in ("DOP853", "RK45", "LSODA", "RADAU"):
+        nbsolve2_ivp = None
+    cyrk_rows = []
+    if nbsolve2_ivp is not None:
+        cb, args = cyrk_rhs(P, rk4_case.mount, rk4_case.actuation, rk4_case.ctrl)
+        t_window = np.arange(rk4_case.window_start, t_end, 2e-6)
+        for method in ("DOP853", "RK45", "LSODA", "RADAU"):
 
-        def cy(rtol, t1, t_eval, method=method):
-            return nbsolve2_ivp(
-                cb.address,
-                (0.0, t1),
-                rk4_case.y0,
-                method=method,
-                rtol=rtol,
-                atols=rtol * atol,
-                args=args,
-                t_eval=t_eval,
-            )
+            def cy(rtol, t1, t_eval, method=method):
+                return nbsolve2_ivp(
+                    cb.address, (0.0, t1), rk4_case.y0, method=method, rtol=rtol,
+                    atols=rtol * atol, args=args, t_eval=t_eval,
+                )  # fmt: skip
 
-        def cy_err(rtol, cy=cy):
-            return float(
-                np.max(np.abs(cy(rtol, T_CHECK, np.array([T_CHECK])).y[POS, -1] - ref_check))
-            )
+            def cy_err(rtol, cy=cy):
+                y = cy(rtol, T_CHECK, np.array([T_CHECK])).y[POS, -1]
+                return float(np.max(np.abs(y - ref_check)))
 
-        cy(1e-6, 1e-4, np.array([1e-4]))  # compile outside the timing
-        rtol, err = _ladder(cy_err, err_rk4)
-        if rtol is None:
-            _row(label, f"CyRK {method}", math.nan, t_rk4, "not reached at rtol 1e-12")
-            continue
-        wall, sol = _best(lambda r=rtol, cy=cy: cy(r, t_end, t_window))
-        metrics = _window_metrics(lambda t, s=sol: s.y[:, : t.size], rk4_case)
-        _row(
-            label,
-            f"CyRK {method} (compiled), rtol {rtol:g}",
-            wall,
-            t_rk4,
-            f"{err:.1e} m",
-            metrics,
-            f"{sol.steps_taken} steps",
-        )
+            cy(1e-6, 1e-4, np.array([1e-4]))  # compile outside the timing
+            rtol, err = _ladder(cy_err, err_rk4)
+            if rtol is None:
+                cyrk_rows.append((f"CyRK {method}", None, "not reached at rtol 1e-12"))
+                continue
+
+            def describe(sol, err=err):
+                metrics = _window_metrics(lambda t, s=sol: s.y[:, : t.size], rk4_case)
+                return f"{err:.1e} m", metrics, f"{sol.steps_taken} steps"
+
+            name = f"CyRK {method} (compiled), rtol {rtol:g}"
+            cyrk_rows.append((name, lambda r=rtol, cy=cy: cy(r, t_end, t_window), describe))
+
+    timed = rows + [r for r in cyrk_rows if r[1] is not None]
+    walls, results = _round_robin([run for _, run, _ in timed])
+    by_name = {
+        name: (wall, describe(res))
+        for (name, _, describe), wall, res in zip(timed, walls, results, strict=True)
+    }
+    base = walls[0]
+    for name, _, _ in rows:
+        _row(label, name, by_name[name][0], base, *by_name[name][1])
+    if scipy_row is not None:
+        _row(label, scipy_row[0], scipy_row[1], base, *scipy_row[2])
+    if nbsolve2_ivp is None:
+        _row(label, "CyRK", math.nan, base, "not installed: pip install 'auxbear[bench]'")
+    for name, run, describe in cyrk_rows:
+        if run is None:
+            _row(label, name, math.nan, base, describe)
+        else:
+            _row(label, name, by_name[name][0], base, *by_name[name][1])
 
 
 def maps() -> None:
