@@ -109,16 +109,15 @@ def simulate(case: ResolvedCase) -> CaseResult:
         case.window_mid,
     )
     if case.method != "rk4":
-        from auxbear.kernel.adams import integrate_adams
-        from auxbear.kernel.dopri5 import N_STATS, integrate_dopri5
+        from auxbear.kernel.adaptive import MODES, integrate_adaptive
+        from auxbear.kernel.dopri5 import N_STATS
 
         atol = (case.atol if case.atol is not None else case.rtol) * state_scales(case.system)
         stats = np.empty(N_STATS)
-        adaptive = (*common, case.rtol, atol, breakpoints(case), out_t, out_y, out_fc, acc, stats)
-        if case.method == "dopri5":
-            status, n_saved = integrate_dopri5(*adaptive)
-        else:
-            status, n_saved = integrate_adams(*adaptive, case.method == "auto")
+        status, n_saved = integrate_adaptive(
+            *common, case.rtol, atol, breakpoints(case), out_t, out_y, out_fc, acc, stats,
+            MODES[case.method],
+        )  # fmt: skip
     else:
         status, n_saved = integrate_rk4(*common, out_t, out_y, out_fc, acc)
     metrics = {**metrics_from_accumulators(acc, status, case), **extra}

@@ -9,12 +9,13 @@ import numpy as np
 import pytest
 
 from auxbear.kernel import layout as L
-from auxbear.kernel.adams import _interpolate, _predict, integrate_adams
+from auxbear.kernel.adams import _interpolate, _predict
+from auxbear.kernel.adaptive import MODE_ADAMS, integrate_adaptive
 from auxbear.kernel.pack import pack_parameters
 from auxbear.kernel.tableaux import ADAMS_L, ADAMS_MAX_ORDER, ADAMS_TEST
 from auxbear.simulate import breakpoints, simulate, state_scales
 from tests.test_convergence import BODY, reference_final_state
-from tests.test_dopri5 import GRAZE, PAPER, POS, case_for
+from tests.test_dopri5 import GRAZE, PAPER, PAPER_CASES, POS, case_for
 
 # Local error constants C of the Adams-Moulton methods of order q, error C h^(q+1) y^(q+1)
 # (Hairer, Norsett & Wanner, Solving ODEs I, Table III.1.2; Henrici).
@@ -84,10 +85,10 @@ def _run_at_order(case, max_order):
     out_t, out_y, out_fc = np.empty(n), np.empty((n, L.N_STATE)), np.empty(n)
     acc, stats = np.empty(L.N_ACCUM), np.empty(4)
     atol = case.rtol * state_scales(case.system)
-    status, n_saved = integrate_adams(
+    status, n_saved = integrate_adaptive(
         case.y0, P, case.mount, case.actuation, case.ctrl, case.dt, case.n_steps,
         case.save_every, case.window_start, case.window_mid, case.rtol, atol,
-        breakpoints(case), out_t, out_y, out_fc, acc, stats, False, max_order,
+        breakpoints(case), out_t, out_y, out_fc, acc, stats, MODE_ADAMS, max_order,
     )  # fmt: skip
     assert status == L.STATUS_OK
     return out_y[n_saved - 1], stats[0]
@@ -148,25 +149,7 @@ def test_never_misses_a_grazing_contact(method, V, rtol):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("method", ["adams", "auto"])
-@pytest.mark.parametrize(
-    "beta, extra, outcome",
-    [
-        (-135, "", "recovered"),
-        (135, "", "persistent_rub"),
-        (135, "    events:\n      - {t: 0.0, set: {mount.damping: 17500}}\n", "recovered"),
-        (135, "    events:\n      - {t: 0.05, set: {mount.damping: 17500}}\n", "persistent_rub"),
-        (
-            135,
-            "    actuation: {kind: circular, amplitude: 1.05e-4, phase_deg: 180, start: 0.05}\n",
-            "recovered",
-        ),
-        (
-            135,
-            "    control: {law: relative, gain: 0.3}\n    actuator: {stroke: 1.5e-4}\n",
-            "recovered",
-        ),
-    ],
-)
+@pytest.mark.parametrize("beta, extra, outcome", PAPER_CASES)
 def test_paper_outcomes(method, beta, extra, outcome):
     res = simulate(case_for(PAPER % (beta, extra), method, 1e-7, 2e-5, 0.2, save_every=10))
     rk4 = simulate(case_for(PAPER % (beta, extra), method="rk4", t_end=0.2, save_every=10))

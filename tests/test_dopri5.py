@@ -86,28 +86,27 @@ def test_never_misses_a_grazing_contact(V, rtol):
 
 
 PAPER = "cases:\n  - name: c\n    initial: {V: 0.3, beta_deg: %d}\n%s"
+# (beta, case additions, outcome): the paper's outcome table, plus actuation and control
+PAPER_CASES = [
+    (-135, "", "recovered"),
+    (135, "", "persistent_rub"),
+    (135, "    events:\n      - {t: 0.0, set: {mount.damping: 17500}}\n", "recovered"),
+    (135, "    events:\n      - {t: 0.05, set: {mount.damping: 17500}}\n", "persistent_rub"),
+    (
+        135,
+        "    actuation: {kind: circular, amplitude: 1.05e-4, phase_deg: 180, start: 0.05}\n",
+        "recovered",
+    ),
+    (
+        135,
+        "    control: {law: relative, gain: 0.3}\n    actuator: {stroke: 1.5e-4}\n",
+        "recovered",
+    ),
+]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "beta, extra, outcome",
-    [
-        (-135, "", "recovered"),
-        (135, "", "persistent_rub"),
-        (135, "    events:\n      - {t: 0.0, set: {mount.damping: 17500}}\n", "recovered"),
-        (135, "    events:\n      - {t: 0.05, set: {mount.damping: 17500}}\n", "persistent_rub"),
-        (
-            135,
-            "    actuation: {kind: circular, amplitude: 1.05e-4, phase_deg: 180, start: 0.05}\n",
-            "recovered",
-        ),
-        (
-            135,
-            "    control: {law: relative, gain: 0.3}\n    actuator: {stroke: 1.5e-4}\n",
-            "recovered",
-        ),
-    ],
-)
+@pytest.mark.parametrize("beta, extra, outcome", PAPER_CASES)
 def test_paper_outcomes_with_the_adaptive_method(beta, extra, outcome):
     dp = simulate(case_for(PAPER % (beta, extra), dt=2e-5, t_end=0.2, save_every=10))
     rk4 = simulate(case_for(PAPER % (beta, extra), method="rk4", t_end=0.2, save_every=10))

@@ -26,12 +26,22 @@ from auxbear.kernel.accumulate import rev_add, settle, steady, window
     S_CONTACT,  # 1 if the last sample was in contact
     S_SAVED,  # rows of history written
     S_SAVE_IN,  # samples until the next saved row (a countdown: cheaper than k % save_every)
-) = range(9)
-N_SAMPLER = 9
+    S_DT,  # the run's constants: sample_dt [s], ...
+    S_N,  # ... n_samples, ...
+    S_WIN0,  # ... the final window as set before any early exit [s], ...
+    S_WIN_MID0,
+    S_SAVE_EVERY,  # ... and save_every
+) = range(14)
+N_SAMPLER = 14
 
 
 @njit(cache=True)
-def init_sampler(smp, n_samples, sample_dt, window_start, window_mid):
+def init_sampler(smp, n_samples, sample_dt, window_start, window_mid, save_every):
+    smp[S_DT] = sample_dt
+    smp[S_N] = n_samples
+    smp[S_WIN0] = window_start
+    smp[S_WIN_MID0] = window_mid
+    smp[S_SAVE_EVERY] = save_every
     smp[S_NEXT] = 0.0
     smp[S_STOP] = n_samples
     smp[S_T_END] = n_samples * sample_dt
@@ -76,25 +86,23 @@ def _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, win
 
 
 @njit(cache=True, inline="always")
-def take_sample(
-    smp, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, window_start, window_mid,
-    save_every, out_t, out_y, out_fc,
-):  # fmt: skip
-    """Add the grid sample ``(ts, ys, fcs)`` at index ``smp[S_NEXT]`` to the window sums, the
-    steady-state detector (early exit) and the history."""
+def take_sample(smp, ts, ys, fcs, P, acc, revs, memory, out_t, out_y, out_fc):
+    """Add the grid sample ``(ts, ys)`` with contact force ``fcs`` at index ``smp[S_NEXT]``
+    to the window sums, the steady-state detector (early exit) and the history."""
     k = int(smp[S_NEXT])
     if fcs < 0.0:  # the interpolant overshoots where the steps did not: no force
         fcs = 0.0
     if P[L.P_EARLY_AFTER] < math.inf:
-        _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, window_start,
-                window_mid)  # fmt: skip
+        n_samples = int(smp[S_N])
+        _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, smp[S_DT], n_samples, smp[S_WIN0],
+                smp[S_WIN_MID0])  # fmt: skip
     in_contact = fcs > 0.0
     starts = in_contact and smp[S_CONTACT] == 0.0
     window(acc, ts, ys, fcs, starts, smp[S_WIN_START], smp[S_WIN_MID], P[L.P_OMEGA])
     smp[S_CONTACT] = 1.0 if in_contact else 0.0
     smp[S_SAVE_IN] -= 1.0
     if smp[S_SAVE_IN] <= 0.0:
-        smp[S_SAVE_IN] = save_every
+        smp[S_SAVE_IN] = smp[S_SAVE_EVERY]
         n = int(smp[S_SAVED])
         out_t[n] = ts
         for j in range(ys.shape[0]):

@@ -1,0 +1,398 @@
+"""The adaptive driver: Dormand-Prince 5(4) (``dopri5``), variable-order Adams-Moulton
+(``adams``), or both, switching at contact onset and separation (``auto``), in one loop that
+shares the contact-onset handling, breakpoints, sampling and accumulators.
+
+Why switch: an Adams step costs about one right-hand-side call where a Dormand-Prince step
+costs six. In contact, where both methods need small steps, that wins (about four times
+fewer calls at the same accuracy). Out of contact, Adams steps are held back by its small
+stability region along the imaginary axis (lightly damped modes) while Dormand-Prince takes
+steps ten times longer. Contact onset and separation are where the Adams history must
+restart anyway, so switching there costs nothing extra.
+
+- Contact onset is never stepped over: a step whose start, end, stages or corrector
+  iterates, or interpolated gap, disagree about contact is rejected and shrunk, down to
+  ``EVENT_STEP``, at which size a crossing step is accepted: onsets and separations are
+  located to within 1 us. A stage past the contact law's limit also shrinks the step; only
+  a step below ``MIN_STEP`` that still fails ends the run with a status.
+- Steps end exactly at ``breakpoints`` (mount changes, actuation switching), evaluating the
+  right-hand side there at its left limit; after one the right-hand side is evaluated anew
+  and Adams restarts at order 1.
+- History and final-window sums are sampled on the uniform grid ``k * sample_dt`` through
+  each method's dense output (``sampling``); the whole-run quantities (peaks, contact times,
+  energies) are tracked at every accepted step.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from auxbear.kernel import layout as L
+from auxbear.kernel.accumulate import N_REV, N_STEADY, check_state, init_accumulators, track
+from auxbear.kernel.adams import (
+    FIRST_GROWTH,
+    FIRST_STEP,
+    GAP_CHECKS,
+    GROWTH,
+    MAX_CORRECTOR,
+    TOLERANCE_SCALE,
+    _gap_corrected,
+    _interpolate,
+    _norm,
+    _predict,
+    _rescale,
+    _restart,
+)
+from auxbear.kernel.dopri5 import (
+    EVENT_STEP,
+    EXPONENT,
+    MIN_STEP,
+    S_ACCEPTED,
+    S_CONTACT_REJECTED,
+    S_REJECTED,
+    S_RHS_CALLS,
+    T_CROSSED,
+    T_CROSSING,
+    T_ERROR,
+    T_FAILED,
+    dense,
+    dense_term,
+    step_end,
+    step_factor,
+    trial,
+)
+from auxbear.kernel.rhs import contact_force, rhs
+from auxbear.kernel.sampling import (
+    N_SAMPLER,
+    S_SAVED,
+    S_T_END,
+    init_sampler,
+    next_sample_time,
+    take_sample,
+)
+from auxbear.kernel.tableaux import ADAMS_L, ADAMS_MAX_ORDER, ADAMS_TEST, DOPRI5_C
+from auxbear.kernel.vec import copy_into, copy_rows
+
+MODE_DOPRI5, MODE_ADAMS, MODE_AUTO = range(3)
+MODES = {"dopri5": MODE_DOPRI5, "adams": MODE_ADAMS, "auto": MODE_AUTO}
+
+
+@njit(cache=True)
+def integrate_adaptive(
+    y0,
+    P,
+    mount,
+    act,
+    ctrl_in,
+    sample_dt,
+    n_samples,
+    save_every,
+    window_start,
+    window_mid,
+    rtol,
+    atol,
+    breakpoints,
+    out_t,
+    out_y,
+    out_fc,
+    acc,
+    stats,
+    mode=MODE_AUTO,
+    max_order=ADAMS_MAX_ORDER,
+):
+    """Integrate from ``y0`` at t = 0 to ``n_samples * sample_dt`` with the ``MODE_*``
+    method, at Adams orders up to ``max_order``.
+
+    Rows ``k`` of the history (``out_t``, ``out_y``, ``out_fc``) hold the samples at
+    ``k * save_every * sample_dt``; ``acc`` receives the accumulators, ``stats`` (N_STATS,)
+    step counts and RHS calls; ``atol`` is a vector of per-state absolute tolerances.
+    Returns ``(status, n_saved)`` like ``integrate_rk4``.
+    """
+    n = y0.shape[0]
+    maxq = max_order
+    z = np.zeros((maxq + 1, n))  # Nordsieck array; row maxq keeps the last correction
+    z_start = np.empty((maxq + 1, n))  # the array before prediction, to retract exactly
+    last = DOPRI5_C.shape[0] - 1
+    K = np.empty((last + 1, n))  # Dormand-Prince stages; K[0] is f at the current point
+    y = y0.copy()
+    ynew = np.empty(n)
+    yi = np.empty(n)  # corrector iterate
+    acor = np.empty(n)  # accumulated correction
+    ewt = np.empty(n)  # inverse error weights
+    tmp = np.empty(n)
+    ys = np.empty(n)
+    r5 = np.empty(n)
+    ctrl = ctrl_in.copy()
+    diag = np.empty(L.N_DIAG)
+    diag_new = np.empty(L.N_DIAG)
+    scratch = np.empty(L.N_DIAG)
+    init_accumulators(acc)
+    stats[:] = 0.0
+    c_r = P[L.P_C_R]
+    acc[L.A_WIN_START] = window_start
+    acc[L.A_WIN_END] = n_samples * sample_dt
+    memory = np.zeros(N_STEADY)
+    revs = np.zeros(N_REV)
+    smp = np.empty(N_SAMPLER)
+    init_sampler(smp, n_samples, sample_dt, window_start, window_mid, save_every)
+    status = check_state(y, P)
+    if status != L.STATUS_OK:
+        acc[L.A_STATUS_TIME] = 0.0
+        return status, 0
+    t = 0.0
+    fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
+    stats[S_RHS_CALLS] += 1
+    if fc < 0.0:
+        acc[L.A_STATUS_TIME] = 0.0
+        return L.STATUS_CONTACT_LAW_LIMIT, 0
+    take_sample(smp, 0.0, y, fc, P, acc, revs, memory, out_t, out_y, out_fc)
+    in_contact = False
+    bp = 0
+    while bp < breakpoints.shape[0] and breakpoints[bp] <= 0.0:
+        bp += 1
+
+    rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and fc <= 0.0)  # Dormand-Prince now
+    h = FIRST_STEP
+    _restart(z, y, K[0], h)
+    q = 1
+    el = ADAMS_L[0]
+    wait = 2  # steps until the next step-size and order decision (LSODE's ialth)
+    growth = FIRST_GROWTH
+    crate = 0.7  # corrector convergence rate estimate
+    failures = 0  # consecutive error-test failures of this step
+    dsm = 0.0
+    h_next = h
+    while t < smp[S_T_END] * (1 - 1e-15):
+        limit = smp[S_T_END] - t  # the end moves in when the run ends early
+        if bp < breakpoints.shape[0]:
+            limit = min(limit, breakpoints[bp] - t)
+        if rk:
+            # --- a Dormand-Prince step ---------------------------------------------------
+            h = min(h, limit)
+            t_new, t_eval = step_end(t, h, breakpoints, bp)
+            verdict, err, fc_new = trial(
+                t, y, fc, h, t_eval, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol,
+                atol, stats,
+            )  # fmt: skip
+            if verdict == T_FAILED:
+                stats[S_REJECTED] += 1
+                if h <= MIN_STEP:
+                    acc[L.A_STATUS_TIME] = t
+                    return L.STATUS_CONTACT_LAW_LIMIT, int(smp[S_SAVED])
+                h *= 0.25
+                continue
+            if verdict == T_ERROR:
+                stats[S_REJECTED] += 1
+                h *= max(0.2, 0.9 * err**EXPONENT)
+                continue
+            if verdict == T_CROSSING:
+                stats[S_CONTACT_REJECTED] += 1
+                h = max(0.25 * h, EVENT_STEP)
+                continue
+            ts = next_sample_time(smp, sample_dt, t_new)
+            if ts >= 0.0:
+                dense_term(K, h, r5)
+            while ts >= 0.0:
+                dense(y, ynew, K[0], K[last], r5, h, (ts - t) / h, ys)
+                take_sample(
+                    smp, ts, ys, contact_force(ys, P), P, acc, revs, memory, out_t, out_y, out_fc
+                )
+                ts = next_sample_time(smp, sample_dt, t_new)
+            crossed = verdict == T_CROSSED
+            fc_end = fc_new  # the last stage is at ynew
+            h_next = h * step_factor(err)
+        else:
+            # --- an Adams step -----------------------------------------------------------
+            if h > limit:
+                _rescale(z, q, limit / h)
+                h = limit
+                wait = q + 1
+            for k in range(n):
+                ewt[k] = 1.0 / (TOLERANCE_SCALE * (atol[k] + rtol * abs(z[0, k])))
+            copy_rows(z_start, z, q + 1)
+            _predict(z, q)
+            t_new, t_eval = step_end(t, h, breakpoints, bp)
+            # corrector: functional iteration
+            copy_into(yi, z[0])
+            acor[:] = 0.0
+            any_contact = fc > 0.0
+            all_contact = fc > 0.0
+            converged = False
+            law_failed = False
+            dcor = 0.0
+            dcor_prev = 0.0
+            m = 0
+            while True:
+                fs = rhs(t_eval, yi, P, mount, act, ctrl, tmp, diag_new)
+                stats[S_RHS_CALLS] += 1
+                if fs < 0.0 or not math.isfinite(fs):
+                    law_failed = True
+                    break
+                any_contact = any_contact or fs > 0.0
+                all_contact = all_contact and fs > 0.0
+                dcor = 0.0
+                for k in range(n):
+                    corr = h * tmp[k] - z[1, k]
+                    dcor += ((corr - acor[k]) * ewt[k]) ** 2
+                    yi[k] = z[0, k] + el[0] * corr
+                    acor[k] = corr
+                dcor = math.sqrt(dcor / n)
+                if not math.isfinite(dcor):
+                    break
+                if m > 0:
+                    crate = max(0.2 * crate, dcor / dcor_prev)
+                if dcor * min(1.0, 1.5 * crate) * (q + 2) <= 0.5 * ADAMS_TEST[q - 1, 1]:
+                    converged = True
+                    break
+                m += 1
+                if m == MAX_CORRECTOR or (m >= 2 and dcor > 2.0 * dcor_prev):
+                    break
+                dcor_prev = dcor
+            if not converged:  # past the contact law's limit, or no convergence: shrink
+                copy_rows(z, z_start, q + 1)
+                stats[S_REJECTED] += 1
+                if h <= MIN_STEP:
+                    acc[L.A_STATUS_TIME] = t
+                    code = L.STATUS_CONTACT_LAW_LIMIT if law_failed else L.STATUS_NONFINITE
+                    return code, int(smp[S_SAVED])
+                _rescale(z, q, 0.25)
+                h *= 0.25
+                growth = 2.0
+                wait = q + 1
+                continue
+            dsm = (dcor if m == 0 else _norm(acor, ewt)) / ADAMS_TEST[q - 1, 1]
+            if dsm > 1.0:  # error test failed: retry smaller, and perhaps at a lower order
+                copy_rows(z, z_start, q + 1)
+                stats[S_REJECTED] += 1
+                failures += 1
+                growth = 2.0
+                if h <= MIN_STEP:
+                    acc[L.A_STATUS_TIME] = t
+                    return L.STATUS_NONFINITE, int(smp[S_SAVED])
+                if failures >= 3:  # the history is of no use: order 1, a tenth of the step
+                    h *= 0.1
+                    rhs(t, y, P, mount, act, ctrl, K[0], scratch)
+                    stats[S_RHS_CALLS] += 1
+                    _restart(z, y, K[0], h)
+                    q, el, wait = 1, ADAMS_L[0], 5
+                    continue
+                rh = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
+                if q > 1:
+                    rhdn = 1.0 / (
+                        1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6
+                    )
+                    if rhdn > rh:
+                        q, el, rh = q - 1, ADAMS_L[q - 2], min(rhdn, 1.0)
+                if failures >= 2:
+                    rh = min(rh, 0.2)
+                _rescale(z, q, rh)
+                h *= rh
+                wait = q + 1
+                continue
+            # contact onset or separation inside the step?
+            end_contact = _gap_corrected(z, el, acor, q, 0.0, c_r) > 0.0
+            any_contact = any_contact or end_contact
+            all_contact = all_contact and end_contact
+            if not all_contact and h > EVENT_STEP:
+                crossing = any_contact
+                if not crossing:
+                    for i in range(1, GAP_CHECKS + 1):
+                        if _gap_corrected(z, el, acor, q, -i / (GAP_CHECKS + 1), c_r) > 0.0:
+                            crossing = True
+                            break
+                if crossing:
+                    copy_rows(z, z_start, q + 1)
+                    stats[S_CONTACT_REJECTED] += 1
+                    rh = max(0.25, EVENT_STEP / h)
+                    _rescale(z, q, rh)
+                    h *= rh
+                    wait = q + 1
+                    continue
+            for j in range(q + 1):
+                for k in range(n):
+                    z[j, k] += el[j] * acor[k]
+            failures = 0
+            ts = next_sample_time(smp, sample_dt, t_new)
+            while ts >= 0.0:
+                _interpolate(z, q, (ts - t_new) / h, ys)
+                take_sample(
+                    smp, ts, ys, contact_force(ys, P), P, acc, revs, memory, out_t, out_y, out_fc
+                )
+                ts = next_sample_time(smp, sample_dt, t_new)
+            crossed = any_contact and not all_contact
+            # the force at the new point: the corrector's last call, within the tolerance
+            fc_end = fs if (fs > 0.0) == end_contact else contact_force(z[0], P)
+            copy_into(ynew, z[0])
+        # --- accepted, either method -----------------------------------------------------------
+        in_contact = track(acc, t, y, fc, in_contact, diag, h)
+        t = t_new
+        copy_into(y, ynew)
+        fc = fc_end
+        copy_into(diag, diag_new)
+        stats[S_ACCEPTED] += 1
+        acc[L.A_STEPS] = stats[S_ACCEPTED]
+        status = check_state(y, P)
+        if status != L.STATUS_OK:
+            acc[L.A_STATUS_TIME] = t
+            return status, int(smp[S_SAVED])
+        at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
+        if at_breakpoint:
+            bp += 1
+        if rk:
+            copy_into(K[0], K[last])
+            h = h_next
+            if at_breakpoint:
+                fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)  # the right-hand side jumped
+                stats[S_RHS_CALLS] += 1
+            if mode == MODE_AUTO and fc > 0.0:  # into contact: Adams from order 1
+                rk = False
+                h = min(h, FIRST_STEP)
+                _restart(z, y, K[0], h)
+                q, el, wait, growth = 1, ADAMS_L[0], 2, FIRST_GROWTH
+            continue
+        if at_breakpoint or crossed:  # the right-hand side is not smooth here: restart
+            fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
+            stats[S_RHS_CALLS] += 1
+            rk = mode == MODE_AUTO and fc <= 0.0
+            if not rk:
+                h = min(h, FIRST_STEP)
+                _restart(z, y, K[0], h)
+                q, el, wait, growth = 1, ADAMS_L[0], 2, FIRST_GROWTH
+            continue
+        # --- next Adams step size and order (STODE) -------------------------------------------
+        wait -= 1
+        if wait == 1 and q < maxq:
+            copy_into(z[maxq], acor)  # for the order q+1 estimate at the next decision
+        if wait > 0:
+            continue
+        rhup = 0.0
+        if q < maxq:
+            for k in range(n):
+                tmp[k] = acor[k] - z[maxq, k]
+            rhup = 1.0 / (
+                1.4 * (_norm(tmp, ewt) / ADAMS_TEST[q - 1, 2]) ** (1.0 / (q + 2)) + 1.4e-6
+            )
+        rhsm = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
+        rhdn = 0.0
+        if q > 1:
+            rhdn = 1.0 / (1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6)
+        new_q, rh = q, rhsm
+        if rhup > rhsm and rhup > rhdn:
+            new_q, rh = q + 1, rhup
+        elif rhdn > rhsm:
+            new_q, rh = q - 1, rhdn
+        if rh < 1.1:
+            wait = 3
+            continue
+        if new_q == q + 1:
+            for k in range(n):
+                z[q + 1, k] = acor[k] * el[q] / (q + 1)
+        q = new_q
+        el = ADAMS_L[q - 1]
+        rh = min(rh, growth)
+        _rescale(z, q, rh)
+        h *= rh
+        wait = q + 1
+        growth = GROWTH
+    track(acc, t, y, fc, in_contact, diag, 0.0)
+    return L.STATUS_OK, int(smp[S_SAVED])
