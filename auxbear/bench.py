@@ -13,7 +13,8 @@ this run (these machines are shared and noisy: only ratios within one run mean a
    every row runs once in turn (scipy: one run).
 2. The 72 x 10 beta x V map: trajectories per second for RK4, Dormand-Prince, ``auto``,
    ``auto`` + early exit, ``auto`` + early exit + boundary refinement, with class agreement
-   against the RK4 map; and 1 vs 2 workers (parallel efficiency).
+   against the RK4 map; and 1 vs 2 workers (parallel efficiency). The adaptive maps run in
+   three interleaved rounds, best of three.
 3. ``auxbear --help``, and the first-run overhead with a warm Numba cache.
 4. Peak memory of a 100 x 100 map.
 """
@@ -51,6 +52,7 @@ POS = [L.XR, L.YR, L.XB, L.YB]
 LADDER = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 ROWS: list[tuple] = []
 ROUNDS = 5  # interleaved repeats of each trajectory row; the best counts
+MAP_ROUNDS = 3  # the same for the adaptive map rows
 # Our adaptive methods: (method, title, with early-exit and default-tolerance rows).
 OUR_METHODS = (
     ("dopri5", "Dormand-Prince 5(4)", True),
@@ -284,15 +286,20 @@ def maps() -> None:
     ]
     import h5py
 
+    # The adaptive maps are a few seconds each: every one runs in MAP_ROUNDS interleaved
+    # rounds and the best counts (RK4, 40 s, runs once).
+    plan = [configs[0]] + configs[1:] * MAP_ROUNDS
     with tempfile.TemporaryDirectory() as d:
         results = {}
-        for name, integ, refine, workers in configs:
-            out = Path(d) / f"{len(results)}.h5"
+        for k, (name, integ, refine, workers) in enumerate(plan):
+            out = Path(d) / f"{k}.h5"
             t0 = time.perf_counter()
             run_map(
                 axes, out, refine_levels=refine, workers=workers, progress=False, integration=integ
             )
             wall = time.perf_counter() - t0
+            if name in results and results[name][0] <= wall:
+                continue
             with h5py.File(out) as h5:
                 results[name] = (
                     wall,
