@@ -7,16 +7,17 @@ Workers ignore Ctrl-C (the parent saves what is done).
 How workers start decides the parallel efficiency of short maps: a spawned worker imports
 numpy, Numba and auxbear and loads the compiled kernel from Numba's cache, about 0.8 s of
 a core each. Given a ``warm_case``, the parent simulates it (loading the kernel once) and
-then forks the workers where the platform can, so they inherit the loaded kernel and start
-at once. They close the parent's descriptors they must not hold (the run's lock), and
-take back the default SIGTERM so that ``terminate`` stops them. Elsewhere, or without a
-warm case, workers are spawned.
+then forks the workers on Linux, so they inherit the loaded kernel and start at once. They
+close the parent's descriptors they must not hold (the run's lock), and take back the
+default SIGTERM so that ``terminate`` stops them. Elsewhere (fork is unsafe with macOS
+system libraries), or without a warm case, workers are spawned.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import multiprocessing
+import sys
 import time
 from collections.abc import Iterable, Iterator
 
@@ -77,7 +78,7 @@ class CaseRunner:
     def __enter__(self):
         if self.workers > 1:
             method = "spawn"
-            if self.warm_case is not None and "fork" in multiprocessing.get_all_start_methods():
+            if self.warm_case is not None and sys.platform.startswith("linux"):
                 simulate(_short(self.warm_case))  # loads the kernel, for the workers to inherit
                 method = "fork"
             ctx = multiprocessing.get_context(method)

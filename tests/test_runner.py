@@ -2,7 +2,6 @@
 same results as in-process runs, and do not keep the run's lock alive."""
 
 import fcntl
-import multiprocessing
 import subprocess
 import sys
 
@@ -21,9 +20,7 @@ sweep:
   initial.beta_deg: [-135, 0, 135]
 """
 
-pytestmark = pytest.mark.skipif(
-    "fork" not in multiprocessing.get_all_start_methods(), reason="no fork on this platform"
-)
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="forks on Linux only")
 
 
 def test_forked_workers_give_the_in_process_results():
