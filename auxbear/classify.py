@@ -20,7 +20,17 @@ Classes, decided in this order:
 
 from __future__ import annotations
 
-CLASSES = ("no_contact", "recovered", "persistent_rub", "intermittent", "unresolved", "diverged")
+# transient_rub is given at the asymptotic horizon only (attractors.asymptotic); it comes
+# last so that the codes of the others stay those of earlier files.
+CLASSES = (
+    "no_contact",
+    "recovered",
+    "persistent_rub",
+    "intermittent",
+    "unresolved",
+    "diverged",
+    "transient_rub",
+)
 CLASS_CODES = {name: code for code, name in enumerate(CLASSES)}
 TRAPPED = ("persistent_rub", "intermittent")
 

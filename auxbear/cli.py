@@ -151,6 +151,41 @@ def map_(
 
 
 @app.command()
+def orbit(
+    study: Path = typer.Argument(..., help="study YAML file"),
+    case: Optional[str] = typer.Option(None, "--case", help="case of the study [the first]"),
+    periods: int = typer.Option(
+        1, "--periods", min=1, help="forcing periods per orbit (subharmonics)"
+    ),
+    as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="HDF5 orbit file"),
+):
+    """Periodic orbit a case's trajectory settles on (Newton shooting), with its Floquet
+    multipliers and stability."""
+
+    def go():
+        import json
+
+        from auxbear.attractors.orbit_file import case_orbit, write_orbit
+        from auxbear.provenance import provenance
+        from auxbear.study import load_study
+
+        loaded = load_study(study)
+        summary, check = case_orbit(loaded, case, periods)
+        if output is not None:
+            root = {"study_name": loaded.study.name, "study_yaml": loaded.text, **provenance()}
+            typer.echo(f"wrote {write_orbit(output, summary, check, root)}", err=True)
+        if as_json:
+            typer.echo(json.dumps(summary, indent=1))
+        else:
+            from auxbear.show import print_orbit
+
+            print_orbit(summary)
+
+    _guard(go)
+
+
+@app.command()
 def show(
     results: Path = typer.Argument(..., help="HDF5 results file"),
     as_json: bool = typer.Option(False, "--json", help="print a JSON list of cases"),

@@ -58,6 +58,18 @@ METRIC_UNITS = {
     "status": "",
     "status_reason": "",
     "status_time": "s",
+    # the class at the asymptotic horizon (auxbear.attractors.asymptotic)
+    "outcome_at_t_end": "",
+    "horizon": "",
+    "destination": "",
+    "rub_end_time": "s",
+    "orbit_converged": "",
+    "orbit_stable": "",
+    "orbit_max_multiplier": "1",
+    "orbit_growth_rate": "1/s",
+    "orbit_mean_contact_force": "N",
+    "orbit_distance": "1 (state scales)",
+    "escape_time_estimate": "s",
 }
 
 

@@ -9,6 +9,7 @@ from auxbear.store import case_records, file_info, open_results
 
 _COLUMNS = (
     ("outcome", "outcome", "{}"),
+    ("outcome_at_t_end", "at t_end", "{}"),
     ("whirl", "whirl", "{}"),
     ("peak_contact_force", "peak f_c [N]", "{:.0f}"),
     ("final_mean_contact_force", "mean f_c [N]", "{:.0f}"),
@@ -17,6 +18,8 @@ _COLUMNS = (
     ("sync_phase_lag_deg", "lag [deg]", "{:.1f}"),
     ("max_bearing_deflection_cr", "max |z_b|/c_r", "{:.3f}"),
     ("last_contact_time", "last contact [s]", "{:.4f}"),
+    ("orbit_growth_rate", "orbit growth [1/s]", "{:.3g}"),
+    ("rub_end_time", "rub ends [s]", "{:.4f}"),
 )
 
 
@@ -83,4 +86,35 @@ def show_results(path, as_json: bool = False) -> None:
             escape(
                 f"diverged: {r['case']} at t = {r.get('status_time')} s: {r.get('status_reason')}"
             )
+        )
+
+
+def print_orbit(summary: dict) -> None:
+    """``auxbear orbit``'s human-readable summary."""
+    s = summary
+    mults = [complex(re, im) for re, im in s.get("floquet_multipliers", [])]
+    trivial = s.get("trivial_multipliers", [])
+    verdict = "stable" if s.get("stable") else "UNSTABLE"
+    print(f"case {s['case']}: periodic orbit of {s['periods']} period(s), T = {s['period']:.6g} s")
+    print(
+        f"  converged {s['converged']} in {s['iterations']} Newton iterations "
+        f"(last step {s['newton_step']:.2g}, residual {s['residual']:.2g} state scales)"
+    )
+    print(
+        f"  mean contact force {s['mean_contact_force']:.1f} N (peak {s['peak_contact_force']:.0f} N), "
+        f"contact fraction {s['contact_fraction']:.3f} {s['whirl']}"
+    )
+    print(
+        f"  synchronous vector {s['sync_amplitude'] * 1e3:.4f} mm, lag {s['sync_phase_lag_deg']:.1f} deg"
+    )
+    if mults:
+        print(
+            f"  {verdict}: max |mu| = {s['max_multiplier']:.6f}, growth rate {s['growth_rate']:.4g} 1/s"
+        )
+        for m, t in zip(mults, trivial, strict=True):
+            tag = "  (trivial: nothing feeds back)" if t else ""
+            print(f"    mu = {m.real:+.6f} {m.imag:+.6f}i   |mu| = {abs(m):.6f}{tag}")
+    if "escape_time_estimate" in s:
+        print(
+            f"  escape time estimate from t0 = {s['t0']:.4f} s: {s['escape_time_estimate']:.3g} s"
         )

@@ -83,6 +83,17 @@ def early_exit_after(case: ResolvedCase) -> float:
 
 
 def simulate(case: ResolvedCase) -> CaseResult:
+    """One trajectory with its metrics and its class at the case's horizon: a rub at t_end
+    is checked against its periodic orbit (``attractors.asymptotic``) where the horizon is
+    asymptotic or where the early exit stopped at it."""
+    result = integrate(case)
+    from auxbear.attractors.asymptotic import settle
+
+    return settle(case, result)
+
+
+def integrate(case: ResolvedCase) -> CaseResult:
+    """The trajectory to t_end (or its early exit), classed by its final window."""
     from auxbear.kernel.rk4 import integrate_rk4  # numba: imported only when simulating
 
     n_save = case.n_steps // case.save_every + 1
@@ -96,6 +107,7 @@ def simulate(case: ResolvedCase) -> CaseResult:
         ctrl[L.C_SUP_PHASE], extra = supervisor_reference(case)
     P = pack_parameters(case.system)
     P[L.P_EARLY_AFTER] = early_exit_after(case)
+    P[L.P_EARLY_RUB] = 1.0 if case.early_exit_rub else 0.0
     common = (
         case.y0,
         P,

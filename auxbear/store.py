@@ -81,8 +81,13 @@ class CaseRecord:
             attrs["definition"] = to_json(case.definition)
             attrs["integration"] = to_json(
                 {
-                    "method": "rk4",
+                    "method": case.method,
                     "dt": case.dt,
+                    "rtol": case.rtol if case.method != "rk4" else None,
+                    "atol": case.atol if case.method != "rk4" else None,
+                    "early_exit": case.early_exit,
+                    "horizon": case.horizon,
+                    "asymptotic_limit": case.asymptotic_limit,
                     "t_end": case.t_end,
                     "save_every": case.save_every,
                     "final_window_start": case.window_start,

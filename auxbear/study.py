@@ -49,6 +49,14 @@ class Integration(BaseModel):
         None, gt=0, description="adaptive absolute tolerance, as a fraction of each state's scale"
     )
     early_exit: bool = Field(False, description="stop once the class cannot change")
+    horizon: Literal["asymptotic", "t_end"] = Field(
+        "asymptotic",
+        description="class by where the trajectory ends up (rubs checked against their "
+        "periodic orbit's stability), or by the final window before t_end",
+    )
+    asymptotic_limit: float = Field(
+        30.0, gt=0, description="longest time an unstable rub is followed to its end [s]"
+    )
     t_end: float = Field(gt=0, description="[s]")
     save_every: int = Field(5, ge=1, description="keep every n-th step in the history")
 
@@ -222,6 +230,9 @@ class ResolvedCase:
     definition: dict = field(default_factory=dict)
     index: int = 0  # position in the study's expansion order
     supervisor: Optional[Supervisor] = None
+    horizon: str = "asymptotic"  # "asymptotic" or "t_end" (Integration.horizon)
+    asymptotic_limit: float = 30.0  # [s]
+    early_exit_rub: bool = True  # the early exit may stop at a rub (then checked by its orbit)
 
 
 def merge(base: dict, override: dict) -> dict:
@@ -340,6 +351,8 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         t_end=integ.t_end,
         method=integ.method,
         early_exit=integ.early_exit,
+        horizon=integ.horizon,
+        asymptotic_limit=integ.asymptotic_limit,
         rtol=integ.rtol,
         atol=integ.atol,
         **final_window(system, integ, study.metrics.final_window),

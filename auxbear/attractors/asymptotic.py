@@ -1,0 +1,217 @@
+"""The class a trajectory ends in: a rub is an attractor only if its periodic orbit is.
+
+``settle`` takes a trajectory classed by its final window (``outcome_at_t_end``, what the
+paper's 0.2 s figures show) and, where the case's horizon is ``asymptotic``, checks a
+``persistent_rub`` against its periodic orbit, shot from the final state:
+
+- orbit found, stable, and the trajectory within ESCAPE_RADIUS of it: ``persistent_rub``,
+  an attractor (a trajectory that close to a stable orbit cannot leave it);
+- orbit found and unstable: ``transient_rub``, with its growth rate and the escape-time
+  estimate; the trajectory is followed on from t_end (the early exit ends it once it has
+  recovered) until it has gone somewhere, at most to ``asymptotic_limit``: ``destination``
+  and ``rub_end_time`` (its last contact) say where and when;
+- no orbit found (none near the rub, or the system is not periodic): ``unresolved``.
+
+Other classes are asymptotic already: a recovery's final window is contact-free and the
+levitated orbit is stable (the early exit's recovery rule bounds its decaying transient).
+
+The early exit's rub rule (ten revolutions of steady mean force) is only a candidate: a run
+it stopped is accepted only if the orbit check makes the rub an attractor, and otherwise
+runs again to t_end without that rule. So the class at the requested horizon never rests
+on a steady look alone. ``intermittent`` rubs are not checked (no period-1 orbit).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from auxbear.attractors.floquet import ESCAPE_RADIUS
+from auxbear.attractors.periodic import periodic_system
+from auxbear.attractors.shooting import PeriodicOrbit, find_orbit
+from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
+
+RUB = "persistent_rub"
+ASYMPTOTIC_METRICS = (  # added to every case's metrics (units in metrics.METRIC_UNITS)
+    "outcome_at_t_end",
+    "horizon",
+    "destination",
+    "rub_end_time",
+    "orbit_converged",
+    "orbit_stable",
+    "orbit_max_multiplier",
+    "orbit_growth_rate",
+    "orbit_mean_contact_force",
+    "orbit_distance",
+    "escape_time_estimate",
+)
+TEXT_METRICS = ("outcome_at_t_end", "horizon", "destination", "orbit_converged", "orbit_stable")
+
+
+@dataclasses.dataclass(frozen=True)
+class OrbitCheck:
+    """A rub's periodic orbit against the trajectory that reached it."""
+
+    orbit: PeriodicOrbit | None
+    start: np.ndarray | None  # the trajectory's state at orbit.t0
+    reason: str  # why there is no orbit, or ""
+
+    @property
+    def distance(self) -> float:
+        """The trajectory's largest deviation from the orbit [state scales]."""
+        if self.orbit is None:
+            return math.nan
+        return float(np.max(np.abs(self.orbit.scaled_deviation(self.start))))
+
+    @property
+    def found(self) -> bool:
+        return self.orbit is not None and self.orbit.converged
+
+    @property
+    def attractor(self) -> bool:
+        return self.found and self.orbit.floquet.stable and self.distance < ESCAPE_RADIUS
+
+    def metrics(self) -> dict:
+        o = self.orbit
+        if not self.found:
+            return {"orbit_converged": False}
+        fl = o.floquet
+        return {
+            "orbit_converged": True,
+            "orbit_stable": bool(fl.stable),
+            "orbit_max_multiplier": fl.max_multiplier,
+            "orbit_growth_rate": fl.growth_rate,
+            "orbit_mean_contact_force": float(o.mean_contact_force),
+            "orbit_distance": self.distance,
+            "escape_time_estimate": fl.escape_time(o.scaled_deviation(self.start)),
+        }
+
+
+def check_orbit(case, result, periods: int = 1) -> OrbitCheck:
+    """Shoot for the orbit (of ``periods`` forcing periods) from the trajectory's last
+    saved state."""
+    t, y = float(result.t[-1]), result.state[-1]
+    try:
+        ps = periodic_system(case, periods=periods, t_from=t)
+    except StudyError as e:
+        return OrbitCheck(None, None, str(e).split(": ", 1)[-1])
+    t0 = ps.next_boundary(t)
+    try:
+        start = ps.advance_to(y, t, t0)
+    except StudyError as e:
+        return OrbitCheck(None, None, str(e).split(": ", 1)[-1])
+    orbit = find_orbit(ps, start, t0)
+    reason = "" if orbit.converged else "Newton shooting did not converge near the rub"
+    return OrbitCheck(orbit, start, reason)
+
+
+def continued(case, y: np.ndarray, t0: float, t_end: float):
+    """``case`` from state ``y`` at ``t0`` (a period boundary, past every breakpoint) to
+    ``t_end``, as a case starting at t = 0: the forcing repeats every period, so only the
+    schedules move. Early exit on, the same final-window length."""
+    dt = case.dt
+    n = max(1, math.ceil((t_end - t0) / dt - 1e-9))
+    n_win = min(n, round((case.t_end - case.window_start) / dt))
+    mount = case.mount.copy()
+    mount[1:, 0] -= t0
+    act = case.actuation.copy()
+    act[:, 3:5] -= t0
+    ctrl = case.ctrl.copy()
+    ctrl[L.C_LAW_START] -= t0
+    return dataclasses.replace(
+        case,
+        y0=np.array(y, dtype=np.float64),
+        mount=mount,
+        actuation=act,
+        ctrl=ctrl,
+        n_steps=n,
+        t_end=n * dt,
+        save_every=n,
+        window_start=(n - n_win) * dt,
+        window_mid=(n - n_win + n_win // 2) * dt,
+        early_exit=True,
+        early_exit_rub=True,
+        horizon="t_end",
+    )
+
+
+def _follow(case, check: OrbitCheck) -> dict:
+    """Where an unstable rub goes: integrate on from the orbit check's start state."""
+    from auxbear.simulate import integrate
+
+    t0 = check.orbit.t0
+    if case.asymptotic_limit <= t0:
+        return {
+            "destination": "unresolved",
+            "outcome_reason": f"asymptotic_limit {case.asymptotic_limit:g} s is not past t_end; "
+            "raise integration.asymptotic_limit",
+        }
+    # the rub exit would stop at once on the unstable orbit's steady look: off
+    more = dataclasses.replace(
+        continued(case, check.start, t0, case.asymptotic_limit), early_exit_rub=False
+    )
+    res = settle(more, integrate(more))
+    m = res.metrics
+    end = m["outcome_at_t_end"]
+    last = m["last_contact_time"]
+    out = {"rub_end_time": t0 + last if end == "recovered" else math.nan}
+    if end == "recovered":
+        out["destination"] = "recovered"
+    elif end == RUB:
+        again = check_orbit(more, res)
+        if again.attractor:
+            out["destination"] = RUB
+        else:
+            out["destination"] = "unresolved"
+            out["outcome_reason"] = (
+                f"still rubbing at t = {t0 + more.t_end:g} s; raise integration.asymptotic_limit"
+            )
+    else:
+        out["destination"] = end
+    return out
+
+
+def settle(case, result):
+    """``result`` with its class at the case's horizon (module docstring); in place."""
+    from auxbear.simulate import integrate
+
+    m = result.metrics
+    m.setdefault("outcome_at_t_end", m["outcome"])
+    for key in ASYMPTOTIC_METRICS:
+        m.setdefault(key, "" if key in TEXT_METRICS else math.nan)
+    m["horizon"] = case.horizon
+    rub_exit = m["early_exit_reason"] == L.EARLY_NAMES[L.EARLY_RUB]
+    is_rub = m["outcome_at_t_end"] == RUB
+    if not is_rub and not rub_exit:
+        return result
+    check = check_orbit(case, result) if is_rub else None
+    if rub_exit and not (check is not None and check.attractor):
+        # the steady look was not enough: run to t_end without the rub exit
+        again = dataclasses.replace(case, early_exit_rub=False)
+        return settle(again, integrate(again))
+    if case.horizon == "t_end":
+        return result
+    m.update(check.metrics())
+    if check.attractor:
+        mu = check.orbit.floquet.max_multiplier
+        m["outcome_reason"] = f"continuous contact on a stable periodic orbit (max |mu| = {mu:.4f})"
+        m["destination"] = RUB
+    elif not check.found:
+        m["outcome"] = "unresolved"
+        m["outcome_reason"] = f"no periodic orbit found near the rub: {check.reason}"
+    elif check.orbit.floquet.stable:  # stable orbit, but the trajectory is not yet near it
+        m["outcome"] = "unresolved"
+        m["outcome_reason"] = (
+            f"the rub is {check.distance:.2g} state scales from its stable orbit; lengthen t_end"
+        )
+    else:
+        m["outcome"] = "transient_rub"
+        mu = check.orbit.floquet.max_multiplier
+        m["outcome_reason"] = (
+            f"continuous contact on an unstable periodic orbit (max |mu| = {mu:.4f})"
+        )
+        m.update(_follow(case, check))
+    return result

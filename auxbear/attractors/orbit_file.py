@@ -1,0 +1,113 @@
+"""``auxbear orbit``: a case's periodic orbit from its trajectory, as JSON and in HDF5.
+
+Orbit files (``file_kind = "orbit"``)::
+
+    /                 attrs: the summary (JSON keys of ``auxbear orbit --json``) and provenance
+    /orbit/state      (N_STATE,)     the orbit's state at t0 (layout order: x_r, y_r, x_r', ...)
+    /orbit/t          (n,)    [s]    one period from t0, every RK4 step of the shooting map
+    /orbit/rotor      (n, 2)  [m]    rotor centre over that period
+    /orbit/bearing    (n, 2)  [m]    auxiliary bearing centre
+    /orbit/contact_force (n,) [N]
+    /orbit/monodromy  (k, k)         Jacobian of the map over the active states (SI)
+    /orbit/active_states (k,)        their indices in the state vector
+    /orbit/floquet_multipliers (N_STATE, 2)  [re, im], largest modulus first; trivial last
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from auxbear.attractors.asymptotic import check_orbit
+from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
+
+
+def case_orbit(loaded, case_name: str | None, periods: int = 1):
+    """Run the case (its own method, to its t_end) and shoot for the orbit it settles on.
+    Returns ``(summary dict, OrbitCheck)``."""
+    import dataclasses
+
+    from auxbear.simulate import integrate
+
+    cases = loaded.cases()
+    names = [c.name for c in cases]
+    if case_name is None:
+        case = cases[0]
+    elif case_name in names:
+        case = cases[names.index(case_name)]
+    else:
+        raise StudyError(f"--case {case_name}: no such case; cases: {', '.join(names[:20])}")
+    # the trajectory only brings the state near the orbit: no early exit, two saved rows
+    case = dataclasses.replace(case, early_exit=False, save_every=case.n_steps)
+    result = integrate(case)
+    if result.metrics["status"] != "ok":
+        raise StudyError(
+            f"case {case.name}: the trajectory diverged ({result.metrics['status_reason']}) "
+            f"at t = {result.metrics['status_time']:g} s, so it settles on no orbit"
+        )
+    check = check_orbit(case, result, periods)
+    if check.orbit is None:
+        raise StudyError(f"case {case.name}: {check.reason}")
+    summary = check.orbit.summary()
+    summary["outcome_at_t_end"] = result.metrics["outcome"]
+    summary["trajectory_distance"] = check.distance
+    fl = check.orbit.floquet
+    if fl is not None and check.orbit.converged and not fl.stable:
+        summary["escape_time_estimate"] = fl.escape_time(check.orbit.scaled_deviation(check.start))
+    return summary, check
+
+
+def one_period(orbit):
+    """The orbit sampled at every RK4 step over one period: ``(t, states, contact_force)``."""
+    from auxbear.kernel.rhs import contact_force
+
+    ps = orbit.system
+    n = ps.n_steps
+    t = orbit.t0 + ps.dt * np.arange(n + 1)
+    states = np.empty((n + 1, L.N_STATE))
+    states[0] = orbit.state
+    y = orbit.state.copy()
+    for i in range(n):
+        Y, _, _ = ps.flow(y, t[i], n_steps=1)
+        y = Y[0]
+        states[i + 1] = y
+    P = ps.P
+    fc = np.array([contact_force(s, P) for s in states])
+    return t, states, fc
+
+
+def write_orbit(path: Path, summary: dict, check, root: dict) -> Path:
+    import h5py
+
+    orbit = check.orbit
+    path = Path(path)
+    partial = path.with_name(path.name + ".partial")
+    t, states, fc = one_period(orbit)
+    with h5py.File(partial, "w") as h5:
+        for k, v in root.items():
+            h5.attrs[k] = v
+        h5.attrs["file_kind"] = "orbit"
+        h5.attrs["summary"] = json.dumps(summary)
+        g = h5.create_group("orbit")
+        for k, v in summary.items():
+            if isinstance(v, (int, float, str, bool)):
+                g.attrs[k] = v
+        g.create_dataset("state", data=orbit.state)
+        for name, data, unit in (
+            ("t", t, "s"),
+            ("rotor", states[:, [L.XR, L.YR]], "m"),
+            ("bearing", states[:, [L.XB, L.YB]], "m"),
+            ("contact_force", fc, "N"),
+        ):
+            g.create_dataset(name, data=data).attrs["units"] = unit
+        if orbit.monodromy is not None:
+            g.create_dataset("monodromy", data=orbit.monodromy)
+            mult = orbit.floquet.multipliers
+            g.create_dataset("floquet_multipliers", data=np.c_[mult.real, mult.imag])
+            g.create_dataset("trivial_multipliers", data=orbit.floquet.trivial.astype(np.uint8))
+        g.create_dataset("active_states", data=orbit.system.active)
+    partial.replace(path)
+    return path

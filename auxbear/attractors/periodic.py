@@ -1,0 +1,156 @@
+"""A case seen as a periodically forced system: its stroboscopic map over whole periods.
+
+The model is forced at Omega (MODEL.md), so once every mount change, actuation switch and
+law start lies behind, the right-hand side repeats with period 2 pi / Omega whenever every
+actuation component turns at a whole multiple of Omega. Its stroboscopic map from a time
+t0 = k 2 pi / Omega is then the same for every k: a periodic orbit is a fixed point of it.
+
+The map is integrated by fixed-step RK4 (``kernel.flow``) at the largest step of at most
+``max_dt`` that divides the period, so the map is smooth in the start state (the shooting
+method differentiates it) and lands exactly on period boundaries.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
+from auxbear.kernel.pack import pack_parameters
+from auxbear.simulate import breakpoints, state_scales
+from auxbear.stability import rk4_step_limit
+from auxbear.study import ResolvedCase
+
+DEFAULT_MAX_DT = 2.0e-6  # [s]: RK4's converged step for this model (MODEL.md)
+# The monodromy needs less: on the Figure 4 rub orbit its multipliers agree with those at
+# 1 us to 1e-8 at steps of 8 and 16 us (the orbit's mean force only to 2e-5 and 3e-4), so
+# the differences run at up to 10 us, and at most half RK4's stability limit.
+JACOBIAN_MAX_DT = 1.0e-5  # [s]
+
+
+@dataclass(frozen=True)
+class PeriodicSystem:
+    """What the stroboscopic map of ``case`` needs, from period boundary ``t0`` on."""
+
+    case: ResolvedCase
+    P: np.ndarray
+    periods: int  # the map spans this many forcing periods (subharmonic orbits: > 1)
+    base_period: float  # 2 pi / Omega [s]
+    n_steps: int  # RK4 steps per map
+    jacobian_steps: int  # RK4 steps per map for the monodromy's finite differences
+    active: np.ndarray  # indices of the states that feed back (the rest are trivial)
+    scales: np.ndarray  # a typical size of each state (simulate.state_scales)
+
+    @property
+    def period(self) -> float:
+        return self.periods * self.base_period
+
+    @property
+    def dt(self) -> float:
+        return self.period / self.n_steps
+
+    def flow(self, Y: np.ndarray, t0: float, n_steps: int | None = None, dt: float | None = None):
+        """Advance every row of ``Y`` (m, N_STATE), a copy, from ``t0`` over one map (or
+        ``n_steps`` steps of ``dt``). Returns ``(Y_end, stats (m, N_FLOW_STATS), status)``."""
+        from auxbear.kernel.flow import N_FLOW_STATS, propagate_columns
+
+        Y = np.array(Y, dtype=np.float64, ndmin=2)
+        stats = np.zeros((Y.shape[0], N_FLOW_STATS))
+        c = self.case
+        status = propagate_columns(
+            Y,
+            t0,
+            self.dt if dt is None else dt,
+            self.n_steps if n_steps is None else n_steps,
+            self.P,
+            c.mount,
+            c.actuation,
+            c.ctrl,
+            stats,
+        )
+        return Y, stats, status
+
+    def advance_to(self, y: np.ndarray, t_from: float, t_to: float) -> np.ndarray:
+        """The state at ``t_to`` from ``y`` at ``t_from``, at steps of at most the map's."""
+        span = t_to - t_from
+        if span <= 1e-12 * max(1.0, t_to):
+            return np.array(y, dtype=np.float64)
+        n = math.ceil(span / self.dt - 1e-9)
+        Y, _, status = self.flow(y, t_from, n_steps=n, dt=span / n)
+        if status != L.STATUS_OK:
+            raise StudyError(
+                f"case {self.case.name}: the trajectory failed ({L.STATUS_NAMES[status]}) "
+                f"between {t_from:g} and {t_to:g} s"
+            )
+        return Y[0]
+
+    def next_boundary(self, t: float) -> float:
+        """The first period boundary k 2 pi / Omega at or after ``t``."""
+        k = math.ceil(t / self.base_period - 1e-9)
+        return k * self.base_period
+
+
+def periodic_system(
+    case: ResolvedCase, periods: int = 1, max_dt: float = DEFAULT_MAX_DT, t_from: float = 0.0
+) -> PeriodicSystem:
+    """``case`` as a periodic system from ``t_from`` on, or a one-line error saying why it
+    is not one."""
+    where = f"case {case.name}"
+    if periods < 1:
+        raise StudyError(f"{where}: --periods must be a whole number >= 1")
+    if case.ctrl[L.C_SUP]:
+        raise StudyError(
+            f"{where}: a supervisor switches its orbit on and off, so the system has no fixed "
+            "periodic orbit; give the orbit as an open-loop actuation instead"
+        )
+    omega = case.system.rotor.speed
+    for row in case.actuation:
+        ratio = row[2] / omega
+        if abs(ratio - round(ratio)) > 1e-9:
+            raise StudyError(
+                f"{where}: an actuation component turns at {row[2]:g} rad/s, not a whole "
+                f"multiple of Omega = {omega:g} rad/s, so the motion is quasi-periodic and has "
+                "no periodic orbit; set detuning: 0"
+            )
+    late = [t for t in breakpoints(case) if t > t_from]
+    if late:
+        raise StudyError(
+            f"{where}: the system still changes at t = {late[-1]:g} s (an event, actuation "
+            "switch or law start); lengthen integration.t_end past it"
+        )
+    base = 2 * math.pi / omega
+    n_steps = math.ceil(periods * base / max_dt - 1e-9)
+    jac_dt = min(JACOBIAN_MAX_DT, 0.5 * _step_limit(case).dt_max)
+    active = [L.XR, L.YR, L.VXR, L.VYR, L.XB, L.YB, L.VXB, L.VYB]
+    if case.system.gains().K_i != 0.0:  # with w_I = 0 the PID integral feeds nothing back
+        active += [L.IX, L.IY]
+    if case.ctrl[L.C_LAW] != L.LAW_NONE:  # the actuator lag is a state only under a law
+        active += [L.XP, L.YP]
+    return PeriodicSystem(
+        case=case,
+        P=pack_parameters(case.system),
+        periods=periods,
+        base_period=base,
+        n_steps=n_steps,
+        jacobian_steps=max(n_steps // 8, math.ceil(periods * base / jac_dt - 1e-9)),
+        active=np.array(sorted(active)),
+        scales=orbit_scales(case.system),
+    )
+
+
+def _step_limit(case: ResolvedCase):
+    return rk4_step_limit(case.system, [(row[1], row[2]) for row in case.mount])
+
+
+def orbit_scales(system) -> np.ndarray:
+    """``simulate.state_scales``, but the PID integral in units of c_r / w_I: the control
+    sees it as K_i I = K_p (w_I I), a displacement of w_I I, so a deviation of one scale in
+    any state is one clearance's worth of effect."""
+    s = state_scales(system)
+    w_i = system.magnetic_bearing.w_I
+    if w_i > 0.0:
+        s[[L.IX, L.IY]] = system.bearing.clearance / w_i
+    return s

@@ -1,0 +1,186 @@
+"""Newton shooting for periodic orbits, with the monodromy matrix by finite differences.
+
+The orbit through ``x`` at period boundary ``t0`` is a zero of ``F(x) = Phi(x) - x``, with
+``Phi`` the stroboscopic map (``periodic``). Newton's method needs ``dPhi/dx``, the
+monodromy matrix. It is taken by forward differences of the kernel's own flow, one
+perturbed copy per active state, all integrated in one kernel call with the base point.
+Why finite differences and not the variational equations: the map is fixed-step RK4, so
+the differences differentiate exactly the map whose fixed point is solved (no mismatch
+between a discretised flow and a separately discretised variational system), and the
+right-hand side needs no hand-written Jacobian of the tanh bearing, the inverted Hertz law
+and the friction. Accuracy: with steps of ``FD_STEP`` state scales the truncation error of a
+multiplier is about FD_STEP times the map's curvature, the rounding error about 1e-16 /
+FD_STEP; ``tests/test_orbit.py`` measures the result against exp(lambda T) of the linearised
+system to 1e-6. RK4's own error in the multipliers falls as dt^4 (also tested).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auxbear.attractors.floquet import Floquet, floquet
+from auxbear.attractors.periodic import PeriodicSystem
+from auxbear.kernel import layout as L
+from auxbear.kernel.flow import (
+    F_CONTACT_STEPS,
+    F_FORCE_SUM,
+    F_MAX_FORCE,
+    F_MAX_RADIUS,
+    F_REL_ANGMOM,
+    F_STEPS,
+    F_SYNC_IM,
+    F_SYNC_RE,
+)
+from auxbear.metrics import wrap_deg
+
+FD_STEP = 1e-7  # finite-difference step [state scales]
+TOLERANCE = 1e-9  # converged: the Newton step is below this many state scales in every state
+MAX_ITERATIONS = 12
+MAX_NEWTON_STEP = 0.2  # [state scales]: a longer Newton step is shortened to this
+
+
+@dataclass(frozen=True)
+class PeriodicOrbit:
+    """A fixed point of the stroboscopic map and its statistics over one period."""
+
+    system: PeriodicSystem
+    t0: float  # the period boundary where ``state`` lies [s]
+    state: np.ndarray  # (N_STATE,)
+    converged: bool
+    residual: float  # max |Phi(x) - x| in state scales at ``state``
+    distance: float  # the last Newton step, max over states [state scales]: the error
+    iterations: int
+    monodromy: np.ndarray | None  # (n_active, n_active), physical units
+    floquet: Floquet | None  # None where the map failed (``status``)
+    stats: np.ndarray  # kernel.flow statistics over one period of the orbit
+    rk4_steps: int  # cost: RK4 steps taken by the solve, perturbed copies included
+    status: int  # layout.STATUS_* of the last map evaluation
+
+    @property
+    def period(self) -> float:
+        return self.system.period
+
+    @property
+    def mean_contact_force(self) -> float:
+        return self.stats[F_FORCE_SUM] / self.stats[F_STEPS]
+
+    @property
+    def contact_fraction(self) -> float:
+        return self.stats[F_CONTACT_STEPS] / self.stats[F_STEPS]
+
+    @property
+    def sync_vector(self) -> complex:
+        return complex(self.stats[F_SYNC_RE], self.stats[F_SYNC_IM]) / self.stats[F_STEPS]
+
+    @property
+    def sync_phase_lag_deg(self) -> float:
+        phi = math.radians(self.system.case.system.rotor.unbalance_phase_deg)
+        s = self.sync_vector
+        return wrap_deg(math.degrees(phi - math.atan2(s.imag, s.real)))
+
+    @property
+    def whirl(self) -> str:
+        if self.contact_fraction == 0.0:
+            return ""
+        return "forward" if self.stats[F_REL_ANGMOM] > 0 else "backward"
+
+    def scaled_deviation(self, y: np.ndarray) -> np.ndarray:
+        """``y - state`` in state scales."""
+        return (np.asarray(y) - self.state) / self.system.scales
+
+    def summary(self) -> dict:
+        """The JSON-ready description ``auxbear orbit`` prints."""
+        fl = self.floquet
+        out = {
+            "status": L.STATUS_NAMES[self.status],
+            "case": self.system.case.name,
+            "converged": self.converged,
+            "residual": self.residual,
+            "newton_step": self.distance,
+            "iterations": self.iterations,
+            "t0": self.t0,
+            "period": self.period,
+            "periods": self.system.periods,
+            "step": self.system.dt,
+            "mean_contact_force": self.mean_contact_force,
+            "peak_contact_force": float(self.stats[F_MAX_FORCE]),
+            "contact_fraction": self.contact_fraction,
+            "max_rotor_radius": float(self.stats[F_MAX_RADIUS]),
+            "whirl": self.whirl,
+            "sync_amplitude": abs(self.sync_vector),
+            "sync_phase_lag_deg": self.sync_phase_lag_deg,
+            "rk4_steps": self.rk4_steps,
+            "state": [float(v) for v in self.state],
+        }
+        if fl is not None:
+            out |= {
+                "floquet_multipliers": [[m.real, m.imag] for m in fl.multipliers],
+                "trivial_multipliers": [bool(b) for b in fl.trivial],
+                "max_multiplier": fl.max_multiplier,
+                "stable": fl.stable and self.converged,
+                "growth_rate": fl.growth_rate,
+            }
+        return out
+
+
+def _evaluate(ps: PeriodicSystem, x: np.ndarray, t0: float):
+    """``Phi(x)``, its statistics and the monodromy over the active states. The monodromy
+    differences a coarser map (``PeriodicSystem.jacobian_steps``): Newton then converges to
+    the fixed point of the fine map at a slightly lower rate, for a fifth of the cost."""
+    act = ps.active
+    h = FD_STEP * ps.scales[act]
+    rows = [x]
+    for j, k in enumerate(act):
+        xp = x.copy()
+        xp[k] += h[j]
+        rows.append(xp)
+    Y, stats, status = ps.flow(x, t0)
+    n = ps.jacobian_steps
+    Yc, _, status_c = ps.flow(np.array(rows), t0, n_steps=n, dt=ps.period / n)
+    status = status or status_c
+    M = None
+    if status == L.STATUS_OK:
+        M = ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T  # column j: d Phi / d x_j
+    return Y[0], stats[0], M, status
+
+
+def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOrbit:
+    """Newton shooting from ``x_start`` at period boundary ``t0``.
+
+    Each iteration evaluates the map and its monodromy (n_active + 1 copies in one kernel
+    call). The multipliers are those of the monodromy at the returned state.
+    """
+    act = ps.active
+    s = ps.scales[act]
+    x = np.array(x_start, dtype=np.float64)
+    steps = 0
+    residual = step = math.inf
+    for it in range(MAX_ITERATIONS + 1):
+        phi, stats, M, status = _evaluate(ps, x, t0)
+        steps += ps.n_steps + (len(act) + 1) * ps.jacobian_steps
+        if status != L.STATUS_OK:
+            break
+        F = phi[act] - x[act]
+        residual = float(np.max(np.abs(F) / s))
+        # A small residual alone is not convergence: along a multiplier near 1 it is
+        # (mu - 1) times the distance. The Newton step is the distance.
+        dx = np.linalg.solve(M - np.eye(len(act)), -F)
+        step = float(np.max(np.abs(dx) / s))
+        if step < TOLERANCE or it == MAX_ITERATIONS:
+            break
+        if step > MAX_NEWTON_STEP:
+            dx *= MAX_NEWTON_STEP / step
+        x[act] += dx
+    converged = status == L.STATUS_OK and step < TOLERANCE
+    fl = floquet(M, act, L.N_STATE, ps.scales, ps.period) if M is not None else None
+    return PeriodicOrbit(ps, t0, x, converged, residual, step, it, M, fl, stats, steps, status)
+
+
+def orbit_from_trajectory(ps: PeriodicSystem, t: float, y: np.ndarray) -> PeriodicOrbit:
+    """The orbit a trajectory settles on, shot from its state ``y`` at time ``t`` carried
+    on to the next period boundary."""
+    t0 = ps.next_boundary(t)
+    return find_orbit(ps, ps.advance_to(y, t, t0), t0)

@@ -1,0 +1,101 @@
+"""The flow map: fixed-step RK4 from any start time, for periodic-orbit shooting.
+
+``propagate`` advances a state in place over ``n_steps`` steps of ``dt`` from ``t0`` and sums
+per-step statistics of the orbit it traces (``F_*`` below). Shooting differentiates this
+map by finite differences, so it must be a smooth function of the start state: a fixed step
+grid (no step-size control, no contact-onset retraction) gives exactly that, and the
+Hertz law is C^1 at contact onset (its tangent stiffness falls to zero there), so the map
+stays differentiable where a period crosses onset or loss of contact.
+
+The sums use the left point of each step: for a periodic integrand over a whole period that
+is the trapezoidal rule, spectrally accurate.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from auxbear.kernel import layout as L
+from auxbear.kernel.accumulate import check_state
+from auxbear.kernel.rhs import rhs
+
+(
+    F_STEPS,  # steps summed
+    F_FORCE_SUM,  # sum of contact force [N]
+    F_CONTACT_STEPS,  # steps in contact
+    F_SYNC_RE,  # sum of z_r exp(-i Omega t) [m] (eq. 8)
+    F_SYNC_IM,
+    F_MAX_FORCE,  # largest contact force [N]
+    F_MAX_RADIUS,  # largest |z_r| [m]
+    F_REL_ANGMOM,  # sum of Im(conj(r) r'), r = z_r - z_b: whirl direction [m^2/s]
+) = range(8)
+N_FLOW_STATS = 8
+
+
+@njit(cache=True)
+def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, k1, k2, k3, k4, tmp, diag):
+    """Advance ``y`` (N_STATE,) in place by ``n_steps`` RK4 steps of ``dt`` [s] from ``t0``,
+    adding to ``stats`` (N_FLOW_STATS,). ``k1`` ... ``tmp`` (N_STATE,) and ``diag`` (N_DIAG,)
+    are workspace. Returns a ``layout.STATUS_*`` code."""
+    n = y.shape[0]
+    omega = P[L.P_OMEGA]
+    for i in range(n_steps):
+        t = t0 + i * dt
+        fc = rhs(t, y, P, mount, act, ctrl, k1, diag)
+        if fc < 0.0:
+            return L.STATUS_CONTACT_LAW_LIMIT
+        stats[F_STEPS] += 1.0
+        if fc > 0.0:
+            stats[F_FORCE_SUM] += fc
+            stats[F_CONTACT_STEPS] += 1.0
+            if fc > stats[F_MAX_FORCE]:
+                stats[F_MAX_FORCE] = fc
+        c, s = math.cos(omega * t), math.sin(omega * t)
+        stats[F_SYNC_RE] += y[L.XR] * c + y[L.YR] * s
+        stats[F_SYNC_IM] += y[L.YR] * c - y[L.XR] * s
+        radius = math.sqrt(y[L.XR] ** 2 + y[L.YR] ** 2)
+        if radius > stats[F_MAX_RADIUS]:
+            stats[F_MAX_RADIUS] = radius
+        rx, ry = y[L.XR] - y[L.XB], y[L.YR] - y[L.YB]
+        stats[F_REL_ANGMOM] += rx * (y[L.VYR] - y[L.VYB]) - ry * (y[L.VXR] - y[L.VXB])
+        for k in range(n):
+            tmp[k] = y[k] + 0.5 * dt * k1[k]
+        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k2, diag) < 0.0:
+            return L.STATUS_CONTACT_LAW_LIMIT
+        for k in range(n):
+            tmp[k] = y[k] + 0.5 * dt * k2[k]
+        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k3, diag) < 0.0:
+            return L.STATUS_CONTACT_LAW_LIMIT
+        for k in range(n):
+            tmp[k] = y[k] + dt * k3[k]
+        if rhs(t + dt, tmp, P, mount, act, ctrl, k4, diag) < 0.0:
+            return L.STATUS_CONTACT_LAW_LIMIT
+        for k in range(n):
+            y[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+        status = check_state(y, P)
+        if status != L.STATUS_OK:
+            return status
+    return L.STATUS_OK
+
+
+@njit(cache=True)
+def propagate_columns(Y, t0, dt, n_steps, P, mount, act, ctrl, stats):
+    """``propagate`` each row of ``Y`` (m, N_STATE) in place (the shooting method's base
+    point and its finite-difference perturbations in one call); ``stats`` (m, N_FLOW_STATS).
+    Returns the worst status."""
+    n = Y.shape[1]
+    k1 = np.empty(n)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    tmp = np.empty(n)
+    diag = np.empty(L.N_DIAG)
+    worst = L.STATUS_OK
+    for j in range(Y.shape[0]):
+        status = propagate(
+            Y[j], t0, dt, n_steps, P, mount, act, ctrl, stats[j], k1, k2, k3, k4, tmp, diag
+        )
+        if status != L.STATUS_OK:
+            worst = status
+    return worst
