@@ -105,6 +105,12 @@ def map_(
     early_exit: Optional[bool] = typer.Option(
         None, "--early-exit/--no-early-exit", help="override integration.early_exit"
     ),
+    horizon: Optional[str] = typer.Option(
+        None,
+        "--horizon",
+        help="asymptotic (the default: rubs checked against their orbit's stability and "
+        "followed to where they end) or t_end (the class of the final window before t_end)",
+    ),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     resume: bool = typer.Option(False, "--resume", help="finish an interrupted map"),
     cluster: Optional[str] = typer.Option(None, "--cluster", help=CLUSTER_HELP),
@@ -141,6 +147,7 @@ def map_(
                     ("dt", dt),
                     ("rtol", rtol),
                     ("early_exit", early_exit),
+                    ("horizon", horizon),
                 )
                 if v is not None
             },
@@ -159,6 +166,7 @@ def orbit(
     ),
     as_json: bool = typer.Option(False, "--json", help="print the result as JSON"),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="HDF5 orbit file"),
+    every: bool = typer.Option(False, "--all", help="every case of the study: one row each"),
 ):
     """Periodic orbit a case's trajectory settles on (Newton shooting), with its Floquet
     multipliers and stability."""
@@ -166,11 +174,20 @@ def orbit(
     def go():
         import json
 
-        from auxbear.attractors.orbit_file import case_orbit, write_orbit
+        from auxbear.attractors.orbit_file import case_orbit, orbit_table, write_orbit
         from auxbear.provenance import provenance
         from auxbear.study import load_study
 
         loaded = load_study(study)
+        if every:
+            rows = orbit_table(loaded, periods)
+            if as_json:
+                typer.echo(json.dumps(rows, indent=1))
+            else:
+                from auxbear.show import print_orbit_table
+
+                print_orbit_table(rows)
+            return
         summary, check = case_orbit(loaded, case, periods)
         if output is not None:
             root = {"study_name": loaded.study.name, "study_yaml": loaded.text, **provenance()}

@@ -47,11 +47,15 @@ GRID_METRICS = (
     "harmonic_4x",
     "contact_force_4x",
     "status_time",
+    "rub_end_time",
+    "escape_time_estimate",
+    "orbit_growth_rate",
+    "orbit_max_multiplier",
 )
 
 
 def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histories) -> None:
-    """``cells``: grid index -> (outcome, whirl); ``records``: grid index -> case attrs of
+    """``cells``: grid index -> (outcome, whirl, destination); ``records``: grid index -> case attrs of
     simulated cells; ``histories``: ``CaseRecord``s whose trajectories go under /cases."""
     shape = tuple(len(a.values) for a in axes)
     g = h5.create_group("map")
@@ -61,12 +65,14 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
         ds.make_scale(a.path)
         scales.append(ds)
     cls = np.full(shape, CLASS_CODES["unresolved"], dtype=np.int8)
+    dest = np.full(shape, -1, dtype=np.int8)
     whirl = np.zeros(shape, dtype=np.int8)
     simulated = np.zeros(shape, dtype=np.uint8)
     grids = {m: np.full(shape, np.nan) for m in GRID_METRICS}
-    for idx, (outcome, w) in cells.items():
+    for idx, (outcome, w, destination) in cells.items():
         cls[idx] = CLASS_CODES[outcome]
         whirl[idx] = WHIRLS.index(w)
+        dest[idx] = CLASS_CODES[destination] if destination else -1
     for idx, attrs in records.items():
         simulated[idx] = 1
         for m in GRID_METRICS:
@@ -93,6 +99,14 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
         flag_meanings="none forward backward",
     )
     grid_dataset("simulated", simulated)
+    if np.all(dest >= 0):  # asymptotic horizon: where each trajectory ends up
+        grid_dataset(
+            "destination",
+            dest,
+            flag_values=np.arange(len(CLASSES), dtype=np.int8),
+            flag_meanings=" ".join(CLASSES),
+            classes=json.dumps(CLASSES),
+        )
     from auxbear.metrics import METRIC_UNITS
 
     for m, data in grids.items():
@@ -102,7 +116,11 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
     frac, err = class_fractions(labels, CLASSES)
     names = g.create_dataset("class_name", data=np.array([c.encode() for c in CLASSES]))
     names.make_scale("class_name")
-    for name, data in (("class_fraction", frac), ("class_fraction_stderr", err)):
+    fractions = [("class_fraction", frac), ("class_fraction_stderr", err)]
+    if "destination" in g:
+        dfrac, derr = class_fractions([CLASSES[c] for c in dest.ravel()], CLASSES)
+        fractions += [("destination_fraction", dfrac), ("destination_fraction_stderr", derr)]
+    for name, data in fractions:
         ds = g.create_dataset(name, data=data)
         ds.dims[0].attach_scale(names)
     trapped = np.isin(cls, [CLASS_CODES[c] for c in TRAPPED])
@@ -139,6 +157,8 @@ def map_records(h5: h5py.File) -> list[dict]:
         attrs = {m: grids[m][idx] for m in GRID_METRICS}
         attrs["outcome"] = CLASSES[cls[idx]]
         attrs["whirl"] = WHIRLS[whirl[idx]]
+        if "destination" in g:
+            attrs["destination"] = CLASSES[g["destination"][idx]]
         rec = record_dict(cell_name(base, axes, idx), attrs, {"simulated": bool(sim[idx])})
         rec["parameters"] = {a.path: a.values[i] for a, i in zip(axes, idx, strict=True)}
         rec["index"] = flat_index(idx, shape)

@@ -225,7 +225,10 @@ def run_map(
                 sink.add(rec)
                 interrupt.check()
                 bar.advance()
-            return {p: f"{records[p]['outcome']}|{records[p]['whirl']}" for p in points}
+            return {
+                p: "|".join(str(records[p].get(k, "")) for k in ("outcome", "whirl", "destination"))
+                for p in points
+            }
 
         try:
             labels, simulated = refine(shape, refine_levels, simulate_points)

@@ -118,3 +118,20 @@ def print_orbit(summary: dict) -> None:
         print(
             f"  escape time estimate from t0 = {s['t0']:.4f} s: {s['escape_time_estimate']:.3g} s"
         )
+
+
+def print_orbit_table(rows: list[dict]) -> None:
+    """``auxbear orbit --all``: one row per case."""
+    head = f"{'case':<40} {'at t_end':<15} {'mean f_c [N]':>12} {'contact':>8} {'max |mu|':>10} {'growth [1/s]':>12}  verdict"
+    print(head)
+    for r in rows:
+        if "error" in r:
+            print(f"{r['case']:<40} {r['error']}")
+            continue
+        verdict = ("stable" if r["stable"] else "unstable") if r["converged"] else "not converged"
+        mu = r["max_multiplier"]
+        print(
+            f"{r['case']:<40} {r['outcome_at_t_end']:<15} {r['mean_contact_force']:>12.1f} "
+            f"{r['contact_fraction']:>8.3f} {mu if mu is not None else float('nan'):>10.6f} "
+            f"{r['growth_rate'] if r['growth_rate'] is not None else float('nan'):>12.4g}  {verdict}"
+        )

@@ -185,6 +185,8 @@ def settle(case, result):
     m["horizon"] = case.horizon
     rub_exit = m["early_exit_reason"] == L.EARLY_NAMES[L.EARLY_RUB]
     is_rub = m["outcome_at_t_end"] == RUB
+    if case.horizon == "asymptotic" and not is_rub:
+        m["destination"] = m["outcome"]  # every other class is where it ends (docstring)
     if not is_rub and not rub_exit:
         return result
     check = check_orbit(case, result) if is_rub else None

@@ -25,21 +25,22 @@ from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 
 
-def case_orbit(loaded, case_name: str | None, periods: int = 1):
+def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
     """Run the case (its own method, to its t_end) and shoot for the orbit it settles on.
     Returns ``(summary dict, OrbitCheck)``."""
     import dataclasses
 
     from auxbear.simulate import integrate
 
-    cases = loaded.cases()
-    names = [c.name for c in cases]
-    if case_name is None:
-        case = cases[0]
-    elif case_name in names:
-        case = cases[names.index(case_name)]
-    else:
-        raise StudyError(f"--case {case_name}: no such case; cases: {', '.join(names[:20])}")
+    if case is None:
+        cases = loaded.cases()
+        names = [c.name for c in cases]
+        if case_name is None:
+            case = cases[0]
+        elif case_name in names:
+            case = cases[names.index(case_name)]
+        else:
+            raise StudyError(f"--case {case_name}: no such case; cases: {', '.join(names[:20])}")
     # the trajectory only brings the state near the orbit: no early exit, two saved rows
     case = dataclasses.replace(case, early_exit=False, save_every=case.n_steps)
     result = integrate(case)
@@ -58,6 +59,31 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1):
     if fl is not None and check.orbit.converged and not fl.stable:
         summary["escape_time_estimate"] = fl.escape_time(check.orbit.scaled_deviation(check.start))
     return summary, check
+
+
+TABLE_KEYS = (
+    "case",
+    "outcome_at_t_end",
+    "converged",
+    "mean_contact_force",
+    "contact_fraction",
+    "max_multiplier",
+    "growth_rate",
+    "stable",
+)
+
+
+def orbit_table(loaded, periods: int = 1) -> list[dict]:
+    """One row per case of the study (``auxbear orbit --all``); a case whose orbit cannot
+    be had gets its reason instead."""
+    rows = []
+    for case in loaded.cases():
+        try:
+            summary, _ = case_orbit(loaded, None, periods, case=case)
+            rows.append({k: summary.get(k) for k in TABLE_KEYS} | {"swept": case.swept})
+        except StudyError as e:
+            rows.append({"case": case.name, "error": str(e), "swept": case.swept})
+    return rows
 
 
 def one_period(orbit):
