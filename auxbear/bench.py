@@ -275,14 +275,17 @@ def maps() -> None:
         Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
         Axis("initial.V", tuple(np.linspace(0.05, 0.5, 10))),
     ]
-    early = {**MAP_METHOD, "early_exit": True}
+    # the integrators' own speed: classes at t_end (rubs checked against their orbit, not
+    # followed on; the attractors part times the asymptotic horizon)
+    at_t_end = {**MAP_METHOD, "horizon": "t_end"}
+    early = {**at_t_end, "early_exit": True}
     configs = [
-        ("RK4, full grid", {"method": "rk4"}, 0, 2),
-        ("Dormand-Prince", {"method": "dopri5", "dt": 2e-5}, 0, 2),
-        ("auto", MAP_METHOD, 0, 2),
+        ("RK4, full grid", {"method": "rk4", "horizon": "t_end"}, 0, 2),
+        ("Dormand-Prince", {"method": "dopri5", "dt": 2e-5, "horizon": "t_end"}, 0, 2),
+        ("auto", at_t_end, 0, 2),
         ("auto + early exit", early, 0, 2),
         ("auto + early exit + refinement", early, 2, 2),
-        ("auto, 1 worker", MAP_METHOD, 0, 1),
+        ("auto, 1 worker", at_t_end, 0, 1),
     ]
     import h5py
 
@@ -471,6 +474,71 @@ def memory() -> None:
         )
 
 
+def attractors() -> None:
+    """One orbit solve against one trajectory; the asymptotic map against brute force."""
+    from auxbear.attractors.asymptotic import check_orbit
+    from auxbear.maps import Axis
+    from auxbear.pipeline import run_map
+    from auxbear.simulate import integrate
+
+    rub = _case(135.0, method="auto", dt=2e-5)
+    rk4 = _case(135.0)
+    settled = integrate(rub)
+    names = (
+        "trajectory to 0.2 s, RK4 at 2 us",
+        "trajectory to 0.2 s, auto",
+        "orbit solve with multipliers, from the 0.2 s state",
+    )
+    walls, outs = _round_robin(
+        [lambda: integrate(rk4), lambda: integrate(rub), lambda: check_orbit(rub, settled)]
+    )
+    o = outs[2].orbit
+    for name, wall in zip(names, walls, strict=True):
+        note = ""
+        if name == names[2]:
+            note = (
+                f"{o.iterations} Newton iterations, {o.rk4_steps} RK4 steps; max |mu| "
+                f"{o.floquet.max_multiplier:.6f}; {wall / walls[1]:.2f}x the auto trajectory"
+            )
+        _row("Figure 4 orbit", name, wall, walls[0], "", None, note)
+
+    axes = [
+        Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
+        Axis("initial.V", tuple(np.linspace(0.05, 0.5, 10))),
+    ]
+    brute = {**MAP_METHOD, "t_end": 5.0, "horizon": "t_end", "early_exit": False}
+    asym = {**MAP_METHOD, "horizon": "asymptotic", "early_exit": True}
+    import h5py
+
+    with tempfile.TemporaryDirectory() as d:
+        out = {}
+        for name, integ, refine in (
+            ("brute force to t_end = 5 s, full grid", brute, 0),
+            ("asymptotic, auto + early exit, full grid", asym, 0),
+            ("asymptotic, auto + early exit + refinement", asym, 2),
+        ):
+            path = Path(d) / f"{len(out)}.h5"
+            t0 = time.perf_counter()
+            run_map(axes, path, refine_levels=refine, workers=2, progress=False, integration=integ)
+            wall = time.perf_counter() - t0
+            with h5py.File(path) as h5:
+                g = h5["map"]
+                final = g["destination"][()] if "destination" in g else g["class"][()]
+                out[name] = (wall, final, int(h5.attrs["simulated_count"]))
+        base_wall, base_final, _ = out["brute force to t_end = 5 s, full grid"]
+        for name, (wall, final, n) in out.items():
+            agree = np.mean(final == base_final)
+            _row(
+                "asymptotic 72 x 10 map",
+                name,
+                wall,
+                base_wall,
+                f"{agree:.1%} destinations agree",
+                None,
+                f"{n} simulated; ratio to brute force {wall / base_wall:.3f}",
+            )
+
+
 def print_table() -> None:
     print(
         f"{'group':22s} {'what':58s} {'wall [s]':>9s} {'vs RK4':>7s}  {'accuracy / agreement':26s} "
@@ -482,7 +550,10 @@ def print_table() -> None:
         print(f"{group:22s} {name:58s} {w:>9s} {r:>7s}  {acc:26s} {stats:30s} {note}")
 
 
-def main(t_end: float = 0.2, parts=("trajectories", "rhs", "maps", "start-up", "memory")) -> None:
+def main(
+    t_end: float = 0.2,
+    parts=("trajectories", "rhs", "maps", "attractors", "start-up", "memory"),
+) -> None:
     ROWS.clear()
     for part in parts:
         {
@@ -491,6 +562,7 @@ def main(t_end: float = 0.2, parts=("trajectories", "rhs", "maps", "start-up", "
             "maps": maps,
             "start-up": start_up,
             "memory": memory,
+            "attractors": attractors,
         }[part]()
     print_table()
 

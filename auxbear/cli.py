@@ -202,6 +202,62 @@ def orbit(
     _guard(go)
 
 
+@app.command("continue")
+def continue_(
+    study: Path = typer.Argument(..., help="study YAML file"),
+    param: str = typer.Option(..., "--param", help="study path and range: PATH=start:stop"),
+    case: Optional[str] = typer.Option(None, "--case", help="case of the study [the first]"),
+    step: float = typer.Option(0.02, help="first arclength step [scales]"),
+    max_step: float = typer.Option(0.1, help="largest arclength step [scales]"),
+    max_points: int = typer.Option(200, min=2, help="most branch points"),
+    as_json: bool = typer.Option(False, "--json", help="print the branch as JSON"),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="HDF5 branch file"),
+):
+    """Pseudo-arclength continuation of a case's periodic orbit over a study path, with
+    folds, period doublings and Neimark-Sacker points from the Floquet multipliers."""
+
+    def go():
+        import json
+
+        from auxbear.attractors.branch import branch_summary, continue_case, write_branch
+        from auxbear.errors import StudyError
+        from auxbear.maps import parse_values
+        from auxbear.provenance import provenance
+        from auxbear.study import load_study
+
+        path, sep, rng = param.partition("=")
+        parts = rng.split(":")
+        if not sep or len(parts) != 2:
+            raise StudyError(
+                f"--param {param}: give PATH=start:stop, e.g. magnetic_bearing.w_I=10:2"
+            )
+        start, stop = (
+            parse_values(parts[0], "--param start")[0],
+            parse_values(parts[1], "--param stop")[0],
+        )
+        loaded = load_study(study)
+        problem, branch = continue_case(
+            loaded, case, path, start, stop, step=step, max_step=max_step, max_points=max_points
+        )
+        summary = branch_summary(problem, branch)
+        if output is not None:
+            root = {
+                "study_name": loaded.study.name,
+                "study_yaml": loaded.text,
+                "case": case or loaded.raw["cases"][0]["name"],
+                **provenance(),
+            }
+            typer.echo(f"wrote {write_branch(output, problem, branch, root)}", err=True)
+        if as_json:
+            typer.echo(json.dumps(summary, indent=1))
+        else:
+            from auxbear.show import print_branch
+
+            print_branch(summary)
+
+    _guard(go)
+
+
 @app.command()
 def show(
     results: Path = typer.Argument(..., help="HDF5 results file"),
@@ -307,7 +363,7 @@ def bench(
     t_end: float = typer.Option(0.2, help="simulated time per trajectory [s]"),
     what: str = typer.Option(
         "all",
-        help="trajectories | rhs | maps | start-up | memory | runners | all (all but runners)",
+        help="trajectories | rhs | maps | attractors | start-up | memory | runners | all (all but runners)",
     ),
 ):
     """Benchmarks, every row measured side by side in this run: trajectories against scipy

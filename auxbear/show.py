@@ -135,3 +135,18 @@ def print_orbit_table(rows: list[dict]) -> None:
             f"{r['contact_fraction']:>8.3f} {mu if mu is not None else float('nan'):>10.6f} "
             f"{r['growth_rate'] if r['growth_rate'] is not None else float('nan'):>12.4g}  {verdict}"
         )
+
+
+def print_branch(summary: dict) -> None:
+    """``auxbear continue``: the branch, point by point, and what was found on it."""
+    print(f"{summary['param']:>24} {'mean f_c [N]':>12} {'contact':>8} {'max |mu|':>10}  stable")
+    for r in summary["branch"]:
+        print(
+            f"{r['p']:>24.6g} {r['mean_contact_force']:>12.1f} {r['contact_fraction']:>8.3f} "
+            f"{r['max_multiplier']:>10.6f}  {'yes' if r['stable'] else 'no'}"
+        )
+    for b in summary["bifurcations"]:
+        print(
+            f"{b['kind']} at {summary['param']} = {b['p']:.6g} (between points {b['index'] - 1} and {b['index']})"
+        )
+    print(f"{summary['points']} points; stopped: {summary['stop']}")

@@ -18,7 +18,7 @@ def case_for(body, method="dopri5", rtol=1e-6, dt=2e-6, t_end=T_END, window=None
     window = window or min(0.05, t_end / 2)
     text = (
         f"name: t\nintegration: {{method: {method}, rtol: {rtol}, dt: {dt}, t_end: {t_end}, "
-        f"save_every: {save_every}}}\nmetrics: {{final_window: {window}}}\n" + body
+        f"save_every: {save_every}, horizon: t_end}}\nmetrics: {{final_window: {window}}}\n" + body
     )
     (case,) = load_study_text(text, "t").cases()
     return case
@@ -86,12 +86,13 @@ def test_never_misses_a_grazing_contact(V, rtol):
 
 
 PAPER = "cases:\n  - name: c\n    initial: {V: 0.3, beta_deg: %d}\n%s"
-# (beta, case additions, outcome): the paper's outcome table, plus actuation and control
+# (beta, case additions, outcome): the paper's outcome table, plus actuation and control.
+# At horizon t_end the paper's rubs are transient_rub: rubbing at 0.2 s, on an unstable orbit.
 PAPER_CASES = [
     (-135, "", "recovered"),
-    (135, "", "persistent_rub"),
+    (135, "", "transient_rub"),
     (135, "    events:\n      - {t: 0.0, set: {mount.damping: 17500}}\n", "recovered"),
-    (135, "    events:\n      - {t: 0.05, set: {mount.damping: 17500}}\n", "persistent_rub"),
+    (135, "    events:\n      - {t: 0.05, set: {mount.damping: 17500}}\n", "transient_rub"),
     (
         135,
         "    actuation: {kind: circular, amplitude: 1.05e-4, phase_deg: 180, start: 0.05}\n",

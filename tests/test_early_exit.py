@@ -11,7 +11,7 @@ pytestmark = pytest.mark.slow
 
 GRID = """
 name: early
-integration: {{method: {method}, dt: {dt}, t_end: 0.2, save_every: 100, early_exit: {ee}}}
+integration: {{method: {method}, dt: {dt}, t_end: 0.2, save_every: 100, early_exit: {ee}, horizon: t_end}}
 cases:
   - name: plain
     initial: {{V: 0.3, beta_deg: 135}}
@@ -41,7 +41,7 @@ def test_early_exit_gives_the_same_classes(method, dt):
         if not np.isnan(rb.metrics["early_exit_time"]):
             exits += 1
             assert rb.t[-1] < 0.2 and rb.metrics["early_exit_reason"]
-            if rb.metrics["outcome"] == "persistent_rub":
+            if rb.metrics["outcome"] in ("persistent_rub", "transient_rub"):
                 assert rb.metrics["final_mean_contact_force"] == pytest.approx(
                     ra.metrics["final_mean_contact_force"], rel=0.02
                 )

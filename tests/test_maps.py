@@ -104,7 +104,9 @@ def test_small_map_classifies_the_paper_points_for_1_and_2_workers(tmp_path):
     assert recs[0] == recs[1]
     by_beta = {r["parameters"]["initial.beta_deg"]: r for r in recs[0]}
     assert by_beta[-135.0]["outcome"] == "recovered"
-    assert (by_beta[135.0]["outcome"], by_beta[135.0]["whirl"]) == ("persistent_rub", "forward")
+    # the map's default horizon is asymptotic: the Figure 4 rub is transient and recovers
+    assert (by_beta[135.0]["outcome"], by_beta[135.0]["whirl"]) == ("transient_rub", "forward")
+    assert by_beta[135.0]["destination"] == "recovered"
     assert all(r["simulated"] for r in recs[0])
     with h5py.File(outs[0]) as a, h5py.File(outs[1]) as b:
         for name in ("class", "whirl", "final_mean_contact_force", "sync_phase_lag_deg"):
@@ -116,7 +118,7 @@ def full_and_refined(tmp_path_factory):
     d = tmp_path_factory.mktemp("maps")
     base = d / "base.yaml"
     base.write_text(
-        "name: quick\nintegration: {dt: 2.0e-6, t_end: 0.12, save_every: 5}\n"
+        "name: quick\nintegration: {dt: 2.0e-6, t_end: 0.12, save_every: 5, horizon: t_end}\n"
         "metrics: {final_window: 0.04}\n"
         "cases:\n  - name: m\n    initial: {V: 0.3, beta_deg: 135}\n"
     )

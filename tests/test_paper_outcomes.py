@@ -43,7 +43,7 @@ def test_figure3_single_bounce_then_contact_free(paper_runs):
 def test_figure4_persistent_forward_synchronous_rub(paper_runs):
     case, res = paper_runs["beta+135"]
     m = res.metrics
-    assert m["outcome"] == "persistent_rub"
+    assert m["outcome_at_t_end"] == "persistent_rub"  # the paper's 0.2 s picture
     assert m["contact_events"] > 1  # "a number of bounce-like contacts"
     assert m["final_contact_fraction"] == 1.0  # a rub, not bouncing
     assert abs(m["sync_phase_lag_deg"] - 30.0) < PHASE_BAND_DEG  # "around 30 deg"
@@ -76,9 +76,39 @@ def test_figure6a_early_damping_prevents_persistent_contact(paper_runs):
 def test_figure6b_late_damping_leaves_the_rub_with_4_omega_attenuated(paper_runs):
     case, res = paper_runs["damped-at-50ms"]
     base_case, base = paper_runs["beta+135"]
-    assert res.metrics["outcome"] == "persistent_rub"
+    assert res.metrics["outcome_at_t_end"] == "persistent_rub"
     w = final_window(case, res)
     wb = final_window(base_case, base)
     f4 = harmonic(res.contact_force[w], res.t[w], 4000.0)
     f4_base = harmonic(base.contact_force[wb], base.t[wb], 4000.0)
     assert f4 < 0.5 * f4_base
+
+
+def test_figure4_rub_is_transient_and_ends_where_brute_force_ends_it(paper_runs):
+    """Beyond the paper: the Figure 4 rub's orbit is unstable (attractors.asymptotic), and
+    the rotor leaves it and recovers on its own. The asymptotic class, its destination and
+    the rub's end must be those of simply integrating on (here to 2.4 s, past that end)."""
+    import dataclasses
+
+    from auxbear.simulate import simulate
+
+    case, res = paper_runs["beta+135"]
+    m = res.metrics
+    assert m["outcome"] == "transient_rub"
+    assert m["orbit_stable"] is False and m["orbit_growth_rate"] > 0
+    assert m["destination"] == "recovered"
+    t_end = 2.4
+    n = round(t_end / case.dt)
+    long = dataclasses.replace(
+        case,
+        n_steps=n,
+        t_end=n * case.dt,
+        save_every=n,
+        window_start=n * case.dt - (case.t_end - case.window_start),
+        window_mid=n * case.dt - (case.t_end - case.window_mid),
+        horizon="t_end",
+    )
+    brute = simulate(long).metrics
+    assert brute["outcome"] == "recovered"
+    assert m["rub_end_time"] == pytest.approx(brute["last_contact_time"], abs=5e-3)
+    assert m["rub_end_time"] > m["escape_time_estimate"] + case.t_end  # leaves, then ends

@@ -1,16 +1,19 @@
 """The class a trajectory ends in: a rub is an attractor only if its periodic orbit is.
 
 ``settle`` takes a trajectory classed by its final window (``outcome_at_t_end``, what the
-paper's 0.2 s figures show) and, where the case's horizon is ``asymptotic``, checks a
-``persistent_rub`` against its periodic orbit, shot from the final state:
+paper's 0.2 s figures show) and checks a ``persistent_rub`` against its periodic orbit, shot
+from the final state:
 
 - orbit found, stable, and the trajectory within ESCAPE_RADIUS of it: ``persistent_rub``,
   an attractor (a trajectory that close to a stable orbit cannot leave it);
 - orbit found and unstable: ``transient_rub``, with its growth rate and the escape-time
-  estimate; the trajectory is followed on from t_end (the early exit ends it once it has
-  recovered) until it has gone somewhere, at most to ``asymptotic_limit``: ``destination``
-  and ``rub_end_time`` (its last contact) say where and when;
-- no orbit found (none near the rub, or the system is not periodic): ``unresolved``.
+  estimate. Where the case's horizon is ``asymptotic`` (the default) the trajectory is then
+  followed on from t_end (the early exit ends it once it has recovered) until it has gone
+  somewhere, at most to ``asymptotic_limit``: ``destination`` and ``rub_end_time`` (its last
+  contact) say where and when. At horizon ``t_end`` it is not followed;
+- no orbit found near the rub: ``unresolved``;
+- the system is not periodic (a supervisor, a detuned orbit): the rub cannot be checked and
+  keeps ``persistent_rub`` with that reason (``orbit_converged`` false).
 
 Other classes are asymptotic already: a recovery's final window is contact-free and the
 levitated orbit is stable (the early exit's recovery rule bounds its decaying transient).
@@ -108,25 +111,29 @@ def check_orbit(case, result, periods: int = 1) -> OrbitCheck:
     return OrbitCheck(orbit, start, reason)
 
 
-def continued(case, y: np.ndarray, t0: float, t_end: float):
-    """``case`` from state ``y`` at ``t0`` (a period boundary, past every breakpoint) to
-    ``t_end``, as a case starting at t = 0: the forcing repeats every period, so only the
-    schedules move. Early exit on, the same final-window length."""
-    dt = case.dt
-    n = max(1, math.ceil((t_end - t0) / dt - 1e-9))
-    n_win = min(n, round((case.t_end - case.window_start) / dt))
+def shifted(case, t0: float):
+    """``case`` with its schedules (mount changes, actuation switching, law start) moved by
+    ``-t0``: the same system seen from a period boundary ``t0`` as t = 0. The forcing repeats
+    every period, so nothing else changes."""
     mount = case.mount.copy()
     mount[1:, 0] -= t0
     act = case.actuation.copy()
     act[:, 3:5] -= t0
     ctrl = case.ctrl.copy()
     ctrl[L.C_LAW_START] -= t0
+    return dataclasses.replace(case, mount=mount, actuation=act, ctrl=ctrl)
+
+
+def continued(case, y: np.ndarray, t0: float, t_end: float):
+    """``case`` from state ``y`` at ``t0`` (a period boundary, past every breakpoint) to
+    ``t_end``, as a case starting at t = 0 (``shifted``). Early exit on, the same
+    final-window length."""
+    dt = case.dt
+    n = max(1, math.ceil((t_end - t0) / dt - 1e-9))
+    n_win = min(n, round((case.t_end - case.window_start) / dt))
     return dataclasses.replace(
-        case,
+        shifted(case, t0),
         y0=np.array(y, dtype=np.float64),
-        mount=mount,
-        actuation=act,
-        ctrl=ctrl,
         n_steps=n,
         t_end=n * dt,
         save_every=n,
@@ -194,13 +201,13 @@ def settle(case, result):
         # the steady look was not enough: run to t_end without the rub exit
         again = dataclasses.replace(case, early_exit_rub=False)
         return settle(again, integrate(again))
-    if case.horizon == "t_end":
-        return result
     m.update(check.metrics())
     if check.attractor:
         mu = check.orbit.floquet.max_multiplier
         m["outcome_reason"] = f"continuous contact on a stable periodic orbit (max |mu| = {mu:.4f})"
         m["destination"] = RUB
+    elif check.orbit is None:  # not a periodic system (a supervisor, say): cannot check
+        m["outcome_reason"] = f"continuous contact; its orbit cannot be checked: {check.reason}"
     elif not check.found:
         m["outcome"] = "unresolved"
         m["outcome_reason"] = f"no periodic orbit found near the rub: {check.reason}"
@@ -215,5 +222,6 @@ def settle(case, result):
         m["outcome_reason"] = (
             f"continuous contact on an unstable periodic orbit (max |mu| = {mu:.4f})"
         )
-        m.update(_follow(case, check))
+        if case.horizon == "asymptotic":
+            m.update(_follow(case, check))
     return result

@@ -64,12 +64,16 @@ class PeriodicOrbit:
         return self.system.period
 
     @property
+    def statistics(self) -> dict:
+        return orbit_statistics(self.stats, self.system)
+
+    @property
     def mean_contact_force(self) -> float:
-        return self.stats[F_FORCE_SUM] / self.stats[F_STEPS]
+        return self.statistics["mean_contact_force"]
 
     @property
     def contact_fraction(self) -> float:
-        return self.stats[F_CONTACT_STEPS] / self.stats[F_STEPS]
+        return self.statistics["contact_fraction"]
 
     @property
     def sync_vector(self) -> complex:
@@ -77,15 +81,11 @@ class PeriodicOrbit:
 
     @property
     def sync_phase_lag_deg(self) -> float:
-        phi = math.radians(self.system.case.system.rotor.unbalance_phase_deg)
-        s = self.sync_vector
-        return wrap_deg(math.degrees(phi - math.atan2(s.imag, s.real)))
+        return self.statistics["sync_phase_lag_deg"]
 
     @property
     def whirl(self) -> str:
-        if self.contact_fraction == 0.0:
-            return ""
-        return "forward" if self.stats[F_REL_ANGMOM] > 0 else "backward"
+        return self.statistics["whirl"]
 
     def scaled_deviation(self, y: np.ndarray) -> np.ndarray:
         """``y - state`` in state scales."""
@@ -105,13 +105,7 @@ class PeriodicOrbit:
             "period": self.period,
             "periods": self.system.periods,
             "step": self.system.dt,
-            "mean_contact_force": self.mean_contact_force,
-            "peak_contact_force": float(self.stats[F_MAX_FORCE]),
-            "contact_fraction": self.contact_fraction,
-            "max_rotor_radius": float(self.stats[F_MAX_RADIUS]),
-            "whirl": self.whirl,
-            "sync_amplitude": abs(self.sync_vector),
-            "sync_phase_lag_deg": self.sync_phase_lag_deg,
+            **self.statistics,
             "rk4_steps": self.rk4_steps,
             "state": [float(v) for v in self.state],
         }
@@ -124,6 +118,23 @@ class PeriodicOrbit:
                 "growth_rate": fl.growth_rate,
             }
         return out
+
+
+def orbit_statistics(stats: np.ndarray, ps: PeriodicSystem) -> dict:
+    """One period's ``kernel.flow`` sums as the orbit's statistics (MODEL.md conventions)."""
+    n = stats[F_STEPS]
+    sync = complex(stats[F_SYNC_RE], stats[F_SYNC_IM]) / n
+    phi = math.radians(ps.case.system.rotor.unbalance_phase_deg)
+    contact = stats[F_CONTACT_STEPS] / n
+    return {
+        "mean_contact_force": float(stats[F_FORCE_SUM] / n),
+        "peak_contact_force": float(stats[F_MAX_FORCE]),
+        "contact_fraction": float(contact),
+        "max_rotor_radius": float(stats[F_MAX_RADIUS]),
+        "whirl": "" if contact == 0 else ("forward" if stats[F_REL_ANGMOM] > 0 else "backward"),
+        "sync_amplitude": abs(sync),
+        "sync_phase_lag_deg": wrap_deg(math.degrees(phi - math.atan2(sync.imag, sync.real))),
+    }
 
 
 def _evaluate(ps: PeriodicSystem, x: np.ndarray, t0: float):

@@ -24,6 +24,7 @@ COLOURS = {
     "intermittent": "#ff7f00",
     "unresolved": "#bdbdbd",
     "diverged": "#000000",
+    "transient_rub": "#fb9a99",
 }
 AXIS_LABELS = {
     "initial.beta_deg": r"$\beta$ [deg]",

@@ -205,6 +205,10 @@ def report_run(results, outdir) -> list[Path]:
     with open_results(results) as h5:
         kind = h5.attrs["file_kind"]
         has_cases = "cases" in h5 and len(h5["cases"]) > 0
+    if kind == "branch":
+        from auxbear.report.bifurcation import bifurcation_figure
+
+        return [bifurcation_figure(results, outdir / f"{Path(results).stem}-bifurcation.png")]
     if kind == "map":
         from auxbear.report.basin import basin_figure
 

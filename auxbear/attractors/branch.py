@@ -1,0 +1,199 @@
+"""``auxbear continue``: a case's periodic orbit continued over a study path.
+
+The case is resolved again at every parameter value (so derived constants, gains and the
+actuator's feed-forward follow, exactly as in a sweep), its schedules moved so that the
+orbit's period boundary t0 is t = 0 (``asymptotic.shifted``). Every breakpoint then lies in
+the past and the forcing phase at t = 0 is the unbalance phase for any speed, so the
+stroboscopic map from t = 0 is the one to continue even where the period changes.
+
+The branch ends at grazing: where the orbit's contact fraction leaves 1 (contact is lost
+somewhere on the orbit) or leaves 0 (contact begins). The map is not smooth across that
+point (the contact force's second derivative jumps), so the branch is stopped and the
+reason given, not continued through.
+
+Branch files (``file_kind = "branch"``)::
+
+    /           attrs: param (study path), bifurcations (JSON list), stop, study_yaml, case,
+                provenance
+    /branch/<param>          (n,)  the parameter along the branch (dimension scale)
+    /branch/state            (n, N_STATE) the orbit's state at t0
+    /branch/mean_contact_force (n,) [N], contact_fraction (n,), max_rotor_radius (n,) [m],
+    /branch/sync_amplitude (n,) [m], sync_phase_lag_deg (n,), stable (n,) 0/1,
+    /branch/max_multiplier (n,), floquet_multipliers (n, k, 2) [re, im]
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+
+import numpy as np
+
+from auxbear.attractors.continuation import MapPoint, MapProblem, continue_branch
+from auxbear.attractors.periodic import periodic_system
+from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
+
+INFO_KEYS = (
+    "mean_contact_force",
+    "contact_fraction",
+    "max_rotor_radius",
+    "sync_amplitude",
+    "sync_phase_lag_deg",
+)
+P_STEP = 1e-7  # finite-difference step in the parameter, relative to its scale
+
+
+class RotorBranch(MapProblem):
+    """The orbit of ``raw_case`` (a case mapping of ``loaded``) over study path ``path``."""
+
+    def __init__(self, loaded, raw_case, where, path, t0: float, p0: float, p_scale: float):
+        self.loaded, self.raw, self.where, self.path, self.t0 = loaded, raw_case, where, path, t0
+        self.p_scale = p_scale
+        self._systems: dict = {}
+        ps = self.system_at(p0)
+        self.active = ps.active
+        self.template = np.zeros(L.N_STATE)
+        self.scales = ps.scales[ps.active]
+
+    def system_at(self, p: float):
+        if p not in self._systems:
+            from auxbear.attractors.asymptotic import shifted
+            from auxbear.study import resolve_case, set_path
+
+            raw = copy.deepcopy(self.raw)
+            set_path(raw, self.path, p)
+            case = resolve_case(self.loaded.study, raw, self.loaded.source, self.where, {})
+            if len(self._systems) > 64:
+                self._systems.clear()
+            self._systems[p] = periodic_system(shifted(case, self.t0), t_from=0.0)
+        return self._systems[p]
+
+    def full(self, x_active: np.ndarray) -> np.ndarray:
+        y = self.template.copy()
+        y[self.active] = x_active
+        return y
+
+    def evaluate(self, x, p, jacobian=True):
+        from auxbear.attractors.shooting import FD_STEP
+
+        try:
+            ps = self.system_at(p)
+            hp = P_STEP * self.p_scale
+            ps_h = self.system_at(p + hp)
+        except StudyError:
+            return None  # the parameter left the valid range (a negative damping, say)
+        if not np.array_equal(ps.active, self.active):
+            return None
+        y = self.full(x)
+        Y, stats, status = ps.flow(y, 0.0)
+        if status != L.STATUS_OK:
+            return None
+        h = FD_STEP * ps.scales[self.active]
+        rows = [y] + [y + np.eye(L.N_STATE)[k] * h[j] for j, k in enumerate(self.active)]
+        n = ps.jacobian_steps
+        Yc, _, sc = ps.flow(np.array(rows), 0.0, n_steps=n, dt=ps.period / n)
+        nh = ps_h.jacobian_steps
+        Yp, _, sp = ps_h.flow(y, 0.0, n_steps=nh, dt=ps_h.period / nh)
+        if sc != L.STATUS_OK or sp != L.STATUS_OK:
+            return None
+        act = self.active
+        jac_x = ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T
+        # the parameter derivative differences the coarse maps at p and p + hp
+        Yc0 = Yc[0] if nh == n else ps.flow(y, 0.0, n_steps=nh, dt=ps.period / nh)[0][0]
+        jac_p = (Yp[0, act] - Yc0[act]) / hp
+        from auxbear.attractors.shooting import orbit_statistics
+
+        return MapPoint(Y[0, act], jac_x, jac_p, orbit_statistics(stats[0], ps))
+
+    def stop_reason(self, prev: dict, this: dict) -> str:
+        a, b = prev["contact_fraction"], this["contact_fraction"]
+        if a == 1.0 and b < 1.0:
+            return (
+                "grazing: the orbit loses contact during part of its period (contact fraction < 1)"
+            )
+        if a == 0.0 and b > 0.0:
+            return "grazing: the contact-free orbit touches the auxiliary bearing"
+        return ""
+
+
+def continue_case(loaded, case_name: str | None, path: str, start: float, stop: float, **kw):
+    """Run the case at ``path = start``, shoot for its orbit, continue it to ``stop``.
+    Returns ``(problem, branch)``."""
+    import dataclasses
+
+    from auxbear.attractors.asymptotic import check_orbit
+    from auxbear.simulate import integrate
+    from auxbear.study import check_path, resolve_case, set_path
+
+    check_path(path)
+    names = [c["name"] for c in loaded.raw["cases"]]
+    k = 0 if case_name is None else (names.index(case_name) if case_name in names else -1)
+    if k < 0:
+        raise StudyError(f"--case {case_name}: no such case; cases: {', '.join(names)}")
+    raw = copy.deepcopy(loaded.raw["cases"][k])
+    set_path(raw, path, start)
+    where = f"cases[{k}]"
+    case = resolve_case(loaded.study, raw, loaded.source, where, {})
+    case = dataclasses.replace(case, early_exit=False, save_every=case.n_steps)
+    check = check_orbit(case, integrate(case))
+    if not check.found:
+        raise StudyError(
+            f"case {case.name}: no periodic orbit at {path} = {start:g} "
+            f"({check.reason or 'Newton shooting did not converge'})"
+        )
+    scale = abs(stop - start) or abs(start) or 1.0
+    problem = RotorBranch(loaded, raw, where, path, check.orbit.t0, start, scale)
+    x0 = check.orbit.state[problem.active]
+    branch = continue_branch(problem, x0, start, stop, **kw)
+    return problem, branch
+
+
+def branch_summary(problem, branch) -> dict:
+    return {
+        "param": problem.path,
+        "points": len(branch.p),
+        "stop": branch.stop,
+        "bifurcations": [
+            {k: (float(v) if k == "p" else v) for k, v in b.items()} for b in branch.bifurcations
+        ],
+        "branch": [
+            {
+                "p": float(p),
+                **{k: float(info[k]) for k in INFO_KEYS},
+                "max_multiplier": float(np.max(np.abs(m))),
+                "stable": bool(np.max(np.abs(m)) < 1.0),
+            }
+            for p, info, m in zip(branch.p, branch.info, branch.multipliers, strict=True)
+        ],
+    }
+
+
+def write_branch(path: Path, problem, branch, root: dict) -> Path:
+    import h5py
+
+    path = Path(path)
+    partial = path.with_name(path.name + ".partial")
+    summary = branch_summary(problem, branch)
+    with h5py.File(partial, "w") as h5:
+        for k, v in root.items():
+            h5.attrs[k] = v
+        h5.attrs["file_kind"] = "branch"
+        h5.attrs["param"] = problem.path
+        h5.attrs["stop"] = branch.stop
+        h5.attrs["bifurcations"] = json.dumps(summary["bifurcations"])
+        g = h5.create_group("branch")
+        scale = g.create_dataset(problem.path, data=np.array(branch.p))
+        scale.make_scale(problem.path)
+        states = np.array([problem.full(x) for x in branch.x])
+        g.create_dataset("state", data=states)
+        for key in INFO_KEYS:
+            ds = g.create_dataset(key, data=np.array([i[key] for i in branch.info]))
+            ds.dims[0].attach_scale(scale)
+        mults = np.array(branch.multipliers)
+        g.create_dataset("floquet_multipliers", data=np.stack([mults.real, mults.imag], -1))
+        g.create_dataset("max_multiplier", data=np.abs(mults).max(axis=1))
+        g.create_dataset("stable", data=branch.stable.astype(np.uint8))
+    partial.replace(path)
+    return path

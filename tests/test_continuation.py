@@ -1,0 +1,185 @@
+"""Pseudo-arclength continuation on a forced Duffing oscillator, whose frequency response has
+a closed form (one-term harmonic balance), and the folds where that theory puts them.
+
+    x'' + 2 zeta x' + x + gamma x^3 = F cos(w t)
+
+Harmonic balance, x = A cos(w t - theta): [(1 - w^2 + 3/4 gamma A^2)^2 + (2 zeta w)^2] A^2 = F^2.
+Its neglected third harmonic is about gamma A^3 / 32 = 3e-3 of A here, so the folds it
+predicts are good to a few 1e-4 in w; the tolerance below is 1e-3.
+"""
+
+import numpy as np
+import pytest
+
+from auxbear.attractors.continuation import MapPoint, MapProblem, continue_branch
+
+ZETA, GAMMA, FORCE = 0.01, 0.1, 0.02
+STEPS = 400  # RK4 steps per period
+
+
+class Duffing(MapProblem):
+    scales = np.array([1.0, 1.0])
+    p_scale = 0.1
+
+    def flow(self, X, w):
+        """RK4 over one period 2 pi / w[j] of each column X[:, j] = (x, v)."""
+        X = X.astype(float).copy()
+        dt = 2 * np.pi / w / STEPS
+
+        def f(t, X):
+            x, v = X
+            return np.array([v, FORCE * np.cos(w * t) - 2 * ZETA * v - x - GAMMA * x**3])
+
+        for k in range(STEPS):
+            t = k * dt
+            k1 = f(t, X)
+            k2 = f(t + dt / 2, X + dt / 2 * k1)
+            k3 = f(t + dt / 2, X + dt / 2 * k2)
+            k4 = f(t + dt, X + dt * k3)
+            X += dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        return X
+
+    def evaluate(self, x, p, jacobian=True):
+        h = 1e-7
+        cols = np.array([x, x + [h, 0], x + [0, h], x]).T
+        w = np.array([p, p, p, p + h])
+        Y = self.flow(cols, w)
+        jac_x = (Y[:, 1:3] - Y[:, [0]]) / h
+        jac_p = (Y[:, 3] - Y[:, 0]) / h
+        return MapPoint(Y[:, 0], jac_x, jac_p, {"amplitude": float(np.hypot(*x))})
+
+
+def harmonic_balance_folds():
+    """The frequencies where the closed-form response curve turns back (extrema of w)."""
+    k = 0.75 * GAMMA
+    A = np.linspace(0.02, 1.5, 200_001)
+    b = 1 + k * A**2 - 2 * ZETA**2
+    disc = b**2 - (1 + k * A**2) ** 2 + FORCE**2 / A**2
+    ok = disc >= 0
+    A, b, disc = A[ok], b[ok], disc[ok]
+    lower = np.sqrt(b - np.sqrt(disc))
+    upper = np.sqrt(b + np.sqrt(disc))
+    curve = np.concatenate([lower, upper[::-1]])  # around the closed response curve
+    d = np.diff(curve)
+    turns = np.nonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0] + 1
+    folds = curve[turns]
+    return np.sort(folds[(folds > 0.5) & (folds < 1.5)])
+
+
+@pytest.fixture(scope="module")
+def branch():
+    problem = Duffing()
+    x = np.zeros(2)
+    for _ in range(20):  # Newton to the small orbit at w = 0.9 (unique there)
+        pt = problem.evaluate(x, 0.9)
+        x = x + np.linalg.solve(pt.jac_x - np.eye(2), -(pt.phi - x))
+    return continue_branch(problem, x, 0.9, 1.15, step=0.05, max_step=0.2, max_points=400)
+
+
+def test_harmonic_balance_has_two_folds_here():
+    assert len(harmonic_balance_folds()) == 2
+
+
+def test_continuation_finds_the_folds_where_theory_puts_them(branch):
+    expected = harmonic_balance_folds()
+    folds = sorted(b["p"] for b in branch.bifurcations if b["kind"] == "fold")
+    assert len(folds) == 2, branch.bifurcations
+    np.testing.assert_allclose(folds, expected, atol=1e-3)
+    assert branch.stop == "reached 1.15"
+
+
+def test_stability_flips_at_each_fold(branch):
+    # the middle branch between the folds is the unstable saddle of the hysteresis loop
+    stable = branch.stable
+    p = np.array(branch.p)
+    folds = [b["index"] for b in branch.bifurcations if b["kind"] == "fold"]
+    assert stable[: folds[0]].all() and stable[folds[1] :].all()
+    assert not stable[folds[0] : folds[1]].any()
+    assert np.all(np.diff(p[: folds[0]]) > 0)  # the branch turns back between the folds
+    assert np.all(np.diff(p[folds[0] : folds[1]]) < 0)
+
+
+def test_each_multiplier_product_is_the_damping_decay(branch):
+    # Liouville: det(dPhi/dx) = exp(-2 zeta T) for this linear damping, at every point
+    for p, m in zip(branch.p, branch.multipliers, strict=True):
+        assert np.prod(m).real == pytest.approx(np.exp(-2 * ZETA * 2 * np.pi / p), rel=1e-5)
+
+
+# --- the rotor: auxbear continue on the Figure 4 rub ------------------------------------------
+FIG4_STUDY = "studies/paper-fig4.yaml"
+
+
+@pytest.fixture(scope="module")
+def w_i_branch():
+    from auxbear.attractors.branch import continue_case
+    from auxbear.study import load_study
+
+    return continue_case(
+        load_study(FIG4_STUDY), None, "magnetic_bearing.w_I", 10.0, 8.0, step=0.1, max_step=0.3
+    )
+
+
+def test_rotor_branch_points_are_the_orbits_shooting_finds_from_trajectories(w_i_branch):
+    """Each branch point against an independent solve: the case run at that w_I to its
+    t_end, and the orbit shot from where the trajectory is."""
+    import dataclasses
+
+    from auxbear.attractors.asymptotic import check_orbit
+    from auxbear.simulate import integrate
+    from auxbear.study import load_study_text
+
+    problem, branch = w_i_branch
+    assert branch.stop == "reached 8" and len(branch.p) >= 3
+    text = open(FIG4_STUDY).read()
+    for k in (1, len(branch.p) - 1):
+        p = branch.p[k]
+        study = text.replace(
+            "system: paper-table1",
+            "system: paper-table1\nparameters: {magnetic_bearing: {w_I: %r}}" % p,
+        )
+        (case,) = load_study_text(study, "s").cases()
+        case = dataclasses.replace(case, save_every=case.n_steps)
+        check = check_orbit(case, integrate(case))
+        assert check.found
+        assert branch.info[k]["mean_contact_force"] == pytest.approx(
+            check.orbit.mean_contact_force, rel=1e-6
+        )
+        assert np.max(np.abs(branch.multipliers[k])) == pytest.approx(
+            check.orbit.floquet.max_multiplier, abs=1e-6
+        )
+
+
+def test_continue_writes_a_branch_file_that_report_draws(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "branch.h5"
+    proc = subprocess.run(
+        [sys.executable, "-m", "auxbear", "continue", FIG4_STUDY, "--param",
+         "mount.damping=2500:3500", "--json", "-o", str(out)],
+        capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    summary = json.loads(proc.stdout)
+    assert summary["param"] == "mount.damping" and summary["stop"] == "reached 3500"
+    assert all(not r["stable"] for r in summary["branch"])  # the rub stays unstable
+    import h5py
+
+    with h5py.File(out) as h5:
+        assert h5.attrs["file_kind"] == "branch"
+        assert h5["branch/state"].shape == (summary["points"], 12)
+    subprocess.run(
+        [sys.executable, "-m", "auxbear", "report", str(out), "-o", str(tmp_path)], check=True
+    )
+    assert (tmp_path / "branch-bifurcation.png").stat().st_size > 10_000
+
+
+def test_continue_rejects_a_bad_range():
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "auxbear", "continue", FIG4_STUDY, "--param", "mount.damping=5"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert proc.returncode == 2 and "PATH=start:stop" in proc.stderr
