@@ -135,7 +135,7 @@ def test_rotor_branch_points_are_the_orbits_shooting_finds_from_trajectories(w_i
         p = branch.p[k]
         study = text.replace(
             "system: paper-table1",
-            "system: paper-table1\nparameters: {magnetic_bearing: {w_I: %r}}" % p,
+            f"system: paper-table1\nparameters: {{magnetic_bearing: {{w_I: {p!r}}}}}",
         )
         (case,) = load_study_text(study, "s").cases()
         case = dataclasses.replace(case, save_every=case.n_steps)
