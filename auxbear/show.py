@@ -9,7 +9,6 @@ from auxbear.store import case_records, file_info, open_results
 
 _COLUMNS = (
     ("outcome", "outcome", "{}"),
-    ("outcome_at_t_end", "at t_end", "{}"),
     ("whirl", "whirl", "{}"),
     ("peak_contact_force", "peak f_c [N]", "{:.0f}"),
     ("final_mean_contact_force", "mean f_c [N]", "{:.0f}"),
@@ -18,6 +17,10 @@ _COLUMNS = (
     ("sync_phase_lag_deg", "lag [deg]", "{:.1f}"),
     ("max_bearing_deflection_cr", "max |z_b|/c_r", "{:.3f}"),
     ("last_contact_time", "last contact [s]", "{:.4f}"),
+)
+# shown only where some case has them: the orbit check of a rub (attractors.asymptotic)
+_RUB_COLUMNS = (
+    ("outcome_at_t_end", "at t_end", "{}"),
     ("orbit_growth_rate", "orbit growth [1/s]", "{:.3g}"),
     ("rub_end_time", "rub ends [s]", "{:.4f}"),
 )
@@ -31,16 +34,10 @@ def _fmt(value, fmt):
     return fmt.format(value)
 
 
-def _fractions(h5) -> dict:
+def _fractions(h5, name: str = "class_fraction") -> dict:
     g = h5["map"]
     names = [n.decode() for n in g["class_name"][()]]
-    return dict(
-        zip(
-            names,
-            zip(g["class_fraction"][()], g["class_fraction_stderr"][()], strict=True),
-            strict=True,
-        )
-    )
+    return dict(zip(names, zip(g[name][()], g[f"{name}_stderr"][()], strict=True), strict=True))
 
 
 def show_results(path, as_json: bool = False) -> None:
@@ -51,9 +48,12 @@ def show_results(path, as_json: bool = False) -> None:
 
             records = map_records(h5)
             fractions = _fractions(h5)
+            destinations = (
+                _fractions(h5, "destination_fraction") if "destination" in h5["map"] else None
+            )
         else:
             records = case_records(h5)
-            fractions = None
+            fractions = destinations = None
     if as_json:
         print(json.dumps(records, indent=2))
         return
@@ -63,10 +63,12 @@ def show_results(path, as_json: bool = False) -> None:
 
     table = Table(title=escape(f"{path}: study '{info.get('study_name')}'"))
     table.add_column("case")
-    for _, title, _ in _COLUMNS:
+    rubs = any(r.get("outcome") in ("persistent_rub", "transient_rub") for r in records)
+    columns = _COLUMNS + (_RUB_COLUMNS if rubs else ())
+    for _, title, _ in columns:
         table.add_column(title, justify="right")
     for rec in records:
-        table.add_row(escape(rec["case"]), *(_fmt(rec.get(k), f) for k, _, f in _COLUMNS))
+        table.add_row(escape(rec["case"]), *(_fmt(rec.get(k), f) for k, _, f in columns))
     console = Console(width=None if Console().is_terminal else 160)
     console.print(table)
     console.print(
@@ -81,6 +83,10 @@ def show_results(path, as_json: bool = False) -> None:
         )
         for name, (p, err) in fractions.items():
             console.print(f"  {name:15s} {p:7.3f} +- {err:.3f}")
+        if destinations:
+            console.print("where trajectories end up (asymptotic horizon):")
+            for name, (p, err) in destinations.items():
+                console.print(f"  {name:15s} {p:7.3f} +- {err:.3f}")
     for r in diverged:
         console.print(
             escape(

@@ -52,6 +52,7 @@ class RotorBranch(MapProblem):
         self.loaded, self.raw, self.where, self.path, self.t0 = loaded, raw_case, where, path, t0
         self.p_scale = p_scale
         self._systems: dict = {}
+        self._failure = ""
         ps = self.system_at(p0)
         self.active = ps.active
         self.template = np.zeros(L.N_STATE)
@@ -78,13 +79,16 @@ class RotorBranch(MapProblem):
     def evaluate(self, x, p, jacobian=True):
         from auxbear.attractors.shooting import FD_STEP
 
+        self._failure = ""
         try:
             ps = self.system_at(p)
             hp = P_STEP * self.p_scale
             ps_h = self.system_at(p + hp)
-        except StudyError:
-            return None  # the parameter left the valid range (a negative damping, say)
+        except StudyError as e:  # the parameter left its valid range (a negative damping)
+            self._failure = f"{self.path} left its valid range near {p:.4g}: {e}"
+            return None
         if not np.array_equal(ps.active, self.active):
+            self._failure = f"the set of states that feed back changes at {self.path} = {p:.4g}"
             return None
         y = self.full(x)
         Y, stats, status = ps.flow(y, 0.0)
@@ -106,6 +110,9 @@ class RotorBranch(MapProblem):
         from auxbear.attractors.shooting import orbit_statistics
 
         return MapPoint(Y[0, act], jac_x, jac_p, orbit_statistics(stats[0], ps))
+
+    def failure(self) -> str:
+        return self._failure
 
     def stop_reason(self, prev: dict, this: dict) -> str:
         a, b = prev["contact_fraction"], this["contact_fraction"]

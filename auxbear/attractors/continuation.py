@@ -55,6 +55,10 @@ class MapProblem:
     def stop_reason(self, prev: dict, this: dict) -> str:
         return ""
 
+    def failure(self) -> str:
+        """Why the last ``evaluate`` returned None, if the problem knows."""
+        return ""
+
 
 @dataclass
 class Branch:
@@ -190,7 +194,8 @@ def continue_branch(
         if u_new is None:
             h *= SHRINK
             if h < min_step:
-                branch.stop = "the corrector failed at the smallest step"
+                why = problem.failure()
+                branch.stop = why or "the corrector failed at the smallest step"
                 return branch
             continue
         t_new = _tangent(pt_new, s, ps, tangent)
