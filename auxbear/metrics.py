@@ -70,6 +70,7 @@ METRIC_UNITS = {
     "orbit_mean_contact_force": "N",
     "orbit_distance": "1 (state scales)",
     "escape_time_estimate": "s",
+    "destination_found": "",
 }
 
 

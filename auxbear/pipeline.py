@@ -100,6 +100,9 @@ cases:
 """
 
 
+MANIFOLD_MIN_POINTS = 100
+
+
 def run_map(
     axes,
     output,
@@ -143,6 +146,9 @@ def run_map(
     if math.prod(shape) > MAX_CASES:
         raise StudyError(f"the map grid has {math.prod(shape)} points, more than {MAX_CASES}")
     paths = [a.path for a in axes]
+    # Below this many points, building an orbit's manifold (12 trajectories followed to
+    # where they end) costs more than following each transient rub by itself.
+    reuse_manifold = math.prod(shape) >= MANIFOLD_MIN_POINTS
 
     def case_at(idx):
         raw = json.loads(json.dumps(base_raw))
@@ -153,7 +159,9 @@ def run_map(
         case = resolve_case(
             loaded.study, raw, loaded.source, f"cases[{k}]", dict(zip(paths, values, strict=True))
         )
-        case = dataclasses.replace(case, index=flat_index(idx, shape))
+        case = dataclasses.replace(
+            case, index=flat_index(idx, shape), manifold_reuse=reuse_manifold
+        )
         if not keep_histories:  # two saved rows: the kernel needs somewhere to write
             case = dataclasses.replace(case, save_every=case.n_steps)
         return case

@@ -233,6 +233,7 @@ class ResolvedCase:
     horizon: str = "asymptotic"  # "asymptotic" or "t_end" (Integration.horizon)
     asymptotic_limit: float = 30.0  # [s]
     early_exit_rub: bool = True  # the early exit may stop at a rub (then checked by its orbit)
+    manifold_reuse: bool = False  # transient rubs' ends from their orbit's manifold (big maps)
 
 
 def merge(base: dict, override: dict) -> dict:

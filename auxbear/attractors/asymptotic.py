@@ -50,8 +50,16 @@ ASYMPTOTIC_METRICS = (  # added to every case's metrics (units in metrics.METRIC
     "orbit_mean_contact_force",
     "orbit_distance",
     "escape_time_estimate",
+    "destination_found",
 )
-TEXT_METRICS = ("outcome_at_t_end", "horizon", "destination", "orbit_converged", "orbit_stable")
+TEXT_METRICS = (
+    "outcome_at_t_end",
+    "horizon",
+    "destination",
+    "orbit_converged",
+    "orbit_stable",
+    "destination_found",
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -145,40 +153,59 @@ def continued(case, y: np.ndarray, t0: float, t_end: float):
     )
 
 
-def _follow(case, check: OrbitCheck) -> dict:
-    """Where an unstable rub goes: integrate on from the orbit check's start state."""
+def follow(case, y: np.ndarray, t0: float) -> tuple[str, float, str]:
+    """Where the trajectory through ``y`` at period boundary ``t0`` goes: integrate on
+    (the early exit ends a recovery) up to ``asymptotic_limit``. Returns ``(destination,
+    time of its last contact after t0 [s] (nan unless recovered), reason or "")``."""
     from auxbear.simulate import integrate
 
-    t0 = check.orbit.t0
     if case.asymptotic_limit <= t0:
-        return {
-            "destination": "unresolved",
-            "outcome_reason": f"asymptotic_limit {case.asymptotic_limit:g} s is not past t_end; "
-            "raise integration.asymptotic_limit",
-        }
+        return (
+            "unresolved",
+            math.nan,
+            (
+                f"asymptotic_limit {case.asymptotic_limit:g} s is not past t_end; "
+                "raise integration.asymptotic_limit"
+            ),
+        )
     # the rub exit would stop at once on the unstable orbit's steady look: off
-    more = dataclasses.replace(
-        continued(case, check.start, t0, case.asymptotic_limit), early_exit_rub=False
-    )
+    more = dataclasses.replace(continued(case, y, t0, case.asymptotic_limit), early_exit_rub=False)
     res = settle(more, integrate(more))
-    m = res.metrics
-    end = m["outcome_at_t_end"]
-    last = m["last_contact_time"]
-    out = {"rub_end_time": t0 + last if end == "recovered" else math.nan}
+    end = res.metrics["outcome_at_t_end"]
     if end == "recovered":
-        out["destination"] = "recovered"
-    elif end == RUB:
-        again = check_orbit(more, res)
-        if again.attractor:
-            out["destination"] = RUB
-        else:
-            out["destination"] = "unresolved"
-            out["outcome_reason"] = (
-                f"still rubbing at t = {t0 + more.t_end:g} s; raise integration.asymptotic_limit"
-            )
+        return "recovered", res.metrics["last_contact_time"], ""
+    if end == RUB:
+        if check_orbit(more, res).attractor:
+            return RUB, math.nan, ""
+        return (
+            "unresolved",
+            math.nan,
+            (f"still rubbing at t = {t0 + more.t_end:g} s; raise integration.asymptotic_limit"),
+        )
+    return end, math.nan, ""
+
+
+def _follow(case, check: OrbitCheck) -> dict:
+    """Where an unstable rub goes: in big maps (``case.manifold_reuse``) predicted from its
+    orbit's unstable manifold where that is known and unambiguous (``manifold``), else by
+    integrating the trajectory on."""
+    from auxbear.attractors.manifold import predict
+
+    t0 = check.orbit.t0
+    guess = predict(case, check) if case.manifold_reuse else None
+    if guess is not None:
+        destination, after = guess
+        how = "from the unstable manifold of its orbit"
     else:
-        out["destination"] = end
-    return out
+        destination, after, why = follow(case, check.start, t0)
+        how = "by integrating on"
+        if why:
+            return {"destination": destination, "outcome_reason": why}
+    return {
+        "destination": destination,
+        "rub_end_time": t0 + after if destination == "recovered" else math.nan,
+        "destination_found": how,
+    }
 
 
 def settle(case, result):
