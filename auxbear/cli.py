@@ -102,6 +102,9 @@ def map_(
     rtol: Optional[float] = typer.Option(
         None, "--rtol", help="override integration.rtol (adaptive methods)"
     ),
+    t_end: Optional[float] = typer.Option(
+        None, "--t-end", help="override integration.t_end [s]"
+    ),
     early_exit: Optional[bool] = typer.Option(
         None, "--early-exit/--no-early-exit", help="override integration.early_exit"
     ),
@@ -146,6 +149,7 @@ def map_(
                     ("method", method),
                     ("dt", dt),
                     ("rtol", rtol),
+                    ("t_end", t_end),
                     ("early_exit", early_exit),
                     ("horizon", horizon),
                 )
