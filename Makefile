@@ -18,11 +18,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[test,cluster]'
 	touch $(STAMP)
 
-$(RUNS)/%.h5: studies/%.yaml $(STAMP) auxbear/*.py auxbear/kernel/*.py
+$(RUNS)/%.h5: studies/%.yaml $(STAMP) auxbear/*.py auxbear/*/*.py
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) run $< -o $@ --force -j 2
 
-MAPS_DEPS := $(STAMP) auxbear/*.py auxbear/kernel/*.py
+MAPS_DEPS := $(STAMP) auxbear/*.py auxbear/*/*.py
 
 # Basin of attraction over the disturbance of eq. 15 (beta x V), Table 1 system.
 $(RUNS)/map-beta-v.h5: $(MAPS_DEPS)
@@ -53,11 +53,35 @@ $(RUNS)/map-supervisor-phase-error.h5: studies/control-supervisor.yaml $(MAPS_DE
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) map --base $< --axis supervisor.phase_error_deg=-180:170:36 --refine 0 -o $@ --force -j 2
 
+# Attractors: the Figure 4 rub's orbit, its scan over parameters, branches by continuation.
+$(RUNS)/orbit-fig4.h5: studies/paper-fig4.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) orbit $< -o $@
+
+$(RUNS)/branch-w_I.h5: studies/paper-fig4.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) continue $< --param magnetic_bearing.w_I=10:0.5 -o $@
+
+$(RUNS)/branch-speed.h5: studies/paper-fig4.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) continue $< --param rotor.speed=1000:1500 -o $@
+
+$(RUNS)/branch-eccentricity.h5: studies/paper-fig4.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) continue $< --param rotor.eccentricity=1e-4:3e-5 -o $@
+
+$(RUNS)/branch-damping.h5: studies/paper-fig4.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) continue $< --param mount.damping=2500:30000 -o $@
+
+ATTRACTORS := $(RUNS)/orbit-fig4.h5 $(RUNS)/branch-w_I.h5 $(RUNS)/branch-speed.h5 \
+              $(RUNS)/branch-eccentricity.h5 $(RUNS)/branch-damping.h5
+
 CONTROL := $(RUNS)/control-laws.h5 $(RUNS)/control-supervisor.h5 $(RUNS)/map-supervisor-amp-phase.h5 \
            $(RUNS)/map-supervisor-modes.h5 $(RUNS)/map-supervisor-phase-error.h5
 
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
-         $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL)
+         $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS)
 	@mkdir -p $(FIGS)
 	$(AUXBEAR) figure 3 $(RUNS)/paper-fig3.h5 -o $(FIGS)/fig3.png
 	$(AUXBEAR) figure 4 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig4.png
@@ -66,6 +90,12 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) figure 7 $(RUNS)/paper-fig7.h5 -o $(FIGS)/fig7.png
 	$(AUXBEAR) figure 8 $(RUNS)/paper-fig7.h5 -o $(FIGS)/fig8.png
 	$(AUXBEAR) basin $(RUNS)/map-beta-v.h5 -o $(FIGS)/map-beta-v.png
+	$(AUXBEAR) basin $(RUNS)/map-beta-v.h5 --metric rub_end_time -o $(FIGS)/map-beta-v-rub-end.png
+	$(AUXBEAR) report $(RUNS)/branch-w_I.h5 -o $(FIGS)
+	$(AUXBEAR) report $(RUNS)/branch-speed.h5 -o $(FIGS)
+	$(AUXBEAR) report $(RUNS)/branch-eccentricity.h5 -o $(FIGS)
+	$(AUXBEAR) report $(RUNS)/branch-damping.h5 -o $(FIGS)
+	$(AUXBEAR) orbit studies/orbit-scan.yaml --all
 	$(AUXBEAR) basin $(RUNS)/map-damping-beta.h5 -o $(FIGS)/map-damping-beta.png
 	$(AUXBEAR) basin $(RUNS)/map-phase.h5 -o $(FIGS)/fig7-phase-map.png
 	$(AUXBEAR) figure forces $(RUNS)/control-laws.h5 -o $(FIGS)/control-laws.png

@@ -321,12 +321,20 @@ def basin(
     results: Path = typer.Argument(..., help="HDF5 map file"),
     output: Path = typer.Option(..., "-o", "--output", help="PNG file"),
     title: Optional[str] = typer.Option(None, help="figure title"),
+    metric: Optional[str] = typer.Option(
+        None,
+        "--metric",
+        help="draw this grid metric instead of the classes, e.g. rub_end_time (the escape-time map)",
+    ),
 ):
     """Draw a map file's basin of attraction (classes coloured) and class fractions."""
 
     def go():
-        from auxbear.report.basin import basin_figure
+        from auxbear.report.basin import basin_figure, metric_figure
 
+        if metric is not None:
+            typer.echo(f"wrote {metric_figure(results, output, metric)}", err=True)
+            return
         typer.echo(f"wrote {basin_figure(results, output, title)}", err=True)
 
     _guard(go)

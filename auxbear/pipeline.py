@@ -146,9 +146,11 @@ def run_map(
     if math.prod(shape) > MAX_CASES:
         raise StudyError(f"the map grid has {math.prod(shape)} points, more than {MAX_CASES}")
     paths = [a.path for a in axes]
-    # Below this many points, building an orbit's manifold (12 trajectories followed to
-    # where they end) costs more than following each transient rub by itself.
-    reuse_manifold = math.prod(shape) >= MANIFOLD_MIN_POINTS
+    # An orbit's manifold (12 trajectories followed to where they end) pays only where many
+    # points share one system: the initial-condition axes. Fewer than MANIFOLD_MIN_POINTS
+    # per system, and each transient rub is followed by itself.
+    per_system = math.prod(len(a.values) for a in axes if a.path.startswith("initial."))
+    reuse_manifold = per_system >= MANIFOLD_MIN_POINTS
 
     def case_at(idx):
         raw = json.loads(json.dumps(base_raw))

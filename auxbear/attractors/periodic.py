@@ -26,9 +26,9 @@ from auxbear.study import ResolvedCase
 
 DEFAULT_MAX_DT = 2.0e-6  # [s]: RK4's converged step for this model (MODEL.md)
 # The monodromy needs less: on the Figure 4 rub orbit its multipliers agree with those at
-# 1 us to 1e-8 at steps of 8 and 16 us (the orbit's mean force only to 2e-5 and 3e-4), so
-# the differences run at up to 10 us, and at most half RK4's stability limit.
-JACOBIAN_MAX_DT = 1.0e-5  # [s]
+# 1 us to 1e-8 at steps of 8 and 20 us (the orbit's mean force only to 2e-5 and 3e-4), so
+# the differences run at up to 20 us, and at most half RK4's stability limit.
+JACOBIAN_MAX_DT = 2.0e-5  # [s]
 
 
 @dataclass(frozen=True)

@@ -117,3 +117,41 @@ def basin_figure(path, output, title: str | None = None) -> Path:
     fig.savefig(path_out, dpi=110)
     plt.close(fig)
     return path_out
+
+
+METRIC_TITLES = {
+    "rub_end_time": "end of the transient rub (last contact) [s]",
+    "escape_time_estimate": "escape-time estimate from t_end [s]",
+    "orbit_growth_rate": "rub orbit growth rate [1/s]",
+}
+
+
+def metric_figure(path, output, metric: str = "rub_end_time") -> Path:
+    """One grid metric of a two-axis map as a colour map (NaN cells left blank), with the
+    paper's points; the escape-time map is ``rub_end_time``."""
+    with open_results(path) as h5:
+        if h5.attrs["file_kind"] != "map" or metric not in h5["map"]:
+            raise StudyError(f"{path}: no map grid '{metric}' (auxbear map writes them)")
+        axes = json.loads(h5.attrs["axes"])
+        data = h5["map"][metric][()]
+        info = dict(h5.attrs)
+    if len(axes) != 2:
+        raise StudyError(f"{path}: a metric figure needs a two-axis map")
+    x, y = (np.array(a["values"]) for a in axes)
+    fig, ax = plt.subplots(figsize=(8, 4.8), layout="constrained")
+    mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(data).T, cmap="magma")
+    fig.colorbar(mesh, ax=ax, label=METRIC_TITLES.get(metric, metric))
+    ax.set_xlabel(AXIS_LABELS.get(axes[0]["path"], axes[0]["path"]))
+    ax.set_ylabel(AXIS_LABELS.get(axes[1]["path"], axes[1]["path"]))
+    if [a["path"] for a in axes] == ["initial.beta_deg", "initial.V"]:
+        for bx, vy, _ in PAPER_POINTS:
+            ax.plot(bx, vy, marker="*", ms=14, mfc="yellow", mec="k")
+    shown = np.isfinite(data).sum()
+    ax.set_title(
+        f"{info.get('study_name')}: {METRIC_TITLES.get(metric, metric)} ({shown} simulated cells)",
+        fontsize=10,
+    )
+    out = Path(output)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
