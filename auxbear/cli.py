@@ -102,9 +102,7 @@ def map_(
     rtol: Optional[float] = typer.Option(
         None, "--rtol", help="override integration.rtol (adaptive methods)"
     ),
-    t_end: Optional[float] = typer.Option(
-        None, "--t-end", help="override integration.t_end [s]"
-    ),
+    t_end: Optional[float] = typer.Option(None, "--t-end", help="override integration.t_end [s]"),
     early_exit: Optional[bool] = typer.Option(
         None, "--early-exit/--no-early-exit", help="override integration.early_exit"
     ),

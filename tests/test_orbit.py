@@ -169,3 +169,43 @@ def test_rub_orbit_converges_as_dt_to_the_fourth(fig4):
     # RK4: the change of the orbit's mean force shrinks ~16-fold per halving of dt
     r = abs(forces[0] - forces[1]) / abs(forces[1] - forces[2])
     assert 10 < r < 24
+
+
+def test_orbit_under_a_closed_loop_law():
+    """Law (i) switched on once the rub is established: the actuator lag is then a state
+    that feeds back, so nothing is trivial, and the verdict still matches integration."""
+    (case,) = cases_from(
+        """
+        cases:
+          - name: law
+            initial: {V: 0.3, beta_deg: 135}
+            control: {law: bearing, delta_damping: 15000, start: 0.05}
+            actuator: {stroke: 1.5e-4, force_limit: 1.0e4}
+        """,
+        t_end=0.2,
+        save_every=100000,
+    )
+    check = check_orbit(case, integrate(case))
+    assert check.found and check.orbit.contact_fraction == 1.0
+    fl = check.orbit.floquet
+    assert not fl.trivial.any() and L.XP in check.orbit.system.active
+    ratio = _perturbed_growth(check.orbit, 1e-6, 40)
+    assert ratio == pytest.approx(fl.leading**40, rel=1e-3)
+
+
+def test_orbit_under_open_loop_actuation():
+    # a forward synchronous bearing orbit from t = 0 too weak to end the rub (0.02 c_r)
+    (case,) = cases_from(
+        """
+        cases:
+          - name: act
+            initial: {V: 0.3, beta_deg: 135}
+            actuation: {kind: circular, amplitude: 1.0e-5, phase_deg: 0, start: 0.0}
+        """,
+        t_end=0.2,
+        save_every=100000,
+    )
+    check = check_orbit(case, integrate(case))
+    assert check.found and check.orbit.contact_fraction == 1.0
+    ratio = _perturbed_growth(check.orbit, 1e-6, 40)
+    assert ratio == pytest.approx(check.orbit.floquet.leading**40, rel=1e-3)
