@@ -183,3 +183,39 @@ def test_continue_rejects_a_bad_range():
         capture_output=True, text=True,
     )  # fmt: skip
     assert proc.returncode == 2 and "PATH=start:stop" in proc.stderr
+
+
+def test_stable_rub_above_the_neimark_sacker_point_is_the_time_domain_steady_state():
+    """The rub orbit continued in speed turns stable at a Neimark-Sacker point near
+    1383 rad/s. At 1450 rad/s: a trajectory started near the orbit (2 % of each scale off),
+    integrated by the adaptive method, settles on it (its final window has the orbit's
+    statistics) and is classed a persistent rub, an attractor."""
+    from auxbear.attractors.branch import continue_case
+    from auxbear.simulate import simulate
+    from auxbear.study import load_study, load_study_text
+
+    speed = 1450.0
+    problem, branch = continue_case(
+        load_study(FIG4_STUDY), None, "rotor.speed", 1000.0, speed, step=0.1, max_step=0.3
+    )
+    ns = [b for b in branch.bifurcations if b["kind"] == "neimark_sacker"]
+    assert len(ns) == 1 and 1350 < ns[0]["p"] < 1420
+    assert branch.stable[-1] and branch.p[-1] == speed
+    y = problem.full(branch.x[-1])
+    scales = problem.system_at(speed).scales
+    y = y + 0.02 * scales * np.cos(np.arange(len(y)))  # a fixed, mixed perturbation
+    pairs = {"rotor_position": (0, 1), "rotor_velocity": (2, 3), "bearing_position": (4, 5),
+             "bearing_velocity": (6, 7), "pid_integral": (8, 9)}  # fmt: skip
+    initial = ", ".join(f"{k}: [{float(y[i])!r}, {float(y[j])!r}]" for k, (i, j) in pairs.items())
+    text = (
+        "name: s\nintegration: {method: auto, dt: 2.0e-5, t_end: 0.5, horizon: t_end}\n"
+        f"parameters: {{rotor: {{speed: {speed}}}}}\n"
+        f"cases:\n  - name: near-orbit\n    initial: {{{initial}}}\n"
+    )
+    (case,) = load_study_text(text, "s").cases()
+    m = simulate(case).metrics
+    assert m["outcome"] == "persistent_rub" and m["orbit_stable"] is True
+    info = branch.info[-1]
+    assert m["final_mean_contact_force"] == pytest.approx(info["mean_contact_force"], rel=1e-3)
+    assert m["sync_amplitude"] == pytest.approx(info["sync_amplitude"], rel=1e-3)
+    assert m["sync_phase_lag_deg"] == pytest.approx(info["sync_phase_lag_deg"], abs=0.2)
