@@ -41,6 +41,16 @@ def _guard(fn):
         _fail(str(e), 130 if isinstance(e, Interrupted) else EXIT_BAD_INPUT)
 
 
+def _emit(result, as_json: bool, printer) -> None:
+    """Print a command's result as JSON or through its human-readable printer."""
+    if as_json:
+        import json
+
+        typer.echo(json.dumps(result, indent=1))
+    else:
+        printer(result)
+
+
 @app.command()
 def run(
     study: Path = typer.Argument(..., help="study YAML file"),
@@ -174,7 +184,6 @@ def orbit(
     multipliers and stability."""
 
     def go():
-        import json
 
         from auxbear.attractors.orbit_file import case_orbit, orbit_table, write_orbit
         from auxbear.provenance import provenance
@@ -182,24 +191,17 @@ def orbit(
 
         loaded = load_study(study)
         if every:
-            rows = orbit_table(loaded, periods)
-            if as_json:
-                typer.echo(json.dumps(rows, indent=1))
-            else:
-                from auxbear.show import print_orbit_table
+            from auxbear.show import print_orbit_table
 
-                print_orbit_table(rows)
+            _emit(orbit_table(loaded, periods), as_json, print_orbit_table)
             return
         summary, check = case_orbit(loaded, case, periods)
         if output is not None:
             root = {"study_name": loaded.study.name, "study_yaml": loaded.text, **provenance()}
             typer.echo(f"wrote {write_orbit(output, summary, check, root)}", err=True)
-        if as_json:
-            typer.echo(json.dumps(summary, indent=1))
-        else:
-            from auxbear.show import print_orbit
+        from auxbear.show import print_orbit
 
-            print_orbit(summary)
+        _emit(summary, as_json, print_orbit)
 
     _guard(go)
 
@@ -219,7 +221,6 @@ def continue_(
     folds, period doublings and Neimark-Sacker points from the Floquet multipliers."""
 
     def go():
-        import json
 
         from auxbear.attractors.branch import branch_summary, continue_case, write_branch
         from auxbear.errors import StudyError
@@ -250,12 +251,9 @@ def continue_(
                 **provenance(),
             }
             typer.echo(f"wrote {write_branch(output, problem, branch, root)}", err=True)
-        if as_json:
-            typer.echo(json.dumps(summary, indent=1))
-        else:
-            from auxbear.show import print_branch
+        from auxbear.show import print_branch
 
-            print_branch(summary)
+        _emit(summary, as_json, print_branch)
 
     _guard(go)
 

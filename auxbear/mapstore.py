@@ -85,13 +85,12 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
         for dim, scale in enumerate(scales):
             ds.dims[dim].attach_scale(scale)
 
-    grid_dataset(
-        "class",
-        cls,
-        flag_values=np.arange(len(CLASSES), dtype=np.int8),
-        flag_meanings=" ".join(CLASSES),
-        classes=json.dumps(CLASSES),
-    )
+    class_flags = {  # CF-style flags of a class-code grid
+        "flag_values": np.arange(len(CLASSES), dtype=np.int8),
+        "flag_meanings": " ".join(CLASSES),
+        "classes": json.dumps(CLASSES),
+    }
+    grid_dataset("class", cls, **class_flags)
     grid_dataset(
         "whirl",
         whirl,
@@ -100,13 +99,7 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
     )
     grid_dataset("simulated", simulated)
     if np.all(dest >= 0):  # asymptotic horizon: where each trajectory ends up
-        grid_dataset(
-            "destination",
-            dest,
-            flag_values=np.arange(len(CLASSES), dtype=np.int8),
-            flag_meanings=" ".join(CLASSES),
-            classes=json.dumps(CLASSES),
-        )
+        grid_dataset("destination", dest, **class_flags)
     from auxbear.metrics import METRIC_UNITS
 
     for m, data in grids.items():

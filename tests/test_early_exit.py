@@ -70,6 +70,7 @@ def long_maps(tmp_path_factory):
         "brute": ["--t-end", "3", "--refine", "0", "--horizon", "t_end", "--no-early-exit"],
         "early": ["--t-end", "3", "--refine", "0", "--horizon", "t_end", "--early-exit"],
         "asymptotic": ["--refine", "2", "--horizon", "asymptotic", "--early-exit"],
+        "asymptotic-1": ["--refine", "2", "--horizon", "asymptotic", "--early-exit", "-j", "1"],
     }
     out = {}
     for name, extra in runs.items():
@@ -99,3 +100,11 @@ def test_asymptotic_destinations_are_where_brute_force_ends(long_maps):
     brute_ends = brute["last_contact_time"][transient & (asym["simulated"] == 1)]
     assert np.all(np.abs(ends - brute_ends) < 0.25)
     assert np.median(np.abs(ends - brute_ends)) < 0.06
+
+
+def test_asymptotic_map_is_the_same_for_1_and_2_workers(long_maps):
+    # the manifold cache is per worker: its canonical orbit makes the numbers agree
+    a, b = long_maps["asymptotic"], long_maps["asymptotic-1"]
+    assert sorted(a) == sorted(b)
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)

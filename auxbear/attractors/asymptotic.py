@@ -182,6 +182,15 @@ def follow(case, y: np.ndarray, t0: float) -> tuple[str, float, str]:
             math.nan,
             (f"still rubbing at t = {t0 + more.t_end:g} s; raise integration.asymptotic_limit"),
         )
+    if end == "diverged":
+        return (
+            end,
+            math.nan,
+            (
+                f"left its unstable rub orbit and diverged at t = {t0 + res.metrics['status_time']:.4g} "
+                f"s: {res.metrics['status_reason']}"
+            ),
+        )
     return end, math.nan, ""
 
 
@@ -200,7 +209,7 @@ def _follow(case, check: OrbitCheck) -> dict:
         destination, after, why = follow(case, check.start, t0)
         how = "by integrating on"
         if why:
-            return {"destination": destination, "outcome_reason": why}
+            return {"destination": destination, "outcome_reason": why, "destination_found": how}
     return {
         "destination": destination,
         "rub_end_time": t0 + after if destination == "recovered" else math.nan,
