@@ -49,22 +49,50 @@ def _edges(v: np.ndarray) -> np.ndarray:
 
 
 def basin_figure(path, output, title: str | None = None) -> Path:
+    """The class map with its fractions; maps at the asymptotic horizon get a second row:
+    where each trajectory ends up (``/map/destination``)."""
     with open_results(path) as h5:
         if h5.attrs["file_kind"] != "map":
             raise StudyError(f"{path}: not a map file (auxbear map writes them)")
         axes = json.loads(h5.attrs["axes"])
         g = h5["map"]
-        cls = g["class"][()]
+        rows = [(g["class"][()], g["class_fraction"][()], g["class_fraction_stderr"][()])]
+        if "destination" in g:
+            rows.append(
+                (
+                    g["destination"][()],
+                    g["destination_fraction"][()],
+                    g["destination_fraction_stderr"][()],
+                )
+            )
         whirl = g["whirl"][()]
         sim = g["simulated"][()].astype(bool)
-        frac = g["class_fraction"][()]
-        err = g["class_fraction_stderr"][()]
         info = dict(h5.attrs)
+    fig, grid = plt.subplots(
+        len(rows),
+        2,
+        figsize=(12, 4.8 * len(rows)),
+        layout="constrained",
+        gridspec_kw={"width_ratios": [3, 1]},
+        squeeze=False,
+    )
+    counts = f"{info.get('simulated_count')} of {info.get('grid_count')} simulated, dots"
+    titles = [
+        title or f"{info.get('study_name')}: contact modes ({counts})",
+        f"{info.get('study_name')}: where each trajectory ends up (asymptotic horizon)",
+    ]
+    for (cls, frac, err), (ax, axf), name in zip(rows, grid, titles, strict=False):
+        _class_panel(ax, axf, axes, cls, whirl, sim, frac, err)
+        ax.set_title(name, fontsize=10)
+    path_out = Path(output)
+    fig.savefig(path_out, dpi=110)
+    plt.close(fig)
+    return path_out
+
+
+def _class_panel(ax, axf, axes, cls, whirl, sim, frac, err) -> None:
     cmap = ListedColormap([COLOURS[c] for c in CLASSES])
     norm = BoundaryNorm(np.arange(len(CLASSES) + 1) - 0.5, len(CLASSES))
-    fig, (ax, axf) = plt.subplots(
-        1, 2, figsize=(12, 4.8), layout="constrained", gridspec_kw={"width_ratios": [3, 1]}
-    )
     x = np.array(axes[0]["values"])
     if len(axes) == 2:
         y = np.array(axes[1]["values"])
@@ -92,19 +120,12 @@ def basin_figure(path, output, title: str | None = None) -> Path:
         ax.pcolormesh(_edges(x), [0, 1], cls[None, :], cmap=cmap, norm=norm)
         ax.set_yticks([])
     ax.set_xlabel(AXIS_LABELS.get(axes[0]["path"], axes[0]["path"]))
-    ax.set_title(
-        title
-        or f"{info.get('study_name')}: contact modes "
-        f"({info.get('simulated_count')} of {info.get('grid_count')} simulated, "
-        "dots)",
-        fontsize=10,
-    )
     handles = [Patch(color=COLOURS[c], label=c) for c in CLASSES]
     ax.legend(
         handles=handles,
         loc="upper center",
         bbox_to_anchor=(0.5, -0.13),
-        ncol=6,
+        ncol=7,
         fontsize=8,
         frameon=False,
     )
@@ -113,10 +134,6 @@ def basin_figure(path, output, title: str | None = None) -> Path:
     axf.invert_yaxis()
     axf.set_xlim(0, 1)
     axf.set_xlabel("fraction of the map (± std. error)")
-    path_out = Path(output)
-    fig.savefig(path_out, dpi=110)
-    plt.close(fig)
-    return path_out
 
 
 METRIC_TITLES = {
