@@ -4,8 +4,9 @@
 paper's 0.2 s figures show) and checks a ``persistent_rub`` against its periodic orbit, shot
 from the final state:
 
-- orbit found, stable, and the trajectory within ESCAPE_RADIUS of it: ``persistent_rub``,
-  an attractor (a trajectory that close to a stable orbit cannot leave it);
+- orbit found, stable, and the trajectory within ESCAPE_RADIUS of it (its linear
+  neighbourhood, where the deviation decays as the multipliers say): ``persistent_rub``,
+  an attractor;
 - orbit found and unstable: ``transient_rub``, with its growth rate and the escape-time
   estimate. Where the case's horizon is ``asymptotic`` (the default) the trajectory is then
   followed on from t_end (the early exit ends it once it has recovered) until it has gone
