@@ -40,6 +40,7 @@ FD_STEP = 1e-7  # finite-difference step [state scales]
 TOLERANCE = 1e-9  # converged: the Newton step is below this many state scales in every state
 MAX_ITERATIONS = 12
 MAX_NEWTON_STEP = 0.2  # [state scales]: a longer Newton step is shortened to this
+CHORD_BELOW = 1e-3  # [state scales]: below this step the monodromy is reused
 
 
 @dataclass(frozen=True)
@@ -137,10 +138,10 @@ def orbit_statistics(stats: np.ndarray, ps: PeriodicSystem) -> dict:
     }
 
 
-def _evaluate(ps: PeriodicSystem, x: np.ndarray, t0: float):
-    """``Phi(x)``, its statistics and the monodromy over the active states. The monodromy
-    differences a coarser map (``PeriodicSystem.jacobian_steps``): Newton then converges to
-    the fixed point of the fine map at a slightly lower rate, for a fifth of the cost."""
+def _monodromy(ps: PeriodicSystem, x: np.ndarray, t0: float):
+    """dPhi/dx over the active states at ``x`` (None if the map fails there). It differences
+    a coarser map (``PeriodicSystem.jacobian_steps``): Newton then converges to the fixed
+    point of the fine map at a slightly lower rate, for a fraction of the cost."""
     act = ps.active
     h = FD_STEP * ps.scales[act]
     rows = [x]
@@ -148,44 +149,57 @@ def _evaluate(ps: PeriodicSystem, x: np.ndarray, t0: float):
         xp = x.copy()
         xp[k] += h[j]
         rows.append(xp)
-    Y, stats, status = ps.flow(x, t0)
     n = ps.jacobian_steps
-    Yc, _, status_c = ps.flow(np.array(rows), t0, n_steps=n, dt=ps.period / n)
-    status = status or status_c
-    M = None
-    if status == L.STATUS_OK:
-        M = ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T  # column j: d Phi / d x_j
-    return Y[0], stats[0], M, status
+    Yc, _, status = ps.flow(np.array(rows), t0, n_steps=n, dt=ps.period / n)
+    if status != L.STATUS_OK:
+        return None
+    return ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T  # column j: d Phi / d x_j
 
 
 def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOrbit:
     """Newton shooting from ``x_start`` at period boundary ``t0``.
 
-    Each iteration evaluates the map and its monodromy (n_active + 1 copies in one kernel
-    call). The multipliers are those of the monodromy at the returned state.
+    Far from the orbit each iteration takes a fresh monodromy (n_active + 1 copies in one
+    kernel call). Once a step is below CHORD_BELOW the monodromy is kept (chord iterations:
+    one period of the map each) for as long as the steps keep shrinking. The multipliers are
+    always those of a monodromy taken at the returned state.
     """
     act = ps.active
     s = ps.scales[act]
     x = np.array(x_start, dtype=np.float64)
+    n_jac = (len(act) + 1) * ps.jacobian_steps
     steps = 0
     residual = step = math.inf
+    M, fresh, chord = None, False, False
     for it in range(MAX_ITERATIONS + 1):
-        phi, stats, M, status = _evaluate(ps, x, t0)
-        steps += ps.n_steps + (len(act) + 1) * ps.jacobian_steps
+        Y, stats, status = ps.flow(x, t0)
+        steps += ps.n_steps
         if status != L.STATUS_OK:
             break
-        F = phi[act] - x[act]
+        stats = stats[0]
+        F = Y[0, act] - x[act]
         residual = float(np.max(np.abs(F) / s))
+        fresh = not chord or M is None
+        if fresh:
+            M = _monodromy(ps, x, t0)
+            steps += n_jac
+            if M is None:
+                status = L.STATUS_NONFINITE
+                break
         # A small residual alone is not convergence: along a multiplier near 1 it is
         # (mu - 1) times the distance. The Newton step is the distance.
         dx = np.linalg.solve(M - np.eye(len(act)), -F)
-        step = float(np.max(np.abs(dx) / s))
+        previous, step = step, float(np.max(np.abs(dx) / s))
         if step < TOLERANCE or it == MAX_ITERATIONS:
             break
+        chord = step < CHORD_BELOW and (fresh or step < 0.5 * previous)
         if step > MAX_NEWTON_STEP:
             dx *= MAX_NEWTON_STEP / step
         x[act] += dx
     converged = status == L.STATUS_OK and step < TOLERANCE
+    if converged and not fresh:
+        M = _monodromy(ps, x, t0)
+        steps += n_jac
     fl = floquet(M, act, L.N_STATE, ps.scales, ps.period) if M is not None else None
     return PeriodicOrbit(ps, t0, x, converged, residual, step, it, M, fl, stats, steps, status)
 
