@@ -502,6 +502,24 @@ def attractors() -> None:
             )
         _row("Figure 4 orbit", name, wall, walls[0], "", None, note)
 
+    from auxbear.attractors.branch import continue_case
+    from auxbear.study import load_study_text
+
+    loaded = load_study_text(STUDY.format(method="auto", dt=2e-5, t_end=0.2, save_every=10000,
+                                          rtol=1e-6, window=0.05, beta=135.0), "bench")  # fmt: skip
+    t0 = time.perf_counter()
+    _, branch = continue_case(loaded, None, "magnetic_bearing.w_I", 10.0, 0.5)
+    wall = time.perf_counter() - t0
+    _row(
+        "Figure 4 orbit",
+        "continuation over w_I from 10 to 0.5 rad/s",
+        wall,
+        None,
+        "",
+        None,
+        f"{len(branch.p)} points, {len(branch.p) / wall:.1f} points/s (start-up trajectory included)",
+    )
+
     axes = [
         Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
         Axis("initial.V", tuple(np.linspace(0.05, 0.5, 10))),
