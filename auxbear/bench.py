@@ -36,12 +36,12 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
 from auxbear.metrics import wrap_deg
 from auxbear.reference_rhs import make_python_rhs
-from auxbear.simulate import simulate, state_scales
+from auxbear.simulate import integrate, simulate, state_scales
 from auxbear.study import load_study_text
 
 STUDY = """
 name: bench
-integration: {{method: {method}, dt: {dt}, t_end: {t_end}, save_every: {save_every}, rtol: {rtol}}}
+integration: {{method: {method}, dt: {dt}, t_end: {t_end}, save_every: {save_every}, rtol: {rtol}, horizon: t_end}}
 metrics: {{final_window: {window}}}
 cases:
   - name: c
@@ -149,15 +149,15 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
     ``_round_robin``; ``describe(result)`` gives the accuracy, metrics and note columns."""
     from scipy.integrate import solve_ivp
 
-    ref = simulate(_case(beta, dt=0.5e-6, t_end=t_end, save_every=4 * round(T_CHECK / 2e-6 / 100)))
+    ref = integrate(_case(beta, dt=0.5e-6, t_end=t_end, save_every=4 * round(T_CHECK / 2e-6 / 100)))
     ref_check = _at(ref, T_CHECK)[POS]
     rk4_case = _case(beta, t_end=t_end)
-    rk4 = simulate(rk4_case)
+    rk4 = integrate(rk4_case)
     err_rk4 = float(np.max(np.abs(_at(rk4, T_CHECK)[POS] - ref_check)))
     rows = [
         (
             "RK4, dt 2 us (Numba)",
-            lambda: simulate(rk4_case),
+            lambda: integrate(rk4_case),
             lambda r: (f"{err_rk4:.1e} m", r.metrics, f"{r.metrics['integration_steps']} steps"),
         )
     ]
@@ -165,7 +165,7 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
     for method, title, early_rows in OUR_METHODS:
 
         def err_of(rtol, method=method):
-            res = simulate(_case(beta, method, 2e-6, T_CHECK * 1.5, rtol))
+            res = integrate(_case(beta, method, 2e-6, T_CHECK * 1.5, rtol))
             return float(np.max(np.abs(_at(res, T_CHECK)[POS] - ref_check)))
 
         matched, _ = _ladder(err_of, err_rk4)
@@ -178,7 +178,7 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
             case = dataclasses.replace(
                 _case(beta, method, 2e-5, t_end, rtol, save_every=1), early_exit=early
             )
-            simulate(case)  # compile outside the timing
+            integrate(case)  # compile outside the timing
             accuracy = "(statistics)" if early else f"{err_of(rtol):.1e} m"
 
             def describe(r, accuracy=accuracy, early=early):
@@ -189,7 +189,7 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
                     note + (f", stopped at {r.t[-1]:.3f} s" if early else ""),
                 )
 
-            rows.append((f"{title}, rtol {rtol:g} ({why})", lambda c=case: simulate(c), describe))
+            rows.append((f"{title}, rtol {rtol:g} ({why})", lambda c=case: integrate(c), describe))
 
     P = pack_parameters(rk4_case.system)
     atol = state_scales(rk4_case.system)
@@ -479,7 +479,6 @@ def attractors() -> None:
     from auxbear.attractors.asymptotic import check_orbit
     from auxbear.maps import Axis
     from auxbear.pipeline import run_map
-    from auxbear.simulate import integrate
 
     rub = _case(135.0, method="auto", dt=2e-5)
     rk4 = _case(135.0)

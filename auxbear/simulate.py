@@ -107,7 +107,9 @@ def integrate(case: ResolvedCase) -> CaseResult:
         ctrl[L.C_SUP_PHASE], extra = supervisor_reference(case)
     P = pack_parameters(case.system)
     P[L.P_EARLY_AFTER] = early_exit_after(case)
-    P[L.P_EARLY_RUB] = 1.0 if case.early_exit_rub else 0.0
+    # A rub candidate that the orbit check rejects costs a rerun: take candidates only in
+    # the first half of the run, so a rejection costs at most half a run again.
+    P[L.P_EARLY_RUB] = 0.5 * case.t_end if case.early_exit_rub else -math.inf
     common = (
         case.y0,
         P,

@@ -174,10 +174,11 @@ def steady(P, rev, state):
     Recovery is final when contact-free for FREE_REVS revolutions with the orbit bound
     |X| + (peak transient |z_r - X exp(i(Omega t + phi))|) + (peak |z_b|) inside
     CLEARANCE_MARGIN c_r and the transient not growing over three revolutions: a decaying
-    linear transient can then not reach the clearance. A rub stops the run when each of
-    RUB_REVS revolutions is in contact and their mean forces agree within RUB_SPREAD (unless
-    P_EARLY_RUB is 0): a candidate only, which ``attractors.asymptotic`` accepts only if the
-    rub's periodic orbit is stable, and otherwise runs again without it.
+    linear transient can then not reach the clearance. A rub is a candidate when each of
+    RUB_REVS revolutions is in contact and their mean forces agree within RUB_SPREAD. The
+    integrators take candidates only until P_EARLY_RUB, and ``attractors.asymptotic``
+    accepts a stop there only if the rub's periodic orbit is stable (otherwise the case
+    runs again without candidates).
     """
     frac = rev_fraction(rev)
     transient, bearing = rev[R_TRANSIENT], rev[R_BEARING]
@@ -193,7 +194,7 @@ def steady(P, rev, state):
         xss = math.hypot(P[L.P_XSS_RE], P[L.P_XSS_IM])
         if xss + transient + bearing < CLEARANCE_MARGIN * P[L.P_C_R] and transient <= state[t3]:
             return L.EARLY_RECOVERED
-    if rub >= RUB_REVS and P[L.P_EARLY_RUB] != 0.0:
+    if rub >= RUB_REVS:
         lo = hi = state[5]
         for k in range(RUB_REVS):
             lo = min(lo, state[5 + k])

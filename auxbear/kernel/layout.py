@@ -47,7 +47,7 @@ XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY, XP, YP = range(N_STATE)
     P_XSS_RE,  # steady contact-free orbit X exp(i phi) of the linearised rotor [m] ...
     P_XSS_IM,  # ... (auxbear.linear), for the early-exit transient bound
     P_EARLY_AFTER,  # early exit may decide from this time on [s]; inf: never
-    P_EARLY_RUB,  # 1: the early exit may also stop at a steady-looking rub; 0: recoveries only
+    P_EARLY_RUB,  # a steady-looking rub may stop the run until this time [s]; -inf: never
 ) = range(22)
 N_PARAMS = 22
 

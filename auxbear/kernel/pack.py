@@ -34,7 +34,7 @@ def pack_parameters(system: System) -> np.ndarray:
     x = unbalance_response(system) * complex(math.cos(P[L.P_PHI]), math.sin(P[L.P_PHI]))
     P[L.P_XSS_RE], P[L.P_XSS_IM] = x.real, x.imag
     P[L.P_EARLY_AFTER] = math.inf
-    P[L.P_EARLY_RUB] = 1.0
+    P[L.P_EARLY_RUB] = math.inf
     return P
 
 

@@ -93,6 +93,8 @@ def integrate_rk4(
                 persist, free = supervise(ctrl, acc, t, rev_fraction(revs), persist, free)
             if early and n_stop == n_steps and t >= P[L.P_EARLY_AFTER]:
                 code = steady(P, revs, memory)
+                if code == L.EARLY_RUB and t > P[L.P_EARLY_RUB]:
+                    code = L.EARLY_NONE
                 span = n_steps - round(window_start / dt)
                 if code != L.EARLY_NONE and i + span < n_steps:
                     # the class is settled: one final window from now, then stop

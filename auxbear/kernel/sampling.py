@@ -77,6 +77,8 @@ def _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, win
         span = n_samples - round(window_start / sample_dt)
         if smp[S_STOP] == n_samples and ts >= P[L.P_EARLY_AFTER]:
             code = steady(P, revs, memory)
+            if code == L.EARLY_RUB and ts > P[L.P_EARLY_RUB]:
+                code = L.EARLY_NONE
             if code != L.EARLY_NONE and k + span < n_samples:
                 smp[S_STOP] = k + span
                 smp[S_T_END] = (k + span) * sample_dt
