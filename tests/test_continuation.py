@@ -219,3 +219,37 @@ def test_stable_rub_above_the_neimark_sacker_point_is_the_time_domain_steady_sta
     assert m["final_mean_contact_force"] == pytest.approx(info["mean_contact_force"], rel=1e-3)
     assert m["sync_amplitude"] == pytest.approx(info["sync_amplitude"], rel=1e-3)
     assert m["sync_phase_lag_deg"] == pytest.approx(info["sync_phase_lag_deg"], abs=0.2)
+
+
+def test_the_rub_orbit_is_stable_only_without_integral_action():
+    """max |mu| - 1 of the Figure 4 rub orbit falls in proportion to w_I (growth rate
+    about w_I / 5), and at w_I = 0, where the integral states no longer feed back (trivial
+    multipliers), the same orbit is stable."""
+    from auxbear.attractors.branch import continue_case
+    from auxbear.attractors.periodic import periodic_system
+    from auxbear.attractors.shooting import find_orbit
+    from auxbear.study import load_study, load_study_text
+
+    problem, branch = continue_case(
+        load_study(FIG4_STUDY), None, "magnetic_bearing.w_I", 10.0, 0.5, step=0.1, max_step=0.3
+    )
+    assert not branch.stable.any()
+    p = np.array(branch.p)
+    excess = np.array([np.max(np.abs(m)) for m in branch.multipliers]) - 1.0
+    np.testing.assert_allclose(excess / p, excess[0] / p[0], rtol=0.1)  # proportional to w_I
+    text = (
+        open(FIG4_STUDY)
+        .read()
+        .replace(
+            "system: paper-table1",
+            "system: paper-table1\nparameters: {magnetic_bearing: {w_I: 0.0}}",
+        )
+    )
+    (case,) = load_study_text(text, "s").cases()
+    from auxbear.attractors.asymptotic import shifted
+
+    ps = periodic_system(shifted(case, problem.t0), t_from=0.0)
+    orbit = find_orbit(ps, problem.full(branch.x[-1]), 0.0)
+    assert orbit.converged and orbit.contact_fraction == 1.0
+    assert orbit.floquet.trivial.sum() == 4  # the PID integral and the actuator lag
+    assert orbit.floquet.stable and orbit.floquet.max_multiplier < 0.7
