@@ -202,10 +202,3 @@ def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOr
         steps += n_jac
     fl = floquet(M, act, L.N_STATE, ps.scales, ps.period) if M is not None else None
     return PeriodicOrbit(ps, t0, x, converged, residual, step, it, M, fl, stats, steps, status)
-
-
-def orbit_from_trajectory(ps: PeriodicSystem, t: float, y: np.ndarray) -> PeriodicOrbit:
-    """The orbit a trajectory settles on, shot from its state ``y`` at time ``t`` carried
-    on to the next period boundary."""
-    t0 = ps.next_boundary(t)
-    return find_orbit(ps, ps.advance_to(y, t, t0), t0)
