@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import textwrap
 from pathlib import Path
 
 import matplotlib
@@ -59,5 +60,6 @@ def bifurcation_figure(branch_file, output) -> Path:
     axes[0].plot([], [], "--", color="C3", label="unstable")
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel(AXIS_LABELS.get(param, param))
-    fig.suptitle(f"periodic orbit branch over {param} (stopped: {stop})", fontsize=10)
+    title = textwrap.fill(f"periodic orbit branch over {param} (stopped: {stop})", 90)
+    fig.suptitle(title, fontsize=10)
     return _save(fig, output)
