@@ -253,3 +253,43 @@ def test_the_rub_orbit_is_stable_only_without_integral_action():
     assert orbit.converged and orbit.contact_fraction == 1.0
     assert orbit.floquet.trivial.sum() == 4  # the PID integral and the actuator lag
     assert orbit.floquet.stable and orbit.floquet.max_multiplier < 0.7
+
+
+# --- bifurcations with closed forms: maps whose fixed points are known ------------------------
+class Logistic(MapProblem):
+    """x -> r x (1 - x): fixed point 1 - 1/r, multiplier 2 - r; it crosses -1 at r = 3."""
+
+    scales = np.array([1.0])
+    p_scale = 1.0
+
+    def evaluate(self, x, p, jacobian=True):
+        return MapPoint(p * x * (1 - x), np.array([[p * (1 - 2 * x[0])]]), x * (1 - x), {})
+
+
+class DelayedLogistic(MapProblem):
+    """(x, y) -> (r x (1 - y), x): fixed point x = y = 1 - 1/r, multipliers with
+    |mu|^2 = r - 1; the complex pair crosses the unit circle at r = 2."""
+
+    scales = np.array([1.0, 1.0])
+    p_scale = 1.0
+
+    def evaluate(self, z, p, jacobian=True):
+        x, y = z
+        jac = np.array([[p * (1 - y), -p * x], [1.0, 0.0]])
+        return MapPoint(np.array([p * x * (1 - y), x]), jac, np.array([x * (1 - y), 0.0]), {})
+
+
+def test_period_doubling_where_the_multiplier_crosses_minus_one():
+    branch = continue_branch(Logistic(), np.array([1 - 1 / 2.5]), 2.5, 3.5, step=0.05)
+    found = [b for b in branch.bifurcations if b["kind"] == "period_doubling"]
+    assert len(found) == 1 and found[0]["p"] == pytest.approx(3.0, abs=1e-6)
+    assert [b["kind"] for b in branch.bifurcations] == ["period_doubling"]
+    np.testing.assert_allclose(np.array(branch.x)[:, 0], 1 - 1 / np.array(branch.p), atol=1e-9)
+
+
+def test_neimark_sacker_where_the_complex_pair_crosses_the_circle():
+    x0 = np.full(2, 1 - 1 / 1.5)
+    branch = continue_branch(DelayedLogistic(), x0, 1.5, 2.5, step=0.05)
+    found = [b for b in branch.bifurcations if b["kind"] == "neimark_sacker"]
+    assert len(found) == 1 and found[0]["p"] == pytest.approx(2.0, abs=1e-6)
+    assert [b["kind"] for b in branch.bifurcations] == ["neimark_sacker"]

@@ -14,8 +14,10 @@ of the monodromy dPhi/dx) and the tangent:
 - ``period_doubling``: a real multiplier crosses -1;
 - ``neimark_sacker``: a complex pair crosses the unit circle.
 
-Each is located by linear interpolation of its test function between the two points that
-bracket it (the tangent's dp, mu + 1, |mu| - 1), and reported with the point index.
+Each is reported with the index of the point after it. Period doublings and Neimark-Sacker
+points are located by regula falsi on their test functions (mu + 1, |mu| - 1), the orbit
+solved at each trial parameter; folds by linear interpolation of the tangent's dp (at
+fixed p the orbit's Jacobian is singular at a fold).
 A problem may also end a branch (``MapProblem.stop_reason``), e.g. where an orbit grazes.
 """
 
@@ -27,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 NEWTON_TOLERANCE = 1e-9  # [scales]: the corrector's step
+LOCATE_TOLERANCE = 1e-10  # [p scales]: period-doubling and Neimark-Sacker locations
 MAX_CORRECTOR_ITERATIONS = 8
 GROW, SHRINK = 1.5, 0.5  # step length after an easy (<= 3 iterations) or failed correction
 
@@ -121,8 +124,24 @@ def _multipliers(pt: MapPoint) -> np.ndarray:
     return m[np.argsort(-np.abs(m), kind="stable")]
 
 
+def _pd_test(m: np.ndarray) -> float:
+    """Period doubling: the smallest real multiplier plus 1 (inf without real ones)."""
+    real = m[np.abs(m.imag) < 1e-9].real
+    return float((real + 1.0).min(initial=np.inf))
+
+
+def _ns_test(m: np.ndarray) -> float:
+    """Neimark-Sacker: the largest modulus of a complex pair minus 1 (inf without one)."""
+    pair = m[m.imag > 1e-9]
+    return float(np.abs(pair).max() - 1.0) if len(pair) else np.inf
+
+
+TESTS = {"period_doubling": _pd_test, "neimark_sacker": _ns_test}
+
+
 def _crossings(i, p0, p1, m0, m1, t0, t1) -> list[dict]:
-    """Bifurcations between points i-1 and i (parameters p0, p1)."""
+    """Bifurcations between points i-1 and i (parameters p0, p1), located by linear
+    interpolation of their test functions."""
     found = []
 
     def at(f0, f1):
@@ -130,18 +149,45 @@ def _crossings(i, p0, p1, m0, m1, t0, t1) -> list[dict]:
 
     if t0[-1] * t1[-1] < 0:
         found.append({"kind": "fold", "p": at(t0[-1], t1[-1]), "index": i})
-    real0 = m0[np.abs(m0.imag) < 1e-9].real
-    real1 = m1[np.abs(m1.imag) < 1e-9].real
-    f0, f1 = (real0 + 1.0).min(initial=np.inf), (real1 + 1.0).min(initial=np.inf)
-    if np.isfinite(f0) and np.isfinite(f1) and f0 * f1 < 0:
-        found.append({"kind": "period_doubling", "p": at(f0, f1), "index": i})
-    c0 = m0[m0.imag > 1e-9]
-    c1 = m1[m1.imag > 1e-9]
-    g0 = np.abs(c0).max(initial=0.0) - 1.0 if len(c0) else None
-    g1 = np.abs(c1).max(initial=0.0) - 1.0 if len(c1) else None
-    if g0 is not None and g1 is not None and g0 * g1 < 0:
-        found.append({"kind": "neimark_sacker", "p": at(g0, g1), "index": i})
+    for kind, test in TESTS.items():
+        f0, f1 = test(m0), test(m1)
+        if np.isfinite(f0) and np.isfinite(f1) and f0 * f1 < 0:
+            found.append({"kind": kind, "p": at(f0, f1), "index": i})
     return found
+
+
+def _locate(problem, kind, pa, pb, xa, xb, s, ps):
+    """A period doubling or Neimark-Sacker point between two branch points, by regula falsi
+    (Illinois) on its test function, the orbit solved at each trial parameter. Folds stay
+    interpolated: at fixed p the orbit's Jacobian is singular there. None if it fails."""
+    test = TESTS[kind]
+    n = len(s)
+
+    def solve(p, x_guess):
+        u, pt, _ = _correct_at_p(problem, np.concatenate([x_guess / s, [p / ps]]), s, ps, p)
+        return (None, None) if u is None else (u[:n] * s, test(_multipliers(pt)))
+
+    xa, ga = solve(pa, xa)
+    xb, gb = solve(pb, xb)
+    if xa is None or xb is None or not np.isfinite(ga * gb) or ga * gb >= 0:
+        return None
+    side = 0
+    for _ in range(40):
+        p = (pa * gb - pb * ga) / (gb - ga)
+        w = (p - pa) / (pb - pa)
+        x, g = solve(p, (1 - w) * xa + w * xb)
+        if x is None or not np.isfinite(g):
+            return None
+        if abs(p - pa) < LOCATE_TOLERANCE * ps or abs(p - pb) < LOCATE_TOLERANCE * ps:
+            return p
+        if g * gb < 0:
+            pa, xa, ga = pb, xb, gb
+            side = 0
+        else:
+            ga = ga / 2 if side == 1 else ga  # Illinois: halve the stale end's value
+            side = 1
+        pb, xb, gb = p, x, g
+    return p
 
 
 def continue_branch(
@@ -186,7 +232,7 @@ def continue_branch(
             u_new, pt_new, its = _correct_at_p(problem, u_pred, s, ps, p_stop)
             if u_new is not None:
                 add(u_new, pt_new, _tangent(pt_new, s, ps, tangent))
-                _check(branch, branches_t)
+                _check(problem, branch, branches_t)
                 branch.stop = f"reached {p_stop:g}"
                 return branch
         else:
@@ -200,7 +246,7 @@ def continue_branch(
             continue
         t_new = _tangent(pt_new, s, ps, tangent)
         add(u_new, pt_new, t_new)
-        _check(branch, branches_t)
+        _check(problem, branch, branches_t)
         reason = problem.stop_reason(branch.info[-2], branch.info[-1])
         if reason:
             branch.stop = reason
@@ -226,11 +272,11 @@ def _correct_at_p(problem, u_pred, s, ps, p):
     return None, None, MAX_CORRECTOR_ITERATIONS
 
 
-def _check(branch: Branch, tangents: list) -> None:
+def _check(problem, branch: Branch, tangents: list) -> None:
     i = len(branch.p) - 1
     if i < 1:
         return
-    branch.bifurcations += _crossings(
+    found = _crossings(
         i,
         branch.p[i - 1],
         branch.p[i],
@@ -239,3 +285,15 @@ def _check(branch: Branch, tangents: list) -> None:
         tangents[i - 1],
         tangents[i],
     )
+    s, ps = problem.scales, problem.p_scale
+    for b in found:
+        if b["kind"] in TESTS:
+            p = _locate(problem, b["kind"], branch.p[i - 1], branch.p[i], branch.x[i - 1],
+                        branch.x[i], s, ps)  # fmt: skip
+            if p is not None:
+                b["p"], b["located"] = float(p), "regula falsi"
+            else:
+                b["located"] = "interpolation"
+        else:
+            b["located"] = "interpolation"
+    branch.bifurcations += found
