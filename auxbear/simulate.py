@@ -22,6 +22,8 @@ class CaseResult:
     state: np.ndarray  # (N, N_STATE) [layout.XR ...]
     contact_force: np.ndarray  # (N,) [N]
     metrics: dict
+    final_t: float = -1.0  # where the run ended [s] (-1 if it failed) ...
+    final_state: np.ndarray | None = None  # ... and its state, saved or not
 
     @property
     def rotor(self) -> np.ndarray:
@@ -135,4 +137,8 @@ def integrate(case: ResolvedCase) -> CaseResult:
     else:
         status, n_saved = integrate_rk4(*common, out_t, out_y, out_fc, acc)
     metrics = {**metrics_from_accumulators(acc, status, case), **extra}
-    return CaseResult(case.name, out_t[:n_saved], out_y[:n_saved], out_fc[:n_saved], metrics)
+    final = acc[L.A_FINAL_STATE : L.A_FINAL_STATE + L.N_STATE].copy()
+    return CaseResult(
+        case.name, out_t[:n_saved], out_y[:n_saved], out_fc[:n_saved], metrics,
+        float(acc[L.A_FINAL_T]), final,
+    )  # fmt: skip

@@ -103,9 +103,12 @@ class OrbitCheck:
 
 
 def check_orbit(case, result, periods: int = 1) -> OrbitCheck:
-    """Shoot for the orbit (of ``periods`` forcing periods) from the trajectory's last
-    saved state."""
-    t, y = float(result.t[-1]), result.state[-1]
+    """Shoot for the orbit (of ``periods`` forcing periods) from where the trajectory
+    ended (its last saved row if the kernel did not report the end)."""
+    if result.final_t >= 0:
+        t, y = result.final_t, result.final_state
+    else:
+        t, y = float(result.t[-1]), result.state[-1]
     try:
         ps = periodic_system(case, periods=periods, t_from=t)
     except StudyError as e:

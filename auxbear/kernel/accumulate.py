@@ -88,6 +88,7 @@ def init_accumulators(acc):
     acc[L.A_SUP_DETECT] = -1.0
     acc[L.A_SUP_STOP] = -1.0
     acc[L.A_EARLY_EXIT] = -1.0
+    acc[L.A_FINAL_T] = -1.0
 
 
 @njit(cache=True)

@@ -395,4 +395,7 @@ def integrate_adaptive(
         wait = q + 1
         growth = GROWTH
     track(acc, t, y, fc, in_contact, diag, 0.0)
+    acc[L.A_FINAL_T] = t
+    for k in range(n):
+        acc[L.A_FINAL_STATE + k] = y[k]
     return L.STATUS_OK, int(smp[S_SAVED])

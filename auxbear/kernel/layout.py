@@ -143,6 +143,8 @@ A_WIN_FORCE_4X = 28  # f_c exp(-4 i Omega t) [N]
     A_EARLY_EXIT,  # time the steady-state detector ended the run early [s], -1 if not
     A_EARLY_REASON,  # EARLY_* code
 ) = range(30, 42)
-N_ACCUM = 42
+A_FINAL_T = 42  # where the run ended [s] (t_end, or the early exit's stop) ...
+A_FINAL_STATE = 43  # ... and the state there (N_STATE slots): the orbit check starts from it
+N_ACCUM = A_FINAL_STATE + N_STATE
 EARLY_NONE, EARLY_RECOVERED, EARLY_RUB = range(3)
 EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub")

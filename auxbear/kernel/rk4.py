@@ -114,6 +114,9 @@ def integrate_rk4(
             out_fc[n_saved] = fc
             n_saved += 1
         if i == n_stop:
+            acc[L.A_FINAL_T] = t
+            for k in range(n):
+                acc[L.A_FINAL_STATE + k] = y[k]
             break
         for k in range(n):
             tmp[k] = y[k] + 0.5 * dt * k1[k]
