@@ -31,12 +31,20 @@ def git_commit() -> str:
         return "unknown"
 
 
+# Version of the HDF5 layouts (run, map, orbit, branch files), written into every file.
+# Files without the attribute were written before it existed (version 1). Version 2 adds
+# the classes at a horizon (transient_rub, outcome_at_t_end, destination and the orbit
+# metrics), map destination grids, and integration attributes that record the method as run.
+FORMAT_VERSION = 2
+
+
 def provenance() -> dict:
     import h5py
     import numba
     import numpy
 
     return {
+        "format_version": FORMAT_VERSION,
         "auxbear_version": auxbear.__version__,
         "git_commit": git_commit(),
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
