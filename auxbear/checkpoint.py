@@ -108,7 +108,10 @@ class ResultSink:
                 owner = json.loads(manifest.read_text())["identity"]
             except (OSError, ValueError, KeyError):
                 owner = None
-            if owner != self.identity:
+            # A run killed between creating the folder and writing its manifest left no
+            # batch either (batches come after the manifest): nothing to protect.
+            unclaimed = not manifest.exists() and not self.batch_files()
+            if owner != self.identity and not unclaimed:
                 raise StudyError(
                     f"{self.out}: the interrupted run in {self.parts.name} belongs to a different "
                     "study definition; it cannot be resumed (use --force to start over)"

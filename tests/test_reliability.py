@@ -167,6 +167,19 @@ def test_resume_refuses_a_different_study_and_reports_a_complete_one(reference, 
     assert out.read_bytes() == ref.read_bytes()
 
 
+def test_a_run_killed_before_its_manifest_resumes(reference, tmp_path):
+    # kill -9 between creating <out>.parts and writing its manifest leaves an empty folder
+    study, ref = reference
+    out = tmp_path / "out.h5"
+    (tmp_path / "out.h5.parts").mkdir()
+    proc = subprocess.run(
+        cmd("run", study, "-o", out, "-q", "--resume"), capture_output=True, text=True
+    )
+    assert proc.returncode == 0, proc.stderr
+    with h5py.File(out) as a, h5py.File(ref) as b:
+        assert sorted(a["cases"]) == sorted(b["cases"])
+
+
 def test_show_reports_provenance(reference):
     _, ref = reference
     out = subprocess.run(cmd("show", ref), capture_output=True, text=True).stdout
