@@ -297,12 +297,13 @@ def mount_changes(system: System, events: list[Event]) -> list[tuple[float, floa
 
 
 @functools.lru_cache(maxsize=256)
-def _step_limit(system: System, mounts: tuple):
+def cached_step_limit(system: System, mounts: tuple):
+    """``stability.rk4_step_limit`` for ``mounts`` ((c_b, k_b), ...), once per system."""
     return rk4_step_limit(system, list(mounts))
 
 
 def check_step(integ: Integration, system: System, mounts: list, source: str) -> int:
-    lim = _step_limit(system, tuple(mounts))
+    lim = cached_step_limit(system, tuple(mounts))
     if integ.method == "rk4" and integ.dt > lim.dt_max:
         raise StudyError(
             f"{source}: integration.dt = {integ.dt:g} s is above the RK4 stability limit "

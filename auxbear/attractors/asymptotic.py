@@ -179,8 +179,8 @@ def follow(case, y: np.ndarray, t0: float) -> tuple[str, float, str]:
     if end == "recovered":
         return "recovered", res.metrics["last_contact_time"], ""
     if end == RUB:
-        if check_orbit(more, res).attractor:
-            return RUB, math.nan, ""
+        if res.metrics["outcome"] == RUB and res.metrics["orbit_stable"] is True:
+            return RUB, math.nan, ""  # settle() found it an attractor
         return (
             "unresolved",
             math.nan,

@@ -77,7 +77,7 @@ class RotorBranch(MapProblem):
         return y
 
     def evaluate(self, x, p, jacobian=True):
-        from auxbear.attractors.shooting import FD_STEP
+        from auxbear.attractors.shooting import monodromy, orbit_statistics
 
         self._failure = ""
         try:
@@ -92,23 +92,16 @@ class RotorBranch(MapProblem):
             return None
         y = self.full(x)
         Y, stats, status = ps.flow(y, 0.0)
-        if status != L.STATUS_OK:
+        jac_x, base = monodromy(ps, y, 0.0) if status == L.STATUS_OK else (None, None)
+        Yp, _, sp = ps_h.flow(y, 0.0, coarse=True)
+        if jac_x is None or sp != L.STATUS_OK:
             return None
-        h = FD_STEP * ps.scales[self.active]
-        rows = [y] + [y + np.eye(L.N_STATE)[k] * h[j] for j, k in enumerate(self.active)]
-        n = ps.jacobian_steps
-        Yc, _, sc = ps.flow(np.array(rows), 0.0, n_steps=n, dt=ps.period / n)
-        nh = ps_h.jacobian_steps
-        Yp, _, sp = ps_h.flow(y, 0.0, n_steps=nh, dt=ps_h.period / nh)
-        if sc != L.STATUS_OK or sp != L.STATUS_OK:
-            return None
+        # dPhi/dp differences the coarse maps at p and p + hp, at one number of steps
+        if ps_h.jacobian_steps != ps.jacobian_steps:
+            nh = ps_h.jacobian_steps
+            base = ps.flow(y, 0.0, n_steps=nh, dt=ps.period / nh)[0][0]
         act = self.active
-        jac_x = ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T
-        # the parameter derivative differences the coarse maps at p and p + hp
-        Yc0 = Yc[0] if nh == n else ps.flow(y, 0.0, n_steps=nh, dt=ps.period / nh)[0][0]
-        jac_p = (Yp[0, act] - Yc0[act]) / hp
-        from auxbear.attractors.shooting import orbit_statistics
-
+        jac_p = (Yp[0, act] - base[act]) / hp
         return MapPoint(Y[0, act], jac_x, jac_p, orbit_statistics(stats[0], ps))
 
     def failure(self) -> str:

@@ -36,7 +36,7 @@ from auxbear.attractors.floquet import ESCAPE_RADIUS
 EPSILON = 0.01  # [state scales]: where the samples start, well inside the linear region
 N_PHASES = 12  # samples around a complex pair's phase circle
 ROUNDING = 1e-6  # [state scales]: the canonical orbit's start grid
-_CACHE: dict = {}  # system key -> list of Manifold
+_CACHE: dict = {}  # system key -> [(orbit state, Manifold or None), ...]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -93,14 +93,15 @@ def _build(case, orbit) -> Manifold | None:
 
 
 def manifold_for(case, orbit) -> Manifold | None:
-    """The cached manifold of the orbit ``orbit`` of ``case``, built on first use."""
-    entries = _CACHE.setdefault(_key(case), [])
-    for m in entries:
-        if np.max(np.abs((orbit.state - m.state) / m.scales)) < 1e-6:
+    """The cached manifold of the orbit ``orbit`` of ``case``, built on first use; None
+    (cached too, so not tried again) where it does not apply."""
+    entries = _CACHE.setdefault(_key(case), [])  # (orbit state, Manifold or None)
+    scales = orbit.system.scales
+    for state, m in entries:
+        if np.max(np.abs((orbit.state - state) / scales)) < 1e-6:
             return m
     m = _build(case, orbit)
-    if m is not None:
-        entries.append(m)
+    entries.append((orbit.state.copy(), m))
     return m
 
 

@@ -55,9 +55,8 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
     summary = check.orbit.summary()
     summary["outcome_at_t_end"] = result.metrics["outcome"]
     summary["trajectory_distance"] = check.distance
-    fl = check.orbit.floquet
-    if fl is not None and check.orbit.converged and not fl.stable:
-        summary["escape_time_estimate"] = fl.escape_time(check.orbit.scaled_deviation(check.start))
+    if check.found and not check.orbit.floquet.stable:
+        summary["escape_time_estimate"] = check.metrics()["escape_time_estimate"]
     return summary, check
 
 

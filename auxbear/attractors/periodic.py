@@ -21,8 +21,7 @@ from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
 from auxbear.simulate import breakpoints, state_scales
-from auxbear.stability import rk4_step_limit
-from auxbear.study import ResolvedCase
+from auxbear.study import ResolvedCase, cached_step_limit
 
 DEFAULT_MAX_DT = 2.0e-6  # [s]: RK4's converged step for this model (MODEL.md)
 # The monodromy needs less: on the Figure 4 rub orbit its multipliers agree with those at
@@ -52,11 +51,21 @@ class PeriodicSystem:
     def dt(self) -> float:
         return self.period / self.n_steps
 
-    def flow(self, Y: np.ndarray, t0: float, n_steps: int | None = None, dt: float | None = None):
-        """Advance every row of ``Y`` (m, N_STATE), a copy, from ``t0`` over one map (or
-        ``n_steps`` steps of ``dt``). Returns ``(Y_end, stats (m, N_FLOW_STATS), status)``."""
+    def flow(
+        self,
+        Y: np.ndarray,
+        t0: float,
+        n_steps: int | None = None,
+        dt: float | None = None,
+        coarse: bool = False,
+    ):
+        """Advance every row of ``Y`` (m, N_STATE), a copy, from ``t0`` over one map (the
+        coarse map of ``jacobian_steps`` with ``coarse``, or ``n_steps`` steps of ``dt``).
+        Returns ``(Y_end, stats (m, N_FLOW_STATS), status)``."""
         from auxbear.kernel.flow import N_FLOW_STATS, propagate_columns
 
+        if coarse:
+            n_steps, dt = self.jacobian_steps, self.period / self.jacobian_steps
         Y = np.array(Y, dtype=np.float64, ndmin=2)
         stats = np.zeros((Y.shape[0], N_FLOW_STATS))
         c = self.case
@@ -123,7 +132,8 @@ def periodic_system(
         )
     base = 2 * math.pi / omega
     n_steps = math.ceil(periods * base / max_dt - 1e-9)
-    jac_dt = min(JACOBIAN_MAX_DT, 0.5 * _step_limit(case).dt_max)
+    mounts = tuple((row[1], row[2]) for row in case.mount)
+    jac_dt = min(JACOBIAN_MAX_DT, 0.5 * cached_step_limit(case.system, mounts).dt_max)
     active = [L.XR, L.YR, L.VXR, L.VYR, L.XB, L.YB, L.VXB, L.VYB]
     if case.system.gains().K_i != 0.0:  # with w_I = 0 the PID integral feeds nothing back
         active += [L.IX, L.IY]
@@ -139,10 +149,6 @@ def periodic_system(
         active=np.array(sorted(active)),
         scales=orbit_scales(case.system),
     )
-
-
-def _step_limit(case: ResolvedCase):
-    return rk4_step_limit(case.system, [(row[1], row[2]) for row in case.mount])
 
 
 def orbit_scales(system) -> np.ndarray:

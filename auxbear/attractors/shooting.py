@@ -138,22 +138,19 @@ def orbit_statistics(stats: np.ndarray, ps: PeriodicSystem) -> dict:
     }
 
 
-def _monodromy(ps: PeriodicSystem, x: np.ndarray, t0: float):
-    """dPhi/dx over the active states at ``x`` (None if the map fails there). It differences
-    a coarser map (``PeriodicSystem.jacobian_steps``): Newton then converges to the fixed
-    point of the fine map at a slightly lower rate, for a fraction of the cost."""
+def monodromy(ps: PeriodicSystem, x: np.ndarray, t0: float):
+    """``(dPhi/dx over the active states at x, the coarse map's Phi(x))``, or ``(None,
+    None)`` if the map fails there. It differences a coarser map (``jacobian_steps``):
+    Newton then converges to the fixed point of the fine map at a slightly lower rate, for
+    a fraction of the cost."""
     act = ps.active
     h = FD_STEP * ps.scales[act]
-    rows = [x]
-    for j, k in enumerate(act):
-        xp = x.copy()
-        xp[k] += h[j]
-        rows.append(xp)
-    n = ps.jacobian_steps
-    Yc, _, status = ps.flow(np.array(rows), t0, n_steps=n, dt=ps.period / n)
+    rows = np.repeat(np.asarray(x, dtype=np.float64)[None, :], len(act) + 1, axis=0)
+    rows[1 + np.arange(len(act)), act] += h
+    Yc, _, status = ps.flow(rows, t0, coarse=True)
     if status != L.STATUS_OK:
-        return None
-    return ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T  # column j: d Phi / d x_j
+        return None, None
+    return ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T, Yc[0]  # column j: d Phi / d x_j
 
 
 def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOrbit:
@@ -181,7 +178,7 @@ def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOr
         residual = float(np.max(np.abs(F) / s))
         fresh = not chord or M is None
         if fresh:
-            M = _monodromy(ps, x, t0)
+            M, _ = monodromy(ps, x, t0)
             steps += n_jac
             if M is None:
                 status = L.STATUS_NONFINITE
@@ -198,7 +195,7 @@ def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOr
         x[act] += dx
     converged = status == L.STATUS_OK and step < TOLERANCE
     if converged and not fresh:
-        M = _monodromy(ps, x, t0)
+        M, _ = monodromy(ps, x, t0)
         steps += n_jac
     fl = floquet(M, act, L.N_STATE, ps.scales, ps.period) if M is not None else None
     return PeriodicOrbit(ps, t0, x, converged, residual, step, it, M, fl, stats, steps, status)
