@@ -122,7 +122,7 @@ lint: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/pip install --quiet -e '.[bench]'
-	$(AUXBEAR) bench
+	$(BIN)/python -m benchmarks --what $(or $(WHAT),all)
 
 clean:
 	rm -rf $(RUNS) .pytest_cache

@@ -2,7 +2,7 @@
 
 import pytest
 
-from auxbear.simulate import simulate
+from auxbear.run.simulate import simulate
 
 
 @pytest.fixture(scope="session")

@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from auxbear.simulate import simulate
+from auxbear.run.simulate import simulate
 from auxbear.study import load_study_text
 
 

@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
-from auxbear.actuation import Actuation, bearing_target
-from auxbear.system import Rotor, System
+from auxbear.model.actuation import Actuation, bearing_target
+from auxbear.model.system import Rotor, System
 from tests.helpers import complex_xy, run_one
 
 BALANCED = "parameters: {rotor: {eccentricity: 0.0}}\n"

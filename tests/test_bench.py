@@ -3,7 +3,7 @@ rows chosen "at matched accuracy" are matched)."""
 
 import re
 
-from auxbear import bench
+from benchmarks import bench
 
 
 def test_trajectory_rows_are_at_matched_accuracy(capsys):

@@ -4,9 +4,9 @@ the kernel's in-loop accumulators."""
 import numpy as np
 import pytest
 
+from auxbear.analysis.metrics import accumulate_history, metrics_from_accumulators
 from auxbear.kernel import layout as L
-from auxbear.metrics import accumulate_history, metrics_from_accumulators
-from auxbear.simulate import simulate
+from auxbear.run.simulate import simulate
 from tests.helpers import cases_from
 
 OMEGA = 1000.0

@@ -7,12 +7,12 @@ import math
 import numpy as np
 import pytest
 
-from auxbear.control import Actuator, Control, control_array
-from auxbear.estimate import estimate_unbalance_phase
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import mount_schedule, pack_parameters
 from auxbear.kernel.rhs import rhs
-from auxbear.system import Rotor, System
+from auxbear.model.control import Actuator, Control, control_array
+from auxbear.model.estimate import estimate_unbalance_phase
+from auxbear.model.system import Rotor, System
 from tests.helpers import complex_xy, run_one
 from tests.test_linear_response import analytic_amplitude
 

@@ -5,7 +5,7 @@ import h5py
 import numpy as np
 import pytest
 
-from auxbear.simulate import simulate
+from auxbear.run.simulate import simulate
 from auxbear.study import load_study_text
 
 pytestmark = pytest.mark.slow
@@ -89,7 +89,7 @@ def test_early_exit_gives_the_classes_of_running_to_a_long_t_end(long_maps):
 
 
 def test_asymptotic_destinations_are_where_brute_force_ends(long_maps):
-    from auxbear.classify import CLASS_CODES
+    from auxbear.analysis.classify import CLASS_CODES
 
     brute, asym = long_maps["brute"], long_maps["asymptotic"]
     np.testing.assert_array_equal(asym["destination"], brute["class"])

@@ -13,7 +13,7 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.forces import hertz_force, lambertw_m1
 from auxbear.kernel.pack import pack_parameters
 from auxbear.kernel.rhs import contact_force
-from auxbear.system import System
+from auxbear.model.system import System
 from tests.helpers import run_one
 
 SYS = System()

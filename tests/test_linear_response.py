@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from auxbear.system import MagneticBearing, Rotor, System
+from auxbear.model.system import MagneticBearing, Rotor, System
 from tests.helpers import complex_xy, run_one
 
 E = 1e-6  # small unbalance: |X| ~ 1 um keeps eq. 3 linear to ~1e-6 and far from contact

@@ -9,12 +9,12 @@ import math
 import numpy as np
 import pytest
 
-from auxbear.control import control_array
 from auxbear.kernel import layout as L
 from auxbear.kernel.forces import magnetic_force
 from auxbear.kernel.pack import mount_schedule, pack_parameters
 from auxbear.kernel.rhs import rhs
-from auxbear.system import MagneticBearing, Rotor, System
+from auxbear.model.control import control_array
+from auxbear.model.system import MagneticBearing, Rotor, System
 
 SYS = System()
 G = SYS.gains()

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from auxbear.errors import StudyError
-from auxbear.maps import Axis, class_fractions, parse_axis, parse_values, refine
+from auxbear.run.maps import Axis, class_fractions, parse_axis, parse_values, refine
 from tests.helpers import SHOW_JSON_KEYS
 
 

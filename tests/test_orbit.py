@@ -20,8 +20,8 @@ from auxbear.attractors.floquet import ESCAPE_RADIUS
 from auxbear.attractors.periodic import periodic_system
 from auxbear.attractors.shooting import find_orbit
 from auxbear.kernel import layout as L
-from auxbear.simulate import integrate
-from auxbear.stability import axis_matrix
+from auxbear.model.stability import axis_matrix
+from auxbear.run.simulate import integrate
 from tests.helpers import cases_from
 from tests.test_linear_response import analytic_amplitude
 

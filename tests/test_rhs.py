@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from auxbear.actuation import Actuation, actuation_array
-from auxbear.control import control_array
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import mount_schedule, pack_parameters
 from auxbear.kernel.rhs import rhs
-from auxbear.system import Contact, Rotor, System
+from auxbear.model.actuation import Actuation, actuation_array
+from auxbear.model.control import control_array
+from auxbear.model.system import Contact, Rotor, System
 from tests.test_magnetic_bearing import eq3
 
 
@@ -174,7 +174,7 @@ def test_friction_acts_tangentially_in_the_direction_of_rotation_on_the_bearing(
 @pytest.mark.parametrize("act_name", ACTUATIONS)
 @pytest.mark.parametrize("k", range(5))
 def test_plain_python_rhs_used_by_the_benchmark_matches_the_kernel(act_name, k):
-    from auxbear.reference_rhs import make_python_rhs
+    from benchmarks.reference_rhs import make_python_rhs
 
     system = SYSTEMS["phased-unbalance-high-friction"]
     acts = actuation_array(ACTUATIONS[act_name], system)

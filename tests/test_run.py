@@ -64,7 +64,7 @@ def test_file_layout_and_provenance(runs):
         assert h5.attrs["study_yaml"] == study.read_text()
         assert h5.attrs["auxbear_version"]
         assert h5.attrs["git_commit"]
-        from auxbear.provenance import FORMAT_VERSION
+        from auxbear.store.provenance import FORMAT_VERSION
 
         assert h5.attrs["format_version"] == FORMAT_VERSION  # the layout README documents
         names = list(h5["cases"])

@@ -20,7 +20,7 @@ import numpy as np
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
-from auxbear.simulate import breakpoints, state_scales
+from auxbear.run.simulate import breakpoints, state_scales
 from auxbear.study import ResolvedCase, cached_step_limit
 
 DEFAULT_MAX_DT = 2.0e-6  # [s]: RK4's converged step for this model (MODEL.md)

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auxbear.analysis.metrics import wrap_deg
 from auxbear.attractors.floquet import Floquet, floquet
 from auxbear.attractors.periodic import PeriodicSystem
 from auxbear.kernel import layout as L
@@ -34,7 +35,6 @@ from auxbear.kernel.flow import (
     F_SYNC_IM,
     F_SYNC_RE,
 )
-from auxbear.metrics import wrap_deg
 
 FD_STEP = 1e-7  # finite-difference step [state scales]
 TOLERANCE = 1e-9  # converged: the Newton step is below this many state scales in every state

@@ -45,7 +45,7 @@ XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY, XP, YP = range(N_STATE)
     P_KI,  # integral gain [V/(m s)]
     P_R_R,  # rotor radius [m] (surface speed for the friction power)
     P_XSS_RE,  # steady contact-free orbit X exp(i phi) of the linearised rotor [m] ...
-    P_XSS_IM,  # ... (auxbear.linear), for the early-exit transient bound
+    P_XSS_IM,  # ... (auxbear.model.linear), for the early-exit transient bound
     P_EARLY_AFTER,  # early exit may decide from this time on [s]; inf: never
     P_EARLY_RUB,  # a steady-looking rub may stop the run until this time [s]; -inf: never
 ) = range(22)

@@ -5,8 +5,8 @@ import math
 import numpy as np
 
 from auxbear.kernel import layout as L
-from auxbear.linear import unbalance_response
-from auxbear.system import System
+from auxbear.model.linear import unbalance_response
+from auxbear.model.system import System
 
 
 def pack_parameters(system: System) -> np.ndarray:

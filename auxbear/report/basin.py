@@ -13,9 +13,9 @@ import numpy as np  # noqa: E402
 from matplotlib.colors import BoundaryNorm, ListedColormap  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 
-from auxbear.classify import CLASSES  # noqa: E402
+from auxbear.analysis.classify import CLASSES  # noqa: E402
 from auxbear.errors import StudyError  # noqa: E402
-from auxbear.store import open_results  # noqa: E402
+from auxbear.store.runfile import open_results  # noqa: E402
 
 COLOURS = {
     "no_contact": "#a6cee3",

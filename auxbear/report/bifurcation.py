@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 
 from auxbear.report.basin import AXIS_LABELS  # noqa: E402
 from auxbear.report.figures import _save  # noqa: E402
-from auxbear.store import open_results  # noqa: E402
+from auxbear.store.runfile import open_results  # noqa: E402
 
 MARKERS = {"fold": ("o", "fold"), "period_doubling": ("s", "period doubling"),
            "neimark_sacker": ("D", "Neimark-Sacker")}  # fmt: skip

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from auxbear.errors import StudyError  # noqa: E402
-from auxbear.store import open_results  # noqa: E402
+from auxbear.store.runfile import open_results  # noqa: E402
 
 MM = 1e3
 

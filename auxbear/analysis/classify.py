@@ -41,7 +41,7 @@ QUIET_TAIL = 0.25  # a contact-free end of the window this long means contact ha
 
 
 def classify(f: dict) -> tuple[str, str, str]:
-    """``(class, whirl, reason)`` from the features of ``auxbear.metrics``.
+    """``(class, whirl, reason)`` from the features of ``auxbear.analysis.metrics``.
 
     ``f`` needs: ``status``, ``touched``, ``window_revolutions``, ``contact_fraction_h1``,
     ``contact_fraction_h2``, ``mean_force_h1``, ``mean_force_h2``, ``rel_angular_momentum``,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-from auxbear.store import case_records, file_info, open_results
+from auxbear.store.runfile import case_records, file_info, open_results
 
 _COLUMNS = (
     ("outcome", "outcome", "{}"),
@@ -44,7 +44,7 @@ def show_results(path, as_json: bool = False) -> None:
     with open_results(path) as h5:
         info = file_info(h5)
         if info.get("file_kind") == "map":
-            from auxbear.mapstore import map_records
+            from auxbear.store.mapfile import map_records
 
             records = map_records(h5)
             fractions = _fractions(h5)

@@ -21,7 +21,7 @@ import sys
 import time
 from collections.abc import Iterable, Iterator
 
-from auxbear.simulate import CaseResult, simulate
+from auxbear.run.simulate import CaseResult, simulate
 from auxbear.study import ResolvedCase
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auxbear.system import System
+from auxbear.model.system import System
 
 # The paper's contact peaks are about 6 kN and the hydraulic coupling is designed for about
 # 10 kN; the contact stiffness grows only logarithmically with force, so this reference is

@@ -32,7 +32,7 @@ import h5py
 import numpy as np
 
 from auxbear.errors import StudyError
-from auxbear.store import CaseRecord
+from auxbear.store.runfile import CaseRecord
 
 # A batch holds at most FLUSH_CASES cases, or what completed within FLUSH_SECONDS: the most
 # a kill can lose. AUXBEAR_BATCH_CASES overrides the first (the crash tests use 1).

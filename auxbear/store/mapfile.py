@@ -28,9 +28,9 @@ import json
 import h5py
 import numpy as np
 
-from auxbear.classify import CLASS_CODES, CLASSES, TRAPPED
-from auxbear.maps import Axis, class_fractions, flat_index
-from auxbear.store import plain, record_dict, write_record
+from auxbear.analysis.classify import CLASS_CODES, CLASSES, TRAPPED
+from auxbear.run.maps import Axis, class_fractions, flat_index
+from auxbear.store.runfile import plain, record_dict, write_record
 
 WHIRLS = ("", "forward", "backward")
 GRID_METRICS = (
@@ -100,7 +100,7 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
     grid_dataset("simulated", simulated)
     if np.all(dest >= 0):  # asymptotic horizon: where each trajectory ends up
         grid_dataset("destination", dest, **class_flags)
-    from auxbear.metrics import METRIC_UNITS
+    from auxbear.analysis.metrics import METRIC_UNITS
 
     for m, data in grids.items():
         grid_dataset(m, data, units=METRIC_UNITS[m])

@@ -15,7 +15,7 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from auxbear.system import System
+from auxbear.model.system import System
 
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 

@@ -7,9 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auxbear.analysis.metrics import metrics_from_accumulators
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
-from auxbear.metrics import metrics_from_accumulators
 from auxbear.study import ResolvedCase
 
 
@@ -40,7 +40,7 @@ def supervisor_reference(case: ResolvedCase) -> tuple[float, dict]:
     true_phase = math.radians(system.rotor.unbalance_phase_deg)
     info = {}
     if sup.unbalance_phase == "estimated":
-        from auxbear.estimate import estimate_unbalance_phase
+        from auxbear.model.estimate import estimate_unbalance_phase
 
         est = estimate_unbalance_phase(system, sup.sensor_noise, sup.estimation_time)
         reference = est.phase

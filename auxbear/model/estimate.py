@@ -4,7 +4,7 @@ under normal operating conditions", the paper says).
 The rotor levitates contact-free on its steady unbalance orbit; position sensors add
 Gaussian noise (``sensor_noise`` per axis). The synchronous vector of the record,
 ``S = mean(z exp(-i Omega t))`` over whole revolutions, is the model's response
-``X exp(i phi)`` (``auxbear.linear``) plus noise, so ``phi_est = arg S - arg X``. Its
+``X exp(i phi)`` (``auxbear.model.linear``) plus noise, so ``phi_est = arg S - arg X``. Its
 standard error is ``sensor_noise / (|S| sqrt(N))`` for N samples (each noise component of the
 mean has variance ``sensor_noise^2 / N``); the model's own linearisation error (~1e-4 rad
 for Table 1) is below that at any useful noise level.
@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auxbear.linear import unbalance_response
-from auxbear.system import System
+from auxbear.model.linear import unbalance_response
+from auxbear.model.system import System
 
 SAMPLE_RATE = 10_000.0  # [Hz] sensor sampling
 SEED = 12345  # the estimate is reproducible: same system, same noise draw
@@ -40,10 +40,10 @@ def _wrap(a: float) -> float:
 def estimate_unbalance_phase(
     system: System, sensor_noise: float, duration: float, seed: int = SEED
 ) -> PhaseEstimate:
-    from auxbear.control import control_array
     from auxbear.kernel import layout as L
     from auxbear.kernel.pack import mount_schedule, pack_parameters
     from auxbear.kernel.rk4 import integrate_rk4
+    from auxbear.model.control import control_array
 
     omega = system.rotor.speed
     period = 2 * math.pi / omega

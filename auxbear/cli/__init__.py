@@ -27,8 +27,8 @@ def _fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
 def _guard(fn):
     """Run ``fn`` turning ``StudyError`` into a one-line message and exit code 2 (130 when
     interrupted, with completed work kept)."""
-    from auxbear import interrupt
     from auxbear.errors import StudyError
+    from auxbear.run import interrupt
 
     interrupt.install()
     try:
@@ -36,7 +36,7 @@ def _guard(fn):
     except KeyboardInterrupt:
         _fail("interrupted", 130)
     except StudyError as e:
-        from auxbear.pipeline import Interrupted
+        from auxbear.run.pipeline import Interrupted
 
         _fail(str(e), 130 if isinstance(e, Interrupted) else EXIT_BAD_INPUT)
 
@@ -64,7 +64,7 @@ def run(
     """Run every case of a study and store trajectories and metrics in HDF5."""
 
     def go():
-        from auxbear.pipeline import run_study
+        from auxbear.run.pipeline import run_study
 
         out = run_study(
             study,
@@ -130,8 +130,8 @@ def map_(
     """Basin-of-attraction map over one or two study parameters (beta x V by default)."""
 
     def go():
-        from auxbear.maps import Axis, parse_axis, parse_values
-        from auxbear.pipeline import run_map
+        from auxbear.run.maps import Axis, parse_axis, parse_values
+        from auxbear.run.pipeline import run_map
 
         axes = []
         if beta_range is not None:
@@ -186,12 +186,12 @@ def orbit(
     def go():
 
         from auxbear.attractors.orbit_file import case_orbit, orbit_table, write_orbit
-        from auxbear.provenance import provenance
+        from auxbear.store.provenance import provenance
         from auxbear.study import load_study
 
         loaded = load_study(study)
         if every:
-            from auxbear.show import print_orbit_table
+            from auxbear.cli.show import print_orbit_table
 
             _emit(orbit_table(loaded, periods), as_json, print_orbit_table)
             return
@@ -199,7 +199,7 @@ def orbit(
         if output is not None:
             root = {"study_name": loaded.study.name, "study_yaml": loaded.text, **provenance()}
             typer.echo(f"wrote {write_orbit(output, summary, check, root)}", err=True)
-        from auxbear.show import print_orbit
+        from auxbear.cli.show import print_orbit
 
         _emit(summary, as_json, print_orbit)
 
@@ -224,8 +224,8 @@ def continue_(
 
         from auxbear.attractors.branch import branch_summary, continue_case, write_branch
         from auxbear.errors import StudyError
-        from auxbear.maps import parse_values
-        from auxbear.provenance import provenance
+        from auxbear.run.maps import parse_values
+        from auxbear.store.provenance import provenance
         from auxbear.study import load_study
 
         path, sep, rng = param.partition("=")
@@ -251,7 +251,7 @@ def continue_(
                 **provenance(),
             }
             typer.echo(f"wrote {write_branch(output, problem, branch, root)}", err=True)
-        from auxbear.show import print_branch
+        from auxbear.cli.show import print_branch
 
         _emit(summary, as_json, print_branch)
 
@@ -266,7 +266,7 @@ def show(
     """Print the cases of a results file with their metrics (and where the file came from)."""
 
     def go():
-        from auxbear.show import show_results
+        from auxbear.cli.show import show_results
 
         show_results(results, as_json)
 
@@ -348,7 +348,7 @@ def estimate_phase(
     def go():
         import math
 
-        from auxbear.estimate import estimate_unbalance_phase
+        from auxbear.model.estimate import estimate_unbalance_phase
         from auxbear.study import build_system, load_study, merge
 
         system = build_system({}, "table1")
@@ -364,26 +364,6 @@ def estimate_phase(
         )
 
     _guard(go)
-
-
-@app.command()
-def bench(
-    t_end: float = typer.Option(0.2, help="simulated time per trajectory [s]"),
-    what: str = typer.Option(
-        "all",
-        help="trajectories | rhs | maps | attractors | start-up | memory | runners | all (all but runners)",
-    ),
-):
-    """Benchmarks, every row measured side by side in this run: trajectories against scipy
-    and CyRK at matched accuracy, map throughput, start-up, memory; 'runners': pool vs Dask."""
-    from auxbear import bench
-
-    if what == "runners":
-        bench.runner_overhead()
-    elif what == "all":
-        bench.main(t_end)
-    else:
-        bench.main(t_end, parts=(what,))
 
 
 def main() -> None:  # console-script entry point

@@ -9,7 +9,7 @@ Layout of a run file (``file_kind = "run"``)::
     /cases/<case>/rotor         (N, 2) [m]   rotor centre x_r, y_r
     /cases/<case>/bearing       (N, 2) [m]   auxiliary bearing centre x_b, y_b
     /cases/<case>/contact_force (N,)   [N]   normal contact force f_c
-                            attrs: the metrics (``auxbear.metrics.METRIC_UNITS``), ``units``
+                            attrs: the metrics (``auxbear.analysis.metrics.METRIC_UNITS``), ``units``
                                    (JSON: metric -> unit), ``parameters`` (JSON: the fully
                                    resolved system, SI, with derived constants), ``swept``
                                    (JSON: study path -> value), ``definition`` (JSON: the case),
@@ -17,7 +17,7 @@ Layout of a run file (``file_kind = "run"``)::
 
 Every dataset carries a ``units`` attribute. Each case group opens as an xarray Dataset with
 ``xarray.open_dataset(path, engine="h5netcdf", group="cases/<case>")``. Map files
-(``file_kind = "map"``) are described in ``auxbear.mapstore``.
+(``file_kind = "map"``) are described in ``auxbear.store.mapfile``.
 """
 
 from __future__ import annotations
@@ -31,10 +31,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from auxbear.analysis.metrics import METRIC_UNITS
 from auxbear.errors import StudyError
-from auxbear.metrics import METRIC_UNITS
 
-FORMAT_VERSION = 1
 HISTORY = {  # dataset -> (units, long name)
     "t": ("s", "time"),
     "rotor": ("m", "rotor centre"),

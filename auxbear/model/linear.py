@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from auxbear.system import System
+from auxbear.model.system import System
 
 
 def unbalance_response(system: System) -> complex:

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from auxbear.classify import classify
+from auxbear.analysis.classify import classify
 from auxbear.kernel import layout as L
 
 # Metric name -> unit, in the order ``auxbear show`` prints them.

@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 
 import auxbear
-from auxbear import interrupt
-from auxbear.checkpoint import AlreadyComplete, ResultSink
 from auxbear.errors import StudyError
-from auxbear.provenance import provenance
-from auxbear.runner import ProgressReporter, iterate_with_progress
-from auxbear.store import CaseRecord, copy_cases
+from auxbear.run import interrupt
+from auxbear.run.checkpoint import AlreadyComplete, ResultSink
+from auxbear.run.executors import ProgressReporter, iterate_with_progress
+from auxbear.store.provenance import provenance
+from auxbear.store.runfile import CaseRecord, copy_cases
 from auxbear.study import load_study
 
 
@@ -66,7 +66,7 @@ def run_study(
     except AlreadyComplete as done:
         print(f"{done}")
         return out
-    from auxbear.cluster import ClusterLost, make_runner
+    from auxbear.run.cluster import ClusterLost, make_runner
 
     warm = {"warm_case": cases[0], "parent_fds": (sink.lock_file.fileno(),)} if cases else {}
     with sink, make_runner(workers, cluster, **warm) as runner:
@@ -119,8 +119,8 @@ def run_map(
 ) -> Path:
     import dataclasses
 
-    from auxbear.maps import check_axes, flat_index, refine, shape_of
-    from auxbear.mapstore import cell_name, write_map
+    from auxbear.run.maps import check_axes, flat_index, refine, shape_of
+    from auxbear.store.mapfile import cell_name, write_map
     from auxbear.study import load_study_text, resolve_case, set_path
 
     check_axes(axes)
@@ -201,7 +201,7 @@ def run_map(
     except AlreadyComplete as done:
         print(f"{done}")
         return out
-    from auxbear.cluster import ClusterLost, make_runner
+    from auxbear.run.cluster import ClusterLost, make_runner
 
     with (
         sink,

@@ -1,4 +1,4 @@
-"""``auxbear bench`` / ``make bench``: one table of measurements, all taken side by side in
+"""``python -m benchmarks`` / ``make bench``: one table of measurements, all taken side by side in
 this run (these machines are shared and noisy: only ratios within one run mean anything).
 
 0. The right-hand side: nanoseconds per call without and in contact, and the contact law's
@@ -32,12 +32,12 @@ from pathlib import Path
 
 import numpy as np
 
+from auxbear.analysis.metrics import wrap_deg
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
-from auxbear.metrics import wrap_deg
-from auxbear.reference_rhs import make_python_rhs
-from auxbear.simulate import integrate, simulate, state_scales
+from auxbear.run.simulate import integrate, simulate, state_scales
 from auxbear.study import load_study_text
+from benchmarks.reference_rhs import make_python_rhs
 
 STUDY = """
 name: bench
@@ -215,7 +215,7 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
     try:
         from CyRK import nbsolve2_ivp
 
-        from auxbear.cyrk_rhs import cyrk_rhs
+        from benchmarks.cyrk_rhs import cyrk_rhs
     except ImportError:
         nbsolve2_ivp = None
     cyrk_rows = []
@@ -268,8 +268,8 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
 
 
 def maps() -> None:
-    from auxbear.maps import Axis
-    from auxbear.pipeline import run_map
+    from auxbear.run.maps import Axis
+    from auxbear.run.pipeline import run_map
 
     axes = [
         Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
@@ -324,7 +324,7 @@ def maps() -> None:
 def _pool_efficiency(axes) -> None:
     """The execution engine alone: the map's 720 adaptive trajectories in-process, then on
     a warm pool of 2 (workers started and the kernel loaded beforehand)."""
-    from auxbear.runner import CaseRunner
+    from auxbear.run.executors import CaseRunner
 
     text = STUDY.format(**MAP_METHOD, t_end=0.2, save_every=10000, window=0.05, beta=135)
     from auxbear.study import expand
@@ -355,11 +355,11 @@ def rhs_cost(n: int = 2_000_000) -> None:
     contact law's inversion (the profile that decides where kernel time goes)."""
     from numba import njit
 
-    from auxbear.control import control_array
     from auxbear.kernel.forces import hertz_force
     from auxbear.kernel.pack import mount_schedule
     from auxbear.kernel.rhs import rhs
-    from auxbear.system import System
+    from auxbear.model.control import control_array
+    from auxbear.model.system import System
 
     @njit
     def calls(n, y, P, mount, act, ctrl, out, diag):
@@ -477,8 +477,8 @@ def memory() -> None:
 def attractors() -> None:
     """One orbit solve against one trajectory; the asymptotic map against brute force."""
     from auxbear.attractors.asymptotic import check_orbit
-    from auxbear.maps import Axis
-    from auxbear.pipeline import run_map
+    from auxbear.run.maps import Axis
+    from auxbear.run.pipeline import run_map
 
     rub = _case(135.0, method="auto", dt=2e-5)
     rk4 = _case(135.0)
@@ -601,8 +601,8 @@ def runner_overhead(n: int = 400, t_end: float = 0.004) -> None:
     """Per-trajectory cost of the process pool and of Dask (local cluster, 2 workers) on
     short trajectories, against simulating in-process, all in this run. Start-up (workers
     started and the kernel loaded, measured with a first batch of 8) is reported apart."""
-    from auxbear.cluster import DaskRunner
-    from auxbear.runner import CaseRunner
+    from auxbear.run.cluster import DaskRunner
+    from auxbear.run.executors import CaseRunner
 
     text = OVERHEAD_STUDY.format(t_end=t_end, window=t_end / 2, n=n)
     cases = load_study_text(text, "overhead").cases()

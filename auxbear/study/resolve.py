@@ -1,0 +1,226 @@
+"""Resolution: one raw case of a study, with its overrides and sweep values, into the
+``ResolvedCase`` the kernel runs. Every physical check that needs the whole system is here."""
+
+from __future__ import annotations
+
+import copy
+import functools
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+from pydantic import ValidationError
+
+from auxbear.errors import StudyError, from_validation_error
+from auxbear.kernel import layout as L
+from auxbear.kernel.pack import mount_schedule
+from auxbear.model.actuation import actuation_array
+from auxbear.model.control import Supervisor, control_array
+from auxbear.model.stability import rk4_step_limit
+from auxbear.model.system import System
+from auxbear.study.schema import Case, Event, Initial, Integration, Study
+
+
+# --- paths into a case ---------------------------------------------------------------------
+def set_path(case: dict, path: str, value: float) -> None:
+    """Set ``path`` (e.g. ``initial.beta_deg``, ``mount.damping``) in a raw case dict."""
+    head, _, rest = path.partition(".")
+    if head in ("initial", "actuator", "control", "supervisor"):
+        section = case.get(head)
+        if head != "initial" and not isinstance(section, dict):
+            raise StudyError(
+                f"cannot sweep '{path}' in case '{case.get('name')}': the case has no {head} "
+                "section to vary; add one"
+            )
+        case.setdefault(head, {})[rest] = value
+    elif head == "actuation":
+        act = case.get("actuation")
+        if not isinstance(act, dict):
+            raise StudyError(
+                f"cannot sweep '{path}' in case '{case.get('name')}': it needs exactly one "
+                "actuation (a mapping, not a list or nothing)"
+            )
+        act[rest] = value
+    else:
+        case.setdefault("parameters", {}).setdefault(head, {})[rest] = value
+
+
+def label(paths: list[str], values: tuple) -> str:
+    short = [p.rsplit(".", 1)[-1] for p in paths]
+    names = short if len(set(short)) == len(short) else paths
+    return ",".join(f"{n}={v:.10g}" for n, v in zip(names, values, strict=True))
+
+
+# --- resolution -----------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ResolvedCase:
+    """Everything the kernel needs for one trajectory, plus what the store records."""
+
+    name: str
+    system: System
+    y0: np.ndarray
+    actuation: np.ndarray
+    mount: np.ndarray
+    ctrl: np.ndarray  # control array (layout.C_*); the supervisor's phase is set at run time
+    dt: float
+    n_steps: int
+    save_every: int
+    t_end: float
+    method: str
+    early_exit: bool
+    rtol: float
+    atol: Optional[float]
+    window_start: float  # final window [window_start, t_end], a whole number of revolutions
+    window_mid: float  # splits the window in halves (steadiness test)
+    window_revolutions: int  # 0 when the window is shorter than one revolution
+    swept: dict[str, float] = field(default_factory=dict)
+    definition: dict = field(default_factory=dict)
+    index: int = 0  # position in the study's expansion order
+    supervisor: Optional[Supervisor] = None
+    horizon: str = "asymptotic"  # "asymptotic" or "t_end" (Integration.horizon)
+    asymptotic_limit: float = 30.0  # [s]
+    early_exit_rub: bool = True  # the early exit may stop at a rub (then checked by its orbit)
+    manifold_reuse: bool = False  # transient rubs' ends from their orbit's manifold (big maps)
+
+
+def merge(base: dict, override: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def build_system(overrides: dict, source: str, prefix: str = "parameters") -> System:
+    try:
+        return System.model_validate(overrides)
+    except ValidationError as e:
+        raise from_validation_error(e, System, source, prefix) from None
+
+
+def check_initial(y0: np.ndarray, system: System, source: str, where: str) -> None:
+    """An initial state must be one the model can start from."""
+    c_m, c_r = system.magnetic_bearing.clearance, system.bearing.clearance
+    if max(abs(y0[L.XR]), abs(y0[L.YR])) >= c_m:
+        raise StudyError(
+            f"{source}: {where}.initial.rotor_position is at or beyond the magnetic bearing "
+            f"clearance c_m = {c_m:g} m; start the rotor inside it"
+        )
+    gap = math.hypot(y0[L.XR] - y0[L.XB], y0[L.YR] - y0[L.YB]) - c_r
+    delta_star = system.hertz().delta_star
+    if gap >= delta_star:
+        raise StudyError(
+            f"{source}: {where}.initial: the rotor starts {gap:.3g} m into the auxiliary bearing, "
+            f"beyond the contact law's limit delta* = {delta_star:.3g} m; start it closer in"
+        )
+
+
+def initial_state(initial: Initial, system: System) -> np.ndarray:
+    c_r = system.bearing.clearance
+    y0 = np.zeros(L.N_STATE)
+    y0[[L.XR, L.YR]] = initial.rotor_position or (-c_r, 0.0)
+    if initial.V is not None:
+        beta = math.radians(initial.beta_deg)
+        y0[[L.VXR, L.VYR]] = (initial.V * math.cos(beta), initial.V * math.sin(beta))
+    elif initial.rotor_velocity is not None:
+        y0[[L.VXR, L.VYR]] = initial.rotor_velocity
+    y0[[L.XB, L.YB]] = initial.bearing_position
+    y0[[L.VXB, L.VYB]] = initial.bearing_velocity
+    y0[[L.IX, L.IY]] = initial.pid_integral
+    return y0
+
+
+def mount_changes(system: System, events: list[Event]) -> list[tuple[float, float, float]]:
+    """Cumulative ``(t, c_b, k_b)`` rows: each event keeps what it does not set."""
+    c_b, k_b = system.mount.damping, system.mount.stiffness
+    rows = []
+    for ev in sorted(events, key=lambda e: e.t):
+        c_b = ev.set.get("mount.damping", c_b)
+        k_b = ev.set.get("mount.stiffness", k_b)
+        rows.append((ev.t, c_b, k_b))
+    return rows
+
+
+@functools.lru_cache(maxsize=256)
+def cached_step_limit(system: System, mounts: tuple):
+    """``stability.rk4_step_limit`` for ``mounts`` ((c_b, k_b), ...), once per system."""
+    return rk4_step_limit(system, list(mounts))
+
+
+def check_step(integ: Integration, system: System, mounts: list, source: str) -> int:
+    lim = cached_step_limit(system, tuple(mounts))
+    if integ.method == "rk4" and integ.dt > lim.dt_max:
+        raise StudyError(
+            f"{source}: integration.dt = {integ.dt:g} s is above the RK4 stability limit "
+            f"{lim.dt_max:.3g} s of this system's stiffest mode ({lim.stiffest_rate:.3g} rad/s, "
+            f"contact mode near 10 kN); use dt <= {lim.dt_max:.2g} s (2e-6 s is converged)"
+        )
+    n_steps = round(integ.t_end / integ.dt)
+    if abs(n_steps * integ.dt - integ.t_end) > 1e-9 * integ.t_end:
+        raise StudyError(
+            f"{source}: integration.t_end ({integ.t_end:g} s) is not a whole number of "
+            f"steps dt = {integ.dt:g} s; choose t_end = n * dt"
+        )
+    return n_steps
+
+
+def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: dict):
+    try:
+        case = Case.model_validate(raw_case)
+    except ValidationError as e:
+        raise from_validation_error(e, Case, source, where) from None
+    overrides = merge(study.parameters, case.parameters)
+    system = build_system(
+        overrides, source, f"{where}.parameters" if case.parameters else "parameters"
+    )
+    changes = mount_changes(system, case.events)
+    mounts = [(system.mount.damping, system.mount.stiffness)] + [(c, k) for _, c, k in changes]
+    integ = study.integration
+    n_steps = check_step(integ, system, mounts, source)
+    y0 = initial_state(case.initial, system)
+    check_initial(y0, system, source, where)
+    if integ.method != "rk4" and case.supervisor is not None:
+        raise StudyError(
+            f"{source}: {where}.supervisor needs integration.method rk4 (it acts once per "
+            "revolution between fixed steps)"
+        )
+    return ResolvedCase(
+        name=case.name,
+        system=system,
+        y0=y0,
+        actuation=actuation_array(case.actuations(), system),
+        mount=mount_schedule(system, changes),
+        ctrl=control_array(case.actuator, case.control, case.supervisor),
+        supervisor=case.supervisor,
+        dt=integ.dt,
+        n_steps=n_steps,
+        save_every=integ.save_every,
+        t_end=integ.t_end,
+        method=integ.method,
+        early_exit=integ.early_exit,
+        horizon=integ.horizon,
+        asymptotic_limit=integ.asymptotic_limit,
+        rtol=integ.rtol,
+        atol=integ.atol,
+        **final_window(system, integ, study.metrics.final_window),
+        swept=swept,
+        definition=case.model_dump(mode="json", exclude_defaults=True),
+    )
+
+
+def final_window(system: System, integ: Integration, length: float) -> dict:
+    """The last whole number of revolutions within ``length`` seconds of ``t_end``, on the
+    step grid (so harmonic sums over it do not leak); the raw length if under a revolution."""
+    period = 2 * math.pi / system.rotor.speed
+    revs = math.floor(length / period)
+    span = revs * period if revs >= 1 else length
+    n_win = max(2, round(span / integ.dt))
+    start = integ.t_end - n_win * integ.dt
+    return {
+        "window_start": start,
+        "window_mid": start + (n_win // 2) * integ.dt,
+        "window_revolutions": revs,
+    }

@@ -1,0 +1,163 @@
+"""The study schema: what a study YAML may contain, checked by pydantic.
+
+A study names a system (Table 1 by default), optional parameter overrides, integration
+settings, a list of cases and an optional sweep (a cartesian product applied to every case).
+Everything is checked here, before any simulation starts; a problem becomes a one-line
+``StudyError``. Units are SI except where a name says otherwise (``beta_deg``).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal, Optional, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from auxbear.model.actuation import Actuation
+from auxbear.model.control import Actuator, Control, Supervisor
+from auxbear.model.system import System
+
+_STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
+Pair = tuple[float, float]
+PARAMETER_SECTIONS = tuple(System.model_fields)
+MAX_CASES = 1_000_000  # beyond this, expansion alone would exhaust a laptop's memory
+
+
+class Integration(BaseModel):
+    """``rk4``: fixed step ``dt``. Adaptive, to ``rtol``/``atol``: ``dopri5`` (Dormand-Prince
+    5(4)), ``adams`` (variable-order Adams-Moulton) and ``auto`` (Dormand-Prince out of contact,
+    Adams in contact); ``dt`` is then the interval at which history and final-window
+    statistics are sampled."""
+
+    model_config = _STRICT
+    method: Literal["rk4", "dopri5", "adams", "auto"] = "rk4"
+    dt: float = Field(2.0e-6, gt=0, description="step (rk4) or sampling interval (adaptive) [s]")
+    rtol: float = Field(1.0e-6, gt=0, lt=1, description="adaptive methods' relative tolerance")
+    atol: Optional[float] = Field(
+        None, gt=0, description="adaptive absolute tolerance, as a fraction of each state's scale"
+    )
+    early_exit: bool = Field(False, description="stop once the class cannot change")
+    horizon: Literal["asymptotic", "t_end"] = Field(
+        "asymptotic",
+        description="class by where the trajectory ends up (rubs checked against their "
+        "periodic orbit's stability), or by the final window before t_end",
+    )
+    asymptotic_limit: float = Field(
+        30.0, gt=0, description="longest time an unstable rub is followed to its end [s]"
+    )
+    t_end: float = Field(gt=0, description="[s]")
+    save_every: int = Field(5, ge=1, description="keep every n-th step in the history")
+
+
+class MetricsSettings(BaseModel):
+    model_config = _STRICT
+    final_window: float = Field(0.05, gt=0, description="window for final statistics [s]")
+
+
+class Initial(BaseModel):
+    """Initial state. Eq. 15 by default: bearing centred at rest, rotor at ``-c_r`` with
+    velocity ``V exp(i beta)``; any part may be given explicitly instead."""
+
+    model_config = _STRICT
+    V: Optional[float] = Field(None, ge=0, description="[m/s]")
+    beta_deg: Optional[float] = Field(None, description="angle of incidence [deg]")
+    rotor_position: Optional[Pair] = Field(None, description="[m], default (-c_r, 0)")
+    rotor_velocity: Optional[Pair] = Field(None, description="[m/s]")
+    bearing_position: Pair = (0.0, 0.0)
+    bearing_velocity: Pair = (0.0, 0.0)
+    pid_integral: Pair = (0.0, 0.0)
+
+    @model_validator(mode="after")
+    def _velocity_once(self) -> Initial:
+        if (self.V is None) != (self.beta_deg is None):
+            raise ValueError("give V and beta_deg together (eq. 15), or rotor_velocity")
+        if self.V is not None and self.rotor_velocity is not None:
+            raise ValueError("give either V and beta_deg or rotor_velocity, not both")
+        return self
+
+
+class Event(BaseModel):
+    """A change of the mount at time ``t`` (e.g. Figure 6: c_b 2500 -> 17500 N s/m)."""
+
+    model_config = _STRICT
+    t: float = Field(ge=0, description="[s]")
+    set: dict[Literal["mount.damping", "mount.stiffness"], float] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _positive(self) -> Event:
+        for key, value in self.set.items():
+            if value < 0 or (key == "mount.stiffness" and value == 0):
+                raise ValueError(f"{key} must be {'> 0' if 'stiff' in key else '>= 0'}")
+        return self
+
+
+class Case(BaseModel):
+    model_config = _STRICT
+    name: str = Field(min_length=1)
+    description: str = ""
+    initial: Initial = Initial()
+    parameters: dict[str, dict[str, Any]] = {}
+    actuation: Union[Actuation, list[Actuation], None] = None
+    actuator: Optional[Actuator] = None
+    control: Optional[Control] = None
+    supervisor: Optional[Supervisor] = None
+    events: list[Event] = []
+
+    def actuations(self) -> list[Actuation]:
+        if self.actuation is None:
+            return []
+        return self.actuation if isinstance(self.actuation, list) else [self.actuation]
+
+
+class SweepRange(BaseModel):
+    """``num`` evenly spaced values from ``start`` to ``stop``, both included."""
+
+    model_config = _STRICT
+    start: float
+    stop: float
+    num: int = Field(ge=1)
+
+    def values(self) -> list[float]:
+        return [float(v) for v in np.linspace(self.start, self.stop, self.num)]
+
+
+class Study(BaseModel):
+    model_config = _STRICT
+    name: str = Field(min_length=1)
+    description: str = ""
+    system: Literal["paper-table1"] = "paper-table1"
+    parameters: dict[str, dict[str, Any]] = {}
+    integration: Integration
+    metrics: MetricsSettings = MetricsSettings()
+    cases: list[Case] = Field(min_length=1)
+    sweep: dict[str, Union[SweepRange, list[float]]] = {}
+
+    @model_validator(mode="after")
+    def _checks(self) -> Study:
+        names = [c.name for c in self.cases]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"duplicate case names {dup}; give every case its own name")
+        for path, values in self.sweep.items():
+            if isinstance(values, list) and not values:
+                raise ValueError(f"sweep '{path}' has no values")
+            check_path(path)
+        if self.metrics.final_window >= self.integration.t_end:
+            raise ValueError(
+                f"metrics.final_window ({self.metrics.final_window:g} s) must be shorter "
+                f"than integration.t_end ({self.integration.t_end:g} s)"
+            )
+        return self
+
+
+# --- paths into a case ------------------------------------------------------------------
+CASE_SECTIONS = ("initial", "actuation", "actuator", "control", "supervisor")
+
+
+def check_path(path: str) -> None:
+    head, _, rest = path.partition(".")
+    if not rest or (head not in CASE_SECTIONS and head not in PARAMETER_SECTIONS):
+        raise ValueError(
+            f"sweep path '{path}' must be <section>.<key> with section one of "
+            f"{', '.join(CASE_SECTIONS + PARAMETER_SECTIONS)}"
+        )

@@ -1,0 +1,24 @@
+"""``python -m benchmarks [--what PART] [--t-end S]`` (``make bench``; ``make bench
+WHAT=attractors``): every row measured side by side in this run."""
+
+import argparse
+
+from benchmarks import bench
+
+PARTS = ("trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "all")
+
+parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
+parser.add_argument(
+    "--what",
+    choices=PARTS,
+    default="all",
+    help="one part; 'all' runs every part but runners (pool vs Dask)",
+)
+parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
+args = parser.parse_args()
+if args.what == "runners":
+    bench.runner_overhead()
+elif args.what == "all":
+    bench.main(args.t_end)
+else:
+    bench.main(args.t_end, parts=(args.what,))
