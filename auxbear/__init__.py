@@ -1,1 +1,19 @@
+"""auxbear: rotor / auxiliary bearing contact studies for magnetic bearing systems.
+
+The Python interface (``auxbear.api``): ``load_study``, ``run``, ``run_map`` and
+``open_results``. They are loaded on first use, so ``import auxbear`` (and ``auxbear
+--help``) stays instant.
+"""
+
 __version__ = "0.1.0"
+
+_API = ("load_study", "run", "run_map", "open_results", "Results", "MapResults", "CaseData")
+__all__ = ["__version__", *_API]
+
+
+def __getattr__(name):
+    if name in _API:
+        from auxbear import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'auxbear' has no attribute {name!r}")

@@ -33,9 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from auxbear.analysis.metrics import wrap_deg
+from auxbear.execution.simulate import integrate, simulate, state_scales
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
-from auxbear.run.simulate import integrate, simulate, state_scales
 from auxbear.study import load_study_text
 from benchmarks.reference_rhs import make_python_rhs
 
@@ -268,8 +268,8 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
 
 
 def maps() -> None:
-    from auxbear.run.maps import Axis
-    from auxbear.run.pipeline import run_map
+    from auxbear.execution.maps import Axis
+    from auxbear.execution.pipeline import run_map
 
     axes = [
         Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
@@ -297,9 +297,7 @@ def maps() -> None:
         for k, (name, integ, refine, workers) in enumerate(plan):
             out = Path(d) / f"{k}.h5"
             t0 = time.perf_counter()
-            run_map(
-                axes, out, refine_levels=refine, workers=workers, progress=False, integration=integ
-            )
+            run_map(axes, out, refine_levels=refine, workers=workers, integration=integ)
             wall = time.perf_counter() - t0
             if name in results and results[name][0] <= wall:
                 continue
@@ -324,7 +322,7 @@ def maps() -> None:
 def _pool_efficiency(axes) -> None:
     """The execution engine alone: the map's 720 adaptive trajectories in-process, then on
     a warm pool of 2 (workers started and the kernel loaded beforehand)."""
-    from auxbear.run.executors import CaseRunner
+    from auxbear.execution.executors import CaseRunner
 
     text = STUDY.format(**MAP_METHOD, t_end=0.2, save_every=10000, window=0.05, beta=135)
     from auxbear.study import expand
@@ -477,8 +475,8 @@ def memory() -> None:
 def attractors() -> None:
     """One orbit solve against one trajectory; the asymptotic map against brute force."""
     from auxbear.attractors.asymptotic import check_orbit
-    from auxbear.run.maps import Axis
-    from auxbear.run.pipeline import run_map
+    from auxbear.execution.maps import Axis
+    from auxbear.execution.pipeline import run_map
 
     rub = _case(135.0, method="auto", dt=2e-5)
     rk4 = _case(135.0)
@@ -536,7 +534,7 @@ def attractors() -> None:
         ):
             path = Path(d) / f"{len(out)}.h5"
             t0 = time.perf_counter()
-            run_map(axes, path, refine_levels=refine, workers=2, progress=False, integration=integ)
+            run_map(axes, path, refine_levels=refine, workers=2, integration=integ)
             wall = time.perf_counter() - t0
             with h5py.File(path) as h5:
                 g = h5["map"]
@@ -601,8 +599,8 @@ def runner_overhead(n: int = 400, t_end: float = 0.004) -> None:
     """Per-trajectory cost of the process pool and of Dask (local cluster, 2 workers) on
     short trajectories, against simulating in-process, all in this run. Start-up (workers
     started and the kernel loaded, measured with a first batch of 8) is reported apart."""
-    from auxbear.run.cluster import DaskRunner
-    from auxbear.run.executors import CaseRunner
+    from auxbear.execution.cluster import DaskRunner
+    from auxbear.execution.executors import CaseRunner
 
     text = OVERHEAD_STUDY.format(t_end=t_end, window=t_end / 2, n=n)
     cases = load_study_text(text, "overhead").cases()

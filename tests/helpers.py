@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from auxbear.run.simulate import simulate
+from auxbear.execution.simulate import simulate
 from auxbear.study import load_study_text
 
 
@@ -23,7 +23,7 @@ def study_text(
     window = f"metrics: {{final_window: {final_window}}}\n"
     return (
         "name: test\n"
-        f"integration: {{dt: {dt}, t_end: {t_end}, save_every: {save_every}}}\n"
+        f"integration: {{method: rk4, dt: {dt}, t_end: {t_end}, save_every: {save_every}}}\n"
         + window
         + textwrap.dedent(body)
     )

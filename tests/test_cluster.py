@@ -208,8 +208,8 @@ def test_no_dask_import_without_cluster(tmp_path):
     study = tmp_path / "s.yaml"
     study.write_text(BASE)
     code = (
-        "import sys\nfrom auxbear.run.pipeline import run_study\n"
-        f"run_study({str(study)!r}, {str(tmp_path / 'o.h5')!r}, progress=False)\n"
+        "import sys\nfrom auxbear.execution.pipeline import run_study\n"
+        f"run_study({str(study)!r}, {str(tmp_path / 'o.h5')!r})\n"
         "print('dask' in sys.modules, 'distributed' in sys.modules)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=ENV)

@@ -161,7 +161,7 @@ def follow(case, y: np.ndarray, t0: float) -> tuple[str, float, str]:
     """Where the trajectory through ``y`` at period boundary ``t0`` goes: integrate on
     (the early exit ends a recovery) up to ``asymptotic_limit``. Returns ``(destination,
     time of its last contact after t0 [s] (nan unless recovered), reason or "")``."""
-    from auxbear.run.simulate import integrate
+    from auxbear.execution.simulate import integrate
 
     if case.asymptotic_limit <= t0:
         return (
@@ -223,7 +223,7 @@ def _follow(case, check: OrbitCheck) -> dict:
 
 def settle(case, result):
     """``result`` with its class at the case's horizon (module docstring); in place."""
-    from auxbear.run.simulate import integrate
+    from auxbear.execution.simulate import integrate
 
     m = result.metrics
     m.setdefault("outcome_at_t_end", m["outcome"])

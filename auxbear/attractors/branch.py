@@ -124,7 +124,7 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     import dataclasses
 
     from auxbear.attractors.asymptotic import check_orbit
-    from auxbear.run.simulate import integrate
+    from auxbear.execution.simulate import integrate
     from auxbear.study import check_path, resolve_case, set_path
 
     check_path(path)

@@ -30,7 +30,7 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
     Returns ``(summary dict, OrbitCheck)``."""
     import dataclasses
 
-    from auxbear.run.simulate import integrate
+    from auxbear.execution.simulate import integrate
 
     if case is None:
         cases = loaded.cases()

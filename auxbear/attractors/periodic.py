@@ -18,9 +18,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from auxbear.errors import StudyError
+from auxbear.execution.simulate import breakpoints, state_scales
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
-from auxbear.run.simulate import breakpoints, state_scales
 from auxbear.study import ResolvedCase, cached_step_limit
 
 DEFAULT_MAX_DT = 2.0e-6  # [s]: RK4's converged step for this model (MODEL.md)

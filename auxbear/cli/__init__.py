@@ -16,6 +16,26 @@ app = typer.Typer(
 )
 
 EXIT_BAD_INPUT = 2
+
+
+def _version(value: bool) -> None:
+    if value:
+        from auxbear import __version__
+        from auxbear.store.provenance import git_commit
+
+        typer.echo(f"auxbear {__version__} (commit {git_commit()})")
+        raise typer.Exit()
+
+
+@app.callback()
+def _main(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="print the version and exit"
+    ),
+):
+    """auxbear: rotor / auxiliary bearing contact studies (magnetic bearing systems)."""
+
+
 CLUSTER_HELP = "run on Dask: a scheduler address (tcp://host:8786) or local:N worker processes"
 
 
@@ -28,7 +48,7 @@ def _guard(fn):
     """Run ``fn`` turning ``StudyError`` into a one-line message and exit code 2 (130 when
     interrupted, with completed work kept)."""
     from auxbear.errors import StudyError
-    from auxbear.run import interrupt
+    from auxbear.execution import interrupt
 
     interrupt.install()
     try:
@@ -36,7 +56,7 @@ def _guard(fn):
     except KeyboardInterrupt:
         _fail("interrupted", 130)
     except StudyError as e:
-        from auxbear.run.pipeline import Interrupted
+        from auxbear.execution.pipeline import Interrupted
 
         _fail(str(e), 130 if isinstance(e, Interrupted) else EXIT_BAD_INPUT)
 
@@ -55,7 +75,9 @@ def _emit(result, as_json: bool, printer) -> None:
 def run(
     study: Path = typer.Argument(..., help="study YAML file"),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="HDF5 file [<name>.h5]"),
-    workers: int = typer.Option(1, "-j", "--workers", min=1, help="worker processes"),
+    workers: Optional[int] = typer.Option(
+        None, "-j", "--workers", min=1, help="worker processes [all available cores]"
+    ),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     resume: bool = typer.Option(False, "--resume", help="finish an interrupted run"),
     cluster: Optional[str] = typer.Option(None, "--cluster", help=CLUSTER_HELP),
@@ -64,14 +86,15 @@ def run(
     """Run every case of a study and store trajectories and metrics in HDF5."""
 
     def go():
-        from auxbear.run.pipeline import run_study
+        from auxbear.cli.progress import RichProgress
+        from auxbear.execution.pipeline import run_study
 
         out = run_study(
             study,
             output,
             workers=workers,
             force=force,
-            progress=not quiet,
+            progress=RichProgress(enabled=not quiet),
             resume=resume,
             cluster=cluster,
         )
@@ -94,7 +117,9 @@ def map_(
     base: Optional[Path] = typer.Option(None, "--base", help="base study [Table 1, t_end 0.2 s]"),
     case: Optional[str] = typer.Option(None, "--case", help="case of the base study [first]"),
     output: Path = typer.Option(Path("map.h5"), "-o", "--output", help="HDF5 map file"),
-    workers: int = typer.Option(1, "-j", "--workers", min=1, help="worker processes"),
+    workers: Optional[int] = typer.Option(
+        None, "-j", "--workers", min=1, help="worker processes [all available cores]"
+    ),
     refine_levels: int = typer.Option(
         2,
         "--refine",
@@ -104,7 +129,10 @@ def map_(
     ),
     keep_histories: bool = typer.Option(False, "--keep-histories", help="store every trajectory"),
     method: Optional[str] = typer.Option(
-        None, "--method", help="override the base study's integrator: rk4, dopri5, adams or auto"
+        None,
+        "--method",
+        help="override the base study's integrator: rk4, dopri5, adams or auto (the built-in "
+        "base's: auto, sampling every 2e-5 s, early exit); without --dt, that method's default step",
     ),
     dt: Optional[float] = typer.Option(
         None, "--dt", help="override integration.dt (rk4 step, adaptive sampling interval) [s]"
@@ -130,8 +158,9 @@ def map_(
     """Basin-of-attraction map over one or two study parameters (beta x V by default)."""
 
     def go():
-        from auxbear.run.maps import Axis, parse_axis, parse_values
-        from auxbear.run.pipeline import run_map
+        from auxbear.cli.progress import RichProgress
+        from auxbear.execution.maps import Axis, parse_axis, parse_values
+        from auxbear.execution.pipeline import run_map
 
         axes = []
         if beta_range is not None:
@@ -149,7 +178,7 @@ def map_(
             keep_histories=keep_histories,
             force=force,
             resume=resume,
-            progress=not quiet,
+            progress=RichProgress(enabled=not quiet),
             cluster=cluster,
             integration={
                 k: v
@@ -224,7 +253,7 @@ def continue_(
 
         from auxbear.attractors.branch import branch_summary, continue_case, write_branch
         from auxbear.errors import StudyError
-        from auxbear.run.maps import parse_values
+        from auxbear.execution.maps import parse_values
         from auxbear.store.provenance import provenance
         from auxbear.study import load_study
 
@@ -261,14 +290,18 @@ def continue_(
 @app.command()
 def show(
     results: Path = typer.Argument(..., help="HDF5 results file"),
-    as_json: bool = typer.Option(False, "--json", help="print a JSON list of cases"),
+    as_json: bool = typer.Option(False, "--json", help="print JSON (a map: its summary)"),
+    cells: bool = typer.Option(
+        False, "--cells", help="a map file: every grid cell, one row (or JSON object) each"
+    ),
 ):
-    """Print the cases of a results file with their metrics (and where the file came from)."""
+    """Print the cases of a run file with their metrics, or a map file's summary (class
+    fractions, grid, integration), and where the file came from."""
 
     def go():
         from auxbear.cli.show import show_results
 
-        show_results(results, as_json)
+        show_results(results, as_json, cells)
 
     _guard(go)
 

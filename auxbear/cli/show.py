@@ -5,7 +5,10 @@ from __future__ import annotations
 import json
 import math
 
-from auxbear.store.runfile import case_records, file_info, open_results
+import numpy as np
+
+from auxbear.analysis.classify import CLASS_CODES
+from auxbear.store.runfile import case_records, file_info, open_results, plain
 
 _COLUMNS = (
     ("outcome", "outcome", "{}"),
@@ -40,10 +43,84 @@ def _fractions(h5, name: str = "class_fraction") -> dict:
     return dict(zip(names, zip(g[name][()], g[f"{name}_stderr"][()], strict=True), strict=True))
 
 
-def show_results(path, as_json: bool = False) -> None:
+def map_summary(h5) -> dict:
+    """A map file in a few lines: grid, integration, class and destination fractions."""
+    info = file_info(h5)
+    g = h5["map"]
+    axes = json.loads(h5.attrs["axes"])
+    summary = {
+        "file_kind": "map",
+        "study_name": info.get("study_name"),
+        "base_case": info.get("base_case"),
+        "axes": [
+            {
+                "path": a["path"],
+                "start": min(a["values"]),
+                "stop": max(a["values"]),
+                "count": len(a["values"]),
+            }
+            for a in axes
+        ],  # fmt: skip
+        "grid_count": info.get("grid_count"),
+        "simulated_count": info.get("simulated_count"),
+        "refine_levels": info.get("refine_levels"),
+        "integration": json.loads(info["integration"]) if "integration" in info else None,
+        "class_fraction": {k: {"fraction": p, "stderr": e} for k, (p, e) in _fractions(h5).items()},
+    }
+    if "destination" in g:
+        summary["destination_fraction"] = {
+            k: {"fraction": p, "stderr": e}
+            for k, (p, e) in _fractions(h5, "destination_fraction").items()
+        }
+    diverged = int(np.sum(g["class"][()] == CLASS_CODES["diverged"]))
+    summary["diverged_count"] = diverged
+    for key in ("auxbear_version", "git_commit", "created_utc", "format_version"):
+        summary[key] = info.get(key)
+    return {k: plain(v) for k, v in summary.items()}
+
+
+def _print_map_summary(path, s: dict) -> None:
+    from rich.console import Console
+    from rich.markup import escape
+
+    console = Console(width=None if Console().is_terminal else 160)
+    console.print(escape(f"{path}: map of study '{s['study_name']}', case '{s['base_case']}'"))
+    for a in s["axes"]:
+        console.print(f"  axis {a['path']}: {a['start']:g} to {a['stop']:g}, {a['count']} values")
+    console.print(
+        f"{s['simulated_count']} of {s['grid_count']} grid points simulated "
+        f"(refinement levels {s['refine_levels']})"
+    )
+    if s["integration"]:
+        i = s["integration"]
+        tol = f", rtol {i['rtol']:g}" if i.get("rtol") is not None else ""
+        console.print(
+            f"integration: {i['method']}, dt {i['dt']:g} s ({i.get('dt_meaning', 'step')}){tol}, "
+            f"t_end {i['t_end']:g} s, early exit {'on' if i['early_exit'] else 'off'}, "
+            f"horizon {i['horizon']}"
+        )
+    console.print("class fractions:")
+    for name, f in s["class_fraction"].items():
+        console.print(f"  {name:15s} {f['fraction']:7.3f} +- {f['stderr']:.3f}")
+    if "destination_fraction" in s:
+        console.print("where trajectories end up (asymptotic horizon):")
+        for name, f in s["destination_fraction"].items():
+            console.print(f"  {name:15s} {f['fraction']:7.3f} +- {f['stderr']:.3f}")
+    if s["diverged_count"]:
+        console.print(f"{s['diverged_count']} cells diverged; auxbear show --cells lists them")
+    console.print(
+        f"auxbear {s['auxbear_version']}, commit {s['git_commit']}, written {s['created_utc']}; "
+        "every cell: auxbear show --cells"
+    )
+
+
+def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     with open_results(path) as h5:
         info = file_info(h5)
-        if info.get("file_kind") == "map":
+        is_map = info.get("file_kind") == "map"
+        if is_map and not cells:
+            summary = map_summary(h5)
+        elif is_map:
             from auxbear.store.mapfile import map_records
 
             records = map_records(h5)
@@ -54,6 +131,12 @@ def show_results(path, as_json: bool = False) -> None:
         else:
             records = case_records(h5)
             fractions = destinations = None
+    if is_map and not cells:
+        if as_json:
+            print(json.dumps(summary, indent=2))
+        else:
+            _print_map_summary(path, summary)
+        return
     if as_json:
         print(json.dumps(records, indent=2))
         return

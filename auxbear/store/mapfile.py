@@ -29,7 +29,7 @@ import h5py
 import numpy as np
 
 from auxbear.analysis.classify import CLASS_CODES, CLASSES, TRAPPED
-from auxbear.run.maps import Axis, class_fractions, flat_index
+from auxbear.execution.maps import Axis, class_fractions, flat_index
 from auxbear.store.runfile import plain, record_dict, write_record
 
 WHIRLS = ("", "forward", "backward")

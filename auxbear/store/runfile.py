@@ -57,6 +57,26 @@ def resolved_parameters(system) -> dict:
     return out
 
 
+def integration_record(case) -> dict:
+    """How a case is integrated, as it runs: the method, its step (rk4) or sampling
+    interval (adaptive), the tolerances the adaptive methods use (``atol`` as the fraction
+    of each state's scale, defaulting to ``rtol``), the early exit and the horizon."""
+    adaptive = case.method != "rk4"
+    return {
+        "method": case.method,
+        "dt": case.dt,
+        "dt_meaning": "sampling interval" if adaptive else "step",
+        "rtol": case.rtol if adaptive else None,
+        "atol": (case.atol if case.atol is not None else case.rtol) if adaptive else None,
+        "early_exit": case.early_exit,
+        "horizon": case.horizon,
+        "asymptotic_limit": case.asymptotic_limit,
+        "t_end": case.t_end,
+        "save_every": case.save_every,
+        "final_window_start": case.window_start,
+    }
+
+
 @dataclass
 class CaseRecord:
     """One case as stored: attributes (metrics and description) and optional history."""
@@ -78,20 +98,7 @@ class CaseRecord:
             attrs["units"] = to_json(METRIC_UNITS)
             attrs["parameters"] = to_json(resolved_parameters(case.system))
             attrs["definition"] = to_json(case.definition)
-            attrs["integration"] = to_json(
-                {
-                    "method": case.method,
-                    "dt": case.dt,
-                    "rtol": case.rtol if case.method != "rk4" else None,
-                    "atol": case.atol if case.method != "rk4" else None,
-                    "early_exit": case.early_exit,
-                    "horizon": case.horizon,
-                    "asymptotic_limit": case.asymptotic_limit,
-                    "t_end": case.t_end,
-                    "save_every": case.save_every,
-                    "final_window_start": case.window_start,
-                }
-            )
+            attrs["integration"] = to_json(integration_record(case))
         arrays = {}
         if history:
             arrays = {

@@ -23,6 +23,12 @@ PARAMETER_SECTIONS = tuple(System.model_fields)
 MAX_CASES = 1_000_000  # beyond this, expansion alone would exhaust a laptop's memory
 
 
+# Where a study names no step: RK4's converged step (MODEL.md), and the adaptive methods'
+# sampling interval of the validated fast path (README, Performance).
+DEFAULT_DT = {"rk4": 2.0e-6, "auto": 2.0e-5}
+DEFAULT_SAVE_EVERY = {"rk4": 5, "auto": 1}
+
+
 class Integration(BaseModel):
     """``rk4``: fixed step ``dt``. Adaptive, to ``rtol``/``atol``: ``dopri5`` (Dormand-Prince
     5(4)), ``adams`` (variable-order Adams-Moulton) and ``auto`` (Dormand-Prince out of contact,
@@ -30,8 +36,15 @@ class Integration(BaseModel):
     statistics are sampled."""
 
     model_config = _STRICT
-    method: Literal["rk4", "dopri5", "adams", "auto"] = "rk4"
-    dt: float = Field(2.0e-6, gt=0, description="step (rk4) or sampling interval (adaptive) [s]")
+    method: Literal["rk4", "dopri5", "adams", "auto"] = Field(
+        "auto", description="integrator; auto: the fast validated path (README, Performance)"
+    )
+    dt: Optional[float] = Field(
+        None,
+        gt=0,
+        description="step (rk4) or sampling interval (adaptive) [s]; "
+        f"default {DEFAULT_DT['rk4']:g} for rk4, {DEFAULT_DT['auto']:g} otherwise",
+    )
     rtol: float = Field(1.0e-6, gt=0, lt=1, description="adaptive methods' relative tolerance")
     atol: Optional[float] = Field(
         None, gt=0, description="adaptive absolute tolerance, as a fraction of each state's scale"
@@ -46,7 +59,21 @@ class Integration(BaseModel):
         30.0, gt=0, description="longest time an unstable rub is followed to its end [s]"
     )
     t_end: float = Field(gt=0, description="[s]")
-    save_every: int = Field(5, ge=1, description="keep every n-th step in the history")
+    save_every: Optional[int] = Field(
+        None,
+        ge=1,
+        description="keep every n-th step (rk4) or sample (adaptive) in the history; default "
+        "5 for rk4 (10 us), 1 otherwise (20 us)",
+    )
+
+    @model_validator(mode="after")
+    def _method_defaults(self) -> Integration:
+        kind = "rk4" if self.method == "rk4" else "auto"
+        if self.dt is None:
+            self.dt = DEFAULT_DT[kind]
+        if self.save_every is None:
+            self.save_every = DEFAULT_SAVE_EVERY[kind]
+        return self
 
 
 class MetricsSettings(BaseModel):

@@ -11,12 +11,26 @@ import numpy as np
 
 import auxbear
 from auxbear.errors import StudyError
-from auxbear.run import interrupt
-from auxbear.run.checkpoint import AlreadyComplete, ResultSink
-from auxbear.run.executors import ProgressReporter, iterate_with_progress
+from auxbear.execution import interrupt
+from auxbear.execution.checkpoint import AlreadyComplete, ResultSink
+from auxbear.execution.progress import SILENT, Progress
 from auxbear.store.provenance import provenance
-from auxbear.store.runfile import CaseRecord, copy_cases
-from auxbear.study import load_study
+from auxbear.store.runfile import CaseRecord, copy_cases, integration_record
+from auxbear.study import LoadedStudy, load_study
+
+
+def default_workers() -> int:
+    """The cores this process may use (its CPU affinity where the OS has one)."""
+    import os
+
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # macOS, Windows
+        return max(1, os.cpu_count() or 1)
+
+
+def _loaded(study) -> LoadedStudy:
+    return study if isinstance(study, LoadedStudy) else load_study(study)
 
 
 class Interrupted(StudyError):
@@ -43,48 +57,51 @@ def _stopped(sink, done_count: int, total: int, what: str, cause: BaseException)
 
 
 def run_study(
-    study_path,
+    study,
     output=None,
-    workers: int = 1,
+    workers: int | None = None,
     force: bool = False,
-    progress=True,
+    progress: Progress = SILENT,
     resume: bool = False,
     cluster: str | None = None,
 ) -> Path:
-    loaded = load_study(study_path)
+    """Run every case of ``study`` (a ``LoadedStudy`` or a YAML path) into the HDF5 file
+    ``output`` [``<name>.h5``] on ``workers`` processes [all cores]; returns its path."""
+    loaded = _loaded(study)
+    workers = workers or default_workers()
     cases = loaded.cases()  # every case validated before anything runs or is written
     out = Path(output) if output is not None else Path(f"{loaded.study.name}.h5")
     root = {
         "file_kind": "run",
         "study_name": loaded.study.name,
         "study_yaml": loaded.text,
-        "study_file": str(study_path),
+        "study_file": loaded.source,
         **provenance(),
     }
     try:
         sink = ResultSink(out, identity("run", loaded.raw), resume=resume, force=force)
     except AlreadyComplete as done:
-        print(f"{done}")
+        progress.note(f"{done}")
         return out
-    from auxbear.run.cluster import ClusterLost, make_runner
+    from auxbear.execution.cluster import ClusterLost, make_runner
+    from auxbear.execution.compile import ensure_compiled
 
+    if cases:
+        ensure_compiled(cases[0], progress)
     warm = {"warm_case": cases[0], "parent_fds": (sink.lock_file.fileno(),)} if cases else {}
     with sink, make_runner(workers, cluster, **warm) as runner:
         finished = sink.done()
         todo = [c for c in cases if c.name not in finished]
-        results = iterate_with_progress(
-            runner.run(todo),
-            len(cases),
-            loaded.study.name,
-            enabled=progress,
-            completed=len(finished),
-        )
+        progress.start(loaded.study.name, len(cases), len(finished))
         try:
-            for case, result in results:
+            for case, result in runner.run(todo):
                 sink.add(CaseRecord.from_result(case, result))
+                progress.advance()
                 interrupt.check()
         except (KeyboardInterrupt, ClusterLost) as e:
             raise _stopped(sink, len(sink.done()), len(cases), "cases", e) from None
+        finally:
+            progress.close()
         return sink.finish(copy_cases, root)
 
 
@@ -93,7 +110,7 @@ DEFAULT_MAP_BASE = """\
 name: map
 description: "Table 1 system, eq. 15 initial conditions (built-in base of auxbear map)"
 system: paper-table1
-integration: {method: rk4, dt: 2.0e-6, t_end: 0.2, save_every: 5}
+integration: {method: auto, dt: 2.0e-5, t_end: 0.2, early_exit: true}
 cases:
   - name: map
     initial: {V: 0.3, beta_deg: 135}
@@ -108,28 +125,37 @@ def run_map(
     output,
     base=None,
     case_name=None,
-    workers=1,
+    workers: int | None = None,
     refine_levels=0,
     keep_histories=False,
     force=False,
     resume=False,
-    progress=True,
+    progress: Progress = SILENT,
     cluster: str | None = None,
     integration: dict | None = None,
 ) -> Path:
+    """A basin map over ``axes`` (``maps.Axis``) of one case of ``base`` (a
+    ``LoadedStudy``, a YAML path, or None: Table 1 with eq. 15's disturbance and the fast
+    validated integration) into the HDF5 map file ``output``; returns its path."""
     import dataclasses
 
-    from auxbear.run.maps import check_axes, flat_index, refine, shape_of
+    from auxbear.execution.maps import check_axes, flat_index, refine, shape_of
     from auxbear.store.mapfile import cell_name, write_map
     from auxbear.study import load_study_text, resolve_case, set_path
 
     check_axes(axes)
-    loaded = load_study(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
+    workers = workers or default_workers()
+    loaded = _loaded(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
     if integration:  # command-line overrides of the base study's integration settings
         import yaml
 
         raw = json.loads(json.dumps(loaded.raw))
-        raw["integration"] = {**raw.get("integration", {}), **integration}
+        base_integ = dict(raw.get("integration", {}))
+        if "method" in integration and "dt" not in integration:
+            # a method without a step: that method's own default, not the base's step
+            base_integ.pop("dt", None)
+            base_integ.pop("save_every", None)
+        raw["integration"] = {**base_integ, **integration}
         loaded = load_study_text(yaml.safe_dump(raw, sort_keys=False), loaded.source)
     raw_cases = loaded.raw["cases"]
     names = [c["name"] for c in raw_cases]
@@ -190,6 +216,7 @@ def run_map(
         "axes": json.dumps(axes_json),
         "refine_levels": refine_levels,
         "grid_count": len(grid),
+        "integration": json.dumps(integration_record(next(iter(grid.values())))),
         **provenance(),
     }
 
@@ -199,10 +226,13 @@ def run_map(
     try:
         sink = ResultSink(out, ident, resume=resume, force=force)
     except AlreadyComplete as done:
-        print(f"{done}")
+        progress.note(f"{done}")
         return out
-    from auxbear.run.cluster import ClusterLost, make_runner
+    from auxbear.execution.cluster import ClusterLost, make_runner
+    from auxbear.execution.compile import ensure_compiled
 
+    ensure_compiled(next(iter(grid.values())), progress)
+    progress.start(loaded.study.name, 0)
     with (
         sink,
         make_runner(
@@ -211,8 +241,8 @@ def run_map(
             warm_case=next(iter(grid.values())),
             parent_fds=(sink.lock_file.fileno(),),
         ) as runner,
-        ProgressReporter(0, loaded.study.name, enabled=progress) as bar,
     ):
+        bar = progress
         done = {int(a["index"]): a for a in sink.done().values()}
         by_flat = {flat_index(idx, shape): idx for idx in grid}
         records = {by_flat[i]: a for i, a in done.items()}
@@ -244,6 +274,8 @@ def run_map(
             labels, simulated = refine(shape, refine_levels, simulate_points)
         except (KeyboardInterrupt, ClusterLost) as e:
             raise _stopped(sink, len(records), len(grid), "trajectories", e) from None
+        finally:
+            progress.close()
         cells = {idx: tuple(lbl.split("|")) for idx, lbl in labels.items()}
         root["simulated_count"] = len(simulated)
 

@@ -18,10 +18,9 @@ from __future__ import annotations
 import dataclasses
 import multiprocessing
 import sys
-import time
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterator
 
-from auxbear.run.simulate import CaseResult, simulate
+from auxbear.execution.simulate import CaseResult, simulate
 from auxbear.study import ResolvedCase
 
 
@@ -107,58 +106,3 @@ class CaseRunner:
             _work, enumerate(cases), chunksize=chunksize
         ):
             yield cases[position], result
-
-
-class ProgressReporter:
-    """A rich progress bar on stderr: count, trajectories per second, elapsed, remaining."""
-
-    def __init__(self, total: int, description: str, enabled: bool = True, completed: int = 0):
-        from rich.console import Console
-        from rich.progress import (
-            BarColumn,
-            MofNCompleteColumn,
-            Progress,
-            TextColumn,
-            TimeElapsedColumn,
-            TimeRemainingColumn,
-        )
-
-        self.bar = Progress(
-            TextColumn("{task.description}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TextColumn("{task.fields[rate]}"),
-            TimeElapsedColumn(),
-            TextColumn("eta"),
-            TimeRemainingColumn(),
-            console=Console(stderr=True),
-            disable=not enabled,
-        )
-        self.task = self.bar.add_task(description, total=total, completed=completed, rate="")
-        self.start = time.perf_counter()
-        self.count = 0
-
-    def __enter__(self):
-        self.bar.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        return self.bar.__exit__(*exc)
-
-    def advance(self) -> None:
-        self.count += 1
-        rate = self.count / max(time.perf_counter() - self.start, 1e-9)
-        self.bar.update(self.task, advance=1, rate=f"{rate:.1f} traj/s")
-
-    def set_total(self, total: int) -> None:
-        self.bar.update(self.task, total=total)
-
-
-def iterate_with_progress(
-    results: Iterable, total: int, description: str, enabled: bool = True, completed: int = 0
-) -> Iterator:
-    """Yield from ``results`` while showing progress; ``completed`` were done before."""
-    with ProgressReporter(total, description, enabled, completed) as progress:
-        for item in results:
-            progress.advance()
-            yield item

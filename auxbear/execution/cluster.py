@@ -24,7 +24,7 @@ class ClusterLost(StudyError):
 
 
 def _simulate_chunk(items: list[tuple[int, ResolvedCase]]):
-    from auxbear.run.simulate import simulate
+    from auxbear.execution.simulate import simulate
 
     return [(position, simulate(case)) for position, case in items]  # results only
 
@@ -118,7 +118,7 @@ def make_runner(workers: int, cluster: str | None, warm_case=None, parent_fds=()
     """The runner a command asked for: a local pool (``runner.CaseRunner``, with its warm
     start), or a Dask cluster."""
     if cluster is None:
-        from auxbear.run.executors import CaseRunner
+        from auxbear.execution.executors import CaseRunner
 
         return CaseRunner(workers, warm_case, parent_fds)
     return DaskRunner(cluster)

@@ -1,0 +1,68 @@
+"""The command line's progress bar (rich, on stderr): count, trajectories per second,
+elapsed, remaining; notes print above it."""
+
+from __future__ import annotations
+
+import time
+
+from auxbear.execution.progress import Progress
+
+
+class RichProgress(Progress):
+    def __init__(self, enabled: bool = True):
+        self.enabled = enabled
+        self.bar = None
+        self.count = 0
+
+    def _console(self):
+        from rich.console import Console
+
+        return Console(stderr=True)
+
+    def start(self, description: str, total: int, completed: int = 0) -> None:
+        if not self.enabled:
+            return
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
+        from rich.progress import Progress as Bar
+
+        self.bar = Bar(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TextColumn("{task.fields[rate]}"),
+            TimeElapsedColumn(),
+            TextColumn("eta"),
+            TimeRemainingColumn(),
+            console=self._console(),
+        )
+        self.bar.start()
+        self.task = self.bar.add_task(description, total=total, completed=completed, rate="")
+        self.started = time.perf_counter()
+
+    def advance(self) -> None:
+        if self.bar is None:
+            return
+        self.count += 1
+        rate = self.count / max(time.perf_counter() - self.started, 1e-9)
+        self.bar.update(self.task, advance=1, rate=f"{rate:.1f} traj/s")
+
+    def set_total(self, total: int) -> None:
+        if self.bar is not None:
+            self.bar.update(self.task, total=total)
+
+    def note(self, message: str) -> None:
+        if self.bar is not None:
+            self.bar.console.print(message)
+        elif self.enabled:
+            self._console().print(message)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+            self.bar = None

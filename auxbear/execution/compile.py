@@ -1,0 +1,79 @@
+"""The kernel's one-time compilation, measured and announced.
+
+Numba compiles the integrators on their first call and caches the machine code
+(``auxbear.kernel`` keys the cache directory by the kernel's sources), so a fresh install
+pays once: about 6 s for RK4 and 9 s more for the adaptive methods on a laptop core. Before
+a run's first trajectory, ``ensure_compiled`` compiles every integrator at once if the cache
+does not have them yet, saying so while it happens, and leaves a marker in the cache
+directory with the measured time. Later runs, in any process, find the marker and go
+straight on (they load the cache: well under a second).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import time
+from pathlib import Path
+
+from auxbear.execution.progress import SILENT, Progress
+
+MARKER = "compiled.json"
+
+
+def cache_dir() -> Path:
+    import auxbear.kernel  # noqa: F401  (sets NUMBA_CACHE_DIR)
+
+    return Path(os.environ["NUMBA_CACHE_DIR"])
+
+
+def compiled_info() -> dict | None:
+    """What the compile of this install measured, or None if it has not happened."""
+    try:
+        return json.loads((cache_dir() / MARKER).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def _tiny(case, method: str):
+    """Ten steps of ``case`` with ``method``: the same kernel and argument types."""
+    n = 10
+    return dataclasses.replace(
+        case,
+        method=method,
+        n_steps=n,
+        t_end=n * case.dt,
+        save_every=1,
+        window_start=0.0,
+        window_mid=n * case.dt / 2,
+        window_revolutions=0,
+        early_exit=False,
+        horizon="t_end",
+        supervisor=None,
+    )
+
+
+def ensure_compiled(case, progress: Progress = SILENT) -> float:
+    """Compile (or load) every integrator, using ``case`` for argument types. Returns the
+    seconds spent; announces a compile through ``progress.note``."""
+    from auxbear.execution.simulate import integrate
+
+    if compiled_info() is not None:
+        return 0.0
+    progress.note(
+        "compiling the integration kernels (once per install; about 15 s on one core) ..."
+    )
+    t0 = time.perf_counter()
+    seconds = {}
+    for method in ("rk4", "auto"):
+        integrate(_tiny(case, method))
+        seconds[method] = time.perf_counter() - t0 - sum(seconds.values())
+    total = time.perf_counter() - t0
+    progress.note(f"compiled in {total:.1f} s; later runs load them from {cache_dir()}")
+    try:
+        cache_dir().mkdir(parents=True, exist_ok=True)
+        (cache_dir() / MARKER).write_text(json.dumps({"seconds": seconds, "total": total}))
+    except OSError:  # a read-only install still runs; it just announces again next time
+        pass
+    return total
