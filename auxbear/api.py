@@ -117,11 +117,15 @@ def run(
     Results
         Every case's metrics and history, in study order.
     """
+    from auxbear.execution.checkpoint import AlreadyComplete
     from auxbear.execution.pipeline import run_study
 
     loaded = load_study(study)
     with _output(output, force) as (path, force):
-        run_study(loaded, path, workers, force, progress, resume, cluster)
+        try:
+            run_study(loaded, path, workers, force, progress, resume, cluster)
+        except AlreadyComplete:  # resume of a finished file: its results
+            pass
         return open_results(path, in_memory=output is None)
 
 
@@ -183,11 +187,16 @@ def run_map(
     grid = [Axis(path, tuple(float(v) for v in values)) for path, values in axes.items()]
     check_axes(grid)
     loaded = load_study(base) if base is not None else None
+    from auxbear.execution.checkpoint import AlreadyComplete
+
     with _output(output, force) as (path, force):
-        pipeline_map(
-            grid, path, loaded, case, workers, refine, keep_histories, force, resume,
-            progress, cluster, integration,
-        )  # fmt: skip
+        try:
+            pipeline_map(
+                grid, path, loaded, case, workers, refine, keep_histories, force, resume,
+                progress, cluster, integration,
+            )  # fmt: skip
+        except AlreadyComplete:
+            pass
         return open_results(path, in_memory=output is None)
 
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from auxbear.run.simulate import simulate
+from auxbear.execution.simulate import simulate
 
 
 @pytest.fixture(scope="session")

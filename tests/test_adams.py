@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
+from auxbear.execution.simulate import breakpoints, simulate, state_scales
 from auxbear.kernel import layout as L
 from auxbear.kernel.adams import _interpolate, _predict
 from auxbear.kernel.adaptive import MODE_ADAMS, integrate_adaptive
 from auxbear.kernel.pack import pack_parameters
 from auxbear.kernel.tableaux import ADAMS_L, ADAMS_MAX_ORDER, ADAMS_TEST
-from auxbear.run.simulate import breakpoints, simulate, state_scales
 from tests.test_convergence import BODY, reference_final_state
 from tests.test_dopri5 import GRAZE, PAPER, PAPER_CASES, POS, case_for
 

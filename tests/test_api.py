@@ -168,3 +168,14 @@ def test_workers_default_to_the_available_cores(monkeypatch, tmp_path):
     monkeypatch.setattr(cluster, "make_runner", spy)
     pipeline.run_study(auxbear.load_study(STUDY), tmp_path / "r.h5")
     assert seen == [len(os.sched_getaffinity(0))]
+
+
+def test_resume_of_a_finished_file_returns_its_results(runs):
+    path, _, on_disk = runs
+    before = on_disk.path.read_bytes()
+    again = auxbear.run(path, output=on_disk.path, resume=True)
+    assert again.names == on_disk.names
+    assert again["fig4[V=0.3]"].metrics == on_disk["fig4[V=0.3]"].metrics
+    assert on_disk.path.read_bytes() == before  # nothing rerun or rewritten
+    with pytest.raises(StudyError, match="output exists"):
+        auxbear.run(path, output=on_disk.path)

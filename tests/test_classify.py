@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from auxbear.analysis.metrics import accumulate_history, metrics_from_accumulators
+from auxbear.execution.simulate import simulate
 from auxbear.kernel import layout as L
-from auxbear.run.simulate import simulate
 from tests.helpers import cases_from
 
 OMEGA = 1000.0

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.slow
 BIN = os.path.dirname(sys.executable)
 ENV = {**os.environ, "AUXBEAR_BATCH_CASES": "1", "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
 BASE = (
-    "name: cl\nintegration: {dt: 2.0e-6, t_end: 0.1, save_every: 10, horizon: t_end}\n"
+    "name: cl\nintegration: {method: rk4, dt: 2.0e-6, t_end: 0.1, save_every: 10, horizon: t_end}\n"
     "metrics: {final_window: 0.04}\ncases:\n  - name: m\n    initial: {V: 0.3, beta_deg: 135}\n"
 )
 

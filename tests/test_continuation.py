@@ -125,7 +125,7 @@ def test_rotor_branch_points_are_the_orbits_shooting_finds_from_trajectories(w_i
     import dataclasses
 
     from auxbear.attractors.asymptotic import check_orbit
-    from auxbear.run.simulate import integrate
+    from auxbear.execution.simulate import integrate
     from auxbear.study import load_study_text
 
     problem, branch = w_i_branch
@@ -191,7 +191,7 @@ def test_stable_rub_above_the_neimark_sacker_point_is_the_time_domain_steady_sta
     integrated by the adaptive method, settles on it (its final window has the orbit's
     statistics) and is classed a persistent rub, an attractor."""
     from auxbear.attractors.branch import continue_case
-    from auxbear.run.simulate import simulate
+    from auxbear.execution.simulate import simulate
     from auxbear.study import load_study, load_study_text
 
     speed = 1450.0

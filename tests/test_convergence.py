@@ -27,7 +27,7 @@ DTS = [16e-6, 8e-6, 4e-6, 2e-6]
 
 
 def final_state(dt):
-    from auxbear.run.simulate import simulate
+    from auxbear.execution.simulate import simulate
 
     (case,) = cases_from(BODY, t_end=T_END, dt=dt, save_every=1)
     res = simulate(case)

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from auxbear.errors import StudyError
+from auxbear.execution.simulate import simulate, state_scales
 from auxbear.kernel import layout as L
 from auxbear.kernel.tableaux import DOPRI5_A, DOPRI5_B, DOPRI5_B_STAR, DOPRI5_C
-from auxbear.run.simulate import simulate, state_scales
 from auxbear.study import load_study_text
 from tests.test_convergence import BODY, T_END, reference_final_state
 

@@ -5,7 +5,7 @@ import h5py
 import numpy as np
 import pytest
 
-from auxbear.run.simulate import simulate
+from auxbear.execution.simulate import simulate
 from auxbear.study import load_study_text
 
 pytestmark = pytest.mark.slow

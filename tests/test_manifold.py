@@ -6,7 +6,7 @@ import pytest
 
 from auxbear.attractors import manifold
 from auxbear.attractors.asymptotic import check_orbit, follow
-from auxbear.run.simulate import integrate
+from auxbear.execution.simulate import integrate
 from auxbear.study import load_study_text
 
 pytestmark = pytest.mark.slow

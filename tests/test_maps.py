@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from auxbear.errors import StudyError
-from auxbear.run.maps import Axis, class_fractions, parse_axis, parse_values, refine
+from auxbear.execution.maps import Axis, class_fractions, parse_axis, parse_values, refine
 from tests.helpers import SHOW_JSON_KEYS
 
 
@@ -100,7 +100,7 @@ def test_small_map_classifies_the_paper_points_for_1_and_2_workers(tmp_path):
             "map", "--beta-range", "-135:135:2", "--v-range", "0.3:0.3:1", "-o", out, "-j", j, "-q"
         )
         outs.append(out)
-    recs = [json.loads(auxbear("show", o, "--json").stdout) for o in outs]
+    recs = [json.loads(auxbear("show", o, "--cells", "--json").stdout) for o in outs]
     assert recs[0] == recs[1]
     by_beta = {r["parameters"]["initial.beta_deg"]: r for r in recs[0]}
     assert by_beta[-135.0]["outcome"] == "recovered"
@@ -118,7 +118,7 @@ def full_and_refined(tmp_path_factory):
     d = tmp_path_factory.mktemp("maps")
     base = d / "base.yaml"
     base.write_text(
-        "name: quick\nintegration: {dt: 2.0e-6, t_end: 0.12, save_every: 5, horizon: t_end}\n"
+        "name: quick\nintegration: {method: rk4, dt: 2.0e-6, t_end: 0.12, save_every: 5, horizon: t_end}\n"
         "metrics: {final_window: 0.04}\n"
         "cases:\n  - name: m\n    initial: {V: 0.3, beta_deg: 135}\n"
     )
@@ -164,8 +164,18 @@ def test_map_file_reads_as_xarray_and_shows_every_cell(full_and_refined):
     assert "persistent_rub" in ds["class"].attrs["flag_meanings"]
     assert ds["trapped_fraction_along_initial.V"].dims == ("initial.V",)
     ds.close()
-    recs = json.loads(auxbear("show", refined, "--json").stdout)
+    recs = json.loads(auxbear("show", refined, "--cells", "--json").stdout)
     assert len(recs) == 90
+    # without --cells, a summary whose fractions are the cells' own counts
+    summary = json.loads(auxbear("show", refined, "--json").stdout)
+    assert (summary["grid_count"], summary["simulated_count"]) == (
+        90,
+        sum(r["simulated"] for r in recs),
+    )
+    for name, f in summary["class_fraction"].items():
+        assert f["fraction"] == pytest.approx(sum(r["outcome"] == name for r in recs) / 90)
+    assert summary["integration"]["method"] == "rk4"  # as the base study names it
+    assert "class fractions:" in auxbear("show", refined).stdout
     assert {r["simulated"] for r in recs} == {True, False}
     filled = next(r for r in recs if not r["simulated"])
     assert filled["outcome"] and filled["peak_contact_force"] is None

@@ -19,9 +19,9 @@ from auxbear.attractors.asymptotic import check_orbit
 from auxbear.attractors.floquet import ESCAPE_RADIUS
 from auxbear.attractors.periodic import periodic_system
 from auxbear.attractors.shooting import find_orbit
+from auxbear.execution.simulate import integrate
 from auxbear.kernel import layout as L
 from auxbear.model.stability import axis_matrix
-from auxbear.run.simulate import integrate
 from tests.helpers import cases_from
 from tests.test_linear_response import analytic_amplitude
 

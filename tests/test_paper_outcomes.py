@@ -90,7 +90,7 @@ def test_figure4_rub_is_transient_and_ends_where_brute_force_ends_it(paper_runs)
     the rub's end must be those of simply integrating on (here to 2.4 s, past that end)."""
     import dataclasses
 
-    from auxbear.run.simulate import simulate
+    from auxbear.execution.simulate import simulate
 
     case, res = paper_runs["beta+135"]
     m = res.metrics

@@ -52,7 +52,7 @@ def files(tmp_path_factory):
     rk4 = study(d, "{method: rk4, dt: 2.0e-6, t_end: 0.03, save_every: 10}", "rk4")
     default = study(d, "{t_end: 0.03}", "default")
     out = {"rk4": d / "rk4.h5", "default": d / "default.h5", "map": d / "map.h5",
-           "map_rk4": d / "map-rk4.h5", "orbit": d / "orbit.h5"}  # fmt: skip
+           "map_rk4": d / "map-rk4.h5", "orbit": d / "orbit.h5", "branch": d / "branch.h5"}  # fmt: skip
     auxbear("run", rk4, "-o", out["rk4"], "-q")
     auxbear("run", default, "-o", out["default"], "-q")
     auxbear("map", "--beta-range", "-180:90:4", "--v-range", "0.1:0.1:1", "--t-end", "0.06",
@@ -60,6 +60,8 @@ def files(tmp_path_factory):
     auxbear("map", "--beta-range", "-180:90:4", "--v-range", "0.1:0.1:1", "--t-end", "0.06",
             "--refine", "0", "--method", "rk4", "-o", out["map_rk4"], "-q")  # fmt: skip
     auxbear("orbit", "studies/paper-fig4.yaml", "-o", out["orbit"])
+    auxbear("continue", "studies/paper-fig4.yaml", "--param", "magnetic_bearing.w_I=10:9",
+            "--max-points", "3", "-o", out["branch"])  # fmt: skip
     return out
 
 
@@ -74,7 +76,7 @@ def only_case(path) -> dict:
         return dict(g.attrs)
 
 
-@pytest.mark.parametrize("kind", ["rk4", "default", "map", "map_rk4", "orbit"])
+@pytest.mark.parametrize("kind", ["rk4", "default", "map", "map_rk4", "orbit", "branch"])
 def test_root_attributes_of_every_file(files, kind):
     attrs = root_attrs(files[kind])
     assert ROOT <= set(attrs), ROOT - set(attrs)

@@ -23,7 +23,7 @@ from tests.helpers import run_one, start_until_saved
 STUDY = textwrap.dedent(
     """
     name: crash-test
-    integration: {dt: 2.0e-6, t_end: 0.12, save_every: 20, horizon: t_end}
+    integration: {method: rk4, dt: 2.0e-6, t_end: 0.12, save_every: 20, horizon: t_end}
     metrics: {final_window: 0.03}
     cases:
       - name: c

@@ -15,7 +15,7 @@ from tests.helpers import SHOW_JSON_KEYS
 STUDY = textwrap.dedent(
     """
     name: small
-    integration: {dt: 2.0e-6, t_end: 0.02, save_every: 10}
+    integration: {method: rk4, dt: 2.0e-6, t_end: 0.02, save_every: 10}
     metrics: {final_window: 0.005}
     cases:
       - name: bounce

@@ -8,8 +8,8 @@ import sys
 import numpy as np
 import pytest
 
-from auxbear.run.executors import CaseRunner
-from auxbear.run.simulate import simulate
+from auxbear.execution.executors import CaseRunner
+from auxbear.execution.simulate import simulate
 from tests.helpers import cases_from
 
 BODY = """

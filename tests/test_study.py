@@ -14,7 +14,7 @@ EXAMPLE = textwrap.dedent(
     parameters:               # optional overrides, SI units
       rotor: {eccentricity: 1.0e-4}
       magnetic_bearing: {w_I: 10.0}
-    integration: {dt: 2.0e-6, t_end: 0.2, save_every: 5}
+    integration: {method: rk4, dt: 2.0e-6, t_end: 0.2, save_every: 5}
     cases:
       - name: beta+135
         initial: {V: 0.3, beta_deg: 135}
@@ -129,7 +129,7 @@ BAD = {
         "initial.speed: unknown key",
     ),
     "missing integration": (
-        EXAMPLE.replace("integration: {dt: 2.0e-6, t_end: 0.2, save_every: 5}\n", ""),
+        EXAMPLE.replace("integration: {method: rk4, dt: 2.0e-6, t_end: 0.2, save_every: 5}\n", ""),
         "integration: required field is missing",
     ),
     "V without beta": (

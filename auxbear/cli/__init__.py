@@ -87,17 +87,22 @@ def run(
 
     def go():
         from auxbear.cli.progress import RichProgress
+        from auxbear.execution.checkpoint import AlreadyComplete
         from auxbear.execution.pipeline import run_study
 
-        out = run_study(
-            study,
-            output,
-            workers=workers,
-            force=force,
-            progress=RichProgress(enabled=not quiet),
-            resume=resume,
-            cluster=cluster,
-        )
+        try:
+            out = run_study(
+                study,
+                output,
+                workers=workers,
+                force=force,
+                progress=RichProgress(enabled=not quiet),
+                resume=resume,
+                cluster=cluster,
+            )
+        except AlreadyComplete as done:
+            typer.echo(str(done))
+            return
         typer.echo(f"wrote {out}", err=True)
 
     _guard(go)
@@ -159,6 +164,7 @@ def map_(
 
     def go():
         from auxbear.cli.progress import RichProgress
+        from auxbear.execution.checkpoint import AlreadyComplete
         from auxbear.execution.maps import Axis, parse_axis, parse_values
         from auxbear.execution.pipeline import run_map
 
@@ -168,31 +174,35 @@ def map_(
         if v_range is not None:
             axes.append(Axis("initial.V", parse_values(v_range, "--v-range")))
         axes += [parse_axis(spec) for spec in axis or []]
-        out = run_map(
-            axes,
-            output,
-            base=base,
-            case_name=case,
-            workers=workers,
-            refine_levels=refine_levels,
-            keep_histories=keep_histories,
-            force=force,
-            resume=resume,
-            progress=RichProgress(enabled=not quiet),
-            cluster=cluster,
-            integration={
-                k: v
-                for k, v in (
-                    ("method", method),
-                    ("dt", dt),
-                    ("rtol", rtol),
-                    ("t_end", t_end),
-                    ("early_exit", early_exit),
-                    ("horizon", horizon),
-                )
-                if v is not None
-            },
-        )
+        try:
+            out = run_map(
+                axes,
+                output,
+                base=base,
+                case_name=case,
+                workers=workers,
+                refine_levels=refine_levels,
+                keep_histories=keep_histories,
+                force=force,
+                resume=resume,
+                progress=RichProgress(enabled=not quiet),
+                cluster=cluster,
+                integration={
+                    k: v
+                    for k, v in (
+                        ("method", method),
+                        ("dt", dt),
+                        ("rtol", rtol),
+                        ("t_end", t_end),
+                        ("early_exit", early_exit),
+                        ("horizon", horizon),
+                    )
+                    if v is not None
+                },
+            )
+        except AlreadyComplete as done:
+            typer.echo(str(done))
+            return
         typer.echo(f"wrote {out}", err=True)
 
     _guard(go)

@@ -12,7 +12,7 @@ import numpy as np
 import auxbear
 from auxbear.errors import StudyError
 from auxbear.execution import interrupt
-from auxbear.execution.checkpoint import AlreadyComplete, ResultSink
+from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.store.provenance import provenance
 from auxbear.store.runfile import CaseRecord, copy_cases, integration_record
@@ -78,11 +78,8 @@ def run_study(
         "study_file": loaded.source,
         **provenance(),
     }
-    try:
-        sink = ResultSink(out, identity("run", loaded.raw), resume=resume, force=force)
-    except AlreadyComplete as done:
-        progress.note(f"{done}")
-        return out
+    # --resume of a finished file raises checkpoint.AlreadyComplete: the caller decides
+    sink = ResultSink(out, identity("run", loaded.raw), resume=resume, force=force)
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
 
@@ -223,11 +220,7 @@ def run_map(
     def describe(case, result):
         return CaseRecord.from_result(case, result, history=keep_histories, describe=keep_histories)
 
-    try:
-        sink = ResultSink(out, ident, resume=resume, force=force)
-    except AlreadyComplete as done:
-        progress.note(f"{done}")
-        return out
+    sink = ResultSink(out, ident, resume=resume, force=force)  # may raise AlreadyComplete
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
 
