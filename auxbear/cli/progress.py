@@ -56,10 +56,10 @@ class RichProgress(Progress):
         if self.bar is not None:
             self.bar.update(self.task, total=total)
 
-    def note(self, message: str) -> None:
+    def note(self, message: str) -> None:  # shown with --quiet too: -q hides only the bar
         if self.bar is not None:
             self.bar.console.print(message)
-        elif self.enabled:
+        else:
             self._console().print(message)
 
     def close(self) -> None:

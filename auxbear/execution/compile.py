@@ -2,9 +2,8 @@
 
 Numba compiles the integrators on their first call and caches the machine code
 (``auxbear.kernel`` keys the cache directory by the kernel's sources), so a fresh install
-pays once: about 6 s for RK4 and 9 s more for the adaptive methods on a laptop core. Before
-a run's first trajectory, ``ensure_compiled`` compiles every integrator at once if the cache
-does not have them yet, saying so while it happens, and leaves a marker in the cache
+pays once (README: Set-up). Before a run's first trajectory, ``ensure_compiled`` compiles
+every integrator and the orbit check's flow at once if the cache does not have them yet, saying so while it happens, and leaves a marker in the cache
 directory with the measured time. Later runs, in any process, find the marker and go
 straight on (they load the cache: well under a second).
 """
@@ -54,6 +53,18 @@ def _tiny(case, method: str):
     )
 
 
+def _orbit_flow(case) -> None:
+    import numpy as np
+
+    from auxbear.kernel.flow import N_FLOW_STATS, propagate_columns
+    from auxbear.kernel.pack import pack_parameters
+
+    Y = case.y0[None, :].copy()
+    P = pack_parameters(case.system)
+    stats = np.zeros((1, N_FLOW_STATS))
+    propagate_columns(Y, 0.0, 1e-7, 2, P, case.mount, case.actuation, case.ctrl, stats)
+
+
 def ensure_compiled(case, progress: Progress = SILENT) -> float:
     """Compile (or load) every integrator, using ``case`` for argument types. Returns the
     seconds spent; announces a compile through ``progress.note``."""
@@ -62,13 +73,15 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
     if compiled_info() is not None:
         return 0.0
     progress.note(
-        "compiling the integration kernels (once per install; about 15 s on one core) ..."
+        "compiling the integration kernels (once per install; about 20 s on one core) ..."
     )
     t0 = time.perf_counter()
     seconds = {}
     for method in ("rk4", "auto"):
         integrate(_tiny(case, method))
         seconds[method] = time.perf_counter() - t0 - sum(seconds.values())
+    _orbit_flow(case)  # the periodic-orbit map that checks every rub (attractors)
+    seconds["orbit flow"] = time.perf_counter() - t0 - sum(seconds.values())
     total = time.perf_counter() - t0
     progress.note(f"compiled in {total:.1f} s; later runs load them from {cache_dir()}")
     try:

@@ -1,0 +1,30 @@
+"""The first-run compile: announced while it happens, measured, done once per cache."""
+
+import json
+
+from auxbear.execution import compile as first_run
+from auxbear.execution.progress import Progress
+from tests.helpers import cases_from
+
+
+class Notes(Progress):
+    def __init__(self):
+        self.notes = []
+
+    def note(self, message):
+        self.notes.append(message)
+
+
+def test_compile_is_announced_once_and_measured(tmp_path, monkeypatch):
+    monkeypatch.setattr(first_run, "cache_dir", lambda: tmp_path)  # a cache with no marker
+    (case,) = cases_from("cases:\n  - name: c\n    initial: {V: 0.3, beta_deg: 135}\n")
+    first = Notes()
+    seconds = first_run.ensure_compiled(case, first)
+    assert seconds > 0 and len(first.notes) == 2
+    assert first.notes[0].startswith("compiling the integration kernels")
+    assert first.notes[1].startswith(f"compiled in {seconds:.1f} s")
+    marker = json.loads((tmp_path / first_run.MARKER).read_text())
+    assert set(marker["seconds"]) == {"rk4", "auto", "orbit flow"}
+    assert marker["total"] == seconds
+    again = Notes()
+    assert first_run.ensure_compiled(case, again) == 0.0 and again.notes == []
