@@ -11,6 +11,7 @@ import typer
 
 app = typer.Typer(
     add_completion=False,
+    pretty_exceptions_show_locals=False,
     no_args_is_help=True,
     help="auxbear: rotor / auxiliary bearing contact studies (magnetic bearing systems).",
 )

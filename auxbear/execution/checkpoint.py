@@ -5,15 +5,19 @@ parent therefore never writes the results file while cases run. It collects resu
 ``<out>.parts/``:
 
 - ``manifest.json``: the identity (hash) of the study that owns the directory;
-- ``batch-NNNNNN.h5``: completed cases, each batch written as ``.tmp`` and renamed into
-  place when closed, so a batch that exists is complete. A batch is compact, because the
+- ``batch-NNNNNN-<sha256>.h5``: completed cases, each batch written as ``.tmp`` and renamed
+  into place when closed, so a batch that exists is complete; its name carries the hash of
+  its bytes, so a batch damaged since (a bad disk, a copy cut short) is found on resume and
+  its cases computed again instead of trusted. A batch is compact, because the
   parent shares the machine with the workers: one string dataset ``records`` (a JSON object
   per case: name and attributes) and, for cases with a history, ``histories/<case>/...``;
   the documented per-case layout is written once, when the final file is assembled;
 - ``<out>.lock`` (beside the output): an ``flock`` held while running; the kernel releases
   it when the process dies, however it dies.
 
-Killed at any moment, a run loses at most the cases not yet in a batch. ``--resume`` reads
+Killed at any moment, a run loses at most the cases not yet in a batch. A write that fails
+(a full disk, a file-size limit) ends the run with one line (``WriteFailed``) and keeps
+every completed batch; ``--resume`` finishes once there is space. ``--resume`` reads
 the batches, skips their cases, and finishes; the final file is assembled from the batches
 (in case order) into ``<out>.partial`` and renamed into place, then the parts are removed.
 """
@@ -21,6 +25,7 @@ the batches, skips their cases, and finishes; the final file is assembled from t
 from __future__ import annotations
 
 import fcntl
+import hashlib
 import json
 import os
 import shutil
@@ -38,6 +43,30 @@ from auxbear.store.runfile import CaseRecord
 # a kill can lose. AUXBEAR_BATCH_CASES overrides the first (the crash tests use 1).
 FLUSH_CASES = int(os.environ.get("AUXBEAR_BATCH_CASES", "64"))
 FLUSH_SECONDS = 2.0
+FLUSH_BYTES = 256 * 2**20  # histories pending in the parent: at most this much memory
+WRITE_ERRORS = (OSError, RuntimeError)  # h5py reports a failed write as either
+
+
+class WriteFailed(StudyError):
+    """Writing a batch or the final file failed (disk full, file-size limit, I/O error);
+    completed batches are kept for ``--resume``."""
+
+
+def _reason(error: BaseException) -> str:
+    text = str(error)
+    for code, why in ((28, "no space left on the device"), (27, "file size limit reached"),
+                      (122, "disk quota exceeded")):  # fmt: skip
+        if getattr(error, "errno", None) == code or f"errno = {code}" in text:
+            return why
+    return text.splitlines()[0] if text else type(error).__name__
+
+
+def _digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(2**20), b""):
+            h.update(block)
+    return h.hexdigest()[:16]
 
 
 class ResultSink:
@@ -58,10 +87,17 @@ class ResultSink:
         self.parts = self.out.with_name(self.out.name + ".parts")
         self.partial = self.out.with_name(self.out.name + ".partial")
         self._lock(self.out.with_name(self.out.name + ".lock"))
+        self.created = not self.parts.exists() or force  # this run made the parts folder
         self._prepare(resume, force)
         self.pending: list = []
+        self.pending_bytes = 0
+        self.failed = False  # a write failed: keep what is on disk, write nothing more
         self.last_flush = time.monotonic()
-        self.n_batches = len(self.batch_files())
+        self.notes = self.check_batches() if resume else []  # damaged batches, removed
+        # the next batch's number: after the highest (a removed batch leaves a gap)
+        self.n_batches = 1 + max(
+            (int(b.name.split("-")[1]) for b in self.batch_files()), default=-1
+        )
 
     # --- set-up -----------------------------------------------------------------------
     def _lock(self, path: Path) -> None:
@@ -106,8 +142,20 @@ class ResultSink:
                 )
             try:
                 owner = json.loads(manifest.read_text())["identity"]
-            except (OSError, ValueError, KeyError):
+            except (OSError, ValueError, KeyError, TypeError):
                 owner = None
+            if owner is None and manifest.exists():
+                # A damaged manifest: each batch names its study too. Rewrite it from them
+                # if they are all this study's; otherwise refuse, naming the file.
+                owners = {self._batch_identity(b) for b in self.batch_files()}
+                if owners <= {self.identity}:
+                    manifest.unlink()
+                    owner = self.identity
+                else:
+                    raise StudyError(
+                        f"{manifest}: damaged (not the JSON auxbear wrote) and its batches do "
+                        "not show which study they belong to; use --force to start over"
+                    )
             # A run killed between creating the folder and writing its manifest left no
             # batch either (batches come after the manifest): nothing to protect.
             unclaimed = not manifest.exists() and not self.batch_files()
@@ -124,6 +172,14 @@ class ResultSink:
         for stale in self.parts.glob("*.tmp"):
             stale.unlink()  # a batch that was being written when the run died
 
+    @staticmethod
+    def _batch_identity(path: Path) -> str | None:
+        try:
+            with h5py.File(path, "r") as h5:
+                return h5.attrs.get("identity")
+        except WRITE_ERRORS:
+            return None
+
     def _output_identity(self) -> str | None:
         try:
             with h5py.File(self.out, "r") as h5:
@@ -139,40 +195,73 @@ class ResultSink:
         """Cases already in completed batches: name -> attributes (metrics etc.)."""
         return {rec["name"]: rec["attrs"] for _, rec in self._records()}
 
+    def check_batches(self) -> list[str]:
+        """Remove batches whose bytes no longer match the hash in their name, or that do not
+        read; their cases run again. Returns one line per batch removed."""
+        removed = []
+        for path in self.batch_files():
+            expected = path.stem.rsplit("-", 1)[-1]
+            problem = None
+            if _digest(path) != expected:
+                problem = "its bytes changed since it was written"
+            else:
+                try:
+                    with h5py.File(path, "r") as h5:
+                        [json.loads(row) for row in h5["records"].asstr()[()]]
+                except (*WRITE_ERRORS, KeyError, ValueError) as e:
+                    problem = f"it does not read ({_reason(e)})"
+            if problem:
+                path.unlink()
+                removed.append(f"{path.name} was damaged ({problem}); its cases run again")
+        return removed
+
     def _records(self):
         for path in self.batch_files():
-            try:
-                with h5py.File(path, "r") as h5:
-                    rows = h5["records"].asstr()[()]
-            except (OSError, KeyError):
-                path.unlink()  # cannot happen for a renamed batch; be safe if it does
-                continue
+            with h5py.File(path, "r") as h5:
+                rows = h5["records"].asstr()[()]
             for row in rows:
                 yield path, json.loads(row)
 
     def add(self, record: CaseRecord) -> None:
         self.pending.append(record)
-        if len(self.pending) >= FLUSH_CASES or time.monotonic() - self.last_flush >= FLUSH_SECONDS:
+        self.pending_bytes += sum(np.asarray(v).nbytes for v in record.arrays.values())
+        if (
+            len(self.pending) >= FLUSH_CASES
+            or self.pending_bytes >= FLUSH_BYTES
+            or time.monotonic() - self.last_flush >= FLUSH_SECONDS
+        ):
             self.flush()
 
     def flush(self) -> None:
-        if not self.pending:
+        if not self.pending or self.failed:
             return
-        final = self.parts / f"batch-{self.n_batches:06d}.h5"
-        tmp = final.with_suffix(".h5.tmp")
-        with h5py.File(tmp, "w") as h5:
-            rows = [
-                json.dumps({"name": r.name, "attrs": r.attrs}, default=_plain) for r in self.pending
-            ]
-            h5.create_dataset("records", data=rows, dtype=h5py.string_dtype())
-            for r in self.pending:
-                if r.arrays:
-                    g = h5.create_group(f"histories/{r.name}")
-                    for key, value in r.arrays.items():
-                        g.create_dataset(key, data=value)
-        os.replace(tmp, final)
+        tmp = self.parts / f"batch-{self.n_batches:06d}.h5.tmp"
+        try:
+            with h5py.File(tmp, "w") as h5:
+                h5.attrs["identity"] = self.identity
+                rows = [
+                    json.dumps({"name": r.name, "attrs": r.attrs}, default=_plain)
+                    for r in self.pending
+                ]
+                h5.create_dataset("records", data=rows, dtype=h5py.string_dtype())
+                for r in self.pending:
+                    if r.arrays:
+                        g = h5.create_group(f"histories/{r.name}")
+                        for key, value in r.arrays.items():
+                            g.create_dataset(key, data=value)
+            final = self.parts / f"batch-{self.n_batches:06d}-{_digest(tmp)}.h5"
+            os.replace(tmp, final)
+        except WRITE_ERRORS as e:
+            self.failed = True
+            tmp.unlink(missing_ok=True)
+            kept = len(self.done())
+            raise WriteFailed(
+                f"{self.parts}: writing a batch failed: {_reason(e)}. {kept} completed "
+                f"cases are kept there; free space (or raise the limit) and rerun with --resume"
+            ) from None
         self.n_batches += 1
         self.pending = []
+        self.pending_bytes = 0
         self.last_flush = time.monotonic()
 
     # --- the end -----------------------------------------------------------------------------
@@ -187,11 +276,19 @@ class ResultSink:
                 for path, rec in self._records()
             ]
             records.sort(key=lambda r: r.index)
-            with h5py.File(self.partial, "w") as h5:
-                for key, value in root_attrs.items():
-                    h5.attrs[key] = value
-                h5.attrs["identity"] = self.identity
-                assemble(h5, records)
+            try:
+                with h5py.File(self.partial, "w") as h5:
+                    for key, value in root_attrs.items():
+                        h5.attrs[key] = value
+                    h5.attrs["identity"] = self.identity
+                    assemble(h5, records)
+            except WRITE_ERRORS as e:
+                self.partial.unlink(missing_ok=True)
+                raise WriteFailed(
+                    f"{self.out}: writing the results file failed: {_reason(e)}. All "
+                    f"{len(records)} cases are kept in {self.parts}; free space (or raise the "
+                    "limit) and rerun with --resume"
+                ) from None
         finally:
             for f in files.values():
                 f.close()
@@ -201,11 +298,15 @@ class ResultSink:
         return self.out
 
     def close(self) -> None:
-        """Keep completed work on the way out (Ctrl-C, errors): write what is pending."""
+        """Keep completed work on the way out (Ctrl-C, errors): write what is pending. A run
+        that stops before its first batch (a cluster it cannot reach) leaves nothing behind."""
         try:
             self.flush()
         finally:
             self.lock_file.close()
+            if self.created and self.parts.exists() and not self.batch_files():
+                shutil.rmtree(self.parts, ignore_errors=True)
+                Path(self.lock_file.name).unlink(missing_ok=True)
 
     def __enter__(self):
         return self

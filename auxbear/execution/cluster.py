@@ -58,14 +58,32 @@ class DaskRunner:
                 n = int(self.address.split(":", 1)[1])
                 if n < 1:
                     raise ValueError
+                # scheduler and workers listen on loopback only: nothing off this machine
+                # can reach them
                 self.cluster = LocalCluster(
-                    n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                    host="127.0.0.1",
                 )
                 self.client = Client(self.cluster)
             else:
-                self.client = Client(self.address, timeout="10s")
+                # tls:// addresses take their certificates from Dask's configuration
+                # (distributed.comm.tls.*, or DASK_DISTRIBUTED__COMM__TLS__* variables)
+                from distributed.security import Security
+
+                self.client = Client(self.address, timeout="10s", security=Security())
         except ValueError:
             raise StudyError(f"--cluster {self.address}: write local:N with N >= 1") from None
+        except TypeError as e:
+            if "ssl" not in str(e).lower():
+                raise
+            raise StudyError(
+                f"--cluster {self.address}: the scheduler needs TLS, and Dask's configuration "
+                "has no certificates; set distributed.comm.tls.ca-file, .client.cert and "
+                ".client.key (README, Running on a cluster)"
+            ) from None
         except (OSError, TimeoutError) as e:
             raise StudyError(
                 f"--cluster {self.address}: cannot reach a Dask scheduler there ({e.__class__.__name__}); "

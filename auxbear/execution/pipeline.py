@@ -70,7 +70,9 @@ def run_study(
     loaded = _loaded(study)
     workers = workers or default_workers()
     cases = loaded.cases()  # every case validated before anything runs or is written
-    out = Path(output) if output is not None else Path(f"{loaded.study.name}.h5")
+    # the default output is in the working folder whatever the name holds (names are
+    # checked to hold no path separators, and .name keeps only the last part regardless)
+    out = Path(output) if output is not None else Path.cwd() / Path(f"{loaded.study.name}.h5").name
     root = {
         "file_kind": "run",
         "study_name": loaded.study.name,
@@ -78,13 +80,20 @@ def run_study(
         "study_file": loaded.source,
         **provenance(),
     }
+    from auxbear.execution import budget
+
+    need = budget.estimate(cases, workers)
+    budget.check(need, workers, out)  # refused before anything is written
     # --resume of a finished file raises checkpoint.AlreadyComplete: the caller decides
     sink = ResultSink(out, identity("run", loaded.raw), resume=resume, force=force)
+    for line in sink.notes:
+        progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
 
     if cases:
         ensure_compiled(cases[0], progress)
+    budget.announce_if_long(need, workers, progress)
     warm = {"warm_case": cases[0], "parent_fds": (sink.lock_file.fileno(),)} if cases else {}
     with sink, make_runner(workers, cluster, **warm) as runner:
         finished = sink.done()
@@ -220,11 +229,18 @@ def run_map(
     def describe(case, result):
         return CaseRecord.from_result(case, result, history=keep_histories, describe=keep_histories)
 
+    from auxbear.execution import budget
+
+    need = budget.estimate(list(grid.values()), workers, histories=keep_histories)
+    budget.check(need, workers, out)
     sink = ResultSink(out, ident, resume=resume, force=force)  # may raise AlreadyComplete
+    for line in sink.notes:
+        progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
 
     ensure_compiled(next(iter(grid.values())), progress)
+    budget.announce_if_long(need, workers, progress)
     progress.start(loaded.study.name, 0)
     with (
         sink,

@@ -148,17 +148,36 @@ def copy_cases(h5: h5py.File, records: list[CaseRecord]) -> None:
 
 
 # --- reading -------------------------------------------------------------------------------
-def open_results(path: str | Path) -> h5py.File:
+class ResultsFile(h5py.File):
+    """An auxbear results file opened for reading. A read that fails inside its ``with``
+    block (a file truncated or damaged after it was written, or one without the layout
+    auxbear writes) becomes one ``StudyError`` naming the file, not a traceback."""
+
+    def __exit__(self, exc_type, exc, tb):
+        super().__exit__(exc_type, exc, tb)
+        if exc_type is not None and issubclass(exc_type, (OSError, RuntimeError, KeyError)):
+            why = str(exc).splitlines()[0] if str(exc) else exc_type.__name__
+            raise StudyError(
+                f"{self.path}: damaged or incomplete results file ({why}); rerun the command "
+                "that wrote it"
+            ) from None
+        return False
+
+
+def open_results(path: str | Path) -> ResultsFile:
     path = Path(path)
     if not path.exists():
         raise StudyError(f"{path}: no such file; check the path")
     try:
-        h5 = h5py.File(path, "r")
+        h5 = ResultsFile(path, "r")
     except OSError:
-        raise StudyError(f"{path}: not a readable HDF5 file (is it an auxbear result?)") from None
+        raise StudyError(
+            f"{path}: not a readable HDF5 file (truncated, damaged, or not an auxbear result)"
+        ) from None
     if "file_kind" not in h5.attrs:
         h5.close()
         raise StudyError(f"{path}: HDF5 file without auxbear metadata; not an auxbear result")
+    h5.path = path
     return h5
 
 

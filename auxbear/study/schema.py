@@ -8,10 +8,11 @@ Everything is checked here, before any simulation starts; a problem becomes a on
 
 from __future__ import annotations
 
-from typing import Any, Literal, Optional, Union
+import unicodedata
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
 
 from auxbear.model.actuation import Actuation
 from auxbear.model.control import Actuator, Control, Supervisor
@@ -118,9 +119,34 @@ class Event(BaseModel):
         return self
 
 
+MAX_NAME = 100  # characters of a study or case name
+
+
+def check_name(name: str) -> str:
+    """Study and case names become HDF5 group names and default file names, so they may
+    not hold path separators or control characters (a ``/`` would nest groups and ``..``
+    point outside the working folder)."""
+    if not name.strip():
+        raise ValueError("a name must have visible characters")
+    if len(name) > MAX_NAME:
+        raise ValueError(f"a name has at most {MAX_NAME} characters (this one {len(name)})")
+    bad = sorted({c for c in name if c in "/\\" or unicodedata.category(c) == "Cc"})
+    if bad:
+        shown = ", ".join(repr(c) for c in bad)
+        raise ValueError(
+            f"{name!r} contains {shown}; names may not hold / \\ or control characters"
+        )
+    if name in (".", ".."):
+        raise ValueError(f"{name!r} is not a name; use letters, digits, - or _")
+    return name
+
+
+Name = Annotated[str, AfterValidator(check_name)]
+
+
 class Case(BaseModel):
     model_config = _STRICT
-    name: str = Field(min_length=1)
+    name: Name
     description: str = ""
     initial: Initial = Initial()
     parameters: dict[str, dict[str, Any]] = {}
@@ -150,7 +176,7 @@ class SweepRange(BaseModel):
 
 class Study(BaseModel):
     model_config = _STRICT
-    name: str = Field(min_length=1)
+    name: Name
     description: str = ""
     system: Literal["paper-table1"] = "paper-table1"
     parameters: dict[str, dict[str, Any]] = {}

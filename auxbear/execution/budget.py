@@ -1,0 +1,115 @@
+"""What a run will need, known before it starts: memory, disk and time.
+
+A case's history is ``rows = steps // save_every + 1`` rows, each the full state, the time
+and the contact force in the kernel (``(N_STATE + 2) * 8`` bytes), and in the stored file
+the time, two centres and the force (48 bytes). A worker holds its case's kernel arrays and
+a copy on the way to the parent; the parent holds the results in flight plus a batch not
+yet written (at most ``checkpoint.FLUSH_BYTES``). The disk needs the batches and the final
+file at once while the file is assembled. A run that cannot fit is refused with one line
+before anything is written; a run that fits but takes long says how long it expects.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
+
+KERNEL_ROW_BYTES = (L.N_STATE + 2) * 8
+STORED_ROW_BYTES = 48  # t, rotor (2), bearing (2), contact force: float64
+IN_FLIGHT_COPIES = 3  # kernel arrays, the result's arrays, the pickled copy to the parent
+MEMORY_SHARE = 0.8  # of the memory available when the run starts
+ANNOUNCE_AFTER_S = 30.0  # expected kernel time above which a run says what it expects
+# Kernel cost per simulated second [s], measured (README, Performance: Figure 4 rubbing, the
+# slower of the paper's cases, on this 2-core machine) and used when no compile marker has
+# its own measurement: RK4 at 2 us, and the adaptive methods at rtol 1e-6.
+RK4_STEP_S = 1.0e-6
+ADAPTIVE_S_PER_S = 0.1
+
+
+def _gib(n: float) -> str:
+    return f"{n / 2**30:.1f} GiB" if n >= 2**28 else f"{n / 2**20:.0f} MiB"
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (Linux: MemAvailable; elsewhere physical memory)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+@dataclass(frozen=True)
+class Budget:
+    rows: int  # history rows of the largest case
+    case: str  # its name
+    memory: int  # peak bytes of the whole run
+    disk: int  # peak bytes on the output's disk
+    kernel_seconds: float  # expected kernel time, all cases, one worker
+    longest_seconds: float = 0.0  # ... of the longest case (no worker count shortens it)
+
+    def wall_seconds(self, workers: int) -> float:
+        return max(self.kernel_seconds / max(workers, 1), self.longest_seconds)
+
+    def describe(self, workers: int) -> str:
+        t = self.wall_seconds(workers)
+        when = f"{t / 60:.0f} min" if t >= 120 else f"{t:.0f} s"
+        return (
+            f"expected: about {when} on {workers} worker(s) before any rub is followed past "
+            f"t_end; memory {_gib(self.memory)}, disk {_gib(self.disk)}"
+        )
+
+
+def estimate(cases, workers: int, histories: bool = True) -> Budget:
+    """The budget of running ``cases`` (``ResolvedCase``) on ``workers`` processes."""
+    from auxbear.execution.checkpoint import FLUSH_BYTES
+
+    if not cases:
+        return Budget(0, "", 0, 0, 0.0)
+    rows = [c.n_steps // c.save_every + 1 for c in cases] if histories else [2] * len(cases)
+    big = max(range(len(cases)), key=rows.__getitem__)
+    per_case = rows[big] * KERNEL_ROW_BYTES * IN_FLIGHT_COPIES
+    in_flight = min(workers, len(cases)) + 1  # one more arriving at the parent
+    pending = min(FLUSH_BYTES, sum(rows) * STORED_ROW_BYTES)
+    stored = sum(rows) * STORED_ROW_BYTES
+    seconds = sum(
+        c.n_steps * RK4_STEP_S if c.method == "rk4" else c.t_end * ADAPTIVE_S_PER_S for c in cases
+    )
+    return Budget(rows[big], cases[big].name, in_flight * per_case + pending, 2 * stored, seconds)
+
+
+def check(budget: Budget, workers: int, out: Path) -> None:
+    """Refuse, with one line naming the estimate, the limit and the fix, what cannot fit."""
+    limit = MEMORY_SHARE * available_memory()
+    if budget.memory > limit:
+        per_case = budget.rows * KERNEL_ROW_BYTES * IN_FLIGHT_COPIES
+        raise StudyError(
+            f"case '{budget.case}' keeps {budget.rows:,} history rows ({_gib(per_case)} in "
+            f"memory while it runs; the run {_gib(budget.memory)} in all): more than the "
+            f"{_gib(limit)} this machine can give; raise integration.save_every, shorten "
+            "t_end, or use fewer workers (-j)"
+        )
+    try:
+        free = shutil.disk_usage(out.parent).free
+    except OSError:
+        return
+    if budget.disk > free:
+        raise StudyError(
+            f"{out}: the run needs about {_gib(budget.disk)} of disk (batches and the "
+            f"final file), {_gib(free)} is free there; free space, write elsewhere (-o), "
+            "or raise integration.save_every"
+        )
+
+
+def announce_if_long(budget: Budget, workers: int, progress) -> None:
+    if math.isfinite(budget.kernel_seconds) and budget.wall_seconds(workers) > ANNOUNCE_AFTER_S:
+        progress.note(budget.describe(workers))
