@@ -37,6 +37,7 @@ import h5py
 import numpy as np
 
 from auxbear.errors import StudyError
+from auxbear.store.guarded import WRITE_ERRORS, WriteError, reason_of, write_guarded
 from auxbear.store.runfile import CaseRecord
 
 # A batch holds at most FLUSH_CASES cases, or what completed within FLUSH_SECONDS: the most
@@ -44,21 +45,11 @@ from auxbear.store.runfile import CaseRecord
 FLUSH_CASES = int(os.environ.get("AUXBEAR_BATCH_CASES", "64"))
 FLUSH_SECONDS = 2.0
 FLUSH_BYTES = 256 * 2**20  # histories pending in the parent: at most this much memory
-WRITE_ERRORS = (OSError, RuntimeError)  # h5py reports a failed write as either
 
 
 class WriteFailed(StudyError):
     """Writing a batch or the final file failed (disk full, file-size limit, I/O error);
     completed batches are kept for ``--resume``."""
-
-
-def _reason(error: BaseException) -> str:
-    text = str(error)
-    for code, why in ((28, "no space left on the device"), (27, "file size limit reached"),
-                      (122, "disk quota exceeded")):  # fmt: skip
-        if getattr(error, "errno", None) == code or f"errno = {code}" in text:
-            return why
-    return text.splitlines()[0] if text else type(error).__name__
 
 
 def _digest(path: Path) -> str:
@@ -209,7 +200,7 @@ class ResultSink:
                     with h5py.File(path, "r") as h5:
                         [json.loads(row) for row in h5["records"].asstr()[()]]
                 except (*WRITE_ERRORS, KeyError, ValueError) as e:
-                    problem = f"it does not read ({_reason(e)})"
+                    problem = f"it does not read ({reason_of(e)})"
             if problem:
                 path.unlink()
                 removed.append(f"{path.name} was damaged ({problem}); its cases run again")
@@ -236,29 +227,33 @@ class ResultSink:
         if not self.pending or self.failed:
             return
         tmp = self.parts / f"batch-{self.n_batches:06d}.h5.tmp"
-        try:
+        rows = [
+            json.dumps({"name": r.name, "attrs": r.attrs}, default=_plain) for r in self.pending
+        ]
+        pending = self.pending
+
+        def write():
             with h5py.File(tmp, "w") as h5:
                 h5.attrs["identity"] = self.identity
-                rows = [
-                    json.dumps({"name": r.name, "attrs": r.attrs}, default=_plain)
-                    for r in self.pending
-                ]
                 h5.create_dataset("records", data=rows, dtype=h5py.string_dtype())
-                for r in self.pending:
+                for r in pending:
                     if r.arrays:
                         g = h5.create_group(f"histories/{r.name}")
                         for key, value in r.arrays.items():
                             g.create_dataset(key, data=value)
-            final = self.parts / f"batch-{self.n_batches:06d}-{_digest(tmp)}.h5"
-            os.replace(tmp, final)
-        except WRITE_ERRORS as e:
+
+        need = self.pending_bytes + sum(map(len, rows)) + 4096 * len(rows) + 2**16
+        try:
+            write_guarded(tmp, need, write)
+        except WriteError as e:
             self.failed = True
             tmp.unlink(missing_ok=True)
             kept = len(self.done())
             raise WriteFailed(
-                f"{self.parts}: writing a batch failed: {_reason(e)}. {kept} completed "
-                f"cases are kept there; free space (or raise the limit) and rerun with --resume"
+                f"{self.parts}: writing a batch failed: {e.reason}. {kept} completed cases "
+                "are kept there; free space (or raise the limit) and rerun with --resume"
             ) from None
+        os.replace(tmp, self.parts / f"batch-{self.n_batches:06d}-{_digest(tmp)}.h5")
         self.n_batches += 1
         self.pending = []
         self.pending_bytes = 0
@@ -269,29 +264,36 @@ class ResultSink:
         """Assemble the batches into the final file: ``assemble(h5, records)`` gets every
         case as a ``CaseRecord`` in study order, whose history loads only when asked for."""
         self.flush()
-        files = {p: h5py.File(p, "r") for p in self.batch_files()}
-        try:
-            records = [
-                CaseRecord(rec["name"], rec["attrs"], _History(files[path], rec["name"]))
-                for path, rec in self._records()
-            ]
-            records.sort(key=lambda r: r.index)
+        batches = self.batch_files()
+
+        def write():
+            files = {p: h5py.File(p, "r") for p in batches}
             try:
+                records = [
+                    CaseRecord(rec["name"], rec["attrs"], _History(files[path], rec["name"]))
+                    for path, rec in self._records()
+                ]
+                records.sort(key=lambda r: r.index)
                 with h5py.File(self.partial, "w") as h5:
                     for key, value in root_attrs.items():
                         h5.attrs[key] = value
                     h5.attrs["identity"] = self.identity
                     assemble(h5, records)
-            except WRITE_ERRORS as e:
-                self.partial.unlink(missing_ok=True)
-                raise WriteFailed(
-                    f"{self.out}: writing the results file failed: {_reason(e)}. All "
-                    f"{len(records)} cases are kept in {self.parts}; free space (or raise the "
-                    "limit) and rerun with --resume"
-                ) from None
-        finally:
-            for f in files.values():
-                f.close()
+            finally:
+                for f in files.values():
+                    f.close()
+
+        # the file holds what the batches hold, compressed, plus each case's description
+        need = sum(p.stat().st_size for p in batches) + 2**20
+        try:
+            write_guarded(self.partial, need, write)
+        except WriteError as e:
+            self.partial.unlink(missing_ok=True)
+            raise WriteFailed(
+                f"{self.out}: writing the results file failed: {e.reason}. All "
+                f"{len(self.done())} cases are kept in {self.parts}; free space (or raise the "
+                "limit) and rerun with --resume"
+            ) from None
         os.replace(self.partial, self.out)
         shutil.rmtree(self.parts, ignore_errors=True)
         Path(self.lock_file.name).unlink(missing_ok=True)

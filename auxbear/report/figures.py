@@ -200,11 +200,13 @@ def report_run(results, outdir) -> list[Path]:
     """Figures for any results file: per case the paper's four panels (run files, and map
     files with histories), and for map files the basin map with class fractions."""
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
     paths = []
-    with open_results(results) as h5:
+    with open_results(results) as h5:  # a bad file fails before any folder is made
         kind = h5.attrs["file_kind"]
         has_cases = "cases" in h5 and len(h5["cases"]) > 0
+    if outdir.exists() and not outdir.is_dir():
+        raise StudyError(f"{outdir}: exists and is not a folder; give -o a folder for the figures")
+    outdir.mkdir(parents=True, exist_ok=True)
     if kind == "branch":
         from auxbear.report.bifurcation import bifurcation_figure
 

@@ -155,7 +155,9 @@ class ResultsFile(h5py.File):
 
     def __exit__(self, exc_type, exc, tb):
         super().__exit__(exc_type, exc, tb)
-        if exc_type is not None and issubclass(exc_type, (OSError, RuntimeError, KeyError)):
+        # (a link that no longer resolves reads as None: hence AttributeError too)
+        damaged = (OSError, RuntimeError, KeyError, AttributeError)
+        if exc_type is not None and issubclass(exc_type, damaged):
             why = str(exc).splitlines()[0] if str(exc) else exc_type.__name__
             raise StudyError(
                 f"{self.path}: damaged or incomplete results file ({why}); rerun the command "

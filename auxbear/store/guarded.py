@@ -1,0 +1,108 @@
+"""HDF5 writes that fail cleanly when the disk is full or a file-size limit is reached.
+
+Two things make this necessary. HDF5 caches writes and flushes them when objects close, so
+a full disk often shows only then, in a destructor, where h5py can report nothing and the
+library may crash the process (seen here: a segmentation fault after EFBIG). So:
+
+1. before writing, the bytes a file will need are compared with the space free on its disk
+   and with the process's file-size limit (``ulimit -f``), and a write that cannot fit is
+   refused with one line before it starts;
+2. on Linux, the write itself runs in a forked child process: whatever the library does
+   when a write fails (an exception, a crash) ends the child only, and the parent reports
+   it in one line. The caller keeps its completed work either way.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import shutil
+import sys
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+
+WRITE_ERRORS = (OSError, RuntimeError)  # h5py reports a failed write as either
+
+
+class WriteError(Exception):
+    """A guarded write did not complete; ``reason`` says why in a few words."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+def reason_of(error: BaseException) -> str:
+    text = str(error)
+    for code, why in ((28, "no space left on the device"), (27, "file size limit reached"),
+                      (122, "disk quota exceeded")):  # fmt: skip
+        if getattr(error, "errno", None) == code or f"errno = {code}" in text:
+            return why
+    return text.splitlines()[0] if text else type(error).__name__
+
+
+def _mib(n: float) -> str:
+    return f"{n / 2**20:.1f} MiB"
+
+
+def check_room(path: Path, need: int) -> None:
+    """Raise ``WriteError`` if ``need`` bytes cannot be written to ``path``."""
+    soft, _ = resource.getrlimit(resource.RLIMIT_FSIZE)
+    if soft != resource.RLIM_INFINITY and need > soft:
+        raise WriteError(
+            f"file size limit reached: it needs about {_mib(need)}, the limit is "
+            f"{_mib(soft)} (ulimit -f)"
+        )
+    try:
+        free = shutil.disk_usage(path.parent).free
+    except OSError:
+        return
+    if need > free:
+        raise WriteError(
+            f"no space left on the device: it needs about {_mib(need)}, {_mib(free)} is free"
+        )
+
+
+def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
+    """Run ``write()`` (which writes ``path``) if ``need`` bytes fit, in a child process on
+    Linux. Raises ``WriteError``; ``path`` may then be partly written (the caller removes it)."""
+    check_room(path, need)
+    if not sys.platform.startswith("linux"):
+        try:
+            write()
+        except WRITE_ERRORS as e:
+            raise WriteError(reason_of(e)) from None
+        return
+    read_end, write_end = os.pipe()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:  # the child: write, report, and leave without running the parent's exits
+        os.close(read_end)
+        code, message = 0, b""
+        try:
+            write()
+        except WRITE_ERRORS as e:
+            code, message = 1, reason_of(e).encode()
+        except BaseException:  # noqa: BLE001 - everything goes back to the parent
+            code, message = 2, traceback.format_exc().encode()
+        os.write(write_end, message)
+        os._exit(code)
+    os.close(write_end)
+    with os.fdopen(read_end, "rb") as pipe:
+        message = pipe.read().decode(errors="replace")
+    _, status = os.waitpid(pid, 0)
+    if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0:
+        return
+    if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 2:
+        raise RuntimeError(f"writing {path} failed in its child process:\n{message}")
+    if os.WIFSIGNALED(status):
+        message = f"the HDF5 library crashed (signal {os.WTERMSIG(status)})"
+        soft, _ = resource.getrlimit(resource.RLIMIT_FSIZE)
+        size = path.stat().st_size if path.exists() else 0
+        if soft != resource.RLIM_INFINITY and size >= soft:
+            message = f"file size limit reached ({message} on it)"
+        elif shutil.disk_usage(path.parent).free < 2**20:
+            message = f"no space left on the device ({message} on it)"
+    raise WriteError(message or "unknown write failure")
