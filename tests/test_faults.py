@@ -220,3 +220,48 @@ def test_a_write_that_fails_inside_hdf5_ends_in_one_error_not_a_crash(tmp_path):
     proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "WriteError: file size limit reached" in proc.stdout and "parent alive" in proc.stdout
+
+
+@pytest.mark.slow
+def test_a_long_study_with_histories_stays_within_its_memory_estimate(tmp_path):
+    """Four 10 s trajectories with every sample kept (500,001 rows each): the peak resident
+    memory of the parent and its workers, read from /proc, against the up-front estimate."""
+    import time
+
+    from auxbear.api import load_study
+    from auxbear.execution import budget
+
+    study = tmp_path / "long.yaml"
+    study.write_text(
+        "name: long\nintegration: {t_end: 10.0}\ncases:\n  - name: c\n"
+        "    initial: {V: 0.3, beta_deg: 135}\n"
+        "sweep:\n  initial.V: [0.1, 0.3]\n  initial.beta_deg: [-135, 135]\n"
+    )
+
+    def peak(pid):
+        try:
+            with open(f"/proc/{pid}/status") as f:
+                return next(int(x.split()[1]) * 1024 for x in f if x.startswith("VmHWM:"))
+        except (OSError, StopIteration):
+            return 0
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "auxbear", "run", study, "-o", tmp_path / "long.h5", "-q",
+         "-j", "2"], env=ENV,
+    )  # fmt: skip
+    parent, workers = 0, {}
+    while proc.poll() is None:
+        parent = max(parent, peak(proc.pid))
+        try:
+            with open(f"/proc/{proc.pid}/task/{proc.pid}/children") as f:
+                for child in map(int, f.read().split()):
+                    workers[child] = max(workers.get(child, 0), peak(child))
+        except OSError:
+            pass
+        time.sleep(0.02)
+    assert proc.returncode == 0
+    measured = parent + sum(sorted(workers.values())[-2:])
+    estimate = budget.estimate(load_study(study).cases(), 2).memory
+    assert 0 < measured < estimate, (measured / 2**20, estimate / 2**20)
+    with h5py.File(tmp_path / "long.h5") as h5:
+        assert all(g["t"].shape == (500_001,) for g in h5["cases"].values())

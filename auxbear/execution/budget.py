@@ -24,6 +24,7 @@ KERNEL_ROW_BYTES = (L.N_STATE + 2) * 8
 STORED_ROW_BYTES = 48  # t, rotor (2), bearing (2), contact force: float64
 IN_FLIGHT_COPIES = 3  # kernel arrays, the result's arrays, the pickled copy to the parent
 MEMORY_SHARE = 0.8  # of the memory available when the run starts
+PROCESS_BYTES = 300 * 2**20  # numpy, numba, h5py and the compiled kernel, per process
 ANNOUNCE_AFTER_S = 30.0  # expected kernel time above which a run says what it expects
 # Kernel cost per simulated second [s], measured (README, Performance: Figure 4 rubbing, the
 # slower of the paper's cases, on this 2-core machine) and used when no compile marker has
@@ -81,10 +82,12 @@ def estimate(cases, workers: int, histories: bool = True) -> Budget:
     in_flight = min(workers, len(cases)) + 1  # one more arriving at the parent
     pending = min(FLUSH_BYTES, sum(rows) * STORED_ROW_BYTES)
     stored = sum(rows) * STORED_ROW_BYTES
-    seconds = sum(
+    seconds = [
         c.n_steps * RK4_STEP_S if c.method == "rk4" else c.t_end * ADAPTIVE_S_PER_S for c in cases
-    )
-    return Budget(rows[big], cases[big].name, in_flight * per_case + pending, 2 * stored, seconds)
+    ]
+    processes = (min(workers, len(cases)) + 1) * PROCESS_BYTES if workers > 1 else PROCESS_BYTES
+    memory = processes + in_flight * per_case + pending
+    return Budget(rows[big], cases[big].name, memory, 2 * stored, sum(seconds), max(seconds))
 
 
 def check(budget: Budget, workers: int, out: Path) -> None:
