@@ -50,6 +50,12 @@ def _stopped(sink, done_count: int, total: int, what: str, cause: BaseException)
     """The error for a run that stopped early (Ctrl-C, lost cluster), after saving its work."""
     sink.flush()
     why = "interrupted" if isinstance(cause, KeyboardInterrupt) else str(cause)
+    if isinstance(cause, MemoryError):  # the up-front estimate was passed, but not by enough
+        why = "out of memory (raise integration.save_every or use fewer workers, -j)"
+        return StudyError(
+            f"{why}; {done_count} of {total} {what} are saved in {sink.parts}; rerun with "
+            "--resume to finish"
+        )
     return Interrupted(
         f"{why}; {done_count} of {total} {what} are saved in {sink.parts}; rerun with "
         "--resume to finish"
@@ -104,7 +110,7 @@ def run_study(
                 sink.add(CaseRecord.from_result(case, result))
                 progress.advance()
                 interrupt.check()
-        except (KeyboardInterrupt, ClusterLost) as e:
+        except (KeyboardInterrupt, ClusterLost, MemoryError) as e:
             raise _stopped(sink, len(sink.done()), len(cases), "cases", e) from None
         finally:
             progress.close()
@@ -281,7 +287,7 @@ def run_map(
 
         try:
             labels, simulated = refine(shape, refine_levels, simulate_points)
-        except (KeyboardInterrupt, ClusterLost) as e:
+        except (KeyboardInterrupt, ClusterLost, MemoryError) as e:
             raise _stopped(sink, len(records), len(grid), "trajectories", e) from None
         finally:
             progress.close()
