@@ -1,8 +1,9 @@
 """``python -m benchmarks`` / ``make bench``: one table of measurements, all taken side by side in
 this run (these machines are shared and noisy: only ratios within one run mean anything).
 
-0. The right-hand side: nanoseconds per call without and in contact, and the contact law's
-   inversion alone.
+0. The right-hand side: nanoseconds per call without and in contact, the contact law's
+   inversion alone, and one RK4 step with its stages written out by hand against the
+   tableau loop the kernel uses (``benchmarks.rk_step``).
 1. Trajectories (Figure 4 rubbing, Figure 3 recovering, t_end 0.2 s): fixed RK4 at 2 us,
    our adaptive methods (Dormand-Prince 5(4), Adams-Moulton, and ``auto``, which switches
    between them at contact onset and separation), scipy ``solve_ivp`` DOP853 on a
@@ -386,6 +387,24 @@ def rhs_cost(n: int = 2_000_000) -> None:
         _row(
             "right-hand side", f"one call, {label}", None, None, f"{wall / n * 1e9:.0f} ns per call"
         )
+    from benchmarks.rk_step import compare
+
+    hand, loop = compare()
+    _row(
+        "right-hand side",
+        "RK4 step, stages written out by hand",
+        None,
+        None,
+        f"{hand * 1e9:.0f} ns per step",
+    )
+    _row(
+        "right-hand side",
+        "RK4 step, tableau loop (runge_kutta.rk_stages)",
+        None,
+        None,
+        f"{loop * 1e9:.0f} ns per step",
+        note=f"{loop / hand:.3f} x the hand-written step, same bits",
+    )
     h = system.hertz()
     inversions(10, 4e-6, h.K, h.C)
     wall = _best(lambda: inversions(n, 4e-6, h.K, h.C))[0]

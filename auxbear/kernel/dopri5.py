@@ -1,5 +1,6 @@
-"""Dormand-Prince 5(4), one generic embedded-RK trial step driven by the tableau in
-``tableaux``, with its dense output; the step loop is ``adaptive.integrate_adaptive``.
+"""Dormand-Prince 5(4): a trial step (the generic stage loop ``runge_kutta.rk_stages`` over
+the tableau in ``tableaux``, then the error estimate and the contact checks), with its dense
+output; the step loop is ``adaptive.integrate_adaptive``.
 
 - Error control per step: the RMS over the states of the embedded error estimate, in units
   of ``atol_k + rtol max(|y_k|, |y_new,k|)`` (``atol`` is a vector of per-state absolute
@@ -17,13 +18,14 @@ import numpy as np
 from numba import njit
 
 from auxbear.kernel import layout as L
-from auxbear.kernel.rhs import rhs
+from auxbear.kernel.runge_kutta import failed, rk_stages
 from auxbear.kernel.tableaux import (
-    DOPRI5_A,
     DOPRI5_C,
     DOPRI5_DENSE,
     DOPRI5_E,
     DOPRI5_ERROR_ORDER,
+    DOPRI5_NODES,
+    DOPRI5_ROWS,
 )
 from auxbear.kernel.vec import copy_into
 
@@ -105,24 +107,15 @@ def trial(
     contact force at ``ynew``."""
     n = y.shape[0]
     stages = DOPRI5_C.shape[0]
-    any_contact = fc > 0.0
-    all_contact = fc > 0.0
-    for s in range(1, stages):
-        for k in range(n):
-            acc_k = 0.0
-            for j in range(s):
-                acc_k += DOPRI5_A[s, j] * K[j, k]
-            tmp[k] = y[k] + h * acc_k
-        if s == stages - 1:
-            copy_into(ynew, tmp)
-            fs = rhs(t_eval, tmp, P, mount, act, ctrl, K[s], diag_new)
-        else:
-            fs = rhs(t + DOPRI5_C[s] * h, tmp, P, mount, act, ctrl, K[s], scratch)
-        stats[S_RHS_CALLS] += 1
-        if fs < 0.0 or not math.isfinite(fs):
-            return T_FAILED, math.inf, fs
-        any_contact = any_contact or fs > 0.0
-        all_contact = all_contact and fs > 0.0
+    calls, fs, any_stage, all_stages = rk_stages(
+        t, y, h, DOPRI5_ROWS, DOPRI5_NODES, t_eval, P, mount, act, ctrl, K, tmp, diag_new, scratch
+    )
+    stats[S_RHS_CALLS] += calls
+    if failed(fs):
+        return T_FAILED, math.inf, fs
+    copy_into(ynew, tmp)  # the last stage is at the new point (FSAL)
+    any_contact = fc > 0.0 or any_stage
+    all_contact = fc > 0.0 and all_stages
     err = 0.0
     for k in range(n):
         e = 0.0

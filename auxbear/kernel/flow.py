@@ -19,6 +19,8 @@ from numba import njit
 from auxbear.kernel import layout as L
 from auxbear.kernel.accumulate import check_state
 from auxbear.kernel.rhs import rhs
+from auxbear.kernel.runge_kutta import failed, rk_stages, rk_update
+from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 (
     F_STEPS,  # steps summed
@@ -34,15 +36,15 @@ N_FLOW_STATS = 8
 
 
 @njit(cache=True)
-def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, k1, k2, k3, k4, tmp, diag):
-    """Advance ``y`` (N_STATE,) in place by ``n_steps`` RK4 steps of ``dt`` [s] from ``t0``,
-    adding to ``stats`` (N_FLOW_STATS,). ``k1`` ... ``tmp`` (N_STATE,) and ``diag`` (N_DIAG,)
-    are workspace. Returns a ``layout.STATUS_*`` code."""
-    n = y.shape[0]
+def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, K, tmp, diag):
+    """Advance ``y`` (N_STATE,) in place by ``n_steps`` RK4 steps of ``dt`` [s] from ``t0``
+    (``runge_kutta.rk_stages`` over ``tableaux.RK4_*``), adding to ``stats``
+    (N_FLOW_STATS,). ``K`` (4, N_STATE), ``tmp`` (N_STATE,) and ``diag`` (N_DIAG,) are
+    workspace. Returns a ``layout.STATUS_*`` code."""
     omega = P[L.P_OMEGA]
     for i in range(n_steps):
         t = t0 + i * dt
-        fc = rhs(t, y, P, mount, act, ctrl, k1, diag)
+        fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
         if fc < 0.0:
             return L.STATUS_CONTACT_LAW_LIMIT
         stats[F_STEPS] += 1.0
@@ -59,20 +61,14 @@ def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, k1, k2, k3, k4, tm
             stats[F_MAX_RADIUS] = radius
         rx, ry = y[L.XR] - y[L.XB], y[L.YR] - y[L.YB]
         stats[F_REL_ANGMOM] += rx * (y[L.VYR] - y[L.VYB]) - ry * (y[L.VXR] - y[L.VXB])
-        for k in range(n):
-            tmp[k] = y[k] + 0.5 * dt * k1[k]
-        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k2, diag) < 0.0:
+        _, fs, _, _ = rk_stages(
+            t, y, dt, RK4_ROWS, RK4_NODES, t + dt, P, mount, act, ctrl, K, tmp, diag, diag
+        )
+        if fs < 0.0:
             return L.STATUS_CONTACT_LAW_LIMIT
-        for k in range(n):
-            tmp[k] = y[k] + 0.5 * dt * k2[k]
-        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k3, diag) < 0.0:
-            return L.STATUS_CONTACT_LAW_LIMIT
-        for k in range(n):
-            tmp[k] = y[k] + dt * k3[k]
-        if rhs(t + dt, tmp, P, mount, act, ctrl, k4, diag) < 0.0:
-            return L.STATUS_CONTACT_LAW_LIMIT
-        for k in range(n):
-            y[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+        if failed(fs):  # a non-finite stage: the step's end state is not finite either
+            return L.STATUS_NONFINITE
+        rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
         status = check_state(y, P)
         if status != L.STATUS_OK:
             return status
@@ -85,17 +81,12 @@ def propagate_columns(Y, t0, dt, n_steps, P, mount, act, ctrl, stats):
     point and its finite-difference perturbations in one call); ``stats`` (m, N_FLOW_STATS).
     Returns the worst status."""
     n = Y.shape[1]
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
+    K = np.empty((len(RK4_WEIGHTS), n))
     tmp = np.empty(n)
     diag = np.empty(L.N_DIAG)
     worst = L.STATUS_OK
     for j in range(Y.shape[0]):
-        status = propagate(
-            Y[j], t0, dt, n_steps, P, mount, act, ctrl, stats[j], k1, k2, k3, k4, tmp, diag
-        )
+        status = propagate(Y[j], t0, dt, n_steps, P, mount, act, ctrl, stats[j], K, tmp, diag)
         if status != L.STATUS_OK:
             worst = status
     return worst

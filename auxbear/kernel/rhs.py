@@ -5,6 +5,12 @@ diagnostics into ``diag`` (``layout.D_*``), and returns the contact force [N] at
 or -1.0 when the penetration is beyond the contact law's limit (``dydt`` is then undefined).
 It is integrator-agnostic. Layouts of ``y``, ``P``, ``mount``, ``act`` and ``ctrl`` are in
 ``layout``.
+
+Every function here takes arrays and allocates none, so each is compiled with
+``_nrt=False``: Numba otherwise increments and decrements the reference count of every array
+argument on each call (seven for ``rhs``), with atomic instructions that stall the pipeline;
+without them an RK4 step measured 30 % faster (``python -m benchmarks --what rhs``). A
+function compiled so cannot allocate: an ``np.empty`` added here fails to compile, loudly.
 """
 
 import math
@@ -15,7 +21,7 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.forces import hertz_force, magnetic_force
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def mount_at(t, mount):
     """Row index of the mount schedule in force at time ``t`` (rows sorted by t_from)."""
     row = 0
@@ -25,7 +31,7 @@ def mount_at(t, mount):
     return row
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def contact_force(y, P):
     """Contact force [N] of state ``y``: 0 without contact, -1.0 beyond the law's limit."""
     dx = y[L.XR] - y[L.XB]
@@ -38,7 +44,7 @@ def contact_force(y, P):
     return hertz_force(delta, P[L.P_HZ_K], P[L.P_HZ_C])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _feedforward(t, omega, m_b, c_b, k_b, act, ctrl):
     """Actuator displacement and velocity that make the free bearing follow the prescribed
     orbit: each component A exp(i w t) times the mount's gain (k_b - m_b w^2 + i w c_b) /
@@ -66,7 +72,7 @@ def _feedforward(t, omega, m_b, c_b, k_b, act, ctrl):
     return zp, vp
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b):
     """Commanded actuator displacement of a closed-loop law (eq. 14), and its rate.
 
@@ -98,7 +104,7 @@ def _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b):
     return cmd, (cmd - zs) / tau, saturated
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def rhs(t, y, P, mount, act, ctrl, dydt, diag):
     xr, yr, vxr, vyr = y[L.XR], y[L.YR], y[L.VXR], y[L.VYR]
     xb, yb, vxb, vyb = y[L.XB], y[L.YB], y[L.VXB], y[L.VYB]

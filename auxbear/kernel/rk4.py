@@ -1,4 +1,5 @@
-"""Classical fixed-step fourth-order Runge-Kutta integration of ``rhs``.
+"""Classical fixed-step fourth-order Runge-Kutta integration of ``rhs``: the generic stage
+loop ``runge_kutta.rk_stages`` over the tableau ``tableaux.RK4_*``.
 
 The paper-figure studies use it at dt = 2 us (MODEL.md: converged there). Besides the saved
 history it fills per-trajectory accumulators (``layout.A_*``) at every step, so metrics do not
@@ -25,6 +26,8 @@ from auxbear.kernel.accumulate import (
     window,
 )
 from auxbear.kernel.rhs import contact_force, rhs
+from auxbear.kernel.runge_kutta import failed, rk_stages, rk_update
+from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 
 @njit(cache=True)
@@ -69,10 +72,8 @@ def integrate_rk4(
     win_start = window_start
     win_mid = window_mid
     n_stop = n_steps
-    k1 = np.empty(n)
-    k2 = np.empty(n)
-    k3 = np.empty(n)
-    k4 = np.empty(n)
+    K = np.empty((len(RK4_WEIGHTS), n))  # the stages ...
+    f0 = K[0]  # ... of which the first, f at the step's start (one view, made once)
     tmp = np.empty(n)
     init_accumulators(acc)
     acc[L.A_WIN_START] = window_start
@@ -101,7 +102,7 @@ def integrate_rk4(
                     n_stop = i + span
                     win_start, win_mid = settle(acc, t, code, window_start, window_mid, n_stop * dt)
             revs[:] = 0.0
-        fc = rhs(t, y, P, mount, act, ctrl, k1, diag)
+        fc = rhs(t, y, P, mount, act, ctrl, f0, diag)
         if fc < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
@@ -118,23 +119,17 @@ def integrate_rk4(
             for k in range(n):
                 acc[L.A_FINAL_STATE + k] = y[k]
             break
-        for k in range(n):
-            tmp[k] = y[k] + 0.5 * dt * k1[k]
-        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k2, scratch) < 0.0:
+        _, fs, _, _ = rk_stages(
+            t, y, dt, RK4_ROWS, RK4_NODES, t + dt, P, mount, act, ctrl, K, tmp, scratch, scratch
+        )
+        if fs < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-        for k in range(n):
-            tmp[k] = y[k] + 0.5 * dt * k2[k]
-        if rhs(t + 0.5 * dt, tmp, P, mount, act, ctrl, k3, scratch) < 0.0:
-            acc[L.A_STATUS_TIME] = t
-            return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-        for k in range(n):
-            tmp[k] = y[k] + dt * k3[k]
-        if rhs(t + dt, tmp, P, mount, act, ctrl, k4, scratch) < 0.0:
-            acc[L.A_STATUS_TIME] = t
-            return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-        for k in range(n):
-            y[k] += dt / 6.0 * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k])
+        if failed(fs):  # a non-finite stage: the step's end state is not finite either
+            acc[L.A_STEPS] = i + 1
+            acc[L.A_STATUS_TIME] = t + dt
+            return L.STATUS_NONFINITE, n_saved
+        rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
         acc[L.A_STEPS] = i + 1
         status = check_state(y, P)
         if status != L.STATUS_OK:

@@ -1,12 +1,37 @@
 """Coefficients of the integration methods, as data for their generic steppers.
 
-- Butcher tableaux of the embedded Runge-Kutta methods. Each checks itself on import: the
-  rows of A sum to c, and the weights b and the embedded weights b* each sum to one.
+- Butcher tableaux of the explicit Runge-Kutta methods, for the one stage loop
+  ``runge_kutta.rk_stages``. Each checks itself on import: A is strictly lower triangular,
+  its rows sum to c, and the weights b (and the embedded weights b*) meet the order
+  conditions up to order 4 (``_check``). The stage loop takes A and c as tuples
+  (``*_ROWS``, ``*_NODES``, made from the arrays by ``stage_rows``): a tuple's length is
+  part of its Numba type, so each stage's sum is compiled with a constant length.
 - The Adams-Moulton methods of orders 1 to 12 in Nordsieck form, with their error constants,
   built as in Hindmarsh's LSODE (subroutine CFODE).
 """
 
 import numpy as np
+
+# The classical Runge-Kutta method (Kutta 1901): 4th order, 4 stages, no error estimate, so
+# fixed step only. Its weights are kept as whole numbers over one denominator, the form the
+# update takes, y + h / 6 (k1 + 2 k2 + 2 k3 + k4) (``runge_kutta.rk_update``): that is the
+# rounding of the hand-written step the studies were first run with, so their results stay
+# the same bit for bit. Weights 1/6, 1/3 round differently in the last bit: on Figure 4 the
+# positions then differ by up to 9e-15 m by t = 0.2 s, the metrics in their 14th digit.
+RK4_C = np.array([0.0, 1 / 2, 1 / 2, 1.0])
+RK4_A = np.array(
+    [
+        [0, 0, 0, 0],
+        [1 / 2, 0, 0, 0],
+        [0, 1 / 2, 0, 0],
+        [0, 0, 1, 0],
+    ],
+    dtype=np.float64,
+)
+RK4_B_NUMERATORS = np.array([1.0, 2.0, 2.0, 1.0])
+RK4_B_DENOMINATOR = 6.0
+RK4_B = RK4_B_NUMERATORS / RK4_B_DENOMINATOR
+RK4_ORDER = 4
 
 # Dormand & Prince (1980), RK5(4)7M: 5th-order solution, embedded 4th-order error estimate,
 # first-same-as-last (the last stage is f at the new point).
@@ -43,13 +68,41 @@ DOPRI5_ORDER = 5
 DOPRI5_ERROR_ORDER = 4
 
 
-def _check(a, b, b_star, c):
-    assert np.allclose(a.sum(axis=1), c, atol=1e-15), "rows of A must sum to c"
-    assert abs(b.sum() - 1) < 1e-15 and abs(b_star.sum() - 1) < 1e-15, "weights sum to 1"
+def stage_rows(a):
+    """A as ``rk_stages`` takes it: for each stage s = 1 .. s-1, the tuple A[s, :s]."""
+    return tuple(tuple(float(x) for x in a[i, :i]) for i in range(1, a.shape[0]))
+
+
+def _order_conditions(a, b, c):
+    """The residuals of the eight conditions for order 4 (Butcher): with them zero, a method
+    is of order 4 at least."""
+    ac = a @ c
+    return np.array(
+        [
+            b.sum() - 1,  # order 1
+            b @ c - 1 / 2,  # order 2
+            b @ c**2 - 1 / 3,  # order 3
+            b @ ac - 1 / 6,
+            b @ c**3 - 1 / 4,  # order 4
+            b @ (c * ac) - 1 / 8,
+            b @ (a @ c**2) - 1 / 12,
+            b @ (a @ ac) - 1 / 24,
+        ]
+    )
+
+
+def _check(a, b, c, *embedded):
     assert np.all(np.triu(a) == 0), "explicit: A strictly lower triangular"
+    assert np.allclose(a.sum(axis=1), c, atol=1e-15), "rows of A must sum to c"
+    for weights in (b, *embedded):
+        assert np.all(np.abs(_order_conditions(a, weights, c)) < 1e-14), "order 4 at least"
 
 
-_check(DOPRI5_A, DOPRI5_B, DOPRI5_B_STAR, DOPRI5_C)
+_check(RK4_A, RK4_B, RK4_C)
+_check(DOPRI5_A, DOPRI5_B, DOPRI5_C, DOPRI5_B_STAR)
+RK4_ROWS, RK4_NODES = stage_rows(RK4_A), tuple(float(c) for c in RK4_C)
+RK4_WEIGHTS = tuple(float(w) for w in RK4_B_NUMERATORS)
+DOPRI5_ROWS, DOPRI5_NODES = stage_rows(DOPRI5_A), tuple(float(c) for c in DOPRI5_C)
 
 
 # Adams-Moulton in Nordsieck form. The Nordsieck array holds z_j = h^j y^(j) / j! for
