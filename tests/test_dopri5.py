@@ -4,7 +4,6 @@ tolerance, never missing a grazing contact, and the paper's outcomes."""
 import numpy as np
 import pytest
 
-from auxbear.errors import StudyError
 from auxbear.execution.simulate import simulate, state_scales
 from auxbear.kernel import layout as L
 from auxbear.kernel.tableaux import DOPRI5_A, DOPRI5_B, DOPRI5_B_STAR, DOPRI5_C
@@ -114,9 +113,3 @@ def test_paper_outcomes_with_the_adaptive_method(beta, extra, outcome):
     assert dp.metrics["outcome"] == rk4.metrics["outcome"] == outcome
     for key in ("final_mean_contact_force", "sync_amplitude"):
         assert dp.metrics[key] == pytest.approx(rk4.metrics[key], rel=0.02, abs=1.0)
-
-
-def test_supervisor_requires_rk4():
-    body = "cases:\n  - name: c\n    initial: {V: 0.3, beta_deg: 135}\n    supervisor: {}\n"
-    with pytest.raises(StudyError, match="needs integration.method rk4"):
-        case_for(body, t_end=0.01, window=0.005)

@@ -17,6 +17,16 @@ restart anyway, so switching there costs nothing extra.
 - Steps end exactly at ``breakpoints`` (mount changes, actuation switching), evaluating the
   right-hand side there at its left limit; after one the right-hand side is evaluated anew
   and Adams restarts at order 1.
+- The supervisor (``accumulate.supervise``), when enabled, decides at each revolution
+  boundary k 2 pi / Omega, as in fixed-step RK4 but exactly there: the boundaries are
+  breakpoints too, and when the decision switches the supervisor's orbit the step after
+  starts from the switched right-hand side (evaluated anew, Adams from order 1). A
+  revolution's contact fraction is its time in contact over its length, summed over the
+  accepted steps by their start points: contact onsets and separations are located to within
+  ``EVENT_STEP`` (1 us), so the fraction is accurate to about 1 us per contact interval
+  whatever the sampling interval, where the uniform samples (20 us apart on the fast path)
+  would quantise it to their spacing and make the control depend on how often the history
+  is saved.
 - History and final-window sums are sampled on the uniform grid ``k * sample_dt`` through
   each method's dense output (``sampling``); the whole-run quantities (peaks, contact times,
   energies) are tracked at every accepted step.
@@ -28,7 +38,14 @@ import numpy as np
 from numba import njit
 
 from auxbear.kernel import layout as L
-from auxbear.kernel.accumulate import N_REV, N_STEADY, check_state, init_accumulators, track
+from auxbear.kernel.accumulate import (
+    N_REV,
+    N_STEADY,
+    check_state,
+    init_accumulators,
+    supervise,
+    track,
+)
 from auxbear.kernel.adams import (
     FIRST_GROWTH,
     FIRST_STEP,
@@ -150,6 +167,14 @@ def integrate_adaptive(
     bp = 0
     while bp < breakpoints.shape[0] and breakpoints[bp] <= 0.0:
         bp += 1
+    # the supervisor: revolution boundaries, and the current revolution's time in contact
+    supervised = ctrl[L.C_SUP] != 0.0
+    rev_period = 2.0 * math.pi / P[L.P_OMEGA]
+    rev = 0
+    rev_end = rev_period if supervised else math.inf
+    rev_contact = 0.0
+    persist = 0
+    free = 0
 
     rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and fc <= 0.0)  # Dormand-Prince now
     h = FIRST_STEP
@@ -163,13 +188,13 @@ def integrate_adaptive(
     dsm = 0.0
     h_next = h
     while t < smp[S_T_END] * (1 - 1e-15):
-        limit = smp[S_T_END] - t  # the end moves in when the run ends early
-        if bp < breakpoints.shape[0]:
-            limit = min(limit, breakpoints[bp] - t)
+        t_break = breakpoints[bp] if bp < breakpoints.shape[0] else math.inf
+        t_break = min(t_break, rev_end)
+        limit = min(smp[S_T_END], t_break) - t  # the end moves in when the run ends early
         if rk:
             # --- a Dormand-Prince step ---------------------------------------------------
             h = min(h, limit)
-            t_new, t_eval = step_end(t, h, breakpoints, bp)
+            t_new, t_eval = step_end(t, h, t_break)
             verdict, err, fc_new = trial(
                 t, y, fc, h, t_eval, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol,
                 atol, stats,
@@ -211,7 +236,7 @@ def integrate_adaptive(
                 ewt[k] = 1.0 / (TOLERANCE_SCALE * (atol[k] + rtol * abs(z[0, k])))
             copy_rows(z_start, z, q + 1)
             _predict(z, q)
-            t_new, t_eval = step_end(t, h, breakpoints, bp)
+            t_new, t_eval = step_end(t, h, t_break)
             # corrector: functional iteration
             copy_into(yi, z[0])
             acor[:] = 0.0
@@ -325,6 +350,8 @@ def integrate_adaptive(
             copy_into(ynew, z[0])
         # --- accepted, either method -----------------------------------------------------------
         in_contact = track(acc, t, y, fc, in_contact, diag, h)
+        if fc > 0.0:
+            rev_contact += t_new - t
         t = t_new
         copy_into(y, ynew)
         fc = fc_end
@@ -338,6 +365,14 @@ def integrate_adaptive(
         at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
         if at_breakpoint:
             bp += 1
+        if t >= rev_end * (1 - 1e-15):  # a revolution boundary (supervised only)
+            was_on = ctrl[L.C_SUP_ON]
+            persist, free = supervise(ctrl, acc, t, rev_contact / rev_period, persist, free)
+            rev += 1
+            rev_end = (rev + 1) * rev_period
+            rev_contact = 0.0
+            # a switched orbit is a jump in the right-hand side, handled as a breakpoint's
+            at_breakpoint = at_breakpoint or ctrl[L.C_SUP_ON] != was_on
         if rk:
             copy_into(K[0], K[last])
             h = h_next

@@ -86,12 +86,12 @@ def gap(y, c_r):
 
 
 @njit(cache=True, inline="always")
-def step_end(t, h, breakpoints, bp):
+def step_end(t, h, t_break):
     """``(t_new, t_eval)`` of a step of size ``h`` from ``t``: a step that reaches the next
-    breakpoint ends exactly there, and the right-hand side at its end is evaluated just
-    before it (the left limit: the step must not see the jump it ends at)."""
-    if bp < breakpoints.shape[0] and t + h >= breakpoints[bp] * (1 - 1e-15):
-        return breakpoints[bp], np.nextafter(breakpoints[bp], -np.inf)
+    breakpoint ``t_break`` (inf: none) ends exactly there, and the right-hand side at its end
+    is evaluated just before it (the left limit: the step must not see the jump it ends at)."""
+    if t + h >= t_break * (1 - 1e-15):
+        return t_break, np.nextafter(t_break, -np.inf)
     return t + h, t + h
 
 

@@ -182,11 +182,6 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
     n_steps = check_step(integ, system, mounts, source)
     y0 = initial_state(case.initial, system)
     check_initial(y0, system, source, where)
-    if integ.method != "rk4" and case.supervisor is not None:
-        raise StudyError(
-            f"{source}: {where}.supervisor needs integration.method rk4 (it acts once per "
-            "revolution between fixed steps)"
-        )
     return ResolvedCase(
         name=case.name,
         system=system,
