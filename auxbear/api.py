@@ -135,7 +135,7 @@ def run_map(
     case: str | None = None,
     output=None,
     workers: int | None = None,
-    refine: int = 2,
+    refine: int | None = None,
     keep_histories: bool = False,
     force: bool = False,
     resume: bool = False,
@@ -159,9 +159,10 @@ def run_map(
         HDF5 map file to write; default: none, returned in memory.
     workers : int, optional
         Worker processes; default every available core.
-    refine : int
+    refine : int, optional
         Boundary refinement levels: the coarse grid every ``2**refine`` points, refined
-        where classes disagree; 0 simulates every point.
+        where classes disagree; 0 simulates every point. Default: from the grid size (at
+        least 2, and a coarse grid of at most about 2500 points).
     keep_histories : bool
         Store every simulated trajectory (under ``cases``).
     force, resume, cluster, progress
@@ -175,8 +176,8 @@ def run_map(
     MapResults
         The class grid, destinations, metric grids and class fractions.
     """
+    from auxbear.execution.mapping import run_map as pipeline_map
     from auxbear.execution.maps import Axis, check_axes
-    from auxbear.execution.pipeline import run_map as pipeline_map
 
     allowed = {"method", "dt", "rtol", "t_end", "early_exit", "horizon"}
     unknown = set(integration) - allowed

@@ -10,8 +10,16 @@ import numpy as np
 import pytest
 
 from auxbear.errors import StudyError
-from auxbear.execution.maps import Axis, class_fractions, parse_axis, parse_values, refine
+from auxbear.execution.maps import (
+    Axis,
+    class_fractions,
+    levels_for,
+    parse_axis,
+    parse_values,
+    refine,
+)
 from tests.helpers import SHOW_JSON_KEYS
+from tests.reference_refine import reference_refine
 
 
 def test_range_syntax_includes_both_ends():
@@ -41,14 +49,20 @@ def test_bad_axis_is_a_clean_error(spec, message):
 
 
 def disk_labels(shape):
-    """A known basin: a disk of one class in a field of another, plus a thin band."""
-    labels = {}
-    for idx in np.ndindex(*shape):
-        i, j = idx
-        inside = (i - 20) ** 2 + ((j - 8) * 2.0) ** 2 < 120
-        band = 40 <= i <= 44
-        labels[idx] = "rub" if inside else ("band" if band else "free")
-    return labels
+    """A known basin: a disk of one class (1) in a field of another (0), plus a band (2)."""
+    i, j = np.indices(shape)
+    inside = (i - 20) ** 2 + ((j - 8) * 2.0) ** 2 < 120
+    band = (40 <= i) & (i <= 44)
+    return np.where(inside, 1, np.where(band, 2, 0)).astype(np.int32)
+
+
+def oracle(truth, calls=None):
+    def sim(points):
+        if calls is not None:
+            calls.append(len(points))
+        return truth[tuple(points.T)]
+
+    return sim
 
 
 @pytest.mark.parametrize("levels", [0, 1, 2, 3])
@@ -56,28 +70,53 @@ def test_refinement_reproduces_the_full_grid_with_fewer_simulations(levels):
     shape = (57, 17)
     truth = disk_labels(shape)
     calls = []
-
-    def sim(points):
-        calls.append(len(points))
-        return {p: truth[p] for p in points}
-
-    labels, simulated = refine(shape, levels, sim)
-    assert labels == truth
-    assert sum(calls) == len(simulated)  # nothing simulated twice
+    labels, simulated = refine(shape, levels, oracle(truth, calls))
+    np.testing.assert_array_equal(labels, truth)
+    assert sum(calls) == simulated.sum()  # nothing simulated twice
     if levels == 0:
-        assert len(simulated) == 57 * 17
+        assert simulated.sum() == 57 * 17
     else:
-        assert len(simulated) < 0.7 * 57 * 17
+        assert simulated.sum() < 0.7 * 57 * 17
 
 
 def test_refinement_in_one_dimension():
-    truth = {(i,): ("a" if 10 <= i <= 30 else "b") for i in range(50)}
-    labels, simulated = refine((50,), 3, lambda pts: {p: truth[p] for p in pts})
-    assert labels == truth and len(simulated) < 30
+    truth = np.array([1 if 10 <= i <= 30 else 0 for i in range(50)], dtype=np.int32)
+    labels, simulated = refine((50,), 3, oracle(truth))
+    np.testing.assert_array_equal(labels, truth)
+    assert simulated.sum() < 30
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("shape, levels", [((57, 17), 2), ((64, 33), 3), ((40,), 4), ((9, 130), 3)])
+def test_vectorised_planner_equals_the_reference_planner(seed, shape, levels):
+    """Same labels and the same simulated points as the point-by-point planner, on random
+    basins (blobs of three classes, some smaller than a coarse cell: where refinement can
+    miss them, both must miss them alike)."""
+    rng = np.random.default_rng(seed)
+    grid = np.indices(shape).reshape(len(shape), -1).T
+    centres = rng.uniform(0, np.array(shape), size=(6, len(shape)))
+    nearest = np.argmin(((grid[:, None, :] - centres[None]) ** 2).sum(-1), axis=1)
+    truth = (nearest % 3).astype(np.int32).reshape(shape)
+    labels, simulated = refine(shape, levels, oracle(truth))
+    ref_labels, ref_simulated = reference_refine(
+        shape, levels, lambda pts: {p: int(truth[p]) for p in pts}
+    )
+    np.testing.assert_array_equal(
+        labels, np.vectorize(lambda *p: ref_labels[p])(*np.indices(shape))
+    )
+    assert set(map(tuple, np.argwhere(simulated))) == ref_simulated
+
+
+def test_refinement_depth_fits_the_grid():
+    assert levels_for((72, 10)) == 2  # small grids: the validated default
+    for n in (300, 1000, 3162):
+        levels = levels_for((n, n))
+        coarse = (len(range(0, n, 2**levels)) + 1) ** 2
+        assert coarse <= 2500 < (len(range(0, n, 2 ** (levels - 1))) + 1) ** 2
 
 
 def test_class_fractions_and_standard_error():
-    p, err = class_fractions(["a"] * 30 + ["b"] * 10, ("a", "b", "c"))
+    p, err = class_fractions(np.array([0] * 30 + [1] * 10), 3)
     np.testing.assert_allclose(p, [0.75, 0.25, 0.0])
     np.testing.assert_allclose(err, np.sqrt(p * (1 - p) / 40))
 

@@ -126,12 +126,13 @@ def map_(
     workers: Optional[int] = typer.Option(
         None, "-j", "--workers", min=1, help="worker processes [all available cores]"
     ),
-    refine_levels: int = typer.Option(
-        2,
+    refine_levels: Optional[int] = typer.Option(
+        None,
         "--refine",
         min=0,
-        max=8,
-        help="boundary refinement levels: coarse grid every 2**N points, refined where classes disagree; 0 = full grid",
+        max=12,
+        help="boundary refinement levels: coarse grid every 2**N points, refined where classes "
+        "disagree; 0 = full grid [from the grid size: at least 2, a coarse grid of <= 2500 points]",
     ),
     keep_histories: bool = typer.Option(False, "--keep-histories", help="store every trajectory"),
     method: Optional[str] = typer.Option(
@@ -166,8 +167,8 @@ def map_(
     def go():
         from auxbear.cli.progress import RichProgress
         from auxbear.execution.checkpoint import AlreadyComplete
+        from auxbear.execution.mapping import run_map
         from auxbear.execution.maps import Axis, parse_axis, parse_values
-        from auxbear.execution.pipeline import run_map
 
         axes = []
         if beta_range is not None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 
 import numpy as np
 
@@ -114,16 +115,50 @@ def _print_map_summary(path, s: dict) -> None:
     )
 
 
+TABLE_CELLS = 20_000  # above this, --cells prints tab-separated lines as it reads
+
+
+def _stream_json(records) -> None:
+    """A JSON array, one element at a time."""
+    out = sys.stdout
+    out.write("[")
+    for i, rec in enumerate(records):
+        out.write(("," if i else "") + "\n" + json.dumps(rec))
+    out.write("\n]\n")
+
+
+def _stream_tsv(records) -> None:
+    keys = (
+        "case",
+        "outcome",
+        "whirl",
+        "destination",
+        "simulated",
+        *(k for k, _, _ in _COLUMNS[2:]),
+    )
+    print("\t".join(keys))
+    for rec in records:
+        print("\t".join("" if rec.get(k) is None else str(rec.get(k)) for k in keys))
+
+
 def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     with open_results(path) as h5:
         info = file_info(h5)
         is_map = info.get("file_kind") == "map"
         if is_map and not cells:
             summary = map_summary(h5)
+        elif is_map and as_json:  # streamed: any map in bounded memory
+            from auxbear.store.mapfile import map_records
+
+            _stream_json(map_records(h5))
+            return
         elif is_map:
             from auxbear.store.mapfile import map_records
 
-            records = map_records(h5)
+            if int(info.get("grid_count", 0)) > TABLE_CELLS:
+                _stream_tsv(map_records(h5))
+                return
+            records = list(map_records(h5))
             fractions = _fractions(h5)
             destinations = (
                 _fractions(h5, "destination_fraction") if "destination" in h5["map"] else None

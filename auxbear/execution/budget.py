@@ -24,6 +24,7 @@ KERNEL_ROW_BYTES = (L.N_STATE + 2) * 8
 STORED_ROW_BYTES = 48  # t, rotor (2), bearing (2), contact force: float64
 IN_FLIGHT_COPIES = 3  # kernel arrays, the result's arrays, the pickled copy to the parent
 MEMORY_SHARE = 0.8  # of the memory available when the run starts
+FLUSH_BYTES_DEFAULT = 256 * 2**20  # checkpoint.FLUSH_BYTES (not imported: keeps this light)
 PROCESS_BYTES = 300 * 2**20  # numpy, numba, h5py and the compiled kernel, per process
 ANNOUNCE_AFTER_S = 30.0  # expected kernel time above which a run says what it expects
 # Kernel cost per simulated second [s], measured (README, Performance: Figure 4 rubbing, the
@@ -88,6 +89,19 @@ def estimate(cases, workers: int, histories: bool = True) -> Budget:
     processes = (min(workers, len(cases)) + 1) * PROCESS_BYTES if workers > 1 else PROCESS_BYTES
     memory = processes + in_flight * per_case + pending
     return Budget(rows[big], cases[big].name, memory, 2 * stored, sum(seconds), max(seconds))
+
+
+def estimate_map(case, cells: int, workers: int, histories: bool) -> Budget:
+    """A map's budget from its first cell (every cell integrates alike): memory for the
+    trajectories in flight, disk for every cell's history at most (refinement simulates
+    fewer), time for at least the coarse grid."""
+    rows = case.n_steps // case.save_every + 1 if histories else 2
+    per_case = rows * KERNEL_ROW_BYTES * IN_FLIGHT_COPIES
+    processes = (workers + 1) * PROCESS_BYTES if workers > 1 else PROCESS_BYTES
+    memory = processes + (workers + 1) * per_case + min(FLUSH_BYTES_DEFAULT, cells * rows * 48)
+    seconds = case.n_steps * RK4_STEP_S if case.method == "rk4" else case.t_end * ADAPTIVE_S_PER_S
+    disk = 2 * cells * rows * STORED_ROW_BYTES if histories else 0
+    return Budget(rows, case.name, memory, disk, seconds * cells, seconds)
 
 
 def check(budget: Budget, workers: int, out: Path) -> None:

@@ -15,15 +15,14 @@ cell). ``levels = 0`` simulates the full grid.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Iterable
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from auxbear.errors import StudyError
 from auxbear.study import check_path
-
-Index = tuple[int, ...]
 
 
 @dataclass(frozen=True)
@@ -85,86 +84,107 @@ def shape_of(axes: list[Axis]) -> tuple[int, ...]:
     return tuple(len(a.values) for a in axes)
 
 
-def flat_index(idx: Index, shape: tuple[int, ...]) -> int:
+def flat_index(idx: tuple[int, ...], shape: tuple[int, ...]) -> int:
     return int(np.ravel_multi_index(idx, shape))
 
 
 # --- refinement ------------------------------------------------------------------------------
-def _level_points(n: int, stride: int) -> list[int]:
-    return sorted(set(range(0, n, stride)) | {n - 1})
+# The planner works on the class grid as an array of integer labels (-1: not known yet), so
+# its cost per level is a few numpy passes over the grid, whatever its size, and the parent
+# holds a few bytes per cell. Labels are opaque codes: the caller maps them to classes.
+UNKNOWN = -1
+COARSE_TARGET = 2500  # the automatic depth aims at a coarse grid of about this many points
+MIN_LEVELS = 2  # ... and refines at least this deep (small grids: the validated default)
 
 
-def _brackets(i: int, coarse: list[int]) -> tuple[int, ...]:
-    if i in coarse:
-        return (i,)
-    lo = max(c for c in coarse if c < i)
-    hi = min(c for c in coarse if c > i)
-    return (lo, hi)
+def _level_points(n: int, stride: int) -> np.ndarray:
+    return np.union1d(np.arange(0, n, stride), [n - 1])
+
+
+def _brackets(fine: np.ndarray, coarse: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each fine index, the nearest coarse indices at or below and at or above it."""
+    hi = coarse[np.searchsorted(coarse, fine, side="left")]
+    lo = coarse[np.searchsorted(coarse, fine, side="right") - 1]
+    return lo, hi
+
+
+def levels_for(shape: tuple[int, ...], target: int = COARSE_TARGET) -> int:
+    """Refinement depth whose coarse grid has at most ``target`` points (at least
+    ``MIN_LEVELS``), so the coarse grid does not grow with the grid."""
+    levels = MIN_LEVELS
+    while math.prod(len(_level_points(n, 2**levels)) for n in shape) > target and any(
+        2**levels < n for n in shape
+    ):
+        levels += 1
+    return levels
 
 
 def refine(
     shape: tuple[int, ...],
     levels: int,
-    simulate: Callable[[list[Index]], dict[Index, str]],
-) -> tuple[dict[Index, str], set[Index]]:
-    """Labels for every grid point, and the set of points that were simulated.
+    simulate: Callable[[np.ndarray], np.ndarray],
+) -> tuple[np.ndarray, np.ndarray]:
+    """Labels for every grid point (an int32 array of ``shape``), and where they were
+    simulated (a bool array).
 
-    ``simulate(points)`` returns a label (e.g. class and whirl) for each point; it is called
-    once per level, and once per boundary-tracing round, with all the points that step needs.
+    ``simulate(points)`` gets an (k, ndim) array of grid indices and returns their k integer
+    labels (e.g. codes of class and whirl); it is called once per level, and once per
+    boundary-tracing round, with all the points that step needs.
     """
+    labels = np.full(shape, UNKNOWN, dtype=np.int32)
+    simulated = np.zeros(shape, dtype=bool)
+
+    def run(mask: np.ndarray) -> None:
+        points = np.argwhere(mask)
+        if len(points):
+            labels[tuple(points.T)] = simulate(points)
+            simulated[tuple(points.T)] = True
+
     stride = 2**levels
     coarse = [_level_points(n, stride) for n in shape]
-    labels: dict[Index, str] = {}
-    simulated: set[Index] = set()
-    first = list(itertools.product(*coarse))
-    labels.update(simulate(first))
-    simulated.update(first)
+    first = np.zeros(shape, dtype=bool)
+    first[np.ix_(*coarse)] = True
+    run(first)
     while stride > 1:
-        fine_stride = stride // 2
-        fine = [_level_points(n, fine_stride) for n in shape]
-        to_run: list[Index] = []
-        for point in itertools.product(*fine):
-            if point in labels:
-                continue
-            corners = itertools.product(
-                *(_brackets(i, c) for i, c in zip(point, coarse, strict=True))
-            )
-            found = {labels[c] for c in corners}
-            if len(found) == 1:
-                labels[point] = found.pop()
-            else:
-                to_run.append(point)
-        if to_run:
-            labels.update(simulate(to_run))
-            simulated.update(to_run)
-        stride, coarse = fine_stride, fine
-    while True:  # boundary tracing
-        to_run = [
-            p
-            for p in labels
-            if p not in simulated and any(labels[q] != labels[p] for q in _neighbours(p, shape))
+        stride //= 2
+        fine = [_level_points(n, stride) for n in shape]
+        brackets = [_brackets(f, c) for f, c in zip(fine, coarse, strict=True)]
+        sub = labels[np.ix_(*fine)]  # the fine grid's points (a copy)
+        # every corner of each fine point's coarse cell: lo or hi along each axis
+        corners = [
+            labels[np.ix_(*(b[side] for b, side in zip(brackets, sides, strict=True)))]
+            for sides in itertools.product((0, 1), repeat=len(shape))
         ]
-        if not to_run:
+        agree = np.all([c == corners[0] for c in corners[1:]], axis=0)
+        new = sub == UNKNOWN
+        sub[new & agree] = corners[0][new & agree]
+        labels[np.ix_(*fine)] = sub
+        todo = np.zeros(shape, dtype=bool)
+        todo[np.ix_(*fine)] = new & ~agree
+        run(todo)
+        coarse = fine
+    while True:  # boundary tracing: filled points next to another label get simulated
+        differs = np.zeros(shape, dtype=bool)
+        for d in range(len(shape)):
+            a = [slice(None)] * len(shape)
+            b = [slice(None)] * len(shape)
+            a[d], b[d] = slice(1, None), slice(None, -1)
+            step = labels[tuple(a)] != labels[tuple(b)]
+            differs[tuple(a)] |= step
+            differs[tuple(b)] |= step
+        todo = differs & ~simulated
+        if not todo.any():
             return labels, simulated
-        labels.update(simulate(to_run))
-        simulated.update(to_run)
+        run(todo)
 
 
-def _neighbours(point: Index, shape: tuple[int, ...]):
-    for d in range(len(shape)):
-        for step in (-1, 1):
-            i = point[d] + step
-            if 0 <= i < shape[d]:
-                yield point[:d] + (i,) + point[d + 1 :]
-
-
-def class_fractions(classes: Iterable[str], names: tuple[str, ...]):
-    """Fraction of grid cells per class with its binomial standard error sqrt(p(1-p)/N).
+def class_fractions(codes: np.ndarray, n_classes: int) -> tuple[np.ndarray, np.ndarray]:
+    """Fraction of grid cells per class code (0 .. n_classes - 1) with its binomial standard
+    error sqrt(p(1-p)/N).
 
     The error treats the cells as independent samples of the disturbance space: an estimate
     of how well the grid resolves the fraction, not of any physical uncertainty.
     """
-    classes = list(classes)
-    n = len(classes)
-    p = np.array([classes.count(c) / n for c in names])
-    return p, np.sqrt(p * (1 - p) / n)
+    codes = np.asarray(codes).ravel()
+    p = np.bincount(codes, minlength=n_classes)[:n_classes] / max(codes.size, 1)
+    return p, np.sqrt(p * (1 - p) / max(codes.size, 1))

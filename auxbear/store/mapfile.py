@@ -54,36 +54,45 @@ GRID_METRICS = (
 )
 
 
-def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histories) -> None:
-    """``cells``: grid index -> (outcome, whirl, destination); ``records``: grid index -> case attrs of
-    simulated cells; ``histories``: ``CaseRecord``s whose trajectories go under /cases."""
-    shape = tuple(len(a.values) for a in axes)
+CHUNK_CELLS = 2**20  # cells per slab when a grid is written: bounded memory for any map
+
+
+def _slabs(shape: tuple[int, ...]):
+    """Slices along the first axis covering about CHUNK_CELLS cells each."""
+    rows = max(1, CHUNK_CELLS // max(1, int(np.prod(shape[1:]))))
+    for start in range(0, shape[0], rows):
+        yield slice(start, min(start + rows, shape[0]))
+
+
+def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np.ndarray,
+              records: dict, histories) -> None:  # fmt: skip
+    """``labels``: the planner's label grid (``mapping.pack_label`` codes); ``simulated``: its
+    bool grid; ``records``: flat index -> case attrs of the simulated cells; ``histories``:
+    ``CaseRecord``s whose trajectories go under /cases. Metric grids are written slab by slab
+    with NaN as HDF5's fill value, so unsimulated cells cost no memory."""
+    from auxbear.execution.mapping import unpack_labels
+
+    shape = labels.shape
     g = h5.create_group("map")
     scales = []
     for a in axes:
         ds = g.create_dataset(a.path, data=np.array(a.values))
         ds.make_scale(a.path)
         scales.append(ds)
-    cls = np.full(shape, CLASS_CODES["unresolved"], dtype=np.int8)
-    dest = np.full(shape, -1, dtype=np.int8)
-    whirl = np.zeros(shape, dtype=np.int8)
-    simulated = np.zeros(shape, dtype=np.uint8)
-    grids = {m: np.full(shape, np.nan) for m in GRID_METRICS}
-    for idx, (outcome, w, destination) in cells.items():
-        cls[idx] = CLASS_CODES[outcome]
-        whirl[idx] = WHIRLS.index(w)
-        dest[idx] = CLASS_CODES[destination] if destination else -1
-    for idx, attrs in records.items():
-        simulated[idx] = 1
-        for m in GRID_METRICS:
-            grids[m][idx] = attrs[m]
+    cls, whirl, dest = unpack_labels(labels)
 
-    def grid_dataset(name, data, **attrs):
-        ds = g.create_dataset(name, data=data)
+    def grid_dataset(name, data=None, dtype=None, **attrs):
+        big = int(np.prod(shape)) > CHUNK_CELLS
+        opts = {"chunks": True, "compression": "gzip", "shuffle": True} if big else {}
+        if data is None:
+            ds = g.create_dataset(name, shape=shape, dtype=dtype, fillvalue=np.nan, **opts)
+        else:
+            ds = g.create_dataset(name, data=data, **opts)
         for k, v in attrs.items():
             ds.attrs[k] = v
         for dim, scale in enumerate(scales):
             ds.dims[dim].attach_scale(scale)
+        return ds
 
     class_flags = {  # CF-style flags of a class-code grid
         "flag_values": np.arange(len(CLASSES), dtype=np.int8),
@@ -91,27 +100,33 @@ def write_map(h5: h5py.File, axes: list[Axis], cells: dict, records: dict, histo
         "classes": json.dumps(CLASSES),
     }
     grid_dataset("class", cls, **class_flags)
-    grid_dataset(
-        "whirl",
-        whirl,
-        flag_values=np.arange(3, dtype=np.int8),
-        flag_meanings="none forward backward",
-    )
-    grid_dataset("simulated", simulated)
+    grid_dataset("whirl", whirl, flag_values=np.arange(3, dtype=np.int8),
+                 flag_meanings="none forward backward")  # fmt: skip
+    grid_dataset("simulated", simulated.astype(np.uint8))
     if np.all(dest >= 0):  # asymptotic horizon: where each trajectory ends up
         grid_dataset("destination", dest, **class_flags)
     from auxbear.analysis.metrics import METRIC_UNITS
 
-    for m, data in grids.items():
-        grid_dataset(m, data, units=METRIC_UNITS[m])
+    flat = np.array(sorted(records), dtype=np.int64)
+    values = {m: np.array([records[f][m] for f in flat], dtype=float) for m in GRID_METRICS}
+    first_axis = np.unravel_index(flat, shape)[0] if len(flat) else flat
+    for m in GRID_METRICS:
+        ds = grid_dataset(m, dtype=np.float64, units=METRIC_UNITS[m])
+        for rows in _slabs(shape):
+            inside = (first_axis >= rows.start) & (first_axis < rows.stop)
+            if not inside.any():
+                continue
+            slab = np.full((rows.stop - rows.start, *shape[1:]), np.nan)
+            local = np.unravel_index(flat[inside], shape)
+            slab[(local[0] - rows.start, *local[1:])] = values[m][inside]
+            ds[rows] = slab
 
-    labels = [CLASSES[c] for c in cls.ravel()]
-    frac, err = class_fractions(labels, CLASSES)
+    frac, err = class_fractions(cls, len(CLASSES))
     names = g.create_dataset("class_name", data=np.array([c.encode() for c in CLASSES]))
     names.make_scale("class_name")
     fractions = [("class_fraction", frac), ("class_fraction_stderr", err)]
     if "destination" in g:
-        dfrac, derr = class_fractions([CLASSES[c] for c in dest.ravel()], CLASSES)
+        dfrac, derr = class_fractions(dest, len(CLASSES))
         fractions += [("destination_fraction", dfrac), ("destination_fraction_stderr", derr)]
     for name, data in fractions:
         ds = g.create_dataset(name, data=data)
@@ -137,23 +152,26 @@ def cell_name(base: str, axes: list[Axis], idx) -> str:
     return f"{base}[{label([a.path for a in axes], tuple(a.values[i] for a, i in zip(axes, idx, strict=True)))}]"
 
 
-def map_records(h5: h5py.File) -> list[dict]:
-    """One dict per grid cell, as ``show --json`` prints it."""
+def map_records(h5: h5py.File):
+    """One dict per grid cell, as ``show --cells --json`` prints it: a generator, read slab
+    by slab, so any map streams in bounded memory."""
     axes = [Axis(a["path"], tuple(a["values"])) for a in json.loads(h5.attrs["axes"])]
     g = h5["map"]
     shape = tuple(len(a.values) for a in axes)
-    cls, whirl, sim = g["class"][()], g["whirl"][()], g["simulated"][()]
-    grids = {m: g[m][()] for m in GRID_METRICS}
-    out = []
     base = h5.attrs["base_case"]
-    for idx in np.ndindex(*shape):
-        attrs = {m: grids[m][idx] for m in GRID_METRICS}
-        attrs["outcome"] = CLASSES[cls[idx]]
-        attrs["whirl"] = WHIRLS[whirl[idx]]
-        if "destination" in g:
-            attrs["destination"] = CLASSES[g["destination"][idx]]
-        rec = record_dict(cell_name(base, axes, idx), attrs, {"simulated": bool(sim[idx])})
-        rec["parameters"] = {a.path: a.values[i] for a, i in zip(axes, idx, strict=True)}
-        rec["index"] = flat_index(idx, shape)
-        out.append({k: plain(v) for k, v in rec.items()})
-    return out
+    has_dest = "destination" in g
+    for rows in _slabs(shape):
+        cls, whirl, sim = g["class"][rows], g["whirl"][rows], g["simulated"][rows]
+        dest = g["destination"][rows] if has_dest else None
+        grids = {m: g[m][rows] for m in GRID_METRICS}
+        for local in np.ndindex(*cls.shape):
+            idx = (local[0] + rows.start, *local[1:])
+            attrs = {m: grids[m][local] for m in GRID_METRICS}
+            attrs["outcome"] = CLASSES[cls[local]]
+            attrs["whirl"] = WHIRLS[whirl[local]]
+            if has_dest:
+                attrs["destination"] = CLASSES[dest[local]]
+            rec = record_dict(cell_name(base, axes, idx), attrs, {"simulated": bool(sim[local])})
+            rec["parameters"] = {a.path: a.values[i] for a, i in zip(axes, idx, strict=True)}
+            rec["index"] = flat_index(idx, shape)
+            yield {k: plain(v) for k, v in rec.items()}
