@@ -269,8 +269,8 @@ def _trajectory(label: str, beta: float, t_end: float) -> None:
 
 
 def maps() -> None:
+    from auxbear.execution.mapping import run_map
     from auxbear.execution.maps import Axis
-    from auxbear.execution.pipeline import run_map
 
     axes = [
         Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
@@ -494,8 +494,8 @@ def memory() -> None:
 def attractors() -> None:
     """One orbit solve against one trajectory; the asymptotic map against brute force."""
     from auxbear.attractors.asymptotic import check_orbit
+    from auxbear.execution.mapping import run_map
     from auxbear.execution.maps import Axis
-    from auxbear.execution.pipeline import run_map
 
     rub = _case(135.0, method="auto", dt=2e-5)
     rk4 = _case(135.0)
