@@ -67,7 +67,9 @@ def state_scales(system) -> np.ndarray:
 
 
 def breakpoints(case: ResolvedCase) -> np.ndarray:
-    """Times where the right-hand side jumps: mount changes, actuation and law switching."""
+    """Times where the right-hand side jumps: mount changes, actuation and law switching.
+    The supervisor's revolution boundaries are not listed: the adaptive kernel ends steps
+    there itself while a supervisor is enabled (``kernel.adaptive``)."""
     times = set(case.mount[1:, 0].tolist())
     for row in case.actuation:
         times.update(v for v in (row[3], row[4]) if math.isfinite(v))

@@ -3,80 +3,114 @@
 This module imports nothing heavy, so the CLI and the study loader can use the layouts
 without loading Numba. Every array crossing into the kernel is float64.
 
-State vector ``y`` (10,), SI units::
+Each packed array is one specification below, a tuple of ``(name, width, doc)`` slots in
+order. ``define_slots`` turns it into module-level integer constants, the offset of each slot
+(``P_OMEGA = 3``), and the array's length (``N_PARAMS``), so adding, removing or widening a
+slot renumbers the rest and cannot leave a count behind. The constants are plain ints, which
+Numba reads as compile-time constants (``L.P_OMEGA`` in a kernel is a literal 3).
 
-    0 x_r   1 y_r   2 x_r'  3 y_r'      rotor centre [m], velocity [m/s]
-    4 x_b   5 y_b   6 x_b'  7 y_b'      auxiliary bearing centre [m], velocity [m/s]
-    8 I_x   9 I_y                       integral of rotor displacement for the PID law [m s]
-    10 x_p  11 y_p                      actuator (piezo) displacement of a closed-loop law [m];
-                                        open-loop orbits are fed forward exactly, not through it
-
-Parameter vector ``P`` (N_PARAMS,): the constants of the right-hand side, indexed below.
-Mount schedule ``mount`` (n, 3): rows ``[t_from, c_b, k_b]`` sorted by ``t_from``; row 0 has
-``t_from = -inf`` and holds the initial mount.
-Actuation ``act`` (n, 5): rows ``[Re A, Im A, w, t_on, t_off]``, one rotating component
-``A exp(i w t)`` of the prescribed bearing orbit, active for ``t_on <= t < t_off``.
-Control ``ctrl`` (N_CTRL,): the closed-loop law (eq. 14), the actuator's limits and the
-supervisor; the slots marked "runtime" are written by the integrator between steps.
+- State vector ``y`` (N_STATE,), ``STATE``, SI units.
+- Parameter vector ``P`` (N_PARAMS,), ``PARAMS``: the constants of the right-hand side.
+- Mount schedule ``mount`` (n, 3): rows ``[t_from, c_b, k_b]`` sorted by ``t_from``; row 0 has
+  ``t_from = -inf`` and holds the initial mount.
+- Actuation ``act`` (n, 5): rows ``[Re A, Im A, w, t_on, t_off]``, one rotating component
+  ``A exp(i w t)`` of the prescribed bearing orbit, active for ``t_on <= t < t_off``.
+- Control ``ctrl`` (N_CTRL,), ``CTRL``: the closed-loop law (eq. 14), the actuator's limits
+  and the supervisor; the slots marked "runtime" are written by the integrator between steps.
+- Diagnostics ``diag`` (N_DIAG,), ``DIAG``: what the right-hand side reports per call.
+- Accumulators ``acc`` (N_ACCUM,), ``ACCUM``: per-trajectory results filled by the kernel.
+  Complex sums take two slots, (re, im), starting at the offset named.
 """
 
 # --- state -------------------------------------------------------------------------------
-N_STATE = 12
-XR, YR, VXR, VYR, XB, YB, VXB, VYB, IX, IY, XP, YP = range(N_STATE)
+STATE = (
+    ("XR", 1, "x_r, rotor centre [m]"),
+    ("YR", 1, "y_r [m]"),
+    ("VXR", 1, "x_r', rotor velocity [m/s]"),
+    ("VYR", 1, "y_r' [m/s]"),
+    ("XB", 1, "x_b, auxiliary bearing centre [m]"),
+    ("YB", 1, "y_b [m]"),
+    ("VXB", 1, "x_b', auxiliary bearing velocity [m/s]"),
+    ("VYB", 1, "y_b' [m/s]"),
+    ("IX", 1, "integral of x_r for the PID law [m s]"),
+    ("IY", 1, "integral of y_r [m s]"),
+    (
+        "XP",
+        1,
+        "x_p, actuator (piezo) displacement of a closed-loop law [m]; open-loop "
+        "orbits are fed forward exactly, not through it",
+    ),
+    ("YP", 1, "y_p [m]"),
+)
 
 # --- parameters ----------------------------------------------------------------------------
-(
-    P_M_R,  # rotor mass [kg]
-    P_UNB,  # unbalance force amplitude m_r e Omega^2 [N]
-    P_PHI,  # unbalance phase [rad]
-    P_OMEGA,  # rotor speed [rad/s]
-    P_M_B,  # auxiliary bearing mass [kg]
-    P_C_R,  # auxiliary bearing radial clearance [m]
-    P_MU,  # friction coefficient [-]
-    P_HZ_K,  # Hertz K = pi E* l_b [N/m]
-    P_HZ_C,  # Hertz C = R_r R_b K / R* [N]
-    P_DELTA_STAR,  # largest penetration the contact law can invert [m]
-    P_C_M,  # magnetic bearing clearance [m]
-    P_F_MAX,  # k_m / k_f, saturated magnetic bearing force [N]
-    P_K_F,  # k_f [1/(V^2/m^2)]: tanh argument scale
-    P_V0,  # bias voltage [V]
-    P_KP,  # proportional gain [V/m]
-    P_KD,  # derivative gain [V s/m]
-    P_KI,  # integral gain [V/(m s)]
-    P_R_R,  # rotor radius [m] (surface speed for the friction power)
-    P_XSS_RE,  # steady contact-free orbit X exp(i phi) of the linearised rotor [m] ...
-    P_XSS_IM,  # ... (auxbear.model.linear), for the early-exit transient bound
-    P_EARLY_AFTER,  # early exit may decide from this time on [s]; inf: never
-    P_EARLY_RUB,  # a steady-looking rub may stop the run until this time [s]; -inf: never
-) = range(22)
-N_PARAMS = 22
+PARAMS = (
+    ("P_M_R", 1, "rotor mass [kg]"),
+    ("P_UNB", 1, "unbalance force amplitude m_r e Omega^2 [N]"),
+    ("P_PHI", 1, "unbalance phase [rad]"),
+    ("P_OMEGA", 1, "rotor speed [rad/s]"),
+    ("P_M_B", 1, "auxiliary bearing mass [kg]"),
+    ("P_C_R", 1, "auxiliary bearing radial clearance [m]"),
+    ("P_MU", 1, "friction coefficient [-]"),
+    ("P_HZ_K", 1, "Hertz K = pi E* l_b [N/m]"),
+    ("P_HZ_C", 1, "Hertz C = R_r R_b K / R* [N]"),
+    ("P_DELTA_STAR", 1, "largest penetration the contact law can invert [m]"),
+    ("P_C_M", 1, "magnetic bearing clearance [m]"),
+    ("P_F_MAX", 1, "k_m / k_f, saturated magnetic bearing force [N]"),
+    ("P_K_F", 1, "k_f [1/(V^2/m^2)]: tanh argument scale"),
+    ("P_V0", 1, "bias voltage [V]"),
+    ("P_KP", 1, "proportional gain [V/m]"),
+    ("P_KD", 1, "derivative gain [V s/m]"),
+    ("P_KI", 1, "integral gain [V/(m s)]"),
+    ("P_R_R", 1, "rotor radius [m] (surface speed for the friction power)"),
+    (
+        "P_XSS_RE",
+        1,
+        "steady contact-free orbit X exp(i phi) of the linearised rotor [m] "
+        "(auxbear.model.linear), for the early-exit transient bound: real part ...",
+    ),
+    ("P_XSS_IM", 1, "... and imaginary part"),
+    ("P_EARLY_AFTER", 1, "early exit may decide from this time on [s]; inf: never"),
+    ("P_EARLY_RUB", 1, "a steady-looking rub may stop the run until this time [s]; -inf: never"),
+)
 
 # --- control --------------------------------------------------------------------------------
 LAW_NONE, LAW_BEARING, LAW_RELATIVE, LAW_ANTICIPATION, LAW_FORCE = range(5)
 LAW_NAMES = ("none", "bearing", "relative", "anticipation", "force")
-(
-    C_LAW,  # LAW_* code
-    C_G1,  # law gains: bearing: delta_stiffness [N/m]; relative: gain [-];
-    C_G2,  #   anticipation: gain [-]; force: gain [-] (C_G1); bearing: delta_damping
-    C_G3,  #   [N s/m], relative: rate_gain [s], anticipation: lookahead [s] (C_G2);
-    #          anticipation: trigger_radius [m] (C_G3)
-    C_TAU,  # actuator time constant [s]
-    C_STROKE,  # largest actuator displacement |z_p| [m] (inf: none)
-    C_FORCE_LIMIT,  # largest actuator force |k_b z_p + c_b z_p'| [N] (inf: none)
-    C_SUP,  # 1: supervisor enabled
-    C_SUP_AMP,  # its bearing orbit amplitude [m]
-    C_SUP_PHASE,  # its orbit's absolute phase, phi_est + phi_b [rad]
-    C_SUP_DETECT_REVS,  # revolutions of contact that count as persistent
-    C_SUP_DETECT_FRAC,  # contact fraction a revolution needs to count
-    C_SUP_STOP_REVS,  # contact-free revolutions after which the orbit stops
-    C_SUP_ON,  # runtime: 1 while the supervisor's orbit runs
-    C_LAW_START,  # the closed-loop law acts from this time [s]
-) = range(15)
-N_CTRL = 15
+CTRL = (
+    ("C_LAW", 1, "LAW_* code"),
+    (
+        "C_G1",
+        1,
+        "law gain 1: bearing: delta_stiffness [N/m]; relative, anticipation and force: gain [-]",
+    ),
+    (
+        "C_G2",
+        1,
+        "law gain 2: bearing: delta_damping [N s/m]; relative: rate_gain [s]; "
+        "anticipation: lookahead [s]",
+    ),
+    ("C_G3", 1, "law gain 3: anticipation: trigger_radius [m]"),
+    ("C_TAU", 1, "actuator time constant [s]"),
+    ("C_STROKE", 1, "largest actuator displacement |z_p| [m] (inf: none)"),
+    ("C_FORCE_LIMIT", 1, "largest actuator force |k_b z_p + c_b z_p'| [N] (inf: none)"),
+    ("C_SUP", 1, "1: supervisor enabled"),
+    ("C_SUP_AMP", 1, "its bearing orbit amplitude [m]"),
+    ("C_SUP_PHASE", 1, "its orbit's absolute phase, phi_est + phi_b [rad]"),
+    ("C_SUP_DETECT_REVS", 1, "revolutions of contact that count as persistent"),
+    ("C_SUP_DETECT_FRAC", 1, "contact fraction a revolution needs to count"),
+    ("C_SUP_STOP_REVS", 1, "contact-free revolutions after which the orbit stops"),
+    ("C_SUP_ON", 1, "runtime: 1 while the supervisor's orbit runs"),
+    ("C_LAW_START", 1, "the closed-loop law acts from this time [s]"),
+)
 
-# Per-step diagnostics the right-hand side writes into ``diag`` (N_DIAG,).
-D_STROKE, D_ACT_POWER, D_FRICTION_POWER, D_SATURATED = range(4)
-N_DIAG = 4
+# --- per-call diagnostics the right-hand side writes into ``diag`` ------------------------------
+DIAG = (
+    ("D_STROKE", 1, "|z_p| [m]"),
+    ("D_ACT_POWER", 1, "actuator power: the coupling force . z_p' [W]"),
+    ("D_FRICTION_POWER", 1, "friction power at the contact, mu f_c |slip speed| [W]"),
+    ("D_SATURATED", 1, "1 if the actuator is at its stroke or force limit"),
+)
 
 # --- kernel status codes --------------------------------------------------------------------
 STATUS_OK = 0
@@ -101,50 +135,75 @@ STATUS_REASONS = {
 }
 
 # --- per-trajectory accumulators filled by the kernel ---------------------------------------
-# Sums over the final window are taken at every step; complex sums are stored as (re, im)
-# pairs, starting at the index named. The window spans a whole number of revolutions, so
-# the harmonic sums are free of leakage between multiples of Omega.
-(
-    A_PEAK_FORCE,  # largest contact force seen at any step [N]
-    A_PEAK_TIME,  # time of that peak [s]
-    A_FIRST_CONTACT,  # first time with contact [s], -1 if none
-    A_LAST_CONTACT,  # last time with contact [s], -1 if none
-    A_MAX_BEARING,  # largest |z_b| [m]
-    A_N_CONTACT_EVENTS,  # number of separate contact intervals
-    A_STATUS_TIME,  # time at which a failure status was raised [s], -1 if none
-    A_STEPS,  # steps completed
-    A_WIN_STEPS,  # steps in the final window
-    A_WIN_CONTACT_STEPS,  # steps in contact in the final window
-    A_WIN_FORCE_SUM,  # sum of contact force over the final window [N]
-    A_WIN_EVENTS,  # contact intervals starting inside the final window
-    A_H1_STEPS,  # the same three for the first half of the window
-    A_H1_CONTACT_STEPS,
-    A_H1_FORCE_SUM,
-    A_WIN_REL_ANGMOM,  # sum of Im(conj(r) r'), r = z_r - z_b [m^2/s]: whirl direction
-) = range(16)
-A_WIN_SYNC = 16  # z_r exp(-i Omega t): synchronous vector (eq. 8) [m]
-A_WIN_ANTI = 18  # z_r exp(+i Omega t): backward synchronous [m]
-A_WIN_P5 = 20  # z_r exp(-5 i Omega t) [m]  } the rotating-frame orbit's 4 Omega content
-A_WIN_M3 = 22  # z_r exp(+3 i Omega t) [m]  }
-A_WIN_REL_FWD = 24  # r exp(-i Omega t) [m]
-A_WIN_REL_BWD = 26  # r exp(+i Omega t) [m]
-A_WIN_FORCE_4X = 28  # f_c exp(-4 i Omega t) [N]
-(
-    A_ACT_ENERGY,  # integral of |actuator power| [J] (heating scales with it)
-    A_ACT_NET_ENERGY,  # integral of actuator power [J]
-    A_FRICTION_ENERGY,  # energy dissipated by friction at the contact [J]
-    A_STROKE_PEAK,  # largest |z_p| [m]
-    A_SAT_STEPS,  # steps with the actuator at its stroke or force limit
-    A_SUP_DETECT,  # first time the supervisor found persistent contact [s], -1 if never
-    A_SUP_STOP,  # last time it stopped its orbit [s], -1 if never
-    A_SUP_STARTS,  # times it started its orbit
-    A_WIN_START,  # the final window actually used [s] ...
-    A_WIN_END,  # ... (earlier than t_end after an early exit)
-    A_EARLY_EXIT,  # time the steady-state detector ended the run early [s], -1 if not
-    A_EARLY_REASON,  # EARLY_* code
-) = range(30, 42)
-A_FINAL_T = 42  # where the run ended [s] (t_end, or the early exit's stop) ...
-A_FINAL_STATE = 43  # ... and the state there (N_STATE slots): the orbit check starts from it
-N_ACCUM = A_FINAL_STATE + N_STATE
+# Sums over the final window are taken at every step (RK4) or sample (adaptive). The window
+# spans a whole number of revolutions, so the harmonic sums are free of leakage between
+# multiples of Omega.
+ACCUM = (
+    ("A_PEAK_FORCE", 1, "largest contact force seen at any step [N]"),
+    ("A_PEAK_TIME", 1, "time of that peak [s]"),
+    ("A_FIRST_CONTACT", 1, "first time with contact [s], -1 if none"),
+    ("A_LAST_CONTACT", 1, "last time with contact [s], -1 if none"),
+    ("A_MAX_BEARING", 1, "largest |z_b| [m]"),
+    ("A_N_CONTACT_EVENTS", 1, "number of separate contact intervals"),
+    ("A_STATUS_TIME", 1, "time at which a failure status was raised [s], -1 if none"),
+    ("A_STEPS", 1, "steps completed"),
+    ("A_WIN_STEPS", 1, "steps in the final window"),
+    ("A_WIN_CONTACT_STEPS", 1, "steps in contact in the final window"),
+    ("A_WIN_FORCE_SUM", 1, "sum of contact force over the final window [N]"),
+    ("A_WIN_EVENTS", 1, "contact intervals starting inside the final window"),
+    ("A_H1_STEPS", 1, "steps in the first half of the window"),
+    ("A_H1_CONTACT_STEPS", 1, "... of them in contact"),
+    ("A_H1_FORCE_SUM", 1, "... and their sum of contact force [N]"),
+    ("A_WIN_REL_ANGMOM", 1, "sum of Im(conj(r) r'), r = z_r - z_b [m^2/s]: whirl direction"),
+    ("A_WIN_SYNC", 2, "z_r exp(-i Omega t): synchronous vector (eq. 8) [m]"),
+    ("A_WIN_ANTI", 2, "z_r exp(+i Omega t): backward synchronous [m]"),
+    (
+        "A_WIN_P5",
+        2,
+        "z_r exp(-5 i Omega t) [m]: with A_WIN_M3, the rotating-frame orbit's 4 Omega content",
+    ),
+    ("A_WIN_M3", 2, "z_r exp(+3 i Omega t) [m]"),
+    ("A_WIN_REL_FWD", 2, "r exp(-i Omega t) [m]"),
+    ("A_WIN_REL_BWD", 2, "r exp(+i Omega t) [m]"),
+    ("A_WIN_FORCE_4X", 2, "f_c exp(-4 i Omega t) [N]"),
+    ("A_ACT_ENERGY", 1, "integral of |actuator power| [J] (heating scales with it)"),
+    ("A_ACT_NET_ENERGY", 1, "integral of actuator power [J]"),
+    ("A_FRICTION_ENERGY", 1, "energy dissipated by friction at the contact [J]"),
+    ("A_STROKE_PEAK", 1, "largest |z_p| [m]"),
+    ("A_SAT_STEPS", 1, "steps with the actuator at its stroke or force limit"),
+    ("A_SUP_DETECT", 1, "first time the supervisor found persistent contact [s], -1 if never"),
+    ("A_SUP_STOP", 1, "last time it stopped its orbit [s], -1 if never"),
+    ("A_SUP_STARTS", 1, "times it started its orbit"),
+    ("A_WIN_START", 1, "the final window actually used [s] ..."),
+    ("A_WIN_END", 1, "... (earlier than t_end after an early exit)"),
+    ("A_EARLY_EXIT", 1, "time the steady-state detector ended the run early [s], -1 if not"),
+    ("A_EARLY_REASON", 1, "EARLY_* code"),
+    ("A_FINAL_T", 1, "where the run ended [s] (t_end, or the early exit's stop) ..."),
+    ("A_FINAL_STATE", len(STATE), "... and the state there: the orbit check starts from it"),
+)
 EARLY_NONE, EARLY_RECOVERED, EARLY_RUB = range(3)
 EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub")
+
+
+def define_slots(spec, namespace, count):
+    """Bind each slot's name in ``spec`` to its offset in ``namespace`` (a module's
+    ``globals()``), and ``count`` to the array's length. Returns that length."""
+    offset = 0
+    for name, width, _ in spec:
+        assert name not in namespace and width >= 1, name
+        namespace[name] = offset
+        offset += width
+    namespace[count] = offset
+    return offset
+
+
+LAYOUTS = {
+    "N_STATE": STATE,
+    "N_PARAMS": PARAMS,
+    "N_CTRL": CTRL,
+    "N_DIAG": DIAG,
+    "N_ACCUM": ACCUM,
+}
+for _count, _spec in LAYOUTS.items():
+    define_slots(_spec, globals(), _count)
+del _count, _spec

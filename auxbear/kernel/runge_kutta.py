@@ -10,7 +10,7 @@ rhs``, row "RK4 step", measures it against a hand-written step):
   the loop over the rows is ``literal_unroll``: each stage is compiled with its own constant
   length, so the sum over j is unrolled and the k loop around it is straight-line code. A
   plain loop over the rows of an array, where that length is a run-time value, measured
-  1.5 to 1.9 times the time of the hand-written RK4 step.
+  1.5 to 2.2 times the time of the hand-written RK4 step.
 - ``_nrt=False`` (as in ``rhs``): the function never allocates, and without it Numba would
   increment and decrement the reference count of each array argument on every call, with
   atomic instructions that stall the pipeline (measured: 5 % of a step here).
