@@ -5,19 +5,25 @@ import argparse
 
 from benchmarks import bench
 
-PARTS = ("trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "all")
+PARTS = (
+    "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale", "all",
+)  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
 parser.add_argument(
     "--what",
     choices=PARTS,
     default="all",
-    help="one part; 'all' runs every part but runners (pool vs Dask)",
+    help="one part; 'all' runs every part but runners (pool vs Dask) and scale (10^6 maps)",
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
 args = parser.parse_args()
 if args.what == "runners":
     bench.runner_overhead()
+elif args.what == "scale":
+    from benchmarks.scale import scale
+
+    scale()
 elif args.what == "all":
     bench.main(args.t_end)
 else:

@@ -82,7 +82,7 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     cls, whirl, dest = unpack_labels(labels)
 
     def grid_dataset(name, data=None, dtype=None, **attrs):
-        big = int(np.prod(shape)) > CHUNK_CELLS
+        big = int(np.prod(shape)) > 2**16  # chunked and compressed: mostly NaN compresses away
         opts = {"chunks": True, "compression": "gzip", "shuffle": True} if big else {}
         if data is None:
             ds = g.create_dataset(name, shape=shape, dtype=dtype, fillvalue=np.nan, **opts)
