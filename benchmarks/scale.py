@@ -32,17 +32,30 @@ def _peak(pid: int) -> int:
         return 0
 
 
-def _timed(args: list[str]) -> tuple[float, int]:
-    """Wall seconds and the peak resident memory of the command's own process."""
+def _cpu(pid: int) -> float:
+    """CPU seconds (user + system) of the process itself, not its children."""
+    import os
+
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError):
+        return 0.0
+
+
+def _timed(args: list[str]) -> tuple[float, int, float]:
+    """Wall seconds, the peak resident memory and the CPU seconds of the command's own
+    process (the parent: its workers are not counted)."""
     t0 = time.perf_counter()
     proc = subprocess.Popen([sys.executable, "-m", "auxbear", *args], stdout=subprocess.DEVNULL)
-    peak = 0
+    peak, cpu = 0, 0.0
     while proc.poll() is None:
-        peak = max(peak, _peak(proc.pid))
+        peak, cpu = max(peak, _peak(proc.pid)), max(cpu, _cpu(proc.pid))
         time.sleep(0.05)
     if proc.returncode != 0:
         raise SystemExit(f"auxbear {' '.join(args)} failed ({proc.returncode})")
-    return time.perf_counter() - t0, peak
+    return time.perf_counter() - t0, peak, cpu
 
 
 def _simulated_cost(path: Path) -> tuple[float, int]:
@@ -70,16 +83,16 @@ def scale(n: int = 1000) -> None:
     with tempfile.TemporaryDirectory(prefix="auxbear-scale-") as d:
         small, big = Path(d) / "small.h5", Path(d) / "big.h5"
         base = ["--beta-range", "-180:175:72", "--v-range", "0.05:0.5:10", "-j", "2", "-q"]
-        wall_small, _ = _timed(["map", *base, "--refine", "0", "-o", str(small)])
+        wall_small, _, _ = _timed(["map", *base, "--refine", "0", "-o", str(small)])
         step = 360.0 / n
         axes = ["--beta-range", f"-180:{180 - step:.6g}:{n}", "--v-range", f"0.05:0.5:{n}"]
-        wall_big, peak = _timed(["map", *axes, "-j", "2", "-q", "-o", str(big)])
+        wall_big, peak, parent_cpu = _timed(["map", *axes, "-j", "2", "-q", "-o", str(big)])
         import h5py
 
         with h5py.File(big, "r") as h5:
             simulated, levels = int(h5.attrs["simulated_count"]), int(h5.attrs["refine_levels"])
         cost, count = _simulated_cost(big)
-        wall_show, _ = _timed(["show", str(big)])
+        wall_show, _, _ = _timed(["show", str(big)])
         t0 = time.perf_counter()
         with open("/dev/null", "w") as sink:
             subprocess.run([sys.executable, "-m", "auxbear", "show", str(big), "--cells", "--json"],
@@ -93,6 +106,12 @@ def scale(n: int = 1000) -> None:
     print(f"{'   its simulated trajectories alone, same 2 workers [s]':58s} {cost:12.1f}")
     print(f"{'   its wall / the cost of its trajectories':58s} {wall_big / cost:12.2f}  <= 1.5")
     print(f"{'   parent peak resident memory [MB]':58s} {peak / 1e6:12.0f}  < 1000")
+    per_traj = parent_cpu / simulated
+    work = 2 * cost / simulated  # worker seconds per trajectory
+    print(f"{'   parent CPU per trajectory (planning, resolving, storing) [ms]':58s} "
+          f"{per_traj * 1e3:12.2f}")  # fmt: skip
+    print(f"{'   workers one parent can feed (worker time / parent time)':58s} "
+          f"{work / per_traj:12.0f}")  # fmt: skip
     print(f"{'auxbear show (summary) [s]':58s} {wall_show:12.1f}  < 10")
     print(f"{f'auxbear show --cells --json, {n * n} cells streamed [s]':58s} {wall_cells:12.1f}")
     assert count == simulated
