@@ -10,7 +10,6 @@ straight on (they load the cache: well under a second).
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 import time
@@ -35,24 +34,6 @@ def compiled_info() -> dict | None:
         return None
 
 
-def _tiny(case, method: str):
-    """Ten steps of ``case`` with ``method``: the same kernel and argument types."""
-    n = 10
-    return dataclasses.replace(
-        case,
-        method=method,
-        n_steps=n,
-        t_end=n * case.dt,
-        save_every=1,
-        window_start=0.0,
-        window_mid=n * case.dt / 2,
-        window_revolutions=0,
-        early_exit=False,
-        horizon="t_end",
-        supervisor=None,
-    )
-
-
 def _orbit_flow(case) -> None:
     import numpy as np
 
@@ -68,6 +49,7 @@ def _orbit_flow(case) -> None:
 def ensure_compiled(case, progress: Progress = SILENT) -> float:
     """Compile (or load) every integrator, using ``case`` for argument types. Returns the
     seconds spent; announces a compile through ``progress.note``."""
+    from auxbear.execution.executors import short_case
     from auxbear.execution.simulate import integrate
 
     if compiled_info() is not None:
@@ -78,7 +60,7 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
     t0 = time.perf_counter()
     seconds = {}
     for method in ("rk4", "auto"):
-        integrate(_tiny(case, method))
+        integrate(short_case(case, method=method))
         seconds[method] = time.perf_counter() - t0 - sum(seconds.values())
     _orbit_flow(case)  # the periodic-orbit map that checks every rub (attractors)
     seconds["orbit flow"] = time.perf_counter() - t0 - sum(seconds.values())

@@ -30,11 +30,13 @@ def _work(item: tuple[int, ResolvedCase]) -> tuple[int, CaseResult]:
     return position, simulate(case)
 
 
-def _short(case: ResolvedCase) -> ResolvedCase:
-    """Ten steps of ``case``: the same kernel and types, for loading the compiled code."""
+def short_case(case: ResolvedCase, **changes) -> ResolvedCase:
+    """Ten steps of ``case`` (with ``changes``): the same kernel and argument types, for
+    loading or compiling the code."""
     n = 10
     return dataclasses.replace(
         case,
+        **changes,
         n_steps=n,
         t_end=n * case.dt,
         save_every=1,
@@ -42,6 +44,7 @@ def _short(case: ResolvedCase) -> ResolvedCase:
         window_mid=n * case.dt / 2,
         window_revolutions=0,
         early_exit=False,
+        horizon="t_end",
         supervisor=None,
     )
 
@@ -78,7 +81,7 @@ class CaseRunner:
         if self.workers > 1:
             method = "spawn"
             if self.warm_case is not None and sys.platform.startswith("linux"):
-                simulate(_short(self.warm_case))  # loads the kernel, for the workers to inherit
+                simulate(short_case(self.warm_case))  # loads the kernel, for the workers to inherit
                 method = "fork"
             ctx = multiprocessing.get_context(method)
             self.pool = ctx.Pool(
