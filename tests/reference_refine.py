@@ -73,5 +73,3 @@ def _neighbours(point: Index, shape: tuple[int, ...]):
             i = point[d] + step
             if 0 <= i < shape[d]:
                 yield point[:d] + (i,) + point[d + 1 :]
-
-
