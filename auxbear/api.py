@@ -382,7 +382,8 @@ class MapResults:
     classes : numpy.ndarray of str
         The class of every grid point (filled by refinement where not simulated).
     destination : numpy.ndarray of str or None
-        Where each trajectory ends up (asymptotic horizon), or None.
+        Where each trajectory ends up (asymptotic horizon; "" for a cell without one, such
+        as a supervised rub), or None.
     simulated : numpy.ndarray of bool
     grids : dict
         Metric name to its float grid (NaN where not simulated).
@@ -489,7 +490,10 @@ def open_results(path, in_memory: bool = False) -> Results | MapResults:
         axes = {a["path"]: np.array(a["values"]) for a in json.loads(h5.attrs["axes"])}
         labels = np.array(CLASSES)
         classes = labels[g["class"][()]]
-        destination = labels[g["destination"][()]] if "destination" in g else None
+        destination = None
+        if "destination" in g:  # -1: no destination (a supervised or unresolved rub)
+            codes = g["destination"][()]
+            destination = np.where(codes >= 0, labels[np.maximum(codes, 0)], "")
         names = [n.decode() for n in g["class_name"][()]]
         fractions = {
             n: (float(f), float(e))

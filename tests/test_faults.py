@@ -249,19 +249,33 @@ def test_a_long_study_with_histories_stays_within_its_memory_estimate(tmp_path):
         [sys.executable, "-m", "auxbear", "run", study, "-o", tmp_path / "long.h5", "-q",
          "-j", "2"], env=ENV,
     )  # fmt: skip
-    parent, workers = 0, {}
+    parent, workers, seen, polls = 0, {}, {}, 0
     while proc.poll() is None:
+        polls += 1
         parent = max(parent, peak(proc.pid))
         try:
             with open(f"/proc/{proc.pid}/task/{proc.pid}/children") as f:
                 for child in map(int, f.read().split()):
                     workers[child] = max(workers.get(child, 0), peak(child))
+                    seen[child] = seen.get(child, 0) + 1
         except OSError:
             pass
         time.sleep(0.02)
     assert proc.returncode == 0
-    measured = parent + sum(sorted(workers.values())[-2:])
+    # the pool's two workers live through the run; the forked batch writers only briefly
+    pool = sorted(workers[c] for c in workers if seen[c] > polls / 3)
+    assert len(pool) == 2, (len(pool), polls)
+    measured = parent + sum(pool)
     estimate = budget.estimate(load_study(study).cases(), 2).memory
     assert 0 < measured < estimate, (measured / 2**20, estimate / 2**20)
     with h5py.File(tmp_path / "long.h5") as h5:
         assert all(g["t"].shape == (500_001,) for g in h5["cases"].values())
+
+
+def test_refused_runs_leave_no_lock_behind(reference, tmp_path):
+    study, ref = reference
+    out = tmp_path / "ref.h5"
+    out.write_bytes(ref.read_bytes())
+    assert auxbear("run", study, "-o", out, "-q", "--resume").returncode == 0  # complete
+    one_line_error(auxbear("run", study, "-o", out, "-q"), "output exists")
+    assert leftovers(tmp_path, "ref.h5") == ["ref.h5"]

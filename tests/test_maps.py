@@ -108,11 +108,15 @@ def test_vectorised_planner_equals_the_reference_planner(seed, shape, levels):
 
 
 def test_refinement_depth_fits_the_grid():
+    from auxbear.execution.maps import level_points
+
+    def coarse(n, levels):
+        return len(level_points(n, 2**levels)) ** 2
+
     assert levels_for((72, 10)) == 2  # small grids: the validated default
     for n in (300, 1000, 3162):
         levels = levels_for((n, n))
-        coarse = (len(range(0, n, 2**levels)) + 1) ** 2
-        assert coarse <= 2500 < (len(range(0, n, 2 ** (levels - 1))) + 1) ** 2
+        assert coarse(n, levels) <= 2500 < coarse(n, levels - 1)
 
 
 def test_class_fractions_and_standard_error():
@@ -244,3 +248,49 @@ def test_map_rejects_three_axes(tmp_path):
     )
     assert proc.returncode == 2 and "one or two axes" in proc.stderr
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_show_cells_into_a_closed_pipe_is_not_a_damaged_file(full_and_refined):
+    _, refined = full_and_refined
+    cmd = f"{sys.executable} -m auxbear show {refined} --cells --json | head -c 100 >/dev/null"
+    proc = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], capture_output=True, text=True)
+    assert "damaged" not in proc.stderr, proc.stderr
+
+
+def test_a_map_with_cells_without_a_destination_keeps_its_destination_grid(tmp_path):
+    """A supervised or unresolved rub has no destination: its cell is -1, the grid and the
+    fractions over the other cells stay (they were dropped whole before)."""
+    import auxbear
+    from auxbear.execution.mapping import pack_label
+    from auxbear.report.basin import basin_figure
+    from auxbear.store.mapfile import GRID_METRICS, map_records, write_map
+
+    axes = [Axis("initial.beta_deg", (0.0, 90.0)), Axis("initial.V", (0.1, 0.2, 0.3))]
+    cells = {
+        0: {"outcome": "recovered", "whirl": "", "destination": "recovered"},
+        1: {"outcome": "no_contact", "whirl": "", "destination": "no_contact"},
+        2: {"outcome": "transient_rub", "whirl": "forward", "destination": "recovered"},
+        3: {"outcome": "persistent_rub", "whirl": "forward", "destination": ""},  # supervised
+        4: {"outcome": "recovered", "whirl": "", "destination": "recovered"},
+        5: {"outcome": "recovered", "whirl": "", "destination": "recovered"},
+    }
+    records = {f: {**a, **dict.fromkeys(GRID_METRICS, 1.0)} for f, a in cells.items()}
+    labels = np.array([pack_label(records[f]) for f in range(6)], dtype=np.int32).reshape(2, 3)
+    path = tmp_path / "m.h5"
+    with h5py.File(path, "w") as h5:
+        h5.attrs.update({"file_kind": "map", "base_case": "m", "study_name": "s",
+                         "axes": json.dumps([{"path": a.path, "values": list(a.values)}
+                                             for a in axes])})  # fmt: skip
+        write_map(h5, axes, labels, np.ones((2, 3), bool), records, [])
+    with h5py.File(path, "r") as h5:
+        dest = h5["map/destination"][()]
+        assert dest[1, 0] == -1 and (np.delete(dest.ravel(), 3) >= 0).all()
+        names = [n.decode() for n in h5["map/class_name"][()]]
+        frac = dict(zip(names, h5["map/destination_fraction"][()], strict=True))
+        assert frac["recovered"] == pytest.approx(4 / 5) and frac["no_contact"] == pytest.approx(
+            1 / 5
+        )
+        assert [r["destination"] for r in map_records(h5)][3] == ""
+    m = auxbear.open_results(path)
+    assert m.destination[1, 0] == "" and m.destination[0, 0] == "recovered"
+    assert basin_figure(path, tmp_path / "b.png").stat().st_size > 10_000

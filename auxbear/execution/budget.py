@@ -24,12 +24,12 @@ KERNEL_ROW_BYTES = (L.N_STATE + 2) * 8
 STORED_ROW_BYTES = 48  # t, rotor (2), bearing (2), contact force: float64
 IN_FLIGHT_COPIES = 3  # kernel arrays, the result's arrays, the pickled copy to the parent
 MEMORY_SHARE = 0.8  # of the memory available when the run starts
-FLUSH_BYTES_DEFAULT = 256 * 2**20  # checkpoint.FLUSH_BYTES (not imported: keeps this light)
+PLANNER_CELL_BYTES = 40  # a map's refinement planner, per grid cell, at its peak (measured 35)
 PROCESS_BYTES = 300 * 2**20  # numpy, numba, h5py and the compiled kernel, per process
 ANNOUNCE_AFTER_S = 30.0  # expected kernel time above which a run says what it expects
 # Kernel cost per simulated second [s], measured (README, Performance: Figure 4 rubbing, the
-# slower of the paper's cases, on this 2-core machine) and used when no compile marker has
-# its own measurement: RK4 at 2 us, and the adaptive methods at rtol 1e-6.
+# slower of the paper's cases, on this 2-core machine): RK4 at 2 us, and the adaptive
+# methods at rtol 1e-6. A rub followed past t_end (asymptotic horizon) costs more.
 RK4_STEP_S = 1.0e-6
 ADAPTIVE_S_PER_S = 0.1
 
@@ -91,17 +91,21 @@ def estimate(cases, workers: int, histories: bool = True) -> Budget:
     return Budget(rows[big], cases[big].name, memory, 2 * stored, sum(seconds), max(seconds))
 
 
-def estimate_map(case, cells: int, workers: int, histories: bool) -> Budget:
+def estimate_map(case, cells: int, planned: int, workers: int, histories: bool) -> Budget:
     """A map's budget from its first cell (every cell integrates alike): memory for the
-    trajectories in flight, disk for every cell's history at most (refinement simulates
-    fewer), time for at least the coarse grid."""
+    planner and the trajectories in flight, disk for every cell's history at most
+    (refinement simulates fewer), time for the ``planned`` trajectories known to run (the
+    coarse grid: refinement adds its boundaries)."""
+    from auxbear.execution.checkpoint import FLUSH_BYTES
+
     rows = case.n_steps // case.save_every + 1 if histories else 2
     per_case = rows * KERNEL_ROW_BYTES * IN_FLIGHT_COPIES
     processes = (workers + 1) * PROCESS_BYTES if workers > 1 else PROCESS_BYTES
-    memory = processes + (workers + 1) * per_case + min(FLUSH_BYTES_DEFAULT, cells * rows * 48)
+    pending = min(FLUSH_BYTES, cells * rows * STORED_ROW_BYTES) if histories else 0
+    memory = processes + cells * PLANNER_CELL_BYTES + (workers + 1) * per_case + pending
     seconds = case.n_steps * RK4_STEP_S if case.method == "rk4" else case.t_end * ADAPTIVE_S_PER_S
     disk = 2 * cells * rows * STORED_ROW_BYTES if histories else 0
-    return Budget(rows, case.name, memory, disk, seconds * cells, seconds)
+    return Budget(rows, case.name, memory, disk, seconds * planned, seconds)
 
 
 def check(budget: Budget, workers: int, out: Path) -> None:

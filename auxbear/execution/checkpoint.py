@@ -52,6 +52,10 @@ class WriteFailed(StudyError):
     completed batches are kept for ``--resume``."""
 
 
+def _batch_number(path: Path) -> int:
+    return int(path.stem.split("-")[1])
+
+
 def _digest(path: Path) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as f:
@@ -79,16 +83,19 @@ class ResultSink:
         self.partial = self.out.with_name(self.out.name + ".partial")
         self._lock(self.out.with_name(self.out.name + ".lock"))
         self.created = not self.parts.exists() or force  # this run made the parts folder
-        self._prepare(resume, force)
+        try:
+            self._prepare(resume, force)
+        except BaseException:  # refused (or already complete): leave no lock behind
+            self.lock_file.close()
+            Path(self.lock_file.name).unlink(missing_ok=True)
+            raise
         self.pending: list = []
         self.pending_bytes = 0
         self.failed = False  # a write failed: keep what is on disk, write nothing more
         self.last_flush = time.monotonic()
         self.notes = self.check_batches() if resume else []  # damaged batches, removed
         # the next batch's number: after the highest (a removed batch leaves a gap)
-        self.n_batches = 1 + max(
-            (int(b.name.split("-")[1]) for b in self.batch_files()), default=-1
-        )
+        self.n_batches = 1 + max((_batch_number(b) for b in self.batch_files()), default=-1)
 
     # --- set-up -----------------------------------------------------------------------
     def _lock(self, path: Path) -> None:
@@ -191,9 +198,9 @@ class ResultSink:
         read; their cases run again. Returns one line per batch removed."""
         removed = []
         for path in self.batch_files():
-            expected = path.stem.rsplit("-", 1)[-1]
+            parts = path.stem.split("-")  # batch-NNNNNN-<hash>; before hashes: batch-NNNNNN
             problem = None
-            if _digest(path) != expected:
+            if len(parts) == 3 and _digest(path) != parts[2]:
                 problem = "its bytes changed since it was written"
             else:
                 try:

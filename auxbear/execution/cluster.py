@@ -1,6 +1,6 @@
 """Running cases on a Dask distributed cluster (``--cluster ADDRESS`` or ``local:N``).
 
-Same interface as ``runner.CaseRunner``: results stream back, as chunks complete, to the one
+Same interface as ``executors.CaseRunner``: results stream back, as chunks complete, to the one
 process that writes HDF5. Cases go out in chunks sized so that scheduling overhead is small
 next to the work. Dask reruns the chunk of a worker that dies (the chunk returns only when
 complete, so each case is stored once). A lost scheduler raises ``ClusterLost``, and the
@@ -133,7 +133,7 @@ class DaskRunner:
 
 
 def make_runner(workers: int, cluster: str | None, warm_case=None, parent_fds=()):
-    """The runner a command asked for: a local pool (``runner.CaseRunner``, with its warm
+    """The runner a command asked for: a local pool (``executors.CaseRunner``, with its warm
     start), or a Dask cluster."""
     if cluster is None:
         from auxbear.execution.executors import CaseRunner

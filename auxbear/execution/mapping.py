@@ -20,7 +20,7 @@ import numpy as np
 from auxbear.errors import StudyError
 from auxbear.execution import interrupt
 from auxbear.execution.checkpoint import ResultSink
-from auxbear.execution.maps import check_axes, levels_for, refine
+from auxbear.execution.maps import check_axes, level_points, levels_for, refine
 from auxbear.execution.pipeline import _loaded, _stopped, default_workers, identity
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.store.provenance import provenance
@@ -36,7 +36,7 @@ cases:
     initial: {V: 0.3, beta_deg: 135}
 """
 MANIFOLD_MIN_POINTS = 100
-MAX_CELLS = 10**8  # 8 bytes per cell of planner state: under 1 GB
+MAX_CELLS = 5 * 10**7  # the planner peaks at about 35 bytes a cell: under 2 GB
 
 
 def pack_label(attrs: dict) -> int:
@@ -178,7 +178,8 @@ def run_map(
         "integration": json.dumps(integration_record(first)),
         **provenance(),
     }
-    need = budget.estimate_map(first, grid.count, workers, keep_histories)
+    coarse = math.prod(len(level_points(n, 2**levels)) for n in grid.shape)
+    need = budget.estimate_map(first, grid.count, coarse, workers, keep_histories)
     budget.check(need, workers, out)
     sink = ResultSink(out, ident, resume=resume, force=force)  # may raise AlreadyComplete
     for line in sink.notes:
@@ -187,6 +188,7 @@ def run_map(
     from auxbear.execution.compile import ensure_compiled
 
     ensure_compiled(first, progress)
+    budget.announce_if_long(need, workers, progress)
     progress.start(loaded.study.name, 0)
     runner = make_runner(workers, cluster, warm_case=first, parent_fds=(sink.lock_file.fileno(),))
     with sink, runner:
@@ -217,7 +219,7 @@ def run_map(
         try:
             labels, simulated = refine(grid.shape, levels, simulate_points)
         except (KeyboardInterrupt, ClusterLost, MemoryError) as e:
-            raise _stopped(sink, len(records), grid.count, "trajectories", e) from None
+            raise _stopped(sink, len(records), planned, "planned trajectories", e) from None
         finally:
             progress.close()
         root["simulated_count"] = int(simulated.sum())

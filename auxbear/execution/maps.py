@@ -80,10 +80,6 @@ def check_axes(axes: list[Axis]) -> None:
             raise StudyError(f"axis {a.path}: values repeat; give distinct values")
 
 
-def shape_of(axes: list[Axis]) -> tuple[int, ...]:
-    return tuple(len(a.values) for a in axes)
-
-
 def flat_index(idx: tuple[int, ...], shape: tuple[int, ...]) -> int:
     return int(np.ravel_multi_index(idx, shape))
 
@@ -97,7 +93,7 @@ COARSE_TARGET = 2500  # the automatic depth aims at a coarse grid of about this 
 MIN_LEVELS = 2  # ... and refines at least this deep (small grids: the validated default)
 
 
-def _level_points(n: int, stride: int) -> np.ndarray:
+def level_points(n: int, stride: int) -> np.ndarray:
     return np.union1d(np.arange(0, n, stride), [n - 1])
 
 
@@ -112,7 +108,7 @@ def levels_for(shape: tuple[int, ...], target: int = COARSE_TARGET) -> int:
     """Refinement depth whose coarse grid has at most ``target`` points (at least
     ``MIN_LEVELS``), so the coarse grid does not grow with the grid."""
     levels = MIN_LEVELS
-    while math.prod(len(_level_points(n, 2**levels)) for n in shape) > target and any(
+    while math.prod(len(level_points(n, 2**levels)) for n in shape) > target and any(
         2**levels < n for n in shape
     ):
         levels += 1
@@ -141,13 +137,13 @@ def refine(
             simulated[tuple(points.T)] = True
 
     stride = 2**levels
-    coarse = [_level_points(n, stride) for n in shape]
+    coarse = [level_points(n, stride) for n in shape]
     first = np.zeros(shape, dtype=bool)
     first[np.ix_(*coarse)] = True
     run(first)
     while stride > 1:
         stride //= 2
-        fine = [_level_points(n, stride) for n in shape]
+        fine = [level_points(n, stride) for n in shape]
         brackets = [_brackets(f, c) for f, c in zip(fine, coarse, strict=True)]
         sub = labels[np.ix_(*fine)]  # the fine grid's points (a copy)
         # every corner of each fine point's coarse cell: lo or hi along each axis

@@ -100,7 +100,8 @@ def _class_panel(ax, axf, axes, cls, whirl, sim, frac, err) -> None:
     x = np.array(axes[0]["values"])
     if len(axes) == 2:
         y = np.array(axes[1]["values"])
-        ax.pcolormesh(_edges(x), _edges(y), cls.T, cmap=cmap, norm=norm)
+        # -1: a cell without a destination (a supervised or unresolved rub): left blank
+        ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_less(cls, 0).T, cmap=cmap, norm=norm)
         back = (whirl == 2) & (cls == CLASSES.index("persistent_rub"))
         if back.any():
             xi, yi = np.nonzero(back)

@@ -9,15 +9,20 @@ library may crash the process (seen here: a segmentation fault after EFBIG). So:
    refused with one line before it starts;
 2. on Linux, the write itself runs in a forked child process: whatever the library does
    when a write fails (an exception, a crash) ends the child only, and the parent reports
-   it in one line. The caller keeps its completed work either way.
+   it in one line. The caller keeps its completed work either way. The child only writes
+   HDF5 and reports through a pipe; the parent's other threads (a progress bar's, a pool's
+   result handlers) touch no HDF5 state, so the fork cannot inherit a held HDF5 lock. A
+   child that outlives a Ctrl-C or a time limit in the parent is killed and reaped.
 """
 
 from __future__ import annotations
 
 import os
 import resource
+import select
 import shutil
 import sys
+import time
 import traceback
 from collections.abc import Callable
 from pathlib import Path
@@ -79,6 +84,9 @@ def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
     sys.stderr.flush()
     pid = os.fork()
     if pid == 0:  # the child: write, report, and leave without running the parent's exits
+        import signal
+
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
         os.close(read_end)
         code, message = 0, b""
         try:
@@ -90,9 +98,30 @@ def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
         os.write(write_end, message)
         os._exit(code)
     os.close(write_end)
-    with os.fdopen(read_end, "rb") as pipe:
-        message = pipe.read().decode(errors="replace")
-    _, status = os.waitpid(pid, 0)
+    # a generous limit: at 1 MiB/s, and never under 10 minutes; a writer stuck longer is
+    # killed, and the write reported as failed
+    deadline = time.monotonic() + max(600.0, need / 2**20)
+    chunks, status = [], None
+    try:
+        with os.fdopen(read_end, "rb") as pipe:
+            while True:
+                left = deadline - time.monotonic()
+                ready, _, _ = select.select([pipe], [], [], max(left, 0.0))
+                if not ready:
+                    raise WriteError("the write did not finish in time (a hung disk?)")
+                chunk = os.read(pipe.fileno(), 65536)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+        _, status = os.waitpid(pid, 0)
+    finally:
+        if status is None:  # interrupted or timed out: the child must not outlive us
+            try:
+                os.kill(pid, 9)
+                os.waitpid(pid, 0)
+            except (ProcessLookupError, ChildProcessError):
+                pass
+    message = b"".join(chunks).decode(errors="replace")
     if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0:
         return
     if os.WIFEXITED(status) and os.WEXITSTATUS(status) == 2:

@@ -103,8 +103,9 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     grid_dataset("whirl", whirl, flag_values=np.arange(3, dtype=np.int8),
                  flag_meanings="none forward backward")  # fmt: skip
     grid_dataset("simulated", simulated.astype(np.uint8))
-    if np.all(dest >= 0):  # asymptotic horizon: where each trajectory ends up
-        grid_dataset("destination", dest, **class_flags)
+    if np.any(dest >= 0):  # asymptotic horizon: where each trajectory ends up; -1 where
+        # a cell has none (a supervised rub, a rub that stays unresolved)
+        grid_dataset("destination", dest, missing_value=np.int8(-1), **class_flags)
     from auxbear.analysis.metrics import METRIC_UNITS
 
     flat = np.array(sorted(records), dtype=np.int64)
@@ -126,7 +127,7 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     names.make_scale("class_name")
     fractions = [("class_fraction", frac), ("class_fraction_stderr", err)]
     if "destination" in g:
-        dfrac, derr = class_fractions(dest, len(CLASSES))
+        dfrac, derr = class_fractions(dest[dest >= 0], len(CLASSES))  # over known cells
         fractions += [("destination_fraction", dfrac), ("destination_fraction_stderr", derr)]
     for name, data in fractions:
         ds = g.create_dataset(name, data=data)
@@ -170,7 +171,7 @@ def map_records(h5: h5py.File):
             attrs["outcome"] = CLASSES[cls[local]]
             attrs["whirl"] = WHIRLS[whirl[local]]
             if has_dest:
-                attrs["destination"] = CLASSES[dest[local]]
+                attrs["destination"] = CLASSES[dest[local]] if dest[local] >= 0 else ""
             rec = record_dict(cell_name(base, axes, idx), attrs, {"simulated": bool(sim[local])})
             rec["parameters"] = {a.path: a.values[i] for a, i in zip(axes, idx, strict=True)}
             rec["index"] = flat_index(idx, shape)

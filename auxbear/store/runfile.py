@@ -157,6 +157,8 @@ class ResultsFile(h5py.File):
         super().__exit__(exc_type, exc, tb)
         # (a link that no longer resolves reads as None: hence AttributeError too)
         damaged = (OSError, RuntimeError, KeyError, AttributeError)
+        if exc_type is not None and issubclass(exc_type, BrokenPipeError):
+            return False  # the reader went away (show ... | head): not the file's fault
         if exc_type is not None and issubclass(exc_type, damaged):
             why = str(exc).splitlines()[0] if str(exc) else exc_type.__name__
             raise StudyError(

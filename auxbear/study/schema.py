@@ -122,14 +122,12 @@ class Event(BaseModel):
 MAX_NAME = 100  # characters of a study or case name
 
 
-def check_name(name: str) -> str:
+def check_name_characters(name: str) -> str:
     """Study and case names become HDF5 group names and default file names, so they may
     not hold path separators or control characters (a ``/`` would nest groups and ``..``
     point outside the working folder)."""
     if not name.strip():
         raise ValueError("a name must have visible characters")
-    if len(name) > MAX_NAME:
-        raise ValueError(f"a name has at most {MAX_NAME} characters (this one {len(name)})")
     bad = sorted({c for c in name if c in "/\\" or unicodedata.category(c) == "Cc"})
     if bad:
         shown = ", ".join(repr(c) for c in bad)
@@ -141,12 +139,22 @@ def check_name(name: str) -> str:
     return name
 
 
+def check_name(name: str) -> str:
+    """A name as a user writes it: its characters, and at most MAX_NAME of them (names a
+    sweep or a map generates from it, ``c[V=0.3]``, may be longer)."""
+    check_name_characters(name)
+    if len(name) > MAX_NAME:
+        raise ValueError(f"a name has at most {MAX_NAME} characters (this one {len(name)})")
+    return name
+
+
 Name = Annotated[str, AfterValidator(check_name)]
+CaseName = Annotated[str, AfterValidator(check_name_characters)]
 
 
 class Case(BaseModel):
     model_config = _STRICT
-    name: Name
+    name: CaseName  # the written names' length is checked by Study
     description: str = ""
     initial: Initial = Initial()
     parameters: dict[str, dict[str, Any]] = {}
@@ -188,6 +196,12 @@ class Study(BaseModel):
     @model_validator(mode="after")
     def _checks(self) -> Study:
         names = [c.name for c in self.cases]
+        for i, name in enumerate(names):
+            if len(name) > MAX_NAME:
+                raise ValueError(
+                    f"cases[{i}].name: a name has at most {MAX_NAME} characters "
+                    f"(this one {len(name)})"
+                )
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             raise ValueError(f"duplicate case names {dup}; give every case its own name")
