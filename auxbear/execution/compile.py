@@ -55,7 +55,7 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
     if compiled_info() is not None:
         return 0.0
     progress.note(
-        "compiling the integration kernels (once per install; about 20 s on one core) ..."
+        "compiling the integration kernels (once per install; about 30 s on one core) ..."
     )
     t0 = time.perf_counter()
     seconds = {}
