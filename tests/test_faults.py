@@ -13,20 +13,14 @@ import textwrap
 import h5py
 import pytest
 
+from tests.test_reliability import STUDY as RELIABILITY_STUDY
 from tests.test_reliability import assert_same_results
 
-STUDY = textwrap.dedent(
-    """
-    name: faults
-    integration: {method: rk4, dt: 2.0e-6, t_end: 0.12, save_every: 20, horizon: t_end}
-    metrics: {final_window: 0.03}
-    cases:
-      - name: c
-        initial: {V: 0.3, beta_deg: 135}
-    sweep:
-      initial.beta_deg: {start: -180, stop: 135, num: 8}
-    """
+# the reliability tests' study, eight cases instead of 36
+STUDY = RELIABILITY_STUDY.replace("name: crash-test", "name: faults").replace(
+    "{start: -180, stop: 170, num: 36}", "{start: -180, stop: 135, num: 8}"
 )
+assert "num: 8" in STUDY
 ENV = {**os.environ, "AUXBEAR_BATCH_CASES": "1"}
 
 
