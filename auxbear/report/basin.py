@@ -85,6 +85,9 @@ def basin_figure(path, output, title: str | None = None) -> Path:
         title or f"{info.get('study_name')}: contact modes ({counts})",
         f"{info.get('study_name')}: where each trajectory ends up (asymptotic horizon)",
     ]
+    if len(rows) == 2 and (rows[1][0] < 0).any():
+        known = int((rows[1][0] >= 0).sum())
+        titles[1] += f"; fractions over the {known} of {rows[1][0].size} cells with one"
     for (cls, frac, err), (ax, axf), name in zip(rows, grid, titles, strict=False):
         _class_panel(ax, axf, axes, cls, whirl, sim, frac, err)
         ax.set_title(name, fontsize=10)
@@ -122,15 +125,19 @@ def _class_panel(ax, axf, axes, cls, whirl, sim, frac, err) -> None:
                     bbox={"boxstyle": "round,pad=0.2", "fc": "w", "alpha": 0.8},
                 )
     else:
-        ax.pcolormesh(_edges(x), [0, 1], cls[None, :], cmap=cmap, norm=norm)
+        ax.pcolormesh(_edges(x), [0, 1], np.ma.masked_less(cls, 0)[None, :], cmap=cmap, norm=norm)
         ax.set_yticks([])
     ax.set_xlabel(AXIS_LABELS.get(axes[0]["path"], axes[0]["path"]))
     handles = [Patch(color=COLOURS[c], label=c) for c in CLASSES]
+    if (cls < 0).any():  # destination grids: cells without one are left blank
+        handles.append(
+            Patch(facecolor="w", edgecolor="k", label="no destination (supervised or unresolved)")
+        )
     ax.legend(
         handles=handles,
         loc="upper center",
         bbox_to_anchor=(0.5, -0.13),
-        ncol=7,
+        ncol=7 if len(handles) == 7 else 4,
         fontsize=8,
         frameon=False,
     )
