@@ -256,9 +256,10 @@ def test_a_long_study_with_histories_stays_within_its_memory_estimate(tmp_path):
             pass
         time.sleep(0.02)
     assert proc.returncode == 0
-    # the pool's two workers live through the run; the forked batch writers only briefly
-    pool = sorted(workers[c] for c in workers if seen[c] > polls / 3)
-    assert len(pool) == 2, (len(pool), polls)
+    # the pool's two workers live through the run; other children (git for the provenance,
+    # the forked batch and file writers) only briefly
+    pool = [workers[c] for c in workers if seen[c] > polls / 2]
+    assert len(pool) == 2, sorted(seen.values())
     measured = parent + sum(pool)
     estimate = budget.estimate(load_study(study).cases(), 2).memory
     assert 0 < measured < estimate, (measured / 2**20, estimate / 2**20)
