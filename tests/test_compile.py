@@ -30,3 +30,17 @@ def test_compile_is_announced_once_and_measured(tmp_path, monkeypatch):
     assert marker["total"] == seconds
     again = Notes()
     assert first_run.ensure_compiled(case, again) == 0.0 and again.notes == []
+
+
+def test_kernels_already_in_numbas_cache_load_quietly(tmp_path, monkeypatch):
+    """Kernels compiled by another path (in-process use, a worker) have Numba's index files
+    but no marker: no announcement then, only the marker."""
+    monkeypatch.setattr(first_run, "cache_dir", lambda: tmp_path)
+    for name in first_run.KERNELS:
+        (tmp_path / "kernel_x").mkdir(exist_ok=True)
+        (tmp_path / "kernel_x" / f"{name}-30.py311.nbi").write_bytes(b"")
+    (case,) = cases_from("cases:\n  - name: c\n    initial: {V: 0.3, beta_deg: 135}\n")
+    notes = Notes()
+    first_run.ensure_compiled(case, notes)
+    assert notes.notes == []
+    assert json.loads((tmp_path / first_run.MARKER).read_text())["from_cache"] is True

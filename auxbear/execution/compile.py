@@ -18,6 +18,8 @@ from pathlib import Path
 from auxbear.execution.progress import SILENT, Progress
 
 MARKER = "compiled.json"
+# Numba's cache index of each kernel ensure_compiled compiles: module.function
+KERNELS = ("rk4.integrate_rk4", "adaptive.integrate_adaptive", "flow.propagate_columns")
 
 
 def cache_dir() -> Path:
@@ -54,7 +56,11 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
 
     if compiled_info() is not None:
         return 0.0
-    progress.note(
+    # Kernels some other path compiled (a test, a worker) are in Numba's cache without the
+    # marker: load them quietly and write it.
+    cached = all(any(cache_dir().glob(f"*/{name}-*.nbi")) for name in KERNELS)
+    announce = SILENT if cached else progress
+    announce.note(
         "compiling the integration kernels (once per install; about 30 s on one core) ..."
     )
     t0 = time.perf_counter()
@@ -65,10 +71,11 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
     _orbit_flow(case)  # the periodic-orbit map that checks every rub (attractors)
     seconds["orbit flow"] = time.perf_counter() - t0 - sum(seconds.values())
     total = time.perf_counter() - t0
-    progress.note(f"compiled in {total:.1f} s; later runs load them from {cache_dir()}")
+    announce.note(f"compiled in {total:.1f} s; later runs load them from {cache_dir()}")
     try:
         cache_dir().mkdir(parents=True, exist_ok=True)
-        (cache_dir() / MARKER).write_text(json.dumps({"seconds": seconds, "total": total}))
+        record = {"seconds": seconds, "total": total, "from_cache": cached}
+        (cache_dir() / MARKER).write_text(json.dumps(record))
     except OSError:  # a read-only install still runs; it just announces again next time
         pass
     return total
