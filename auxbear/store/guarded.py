@@ -21,6 +21,7 @@ import os
 import resource
 import select
 import shutil
+import signal
 import sys
 import time
 import traceback
@@ -28,6 +29,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 WRITE_ERRORS = (OSError, RuntimeError)  # h5py reports a failed write as either
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 class WriteError(Exception):
@@ -69,6 +71,31 @@ def check_room(path: Path, need: int) -> None:
         )
 
 
+def _fork_noting_signals() -> tuple[int, bool]:
+    """``os.fork()`` with SIGINT and SIGTERM only noted while it runs. Returns the pid and
+    whether one came. (Python runs signal handlers in the main thread only; from another
+    thread this is a plain fork.)"""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return os.fork(), False
+    noted = []
+    previous = {s: signal.signal(s, lambda n, f: noted.append(n)) for s in STOP_SIGNALS}
+
+    def restore():
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+    try:
+        pid = os.fork()
+    except BaseException:
+        restore()
+        raise
+    if pid != 0:  # the child sets its own handlers
+        restore()
+    return pid, bool(noted)
+
+
 def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
     """Run ``write()`` (which writes ``path``) if ``need`` bytes fit, in a child process on
     Linux. Raises ``WriteError``; ``path`` may then be partly written (the caller removes it)."""
@@ -82,11 +109,13 @@ def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
     read_end, write_end = os.pipe()
     sys.stdout.flush()
     sys.stderr.flush()
-    pid = os.fork()
+    # No KeyboardInterrupt inside fork itself: raised in its at-fork hooks it is printed and
+    # swallowed (Python's logging lock). During the fork a signal is only noted, and raised
+    # in the parent just after.
+    pid, noted = _fork_noting_signals()
     if pid == 0:  # the child: write, report, and leave without running the parent's exits
-        import signal
-
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
         os.close(read_end)
         code, message = 0, b""
         try:
@@ -98,10 +127,16 @@ def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
         os.write(write_end, message)
         os._exit(code)
     os.close(write_end)
+    status = None
+    if noted:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        os.close(read_end)
+        raise KeyboardInterrupt
     # a generous limit: at 1 MiB/s, and never under 10 minutes; a writer stuck longer is
     # killed, and the write reported as failed
     deadline = time.monotonic() + max(600.0, need / 2**20)
-    chunks, status = [], None
+    chunks = []
     try:
         with os.fdopen(read_end, "rb") as pipe:
             while True:
@@ -117,7 +152,7 @@ def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
     finally:
         if status is None:  # interrupted or timed out: the child must not outlive us
             try:
-                os.kill(pid, 9)
+                os.kill(pid, signal.SIGKILL)
                 os.waitpid(pid, 0)
             except (ProcessLookupError, ChildProcessError):
                 pass
