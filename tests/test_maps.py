@@ -261,9 +261,8 @@ def test_a_map_with_cells_without_a_destination_keeps_its_destination_grid(tmp_p
     """A supervised or unresolved rub has no destination: its cell is -1, the grid and the
     fractions over the other cells stay (they were dropped whole before)."""
     import auxbear
-    from auxbear.execution.mapping import pack_label
     from auxbear.report.basin import basin_figure
-    from auxbear.store.mapfile import GRID_METRICS, map_records, write_map
+    from auxbear.store.mapfile import GRID_METRICS, map_records, pack_label, write_map
 
     axes = [Axis("initial.beta_deg", (0.0, 90.0)), Axis("initial.V", (0.1, 0.2, 0.3))]
     cells = {

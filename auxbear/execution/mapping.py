@@ -21,8 +21,9 @@ from auxbear.errors import StudyError
 from auxbear.execution import interrupt
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import check_axes, level_points, levels_for, refine
-from auxbear.execution.pipeline import _loaded, _stopped, default_workers, identity
+from auxbear.execution.pipeline import as_loaded, default_workers, identity, stopped_error
 from auxbear.execution.progress import SILENT, Progress
+from auxbear.store.mapfile import pack_label
 from auxbear.store.provenance import provenance
 from auxbear.store.runfile import CaseRecord, integration_record
 
@@ -37,28 +38,6 @@ cases:
 """
 MANIFOLD_MIN_POINTS = 100
 MAX_CELLS = 5 * 10**7  # the planner peaks at about 35 bytes a cell: under 2 GB
-
-
-def pack_label(attrs: dict) -> int:
-    """A simulated point's class, whirl and destination as one integer label."""
-    from auxbear.analysis.classify import CLASS_CODES
-    from auxbear.store.mapfile import WHIRLS
-
-    dest = attrs.get("destination") or ""
-    return (
-        100 * CLASS_CODES[attrs["outcome"]]
-        + 10 * WHIRLS.index(attrs.get("whirl", ""))
-        + (CLASS_CODES[dest] + 1 if dest else 0)
-    )
-
-
-def unpack_labels(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Class, whirl and destination code grids (int8; destination -1 where none)."""
-    return (
-        (labels // 100).astype(np.int8),
-        ((labels // 10) % 10).astype(np.int8),
-        (labels % 10 - 1).astype(np.int8),
-    )
 
 
 class MapGrid:
@@ -140,7 +119,7 @@ def run_map(
 
     check_axes(axes)
     workers = workers or default_workers()
-    loaded = _loaded(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
+    loaded = as_loaded(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
     if integration:  # command-line overrides of the base study's integration settings
         import yaml
 
@@ -219,7 +198,7 @@ def run_map(
         try:
             labels, simulated = refine(grid.shape, levels, simulate_points)
         except (KeyboardInterrupt, ClusterLost, MemoryError) as e:
-            raise _stopped(sink, len(records), planned, "planned trajectories", e) from None
+            raise stopped_error(sink, len(records), planned, "planned trajectories", e) from None
         finally:
             progress.close()
         root["simulated_count"] = int(simulated.sum())

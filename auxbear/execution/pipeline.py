@@ -26,7 +26,7 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def _loaded(study) -> LoadedStudy:
+def as_loaded(study) -> LoadedStudy:
     return study if isinstance(study, LoadedStudy) else load_study(study)
 
 
@@ -43,7 +43,7 @@ def identity(kind: str, raw_study: dict, extra=None) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
-def _stopped(sink, done_count: int, total: int, what: str, cause: BaseException):
+def stopped_error(sink, done_count: int, total: int, what: str, cause: BaseException):
     """The error for a run that stopped early (Ctrl-C, lost cluster), after saving its work."""
     sink.flush()
     why = "interrupted" if isinstance(cause, KeyboardInterrupt) else str(cause)
@@ -70,7 +70,7 @@ def run_study(
 ) -> Path:
     """Run every case of ``study`` (a ``LoadedStudy`` or a YAML path) into the HDF5 file
     ``output`` [``<name>.h5``] on ``workers`` processes [all cores]; returns its path."""
-    loaded = _loaded(study)
+    loaded = as_loaded(study)
     workers = workers or default_workers()
     cases = loaded.cases()  # every case validated before anything runs or is written
     # the default output is in the working folder whatever the name holds (names are
@@ -108,7 +108,7 @@ def run_study(
                 progress.advance()
                 interrupt.check()
         except (KeyboardInterrupt, ClusterLost, MemoryError) as e:
-            raise _stopped(sink, len(sink.done()), len(cases), "cases", e) from None
+            raise stopped_error(sink, len(sink.done()), len(cases), "cases", e) from None
         finally:
             progress.close()
         return sink.finish(copy_cases, root)

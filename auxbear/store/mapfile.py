@@ -54,6 +54,25 @@ GRID_METRICS = (
 )
 
 
+def pack_label(attrs: dict) -> int:
+    """A simulated point's class, whirl and destination as one integer label."""
+    dest = attrs.get("destination") or ""
+    return (
+        100 * CLASS_CODES[attrs["outcome"]]
+        + 10 * WHIRLS.index(attrs.get("whirl", ""))
+        + (CLASS_CODES[dest] + 1 if dest else 0)
+    )
+
+
+def unpack_labels(labels: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Class, whirl and destination code grids (int8; destination -1 where none)."""
+    return (
+        (labels // 100).astype(np.int8),
+        ((labels // 10) % 10).astype(np.int8),
+        (labels % 10 - 1).astype(np.int8),
+    )
+
+
 CHUNK_CELLS = 2**20  # cells per slab when a grid is written: bounded memory for any map
 
 
@@ -70,8 +89,6 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     bool grid; ``records``: flat index -> case attrs of the simulated cells; ``histories``:
     ``CaseRecord``s whose trajectories go under /cases. Metric grids are written slab by slab
     with NaN as HDF5's fill value, so unsimulated cells cost no memory."""
-    from auxbear.execution.mapping import unpack_labels
-
     shape = labels.shape
     g = h5.create_group("map")
     scales = []
