@@ -15,7 +15,7 @@ env: $(STAMP)
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test,cluster]'
+	$(BIN)/pip install --quiet -e '.[test,cluster,report]'
 	touch $(STAMP)
 
 $(RUNS)/%.h5: studies/%.yaml $(STAMP) auxbear/*.py auxbear/*/*.py
@@ -103,6 +103,9 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-amp-phase.h5 -o $(FIGS)/map-supervisor-amp-phase.png
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-modes.h5 -o $(FIGS)/map-supervisor-modes.png
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-phase-error.h5 -o $(FIGS)/map-supervisor-phase-error.png
+	$(AUXBEAR) report $(RUNS)/map-beta-v.h5 --html -j 2 -o $(FIGS)/map-beta-v.html
+	$(AUXBEAR) report $(RUNS)/control-laws.h5 --html -o $(FIGS)/control-laws.html
+	$(AUXBEAR) report $(RUNS)/orbit-fig4.h5 --html -o $(FIGS)/orbit-fig4.html
 	$(AUXBEAR) show $(RUNS)/paper-fig3.h5
 	$(AUXBEAR) show $(RUNS)/paper-fig4.h5
 	$(AUXBEAR) show $(RUNS)/paper-fig6.h5

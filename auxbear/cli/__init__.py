@@ -320,16 +320,78 @@ def show(
 
 @app.command()
 def report(
-    results: Path = typer.Argument(..., help="HDF5 run file"),
-    outdir: Path = typer.Option(Path("results/figures"), "-o", "--outdir"),
+    results: Path = typer.Argument(..., help="HDF5 results file (run, map, orbit or branch)"),
+    output: Optional[Path] = typer.Option(
+        None,
+        "-o",
+        "--output",
+        "--outdir",
+        help="PNG: the folder [results/figures]; --html: the page [<file stem>.html]",
+    ),
+    as_html: bool = typer.Option(
+        False, "--html", help="one self-contained, explorable HTML page (needs auxbear[report])"
+    ),
+    points: int = typer.Option(800, help="--html: displayed rows per trajectory, at most"),
+    max_trajectories: int = typer.Option(
+        400, help="--html, a map: trajectories embedded in the page, at most"
+    ),
+    workers: Optional[int] = typer.Option(
+        None,
+        "-j",
+        "--workers",
+        min=1,
+        help="--html, a map without histories: workers rerunning its cells [all available cores]",
+    ),
 ):
-    """Write the paper's four panels (orbits, bearing deflection, contact force) per case."""
+    """Figures of a results file: the paper's four panels per case as PNGs, or with --html
+    one page to explore (a map's cells by hover and click, a run's cases in a table)."""
 
     def go():
+        if as_html:
+            from auxbear.cli.progress import RichProgress
+            from auxbear.report.explore import payload
+            from auxbear.report.page import write_page
+
+            out = output if output is not None else Path(f"{results.stem}.html")
+            data = payload(results, points, max_trajectories, workers, RichProgress())
+            path = write_page(data, out)
+            typer.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB)", err=True)
+            return
         from auxbear.report.figures import report_run
 
-        for path in report_run(results, outdir):
+        for path in report_run(results, output or Path("results/figures")):
             typer.echo(f"wrote {path}", err=True)
+
+    _guard(go)
+
+
+@app.command()
+def cell(
+    results: Path = typer.Argument(..., help="HDF5 map file"),
+    index: int = typer.Option(
+        ..., "--index", help="the cell's flat index (show --cells lists them)"
+    ),
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output", help="run file [cell-<index>.h5]"
+    ),
+    force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
+):
+    """Rerun one cell of a map with its histories, into a run file (report, figure, show
+    read it): the map's own case for that cell."""
+
+    def go():
+        from auxbear.cli.progress import RichProgress
+        from auxbear.execution.cells import cell_study_text
+        from auxbear.execution.pipeline import run_study
+        from auxbear.store.runfile import open_results
+        from auxbear.study import load_study_text
+
+        with open_results(results) as h5:
+            text = cell_study_text(h5, [index])
+        loaded = load_study_text(text, f"{results} cell {index}")
+        out = output if output is not None else Path(f"cell-{index}.h5")
+        path = run_study(loaded, out, 1, force, RichProgress())
+        typer.echo(f"wrote {path}", err=True)
 
     _guard(go)
 
