@@ -300,3 +300,54 @@ def test_help_does_not_import_plotly():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout
     assert out.strip().splitlines()[-1] == "False False"
+
+
+def test_layer_select_draws_the_escape_time_map(browser, maps, tmp_path):
+    kept, _ = maps
+    out = tmp_path / "layers.html"
+    write_page(payload(kept, points=200), out)
+    page, errors, _ = open_offline(browser, out)
+    page.select_option("#layer", "escape_time_estimate")
+    z = page.evaluate("document.getElementById('map-plot').data[0].z")
+    with h5py.File(kept) as h5:
+        grid = h5["map"]["escape_time_estimate"][()]
+    drawn = np.array([[np.nan if v is None else v for v in row] for row in z]).T
+    assert np.array_equal(np.isnan(drawn), np.isnan(grid))
+    assert np.allclose(drawn[~np.isnan(grid)], grid[~np.isnan(grid)], rtol=1e-12)
+    assert errors == []
+
+
+@pytest.mark.slow
+def test_a_72_by_10_map_report_is_a_few_megabytes(tmp_path):
+    """The issue's size goal on the README's beta x V map (the built-in base, refined as
+    make figures runs it), its simulated cells rerun for their trajectories."""
+    out_map = tmp_path / "map.h5"
+    proc = subprocess.run(
+        [sys.executable, "-m", "auxbear", "map", "--beta-range", "-180:175:72", "--v-range",
+         "0.05:0.5:10", "-o", str(out_map), "-j", "2", "-q"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "map.html"
+    proc = subprocess.run(
+        [sys.executable, "-m", "auxbear", "report", str(out_map), "--html", "-o", str(out), "-j", "2"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    size = out.stat().st_size / 2**20
+    print(f"72 x 10 map report: {size:.2f} MiB")
+    assert size < 5.0
+    data = embedded_payload(out)
+    with h5py.File(out_map) as h5:  # every simulated cell's trajectory is on the page
+        assert len(data["trajectories"]) == int(h5.attrs["simulated_count"]) > 200
+    assert all(t["matches_map"] for t in data["trajectories"].values())
+
+
+def embedded_payload(page_path: Path) -> dict:
+    import base64
+    import gzip
+    import re
+
+    text = page_path.read_text()
+    packed = re.search(r'id="payload-gz">([^<]*)<', text).group(1)
+    return json.loads(gzip.decompress(base64.b64decode(packed)))
