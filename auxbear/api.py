@@ -78,12 +78,19 @@ def load_study(source) -> LoadedStudy:
         return load_path(source)
     if isinstance(source, str):
         looks_like_text = "\n" in source or ":" in source
-        if looks_like_text and not Path(source).exists():
+        if looks_like_text and not _is_file(source):
             return load_study_text(source, "<text>")
         return load_path(source)
     raise StudyError(
         f"load_study: give a path, a mapping or YAML text, not {type(source).__name__}"
     )
+
+
+def _is_file(source: str) -> bool:
+    try:
+        return Path(source).exists()
+    except OSError:  # a name too long for the filesystem: YAML text, not a path
+        return False
 
 
 def run(

@@ -11,11 +11,12 @@ import pytest
 from auxbear.kernel import layout as L
 
 # Offsets as the hand-numbered layout had them before it was generated (commit 19686e6):
-# the kernels, the stored files and the tests all index with these.
+# the kernels, the stored files and the tests all index with these. New slots are appended:
+# N_PARAMS grew from 22 by the base shock's four (P_SHOCK_*).
 HAND_NUMBERED = {
     "XR": 0, "VXR": 2, "XB": 4, "IX": 8, "XP": 10, "YP": 11, "N_STATE": 12,
     "P_M_R": 0, "P_OMEGA": 3, "P_C_R": 5, "P_DELTA_STAR": 9, "P_KI": 16, "P_R_R": 17,
-    "P_XSS_RE": 18, "P_EARLY_RUB": 21, "N_PARAMS": 22,
+    "P_XSS_RE": 18, "P_EARLY_RUB": 21, "P_SHOCK_AX": 22, "N_PARAMS": 26,
     "C_LAW": 0, "C_G3": 3, "C_SUP": 7, "C_SUP_ON": 13, "C_LAW_START": 14, "N_CTRL": 15,
     "D_STROKE": 0, "D_SATURATED": 3, "N_DIAG": 4,
     "A_PEAK_FORCE": 0, "A_STEPS": 7, "A_WIN_REL_ANGMOM": 15, "A_WIN_SYNC": 16,

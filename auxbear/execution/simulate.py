@@ -9,7 +9,7 @@ import numpy as np
 
 from auxbear.analysis.metrics import metrics_from_accumulators
 from auxbear.kernel import layout as L
-from auxbear.kernel.pack import pack_parameters
+from auxbear.kernel.pack import pack_parameters, pack_shock
 from auxbear.study import ResolvedCase
 
 
@@ -74,6 +74,8 @@ def breakpoints(case: ResolvedCase) -> np.ndarray:
     for row in case.actuation:
         times.update(v for v in (row[3], row[4]) if math.isfinite(v))
     times.add(float(case.ctrl[L.C_LAW_START]))
+    if case.shock is not None:  # the pulse's derivative jumps where it starts and ends
+        times.update((case.shock.start, case.shock.end))
     return np.array(sorted(t for t in times if 0.0 < t < case.t_end), dtype=np.float64)
 
 
@@ -83,7 +85,8 @@ def early_exit_after(case: ResolvedCase) -> float:
     not the levitated rotor's decaying transient that the detector bounds)."""
     if not case.early_exit or len(case.actuation) or case.ctrl[L.C_LAW] or case.ctrl[L.C_SUP]:
         return math.inf
-    return float(case.mount[-1, 0]) if len(case.mount) > 1 else 0.0
+    after = float(case.mount[-1, 0]) if len(case.mount) > 1 else 0.0
+    return max(after, case.shock.end) if case.shock is not None else after
 
 
 def simulate(case: ResolvedCase) -> CaseResult:
@@ -98,8 +101,10 @@ def simulate(case: ResolvedCase) -> CaseResult:
 
 def integrate(case: ResolvedCase) -> CaseResult:
     """The trajectory to t_end (or its early exit), classed by its final window."""
+    from auxbear.execution.levitated import with_levitated_start
     from auxbear.kernel.rk4 import integrate_rk4  # numba: imported only when simulating
 
+    case = with_levitated_start(case)
     n_save = case.n_steps // case.save_every + 1
     out_t = np.empty(n_save)
     out_y = np.empty((n_save, L.N_STATE))
@@ -110,6 +115,7 @@ def integrate(case: ResolvedCase) -> CaseResult:
     if case.supervisor is not None:
         ctrl[L.C_SUP_PHASE], extra = supervisor_reference(case)
     P = pack_parameters(case.system)
+    pack_shock(P, case.shock)
     P[L.P_EARLY_AFTER] = early_exit_after(case)
     # A rub candidate that the orbit check rejects costs a rerun: take candidates only in
     # the first half of the run, so a rejection costs at most half a run again.

@@ -72,6 +72,10 @@ PARAMS = (
     ("P_XSS_IM", 1, "... and imaginary part"),
     ("P_EARLY_AFTER", 1, "early exit may decide from this time on [s]; inf: never"),
     ("P_EARLY_RUB", 1, "a steady-looking rub may stop the run until this time [s]; -inf: never"),
+    ("P_SHOCK_AX", 1, "base shock: peak housing acceleration, x [m/s^2] (model.disturbance)"),
+    ("P_SHOCK_AY", 1, "... y [m/s^2]"),
+    ("P_SHOCK_START", 1, "... pulse start [s]"),
+    ("P_SHOCK_DURATION", 1, "... pulse duration [s]; 0: no shock"),
 )
 
 # --- control --------------------------------------------------------------------------------

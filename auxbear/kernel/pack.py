@@ -35,7 +35,16 @@ def pack_parameters(system: System) -> np.ndarray:
     P[L.P_XSS_RE], P[L.P_XSS_IM] = x.real, x.imag
     P[L.P_EARLY_AFTER] = math.inf
     P[L.P_EARLY_RUB] = math.inf
+    P[L.P_SHOCK_AX] = P[L.P_SHOCK_AY] = P[L.P_SHOCK_START] = P[L.P_SHOCK_DURATION] = 0.0
     return P
+
+
+def pack_shock(P: np.ndarray, shock) -> None:
+    """A ``model.disturbance.BaseShock`` (or None) into ``P``'s shock slots."""
+    if shock is None:
+        return
+    P[L.P_SHOCK_AX], P[L.P_SHOCK_AY] = shock.peak.real, shock.peak.imag
+    P[L.P_SHOCK_START], P[L.P_SHOCK_DURATION] = shock.start, shock.duration
 
 
 def mount_schedule(system: System, changes=()) -> np.ndarray:

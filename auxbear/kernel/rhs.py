@@ -175,15 +175,27 @@ def rhs(t, y, P, mount, act, ctrl, dydt, diag):
         saturated = True
     coupling = f_act - k_b * zb - c_b * vb  # force of the coupling on the bearing
 
+    # Base shock: coordinates are relative to the housing, so its acceleration a_h is the
+    # inertial force -m a_h on each mass (model.disturbance).
+    ahx = 0.0
+    ahy = 0.0
+    tau = P[L.P_SHOCK_DURATION]
+    if tau > 0.0:
+        s = t - P[L.P_SHOCK_START]
+        if 0.0 <= s <= tau:
+            pulse = math.sin(math.pi * s / tau)
+            ahx = P[L.P_SHOCK_AX] * pulse
+            ahy = P[L.P_SHOCK_AY] * pulse
+
     m_r = P[L.P_M_R]
     dydt[L.XR] = vxr
     dydt[L.YR] = vyr
-    dydt[L.VXR] = (fmx - fcx + fux) / m_r
-    dydt[L.VYR] = (fmy - fcy + fuy) / m_r
+    dydt[L.VXR] = (fmx - fcx + fux) / m_r - ahx
+    dydt[L.VYR] = (fmy - fcy + fuy) / m_r - ahy
     dydt[L.XB] = vxb
     dydt[L.YB] = vyb
-    dydt[L.VXB] = (coupling.real + fcx) / m_b
-    dydt[L.VYB] = (coupling.imag + fcy) / m_b
+    dydt[L.VXB] = (coupling.real + fcx) / m_b - ahx
+    dydt[L.VYB] = (coupling.imag + fcy) / m_b - ahy
     dydt[L.IX] = xr
     dydt[L.IY] = yr
     dydt[L.XP] = state_rate.real

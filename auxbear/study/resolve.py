@@ -17,6 +17,7 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.pack import mount_schedule
 from auxbear.model.actuation import actuation_array
 from auxbear.model.control import Supervisor, control_array
+from auxbear.model.disturbance import BaseShock
 from auxbear.model.stability import rk4_step_limit
 from auxbear.model.system import System
 from auxbear.study.schema import Case, Event, Initial, Integration, Study
@@ -26,7 +27,7 @@ from auxbear.study.schema import Case, Event, Initial, Integration, Study
 def set_path(case: dict, path: str, value: float) -> None:
     """Set ``path`` (e.g. ``initial.beta_deg``, ``mount.damping``) in a raw case dict."""
     head, _, rest = path.partition(".")
-    if head in ("initial", "actuator", "control", "supervisor"):
+    if head in ("initial", "actuator", "control", "supervisor", "disturbance"):
         section = case.get(head)
         if head != "initial" and not isinstance(section, dict):
             raise StudyError(
@@ -82,6 +83,8 @@ class ResolvedCase:
     asymptotic_limit: float = 30.0  # [s]
     early_exit_rub: bool = True  # the early exit may stop at a rub (then checked by its orbit)
     manifold_reuse: bool = False  # transient rubs' ends from their orbit's manifold (big maps)
+    shock: Optional[BaseShock] = None  # a base shock (model.disturbance)
+    levitated: bool = False  # y0 is the steady orbit's linear guess; simulate refines it
 
 
 def merge(base: dict, override: dict) -> dict:
@@ -121,6 +124,10 @@ def check_initial(y0: np.ndarray, system: System, source: str, where: str) -> No
 def initial_state(initial: Initial, system: System) -> np.ndarray:
     c_r = system.bearing.clearance
     y0 = np.zeros(L.N_STATE)
+    if initial.levitated:  # the linearised orbit; execution.levitated refines it
+        from auxbear.model.linear import steady_state
+
+        return steady_state(system)
     y0[[L.XR, L.YR]] = initial.rotor_position or (-c_r, 0.0)
     if initial.V is not None:
         beta = math.radians(initial.beta_deg)
@@ -182,6 +189,11 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
     n_steps = check_step(integ, system, mounts, source)
     y0 = initial_state(case.initial, system)
     check_initial(y0, system, source, where)
+    if case.disturbance is not None and case.disturbance.end >= integ.t_end:
+        raise StudyError(
+            f"{source}: {where}.disturbance ends at {case.disturbance.end:g} s, not before "
+            f"integration.t_end ({integ.t_end:g} s); start it earlier or run longer"
+        )
     return ResolvedCase(
         name=case.name,
         system=system,
@@ -203,6 +215,8 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         **final_window(system, integ, study.metrics.final_window),
         swept=swept,
         definition=case.model_dump(mode="json", exclude_defaults=True),
+        shock=case.disturbance,
+        levitated=case.initial.levitated,
     )
 
 

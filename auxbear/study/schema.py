@@ -16,6 +16,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validat
 
 from auxbear.model.actuation import Actuation
 from auxbear.model.control import Actuator, Control, Supervisor
+from auxbear.model.disturbance import BaseShock
 from auxbear.model.system import System
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -84,9 +85,12 @@ class MetricsSettings(BaseModel):
 
 class Initial(BaseModel):
     """Initial state. Eq. 15 by default: bearing centred at rest, rotor at ``-c_r`` with
-    velocity ``V exp(i beta)``; any part may be given explicitly instead."""
+    velocity ``V exp(i beta)``; any part may be given explicitly instead. ``levitated:
+    true`` starts on the levitated rotor's steady contact-free orbit at t = 0 (the unbalance
+    at its phase phi), the bearing centred at rest: the state a base shock meets."""
 
     model_config = _STRICT
+    levitated: bool = False
     V: Optional[float] = Field(None, ge=0, description="[m/s]")
     beta_deg: Optional[float] = Field(None, description="angle of incidence [deg]")
     rotor_position: Optional[Pair] = Field(None, description="[m], default (-c_r, 0)")
@@ -101,6 +105,16 @@ class Initial(BaseModel):
             raise ValueError("give V and beta_deg together (eq. 15), or rotor_velocity")
         if self.V is not None and self.rotor_velocity is not None:
             raise ValueError("give either V and beta_deg or rotor_velocity, not both")
+        if self.levitated:
+            given = [
+                k for k in ("V", "rotor_position", "rotor_velocity") if getattr(self, k) is not None
+            ]
+            moved = [k for k in ("bearing_position", "bearing_velocity", "pid_integral")
+                     if tuple(getattr(self, k)) != (0.0, 0.0)]  # fmt: skip
+            if given or moved:
+                raise ValueError(
+                    f"levitated: true sets the whole state; drop {', '.join(given + moved)}"
+                )
         return self
 
 
@@ -163,6 +177,7 @@ class Case(BaseModel):
     control: Optional[Control] = None
     supervisor: Optional[Supervisor] = None
     events: list[Event] = []
+    disturbance: Optional[BaseShock] = None
 
     def actuations(self) -> list[Actuation]:
         if self.actuation is None:
@@ -218,7 +233,7 @@ class Study(BaseModel):
 
 
 # --- paths into a case ------------------------------------------------------------------
-CASE_SECTIONS = ("initial", "actuation", "actuator", "control", "supervisor")
+CASE_SECTIONS = ("initial", "actuation", "actuator", "control", "supervisor", "disturbance")
 
 
 def check_path(path: str) -> None:
