@@ -157,12 +157,39 @@ def map_(
         help="asymptotic (the default: rubs checked against their orbit's stability and "
         "followed to where they end) or t_end (the class of the final window before t_end)",
     ),
+    sample: Optional[int] = typer.Option(
+        None,
+        "--sample",
+        min=1,
+        help="Monte Carlo basin stability: at most N random samples of the --dist "
+        "distributions (or --samples-file rows) instead of a grid",
+    ),
+    dist: Optional[list[str]] = typer.Option(
+        None, "--dist", help="--sample: PATH=uniform:low:high or PATH=normal:mean:std"
+    ),
+    samples_file: Optional[Path] = typer.Option(
+        None,
+        "--samples-file",
+        help="--sample: a CSV file, a header of study paths, a row per sample",
+    ),
+    precision: Optional[float] = typer.Option(
+        None, "--precision", help="--sample: stop once every class's interval half-width is this"
+    ),
+    confidence: float = typer.Option(0.95, "--confidence", help="--sample: interval level"),
+    seed: int = typer.Option(1, "--seed", help="--sample: random seed"),
+    over: Optional[str] = typer.Option(
+        None, "--over", help="--sample: the fractions along a parameter, PATH=start:stop:num"
+    ),
+    success: str = typer.Option(
+        "no_contact,recovered", "--success", help="--sample: classes that count as success"
+    ),
     force: bool = typer.Option(False, "--force", help="overwrite an existing output"),
     resume: bool = typer.Option(False, "--resume", help="finish an interrupted map"),
     cluster: Optional[str] = typer.Option(None, "--cluster", help=CLUSTER_HELP),
     quiet: bool = typer.Option(False, "-q", "--quiet", help="no progress bar"),
 ):
-    """Basin-of-attraction map over one or two study parameters (beta x V by default)."""
+    """Basin-of-attraction map over one or two study parameters (beta x V by default), or
+    with --sample the basin stability of random disturbances, with confidence intervals."""
 
     def go():
         from auxbear.cli.progress import RichProgress
@@ -170,12 +197,57 @@ def map_(
         from auxbear.execution.mapping import run_map
         from auxbear.execution.maps import Axis, parse_axis, parse_values
 
+        integration = {
+            k: v
+            for k, v in (
+                ("method", method),
+                ("dt", dt),
+                ("rtol", rtol),
+                ("t_end", t_end),
+                ("early_exit", early_exit),
+                ("horizon", horizon),
+            )
+            if v is not None
+        }
         axes = []
         if beta_range is not None:
             axes.append(Axis("initial.beta_deg", parse_values(beta_range, "--beta-range")))
         if v_range is not None:
             axes.append(Axis("initial.V", parse_values(v_range, "--v-range")))
         axes += [parse_axis(spec) for spec in axis or []]
+        if sample is not None or dist or samples_file is not None:
+            from auxbear.errors import StudyError
+            from auxbear.execution.montecarlo import Draws, parse_distribution, run_sample
+
+            if axes or refine_levels is not None or keep_histories:
+                raise StudyError(
+                    "--sample draws random points: give --dist or --samples-file, not grid axes, "
+                    "--refine or --keep-histories"
+                )
+            if samples_file is not None:
+                if dist:
+                    raise StudyError("give --dist or --samples-file, not both")
+                draws = Draws.from_file(samples_file, sample)
+            else:
+                if sample is None:
+                    raise StudyError("--dist needs --sample N (the most samples to run)")
+                draws = Draws.from_distributions(
+                    [parse_distribution(d) for d in dist or []], sample, seed
+                )
+            try:
+                out = run_sample(
+                    draws, output, base=base, case_name=case, workers=workers,
+                    precision=precision, confidence=confidence,
+                    over=parse_axis(over) if over else None,
+                    success=tuple(c.strip() for c in success.split(",") if c.strip()),
+                    force=force, resume=resume, progress=RichProgress(enabled=not quiet),
+                    cluster=cluster, integration=integration,
+                )  # fmt: skip
+            except AlreadyComplete as done:
+                typer.echo(str(done))
+                return
+            typer.echo(f"wrote {out}", err=True)
+            return
         try:
             out = run_map(
                 axes,
@@ -189,18 +261,7 @@ def map_(
                 resume=resume,
                 progress=RichProgress(enabled=not quiet),
                 cluster=cluster,
-                integration={
-                    k: v
-                    for k, v in (
-                        ("method", method),
-                        ("dt", dt),
-                        ("rtol", rtol),
-                        ("t_end", t_end),
-                        ("early_exit", early_exit),
-                        ("horizon", horizon),
-                    )
-                    if v is not None
-                },
+                integration=integration,
             )
         except AlreadyComplete as done:
             typer.echo(str(done))

@@ -141,9 +141,69 @@ def _stream_tsv(records) -> None:
         print("\t".join("" if rec.get(k) is None else str(rec.get(k)) for k in keys))
 
 
+def sample_summary(h5) -> dict:
+    """A sample file (Monte Carlo basin stability): per value of the swept parameter, the
+    samples run and each class's fraction with its confidence interval."""
+    info = file_info(h5)
+    b = h5["basin_stability"]
+    names = [n.decode() for n in b["class_name"][()]]
+    sampling = json.loads(info["sampling"])
+    over = sampling.get("over")
+    rows = []
+    for k in range(len(b["n"])):
+        row = {"n": int(b["n"][k]), "stopped": b["stopped"][k].decode()}
+        if over:
+            row[over["path"]] = over["values"][k]
+        row["basin_stability"] = {
+            c: {"fraction": float(b["fraction"][k, j]), "ci": [float(b["ci_low"][k, j]),
+                                                               float(b["ci_high"][k, j])]}
+            for j, c in enumerate(names) if b["count"][k, j] > 0
+        }  # fmt: skip
+        row["success"] = {"classes": json.loads(info["success_classes"]),
+                          "fraction": float(b["success_fraction"][k]),
+                          "ci": [float(b["success_ci_low"][k]), float(b["success_ci_high"][k])]}  # fmt: skip
+        rows.append(row)
+    summary = {"file_kind": "sample", "study_name": info.get("study_name"),
+               "base_case": info.get("base_case"), "sampling": sampling,
+               "confidence": float(b.attrs["confidence"]), "steps": rows,
+               "integration": json.loads(info["integration"])}  # fmt: skip
+    for key in ("auxbear_version", "git_commit", "created_utc", "format_version"):
+        summary[key] = info.get(key)
+    return {k: plain(v) for k, v in summary.items()}
+
+
+def _print_sample_summary(path, s: dict) -> None:
+    draws = ", ".join(
+        f"{d['path']} ~ {d['kind']}({', '.join(f'{v:g}' for k, v in d.items() if k not in ('path', 'kind'))})"
+        if "path" in d else f"rows of {d['file']}"
+        for d in s["sampling"]["draws"]
+    )  # fmt: skip
+    print(f"{path}: Monte Carlo basin stability of '{s['base_case']}' ({s['study_name']})")
+    print(f"  samples: {draws}; seed {s['sampling']['seed']}, at most {s['sampling']['count']}")
+    level = f"{100 * s['confidence']:g} %"
+    for row in s["steps"]:
+        over = s["sampling"].get("over")
+        head = f"  {over['path']} = {row[over['path']]:g}: " if over else "  "
+        print(f"{head}{row['n']} samples ({row['stopped']}); {level} Clopper-Pearson intervals")
+        for c, v in row["basin_stability"].items():
+            lo, hi = v["ci"]
+            print(f"    {c:16s} {100 * v['fraction']:6.2f} %  [{100 * lo:.2f}, {100 * hi:.2f}]")
+        sc = row["success"]
+        print(f"    success ({'+'.join(sc['classes'])}): {100 * sc['fraction']:.2f} % "
+              f"[{100 * sc['ci'][0]:.2f}, {100 * sc['ci'][1]:.2f}]")  # fmt: skip
+    print(f"  auxbear {s['auxbear_version']}, commit {s['git_commit']}, written {s['created_utc']}")
+
+
 def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     with open_results(path) as h5:
         info = file_info(h5)
+        if info.get("file_kind") == "sample":
+            summary = sample_summary(h5)
+            if as_json:
+                print(json.dumps(summary, indent=2))
+            else:
+                _print_sample_summary(path, summary)
+            return
         is_map = info.get("file_kind") == "map"
         if is_map and not cells:
             summary = map_summary(h5)

@@ -95,6 +95,27 @@ class MapGrid:
         return self.case_at((0,) * len(self.shape))
 
 
+def base_study(base, integration: dict | None = None):
+    """The study a map (or a Monte Carlo sample) varies: ``base`` (a ``LoadedStudy`` or a
+    YAML path; None: the built-in ``DEFAULT_MAP_BASE``) with command-line overrides of its
+    integration settings."""
+    from auxbear.study import load_study_text
+
+    loaded = as_loaded(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
+    if integration:
+        import yaml
+
+        raw = json.loads(json.dumps(loaded.raw))
+        base_integ = dict(raw.get("integration", {}))
+        if "method" in integration and "dt" not in integration:
+            # a method without a step: that method's own default, not the base's step
+            base_integ.pop("dt", None)
+            base_integ.pop("save_every", None)
+        raw["integration"] = {**base_integ, **integration}
+        loaded = load_study_text(yaml.safe_dump(raw, sort_keys=False), loaded.source)
+    return loaded
+
+
 def run_map(
     axes,
     output,
@@ -115,22 +136,10 @@ def run_map(
     ``refine_levels`` None picks the depth from the grid size (``maps.levels_for``)."""
     from auxbear.execution import budget
     from auxbear.store.mapfile import write_map
-    from auxbear.study import load_study_text
 
     check_axes(axes)
     workers = workers or default_workers()
-    loaded = as_loaded(base) if base is not None else load_study_text(DEFAULT_MAP_BASE, "map")
-    if integration:  # command-line overrides of the base study's integration settings
-        import yaml
-
-        raw = json.loads(json.dumps(loaded.raw))
-        base_integ = dict(raw.get("integration", {}))
-        if "method" in integration and "dt" not in integration:
-            # a method without a step: that method's own default, not the base's step
-            base_integ.pop("dt", None)
-            base_integ.pop("save_every", None)
-        raw["integration"] = {**base_integ, **integration}
-        loaded = load_study_text(yaml.safe_dump(raw, sort_keys=False), loaded.source)
+    loaded = base_study(base, integration)
     grid = MapGrid(loaded, case_name, axes, keep_histories)
     if grid.count > MAX_CELLS:
         raise StudyError(

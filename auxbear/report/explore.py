@@ -129,6 +129,11 @@ def payload(path, points: int = DEFAULT_POINTS, max_trajectories: int = DEFAULT_
             return {**common, **orbit_part(h5, points)}
         if kind == "branch":
             return {**common, **branch_part(h5)}
+        if kind != "map":
+            raise StudyError(
+                f"{path}: a {kind} file; --html draws run, map, orbit and branch files "
+                "(auxbear show and auxbear basin read sample files)"
+            )
         part = map_part(h5, path)
     traj, note = map_trajectories(path, part, points, max_trajectories, workers, progress)
     return {**common, **part, "trajectories": traj, "trajectory_note": note}
