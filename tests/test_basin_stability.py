@@ -15,7 +15,7 @@ import pytest
 from auxbear.analysis.basin_stability import Estimate, clopper_pearson, sequential
 from auxbear.analysis.classify import CLASS_CODES
 from auxbear.errors import StudyError
-from auxbear.execution.montecarlo import Draws, parse_distribution
+from auxbear.execution.montecarlo import parse_distribution
 
 
 def test_clopper_pearson_is_scipys_exact_interval():
