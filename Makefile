@@ -77,11 +77,46 @@ $(RUNS)/branch-damping.h5: studies/paper-fig4.yaml $(MAPS_DEPS)
 ATTRACTORS := $(RUNS)/orbit-fig4.h5 $(RUNS)/branch-w_I.h5 $(RUNS)/branch-speed.h5 \
               $(RUNS)/branch-eccentricity.h5 $(RUNS)/branch-damping.h5
 
+# Disturbances and basin statistics: Monte Carlo basin stability of eq. 15's disturbance and
+# of base shocks from levitation (with and without the supervisor), the fractions along the
+# mount damping, a base-shock map, and a 200 x 200 beta x V map for the basin structure.
+SHOCK_DISTS := --dist disturbance.direction_deg=uniform:-180:180 --dist disturbance.peak_g=uniform:5:40 \
+               --dist rotor.unbalance_phase_deg=uniform:-180:180
+BETA_V_DISTS := --dist initial.beta_deg=uniform:-180:180 --dist initial.V=uniform:0.05:0.5
+
+$(RUNS)/mc-beta-v.h5: $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --sample 3000 $(BETA_V_DISTS) --precision 0.025 -o $@ --force -j 2
+
+$(RUNS)/mc-shock.h5: studies/shock.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --sample 3000 $(SHOCK_DISTS) --precision 0.03 -o $@ --force -j 2
+
+$(RUNS)/mc-shock-supervisor.h5: studies/shock-supervisor.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --sample 3000 $(SHOCK_DISTS) --precision 0.03 -o $@ --force -j 2
+
+$(RUNS)/mc-damping.h5: $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --sample 400 $(BETA_V_DISTS) --over mount.damping=2500:20000:8 --precision 0.05 -o $@ --force -j 2
+
+$(RUNS)/map-shock.h5: studies/shock.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --axis disturbance.direction_deg=-180:175:72 --axis disturbance.peak_g=5:40:15 -o $@ --force -j 2
+
+$(RUNS)/map-beta-v-200.h5: $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --beta-range -180:178.2:200 --v-range 0.05:0.5:200 -o $@ --force -j 2
+
+STATISTICS := $(RUNS)/mc-beta-v.h5 $(RUNS)/mc-shock.h5 $(RUNS)/mc-shock-supervisor.h5 \
+              $(RUNS)/mc-damping.h5 $(RUNS)/map-shock.h5 $(RUNS)/map-beta-v-200.h5
+
 CONTROL := $(RUNS)/control-laws.h5 $(RUNS)/control-supervisor.h5 $(RUNS)/map-supervisor-amp-phase.h5 \
            $(RUNS)/map-supervisor-modes.h5 $(RUNS)/map-supervisor-phase-error.h5
 
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
-         $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS)
+         $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS) \
+         $(STATISTICS)
 	@mkdir -p $(FIGS)
 	$(AUXBEAR) figure 3 $(RUNS)/paper-fig3.h5 -o $(FIGS)/fig3.png
 	$(AUXBEAR) figure 4 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig4.png
@@ -103,6 +138,19 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-amp-phase.h5 -o $(FIGS)/map-supervisor-amp-phase.png
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-modes.h5 -o $(FIGS)/map-supervisor-modes.png
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-phase-error.h5 -o $(FIGS)/map-supervisor-phase-error.png
+	$(AUXBEAR) basin $(RUNS)/mc-beta-v.h5 -o $(FIGS)/mc-beta-v.png
+	$(AUXBEAR) basin $(RUNS)/mc-shock.h5 -o $(FIGS)/mc-shock.png
+	$(AUXBEAR) basin $(RUNS)/mc-shock-supervisor.h5 -o $(FIGS)/mc-shock-supervisor.png
+	$(AUXBEAR) basin $(RUNS)/mc-damping.h5 -o $(FIGS)/mc-damping.png
+	$(AUXBEAR) basin $(RUNS)/map-shock.h5 -o $(FIGS)/map-shock.png
+	$(AUXBEAR) basin $(RUNS)/map-beta-v-200.h5 -o $(FIGS)/map-beta-v-200.png
+	$(AUXBEAR) show $(RUNS)/mc-beta-v.h5
+	$(AUXBEAR) show $(RUNS)/mc-shock.h5
+	$(AUXBEAR) show $(RUNS)/mc-shock-supervisor.h5
+	$(AUXBEAR) show $(RUNS)/mc-damping.h5
+	$(AUXBEAR) structure $(RUNS)/map-beta-v-200.h5
+	$(AUXBEAR) structure $(RUNS)/map-beta-v-200.h5 --layer destination
+	$(AUXBEAR) structure $(RUNS)/map-shock.h5
 	$(AUXBEAR) report $(RUNS)/map-beta-v.h5 --html -j 2 -o $(FIGS)/map-beta-v.html
 	$(AUXBEAR) report $(RUNS)/control-laws.h5 --html -o $(FIGS)/control-laws.html
 	$(AUXBEAR) report $(RUNS)/orbit-fig4.h5 --html -o $(FIGS)/orbit-fig4.html

@@ -1,13 +1,23 @@
 """auxbear: rotor / auxiliary bearing contact studies for magnetic bearing systems.
 
-The Python interface (``auxbear.api``): ``load_study``, ``run``, ``run_map`` and
-``open_results``. They are loaded on first use, so ``import auxbear`` (and ``auxbear
+The Python interface (``auxbear.api``): ``load_study``, ``run``, ``run_map``,
+``run_sample`` and ``open_results``. They are loaded on first use, so ``import auxbear`` (and ``auxbear
 --help``) stays instant.
 """
 
 __version__ = "0.1.0"
 
-_API = ("load_study", "run", "run_map", "open_results", "Results", "MapResults", "CaseData")
+_API = (
+    "load_study",
+    "run",
+    "run_map",
+    "run_sample",
+    "open_results",
+    "Results",
+    "MapResults",
+    "SampleResults",
+    "CaseData",
+)
 __all__ = ["__version__", *_API]
 
 

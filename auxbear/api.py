@@ -31,10 +31,12 @@ __all__ = [
     "CaseData",
     "MapResults",
     "Results",
+    "SampleResults",
     "load_study",
     "open_results",
     "run",
     "run_map",
+    "run_sample",
 ]
 
 
@@ -206,6 +208,137 @@ def run_map(
         except AlreadyComplete:
             pass
         return open_results(path, in_memory=output is None)
+
+
+def run_sample(
+    distributions: Mapping[str, str],
+    n: int,
+    base=None,
+    case: str | None = None,
+    output=None,
+    workers: int | None = None,
+    precision: float | None = None,
+    confidence: float = 0.95,
+    seed: int = 1,
+    over: tuple[str, Sequence[float]] | None = None,
+    success: Sequence[str] = ("no_contact", "recovered"),
+    force: bool = False,
+    resume: bool = False,
+    progress: Progress = SILENT,
+    **integration,
+) -> SampleResults:
+    """Monte Carlo basin stability: class fractions over random samples, with intervals.
+
+    Parameters
+    ----------
+    distributions : mapping of str to str
+        Study path to its distribution, ``"uniform:low:high"`` or ``"normal:mean:std"``.
+    n : int
+        The most samples to run (per value of ``over``).
+    base, case, output, workers, force, resume, progress, **integration
+        As for ``run_map``.
+    precision : float, optional
+        Stop once every class's interval half-width is at most this (checked between
+        fixed batches of 64 samples, so the result does not depend on ``workers``).
+    confidence : float
+        Level of the Clopper-Pearson intervals.
+    seed : int
+        Seed of the generator that draws every sample up front.
+    over : (str, sequence of float), optional
+        A study path and its values: the same samples run at each value.
+    success : sequence of str
+        Classes that count as success (``SampleResults.success``).
+
+    Returns
+    -------
+    SampleResults
+    """
+    from auxbear.execution.maps import Axis
+    from auxbear.execution.montecarlo import Draws, parse_distribution
+    from auxbear.execution.montecarlo import run_sample as pipeline
+
+    dists = [parse_distribution(f"{p}={spec}") for p, spec in distributions.items()]
+    draws = Draws.from_distributions(dists, n, seed)
+    axis = Axis(over[0], tuple(float(v) for v in over[1])) if over is not None else None
+    loaded = load_study(base) if base is not None else None
+    from auxbear.execution.checkpoint import AlreadyComplete
+
+    with _output(output, force) as (path, force):
+        try:
+            pipeline(draws, path, loaded, case, workers, precision, confidence, axis,
+                     tuple(success), force=force, resume=resume, progress=progress,
+                     integration=integration)  # fmt: skip
+        except AlreadyComplete:
+            pass
+        return open_results(path, in_memory=output is None)
+
+
+class SampleResults:
+    """Monte Carlo basin stability (a sample file).
+
+    Attributes
+    ----------
+    path : pathlib.Path or None
+    attrs : dict
+        Provenance, ``sampling`` (JSON: distributions, seed, count, over, precision) and
+        ``integration`` (JSON: as it ran).
+    samples : dict
+        ``step`` (index into ``over``), each sampled study path, ``class`` (str) and the
+        per-sample metrics, as numpy arrays in sample order.
+    over : tuple or None
+        ``(path, values)`` of the parameter the fractions follow.
+    fraction, ci_low, ci_high : dict
+        Class to an array over the ``over`` values (length 1 without one).
+    n : numpy.ndarray
+        Samples run at each value.
+    success : tuple of numpy.ndarray
+        ``(fraction, ci_low, ci_high)`` of the success classes, at each value.
+    """
+
+    def __init__(self, path, attrs, samples, over, fraction, ci_low, ci_high, n, success):
+        self.path, self.attrs, self.samples, self.over = path, attrs, samples, over
+        self.fraction, self.ci_low, self.ci_high = fraction, ci_low, ci_high
+        self.n, self.success = n, success
+
+    def __repr__(self) -> str:
+        return f"<auxbear SampleResults: {int(self.n.sum())} samples, {len(self.n)} value(s)>"
+
+    def to_xarray(self):
+        """``fraction``, ``ci_low`` and ``ci_high`` over (``over`` path, ``class_name``);
+        ``success_*`` over the ``over`` path; the samples along ``sample``."""
+        import xarray as xr
+
+        dim = self.over[0] if self.over else "estimate"
+        names = list(self.fraction)
+        data = {k: xr.Variable((dim, "class_name"), np.column_stack([getattr(self, k)[c] for c in names]))
+                for k in ("fraction", "ci_low", "ci_high")}  # fmt: skip
+        for i, k in enumerate(("success_fraction", "success_ci_low", "success_ci_high")):
+            data[k] = xr.Variable(dim, self.success[i])
+        data["n"] = xr.Variable(dim, self.n)
+        for k, v in self.samples.items():
+            data[f"sample_{k}"] = xr.Variable("sample", v)
+        coords = {"class_name": names}
+        if self.over:
+            coords[dim] = np.asarray(self.over[1])
+        attrs = {k: v for k, v in self.attrs.items() if isinstance(v, (str, int, float))}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _read_samples(h5, where, attrs) -> SampleResults:
+    from auxbear.analysis.classify import CLASSES
+
+    s, b = h5["samples"], h5["basin_stability"]
+    samples = {k: s[k][()] for k in s}
+    samples["class"] = np.array(CLASSES)[samples["class"]]
+    names = [x.decode() for x in b["class_name"][()]]
+    over = json.loads(h5.attrs["sampling"]).get("over")
+    arrays = {
+        k: {c: b[k][()][:, j] for j, c in enumerate(names)}
+        for k in ("fraction", "ci_low", "ci_high")
+    }
+    success = tuple(b[k][()] for k in ("success_fraction", "success_ci_low", "success_ci_high"))
+    return SampleResults(where, attrs, samples, (over["path"], over["values"]) if over else None,
+                         arrays["fraction"], arrays["ci_low"], arrays["ci_high"], b["n"][()], success)  # fmt: skip
 
 
 class _output:
@@ -452,8 +585,8 @@ class MapResults:
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def open_results(path, in_memory: bool = False) -> Results | MapResults:
-    """Read a run or map file written by auxbear.
+def open_results(path, in_memory: bool = False) -> Results | MapResults | SampleResults:
+    """Read a run, map or sample file written by auxbear.
 
     Parameters
     ----------
@@ -463,7 +596,7 @@ def open_results(path, in_memory: bool = False) -> Results | MapResults:
 
     Returns
     -------
-    Results or MapResults
+    Results, MapResults or SampleResults
         By the file's ``file_kind``. Orbit and branch files open with h5py.
 
     Raises
@@ -488,10 +621,12 @@ def open_results(path, in_memory: bool = False) -> Results | MapResults:
             cases = Results(where, attrs, [_read_case(name, g) for name, g in groups])
         if kind == "run":
             return cases if cases is not None else Results(where, attrs, [])
+        if kind == "sample":
+            return _read_samples(h5, where, attrs)
         if kind != "map":
             raise StudyError(
-                f"{path}: a {kind!r} file; open_results reads run and map files (orbit and "
-                "branch files open with h5py)"
+                f"{path}: a {kind!r} file; open_results reads run, map and sample files "
+                "(orbit and branch files open with h5py)"
             )
         g = h5["map"]
         axes = {a["path"]: np.array(a["values"]) for a in json.loads(h5.attrs["axes"])}

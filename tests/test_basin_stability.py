@@ -152,3 +152,40 @@ def test_sample_errors_are_one_line_and_write_nothing(tmp_path):
         assert proc.returncode == 2, (args, proc.stderr)
         assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
         assert not out.exists()
+
+
+def test_python_api_sample_and_its_xarray(tmp_path):
+    import auxbear
+
+    out = tmp_path / "api.h5"
+    r = auxbear.run_sample(
+        {"initial.beta_deg": "uniform:-180:180", "initial.V": "uniform:0.05:0.5"},
+        40, output=out, workers=2, t_end=0.06,
+    )  # fmt: skip
+    assert isinstance(r, auxbear.SampleResults) and r.n.tolist() == [40]
+    with h5py.File(out) as h5:
+        counts = h5["basin_stability"]["count"][0]
+    ok = sum(counts[CLASS_CODES[c]] for c in ("no_contact", "recovered"))
+    assert r.success[0][0] == ok / 40
+    ds = r.to_xarray()
+    assert float(ds["fraction"].sel(class_name="recovered")[0]) == r.fraction["recovered"][0]
+    assert (ds["sample_class"].values == r.samples["class"]).all()
+
+
+def test_structure_command_on_a_map(tmp_path):
+    import auxbear
+
+    out = tmp_path / "m.h5"
+    auxbear.run_map({"initial.beta_deg": np.arange(-180, 180, 20.0), "initial.V": [0.1, 0.2, 0.3, 0.4, 0.5]},
+                    output=out, workers=2, refine=0, t_end=0.06)  # fmt: skip
+    proc = run_cli("structure", str(out), "--json", "--box", "2")
+    assert proc.returncode == 0, proc.stderr
+    s = json.loads(proc.stdout)
+    from auxbear.analysis.basin_structure import basin_entropy
+
+    with h5py.File(out) as h5:
+        e = basin_entropy(h5["map"]["class"][()], 2)
+        n_cells = h5["map"]["class"].size
+    assert s["basin_entropy"]["S_b"] == pytest.approx(e.S_b)
+    assert s["recovered_within"]["cells"] == n_cells  # a full grid: every cell counts
+    assert run_cli("structure", str(out), "--box", "40").returncode == 2

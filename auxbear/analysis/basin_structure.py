@@ -107,11 +107,12 @@ class UncertaintyExponent:
 
 def uncertainty_exponent(classes: np.ndarray, eps=None) -> UncertaintyExponent:
     """alpha from a least-squares fit of log f(eps) against log eps, over ``eps`` (grid
-    steps; default 1, 2, 4, ... up to an eighth of the shorter axis)."""
+    steps; default 1, 2, 4, ... up to an eighth of the longer axis: an axis shorter than
+    eps is left out at that eps)."""
     c = _as_2d(classes)
     dim = 2 if min(c.shape) > 1 else 1
     if eps is None:
-        top = max(1, max(c.shape) // 8 if dim == 1 else min(c.shape) // 8)
+        top = max(1, max(c.shape) // 8)
         eps = [2**k for k in range(int(math.log2(top)) + 1)]
     f = [uncertain_fraction(c, int(e)) for e in eps]
     keep = [(e, v) for e, v in zip(eps, f, strict=True) if v > 0]

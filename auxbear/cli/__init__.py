@@ -491,15 +491,45 @@ def basin(
         help="draw this grid metric instead of the classes, e.g. rub_end_time (the escape-time map)",
     ),
 ):
-    """Draw a map file's basin of attraction (classes coloured) and class fractions."""
+    """Draw a map file's basin of attraction (classes coloured) and class fractions, or a
+    sample file's basin stability with its intervals."""
 
     def go():
         from auxbear.report.basin import basin_figure, metric_figure
+        from auxbear.store.runfile import open_results
 
+        with open_results(results) as h5:
+            kind = h5.attrs["file_kind"]
+        if kind == "sample":
+            from auxbear.report.stability import stability_figure
+
+            typer.echo(f"wrote {stability_figure(results, output, title)}", err=True)
+            return
         if metric is not None:
             typer.echo(f"wrote {metric_figure(results, output, metric)}", err=True)
             return
         typer.echo(f"wrote {basin_figure(results, output, title)}", err=True)
+
+    _guard(go)
+
+
+@app.command()
+def structure(
+    results: Path = typer.Argument(..., help="HDF5 map file"),
+    box: int = typer.Option(5, "--box", help="basin entropy box side [cells]"),
+    layer: str = typer.Option("class", "--layer", help="class (at t_end) or destination"),
+    as_json: bool = typer.Option(False, "--json", help="print JSON"),
+):
+    """A map's basin structure: basin entropy and boundary basin entropy (the ln 2 test
+    for a fractal boundary), the uncertainty exponent, and the fraction recovered within T."""
+
+    def go():
+        from auxbear.analysis.map_structure import print_structure, structure_summary
+        from auxbear.store.runfile import open_results
+
+        with open_results(results) as h5:
+            summary = structure_summary(h5, box, layer=layer)
+        _emit(summary, as_json, lambda s: print_structure(results, s))
 
     _guard(go)
 

@@ -41,6 +41,10 @@ AXIS_LABELS = {
     "supervisor.phase_deg": r"supervisor orbit phase $\phi_b$ [deg]",
     "supervisor.amplitude": "supervisor orbit amplitude [m]",
     "supervisor.phase_error_deg": "error of the unbalance phase reference [deg]",
+    "disturbance.direction_deg": "base shock direction [deg]",
+    "disturbance.peak_g": "base shock peak acceleration [g]",
+    "disturbance.duration": "base shock duration [s]",
+    "rotor.unbalance_phase_deg": r"unbalance phase $\phi$ [deg]",
 }
 PAPER_POINTS = [(-135.0, 0.3, "Fig. 3"), (135.0, 0.3, "Fig. 4")]
 
