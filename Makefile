@@ -98,7 +98,7 @@ $(RUNS)/mc-shock-supervisor.h5: studies/shock-supervisor.yaml $(MAPS_DEPS)
 
 $(RUNS)/mc-damping.h5: $(MAPS_DEPS)
 	@mkdir -p $(RUNS)
-	$(AUXBEAR) map --sample 400 $(BETA_V_DISTS) --over mount.damping=2500:20000:8 --precision 0.05 -o $@ --force -j 2
+	$(AUXBEAR) map --sample 400 $(BETA_V_DISTS) --over mount.damping=2000:5000:7 --precision 0.05 -o $@ --force -j 2
 
 $(RUNS)/map-shock.h5: studies/shock.yaml $(MAPS_DEPS)
 	@mkdir -p $(RUNS)

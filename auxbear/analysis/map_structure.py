@@ -58,6 +58,7 @@ def structure_summary(h5, box: int = 5, times=DEFAULT_TIMES, layer: str = "class
         "uncertainty_exponent": {
             "alpha": unc.alpha,
             "eps_cells": list(unc.eps),
+            "resolved": resolved(unc),
             "uncertain_fraction": list(unc.fraction),
             "boundary_dimension": unc.boundary_dimension,
         },  # fmt: skip
@@ -71,6 +72,16 @@ def structure_summary(h5, box: int = 5, times=DEFAULT_TIMES, layer: str = "class
     }
 
 
+MAX_UNCERTAIN_AT_ONE = 0.1  # above this, the boundary fills the grid: f(eps) saturates
+MIN_EPS_POINTS = 3
+
+
+def resolved(unc) -> bool:
+    """Whether the grid resolves the boundary well enough for a scaling fit: few cells
+    uncertain at one step, and at least three eps values."""
+    return len(unc.eps) >= MIN_EPS_POINTS and unc.fraction[0] < MAX_UNCERTAIN_AT_ONE
+
+
 def print_structure(path, s: dict) -> None:
     e, u, r = s["basin_entropy"], s["uncertainty_exponent"], s["recovered_within"]
     print(f"{path}: basin structure of the {s['layer']} grid {' x '.join(map(str, s['grid']))}")
@@ -82,6 +93,9 @@ def print_structure(path, s: dict) -> None:
     fr = ", ".join(f"{f:.4f}" for f in u["uncertain_fraction"])
     print(f"  uncertainty exponent alpha = {u['alpha']:.3f} (1: smooth boundary), boundary "
           f"dimension {u['boundary_dimension']:.3f}; f(eps) at eps = {u['eps_cells']} cells: {fr}")  # fmt: skip
+    if not u["resolved"]:
+        print(f"    (not resolved: {100 * u['uncertain_fraction'][0]:.0f} % of cells are uncertain at "
+              "one step, or too few eps; the exponent needs a finer grid, e.g. 200 x 200)")  # fmt: skip
     print(f"  recovered within T, over the {r['cells']} cells of the coarse lattice "
           f"(every {r['lattice_stride']} points: a fair sample; refinement's extra cells are not):")  # fmt: skip
     for T, f, se in zip(r["T"], r["fraction"], r["stderr"], strict=True):
