@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from auxbear.analysis.basin_stability import Estimate, clopper_pearson, sequential
-from auxbear.analysis.classify import CLASS_CODES
+from auxbear.analysis.classify import CLASS_CODES, CLASSES
 from auxbear.errors import StudyError
 from auxbear.execution.montecarlo import parse_distribution
 
@@ -103,7 +103,7 @@ def test_sample_map_is_the_same_on_one_and_two_workers(tmp_path):
             assert np.array_equal(a["samples"][key][()], b["samples"][key][()], equal_nan=True)
         assert np.array_equal(a["basin_stability"]["count"][()], b["basin_stability"]["count"][()])
         n = int(a["basin_stability"]["n"][0])
-        counts = np.bincount(a["samples"]["class"][()], minlength=7)
+        counts = np.bincount(a["samples"]["class"][()], minlength=len(CLASSES))
         assert n == 70 and a["basin_stability"]["count"][0].tolist() == counts.tolist()
         lo, hi = a["basin_stability"]["ci_low"][0], a["basin_stability"]["ci_high"][0]
         k = CLASS_CODES["recovered"]

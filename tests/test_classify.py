@@ -53,17 +53,35 @@ def test_steady_forward_rub():
 
 
 def test_backward_whirl_rub():
+    """A sustained backward rub is a dry whirl: its onset is the start of the contact, two
+    backward turns in; its whirl speed is the orbit's, Omega."""
     m, _ = classify_signals(CASE, np.conj(RUB_ORBIT), np.full(T.size, 900.0))
-    assert (m["outcome"], m["whirl"]) == ("persistent_rub", "backward")
+    assert (m["outcome"], m["whirl"]) == ("backward_whirl", "backward")
     assert m["rel_sync_backward"] > 100 * m["rel_sync_forward"]
+    assert m["whirl_onset_time"] == 0.0
+    assert m["peak_whirl_frequency"] == pytest.approx(OMEGA, rel=1e-3)
+    assert m["whirl_frequency_ratio"] == pytest.approx(OMEGA / (OMEGA * 15e-3 / C_R), rel=1e-3)
 
 
-def test_bouncing_is_intermittent():
-    # 0.3 ms impacts every 2 ms, forever
+def test_forward_rub_has_no_whirl_onset():
+    m, _ = classify_signals(CASE, RUB_ORBIT, np.full(T.size, 900.0))
+    assert m["outcome"] == "persistent_rub" and np.isnan(m["whirl_onset_time"])
+    assert m["peak_whirl_frequency"] == 0.0
+
+
+def test_bouncing():
+    # 0.3 ms impacts every 2 ms, forever: separate impacts, in contact 15 % of the time
     force = np.where((T % 2e-3) < 3e-4, 3000.0, 0.0)
     m, _ = classify_signals(CASE, 0.9 * RUB_ORBIT, force)
-    assert m["outcome"] == "intermittent"
+    assert m["outcome"] == "bouncing"
     assert m["final_contact_events"] > 10
+
+
+def test_partial_rub_is_intermittent():
+    # in contact 80 % of the time, separating briefly every 2 ms: not bouncing
+    force = np.where((T % 2e-3) < 1.6e-3, 3000.0, 0.0)
+    m, _ = classify_signals(CASE, 0.9 * RUB_ORBIT, force)
+    assert m["outcome"] == "intermittent"
 
 
 def test_contact_free_window_is_recovered_with_recovery_time():

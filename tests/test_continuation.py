@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from auxbear.attractors.continuation import MapPoint, MapProblem, continue_branch
+from auxbear.kernel import layout as L
 
 ZETA, GAMMA, FORCE = 0.01, 0.1, 0.02
 STEPS = 400  # RK4 steps per period
@@ -167,7 +168,7 @@ def test_continue_writes_a_branch_file_that_report_draws(tmp_path):
 
     with h5py.File(out) as h5:
         assert h5.attrs["file_kind"] == "branch"
-        assert h5["branch/state"].shape == (summary["points"], 12)
+        assert h5["branch/state"].shape == (summary["points"], L.N_STATE)
     subprocess.run(
         [sys.executable, "-m", "auxbear", "report", str(out), "-o", str(tmp_path)], check=True
     )
@@ -251,7 +252,9 @@ def test_the_rub_orbit_is_stable_only_without_integral_action():
     ps = periodic_system(shifted(case, problem.t0), t_from=0.0)
     orbit = find_orbit(ps, problem.full(branch.x[-1]), 0.0)
     assert orbit.converged and orbit.contact_fraction == 1.0
-    assert orbit.floquet.trivial.sum() == 4  # the PID integral and the actuator lag
+    # the PID integral and the actuator lag; and at constant speed the rotation angle, the
+    # spin and race speeds and the two work sums, which nothing feeds back
+    assert orbit.floquet.trivial.sum() == 4 + 5
     assert orbit.floquet.stable and orbit.floquet.max_multiplier < 0.7
 
 

@@ -90,7 +90,8 @@ def test_contact_free_multipliers_are_exp_lambda_T(w_I):
     for mu in expected:
         assert np.min(np.abs(got - mu)) < 1e-6, (mu, got)
     n_trivial = int(orbit.floquet.trivial.sum())
-    assert n_trivial == (4 if not w_I else 2)  # the integral (w_I = 0) and the actuator lag
+    # the integral (w_I = 0) and the actuator lag; the angle, speeds and work sums (5)
+    assert n_trivial == (4 if not w_I else 2) + 5
     assert np.allclose(orbit.floquet.multipliers[orbit.floquet.trivial], 1.0)
     assert orbit.floquet.stable
 
@@ -188,7 +189,9 @@ def test_orbit_under_a_closed_loop_law():
     check = check_orbit(case, integrate(case))
     assert check.found and check.orbit.contact_fraction == 1.0
     fl = check.orbit.floquet
-    assert not fl.trivial.any() and L.XP in check.orbit.system.active
+    # every state is active but the angle, speeds and work sums of constant speed
+    assert not fl.trivial[: L.TH].any() and fl.trivial[L.TH :].all()
+    assert L.XP in check.orbit.system.active
     ratio = _perturbed_growth(check.orbit, 1e-6, 40)
     assert ratio == pytest.approx(fl.leading**40, rel=1e-3)
 

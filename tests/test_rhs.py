@@ -17,7 +17,7 @@ from auxbear.kernel.pack import mount_schedule, pack_parameters
 from auxbear.kernel.rhs import rhs
 from auxbear.model.actuation import Actuation, actuation_array
 from auxbear.model.control import control_array
-from auxbear.model.system import Contact, Rotor, System
+from auxbear.model.system import Contact, Environment, Rotor, System
 from tests.test_magnetic_bearing import eq3
 
 
@@ -35,6 +35,7 @@ def reference_derivative(system: System, t, y, actuations):
     fm = axis(zr.real, vr.real, integ.real) + 1j * axis(zr.imag, vr.imag, integ.imag)
     dr = abs(zr - zb)
     contact = 0j
+    friction_work = 0.0
     if dr > b.clearance:
         delta = dr - b.clearance
 
@@ -44,7 +45,12 @@ def reference_derivative(system: System, t, y, actuations):
             return f / k * (2 / 3 + math.log(4 * r.radius * b.radius / a2)) - delta
 
         fc = brentq(eq7, 1e-30, h.f_star, xtol=1e-300, rtol=1e-15)
-        contact = (1 + 1j * system.contact.friction) * fc * (zr - zb) / dr
+        n = (zr - zb) / dr
+        contact = (1 + 1j * system.contact.friction) * fc * n
+        # work against friction: mu f_c times the slip, surface speed plus tangential motion
+        friction_work = (
+            system.contact.friction * fc * (r.speed * r.radius + ((vr - vb) * n.conjugate()).imag)
+        )
     unb = (
         r.mass
         * r.eccentricity
@@ -61,8 +67,11 @@ def reference_derivative(system: System, t, y, actuations):
             comp = gain * (row[0] + 1j * row[1]) * cmath.exp(1j * w * t)
             zp += comp
             vp += 1j * w * comp
-    ar = (fm - contact + unb) / r.mass
+    env = system.environment
+    gravity = env.gravity * cmath.exp(1j * math.radians(env.gravity_direction_deg))
+    ar = (fm - contact + unb) / r.mass + gravity
     ab = (m.stiffness * zp + m.damping * vp + contact - m.damping * vb - m.stiffness * zb) / b.mass
+    ab += gravity
     return np.array(
         [
             vr.real,
@@ -77,6 +86,11 @@ def reference_derivative(system: System, t, y, actuations):
             zr.imag,
             0.0,
             0.0,
+            0.0,  # constant speed, fixed race: angle, spin and race speed stay
+            0.0,
+            0.0,
+            friction_work,
+            m.damping * abs(vp - vb) ** 2,  # the mount damper's power
         ]  # no closed-loop law: the actuator state stays
     )
 
@@ -88,6 +102,7 @@ SYSTEMS = {
     "phased-unbalance-high-friction": System(
         rotor=Rotor(unbalance_phase_deg=40.0, eccentricity=2e-4), contact=Contact(friction=0.3)
     ),
+    "gravity": System(environment=Environment(gravity=9.81, gravity_direction_deg=-60.0)),
 }
 ACTUATIONS = {
     "none": [],
@@ -123,6 +138,10 @@ def states():
                 *rng.normal(0, 1e-6, 2),
                 0.0,
                 0.0,
+                *rng.normal(0, 1, 1),  # rotation angle, spin, race: unused at constant speed
+                1000.0,
+                0.0,
+                *rng.normal(0, 1, 2),  # work sums: never fed back
             ]
         )
         out.append(y)
@@ -178,7 +197,10 @@ def test_plain_python_rhs_used_by_the_benchmark_matches_the_kernel(act_name, k):
 
     system = SYSTEMS["phased-unbalance-high-friction"]
     acts = actuation_array(ACTUATIONS[act_name], system)
-    P, mount = pack_parameters(system), mount_schedule(system, [(0.01, 17500.0, 6e7)])
+    P, mount = (
+        pack_parameters(system),
+        mount_schedule(system, [(0.01, {"mount.damping": 17500.0, "mount.stiffness": 6e7})]),
+    )
     y, t = states()[k], 0.0123
     dydt = np.empty(L.N_STATE)
     rhs(t, y, P, mount, acts, NO_CONTROL, dydt, np.empty(L.N_DIAG))

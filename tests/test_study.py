@@ -43,7 +43,7 @@ def test_issue_example_expands_to_the_cartesian_product():
     assert first.swept == {"initial.beta_deg": -180.0, "initial.V": 0.2}
     assert first.y0[2] == pytest.approx(-0.2)  # V cos(beta)
     damped = next(c for c in cases if c.name.startswith("beta+135-damped-late"))
-    assert damped.mount[-1].tolist() == [0.05, 17500.0, 6e7]
+    assert damped.mount[-1].tolist()[:3] == [0.05, 17500.0, 6e7]
     whirl = next(c for c in cases if c.name.startswith("whirl"))
     assert whirl.actuation.shape == (1, 5)
     assert whirl.actuation[0, 3] == 0.01

@@ -58,6 +58,21 @@ METRIC_UNITS = {
     "status": "",
     "status_reason": "",
     "status_time": "s",
+    "first_contact_time": "s",
+    "max_orbit": "m",
+    "max_orbit_cr": "1 (fraction of c_r)",
+    "whirl_onset_time": "s",
+    "last_backward_whirl_time": "s",
+    "peak_whirl_frequency": "rad/s",
+    "whirl_frequency_ratio": "1 (of the dry-whirl limit Omega R_r / c_r)",
+    "rundown_time": "s",
+    "final_spin_speed": "rad/s",
+    "min_spin_speed": "rad/s",
+    "final_race_speed": "rad/s",
+    "friction_work": "J",
+    "damper_work": "J",
+    "dissipated_energy": "J",
+    "heat_rate": "W",
     # the class at the asymptotic horizon (auxbear.attractors.asymptotic)
     "outcome_at_t_end": "",
     "horizon": "",
@@ -157,6 +172,8 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
         "touched": acc[L.A_FIRST_CONTACT] >= 0,
         "window_revolutions": int(case.window_revolutions),
         "rel_angular_momentum": acc[L.A_WIN_REL_ANGMOM],
+        "whirl_onset": float(acc[L.A_WHIRL_ONSET]),
+        "window_contact_events": int(acc[L.A_WIN_EVENTS]),
         "quiet_tail_fraction": 1.0
         if math.isnan(last)
         else (acc[L.A_WIN_END] - max(last, acc[L.A_WIN_START]))
@@ -180,6 +197,7 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
     }
     return {
         **control,
+        **drop_metrics(acc, case),
         "outcome": outcome,
         "whirl": whirl,
         "outcome_reason": reason,
@@ -197,6 +215,42 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
         "status_reason": features["status_reason"],
         "status_time": float(acc[L.A_STATUS_TIME]) if acc[L.A_STATUS_TIME] >= 0 else nan,
         **{k: float(v) for k, v in win.items()},
+    }
+
+
+def drop_metrics(acc: np.ndarray, case) -> dict:
+    """First contact, largest orbit, backward whirl, spin run-down and the work dissipated
+    (from the kernel's work states, integrated at the method's order)."""
+    nan = math.nan
+    system = case.system
+    c_r = system.bearing.clearance
+    final = acc[L.A_FINAL_STATE : L.A_FINAL_STATE + L.N_STATE]
+
+    def when(k):
+        return float(acc[k]) if acc[k] >= 0 else nan
+
+    first = when(L.A_FIRST_CONTACT)
+    end = float(acc[L.A_FINAL_T]) if acc[L.A_FINAL_T] >= 0 else float(acc[L.A_STATUS_TIME])
+    friction, damper = float(final[L.W_FRIC]), float(final[L.W_DAMP])
+    dry_whirl = system.rotor.speed * system.rotor.radius / c_r
+    peak = float(acc[L.A_PEAK_WHIRL])
+    spinning = system.rotor.spin != "constant"
+    return {
+        "first_contact_time": first,
+        "max_orbit": float(acc[L.A_MAX_ORBIT]),
+        "max_orbit_cr": float(acc[L.A_MAX_ORBIT] / c_r),
+        "whirl_onset_time": when(L.A_WHIRL_ONSET),
+        "last_backward_whirl_time": when(L.A_LAST_BW),
+        "peak_whirl_frequency": peak,
+        "whirl_frequency_ratio": peak / dry_whirl,
+        "rundown_time": when(L.A_RUNDOWN),
+        "final_spin_speed": float(final[L.SPIN]) if spinning else system.rotor.speed,
+        "min_spin_speed": float(acc[L.A_MIN_SPIN]) if spinning else system.rotor.speed,
+        "final_race_speed": float(final[L.RACE]),
+        "friction_work": friction,
+        "damper_work": damper,
+        "dissipated_energy": friction + damper,
+        "heat_rate": friction / (end - first) if not math.isnan(first) and end > first else 0.0,
     }
 
 
@@ -222,6 +276,7 @@ def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.n
     acc[L.A_EARLY_EXIT] = -1.0
     for k in (L.A_SUP_DETECT, L.A_SUP_STOP):
         acc[k] = -1.0
+    _history_whirl(acc, t, state, contact, starts)
     w = t >= window_start
     h1 = w & (t < window_mid)
     acc[L.A_WIN_STEPS] = w.sum()
@@ -248,3 +303,31 @@ def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.n
     ):
         acc[k], acc[k + 1] = z.sum().real, z.sum().imag
     return acc
+
+
+def _history_whirl(acc, t, state, contact, starts) -> None:
+    """``accumulate.track_whirl`` in numpy: backward turning per contact interval (rectangle
+    sums over the samples, as the kernel sums over its steps)."""
+    acc[L.A_MAX_ORBIT] = np.hypot(state[:, L.XR], state[:, L.YR]).max()
+    acc[L.A_MIN_SPIN] = state[:, L.SPIN].min()
+    acc[L.A_RUNDOWN] = -1.0
+    rel = (state[:, L.XR] - state[:, L.XB]) + 1j * (state[:, L.YR] - state[:, L.YB])
+    rel_dot = (state[:, L.VXR] - state[:, L.VXB]) + 1j * (state[:, L.VYR] - state[:, L.VYB])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w = np.where(contact, (np.conj(rel) * rel_dot).imag / np.abs(rel) ** 2, 0.0)
+    dt = np.diff(t, append=t[-1])
+    interval = np.cumsum(starts)  # contact interval number of each sample
+    turned = np.zeros_like(t)
+    onset = last_bw = -1.0
+    for k in np.unique(interval[contact]):
+        m = contact & (interval == k)
+        turned[m] = np.cumsum(-w[m] * dt[m])
+        if onset < 0 and (turned[m] >= 2 * np.pi * L.BW_TURNS).any():
+            onset = t[m][0]
+    back = contact & (w < 0)
+    if back.any():
+        last_bw = t[back][-1]
+    acc[L.A_WHIRL_ONSET], acc[L.A_LAST_BW] = onset, last_bw
+    acc[L.A_PEAK_WHIRL] = float((-w[back]).max()) if back.any() else 0.0
+    acc[L.A_BW_ANGLE] = turned[-1]
+    acc[L.A_BW_START] = t[starts][-1] if starts.any() else -1.0

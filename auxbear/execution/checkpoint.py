@@ -345,6 +345,9 @@ class _History:
     def __getitem__(self, key: str) -> np.ndarray:
         return self.group[key][()]
 
+    def __contains__(self, key: str) -> bool:
+        return self.group is not None and key in self.group
+
 
 class AlreadyComplete(Exception):
     """``--resume`` on an output that a finished run of the same study already wrote."""

@@ -57,12 +57,16 @@ def supervisor_reference(case: ResolvedCase) -> tuple[float, dict]:
 def state_scales(system) -> np.ndarray:
     """A typical size of each state [SI], for the adaptive method's absolute tolerance:
     clearance for positions, clearance x speed for velocities, clearance / speed for the
-    PID integral."""
+    PID integral; a radian for the rotation angle, the speed for the spin speeds, the
+    kinetic energy of a clearance-wide orbit for the work sums."""
     c_r, w = system.bearing.clearance, system.rotor.speed
     s = np.empty(L.N_STATE)
     s[[L.XR, L.YR, L.XB, L.YB, L.XP, L.YP]] = c_r
     s[[L.VXR, L.VYR, L.VXB, L.VYB]] = c_r * w
     s[[L.IX, L.IY]] = c_r / w
+    s[L.TH] = 1.0
+    s[[L.SPIN, L.RACE]] = w
+    s[[L.W_FRIC, L.W_DAMP]] = system.rotor.mass * (c_r * w) ** 2
     return s
 
 
@@ -82,8 +86,14 @@ def breakpoints(case: ResolvedCase) -> np.ndarray:
 def early_exit_after(case: ResolvedCase) -> float:
     """From when the steady-state detector may end the run: after the last mount change;
     never with actuation, a control law or a supervisor (the contact-free motion is then
-    not the levitated rotor's decaying transient that the detector bounds)."""
+    not the levitated rotor's decaying transient that the detector bounds), nor where the
+    rotor is not that levitated rotor at constant speed (gravity, a failed magnetic
+    bearing, spin or race as states)."""
     if not case.early_exit or len(case.actuation) or case.ctrl[L.C_LAW] or case.ctrl[L.C_SUP]:
+        return math.inf
+    system = case.system
+    if (system.environment.gravity > 0 or not case.mount[:, L.M_MB_ON].all()
+            or system.rotor.spin != "constant" or system.bearing.race_inertia > 0):  # fmt: skip
         return math.inf
     after = float(case.mount[-1, 0]) if len(case.mount) > 1 else 0.0
     return max(after, case.shock.end) if case.shock is not None else after

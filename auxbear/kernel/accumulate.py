@@ -20,10 +20,16 @@ def add_c(acc, k, z):
 
 
 @njit(cache=True)
-def track(acc, t, y, fc, in_contact_before, diag, dt):
+def track(acc, t, y, fc, in_contact_before, diag, dt, P):
     """Whole-run quantities at time ``t``; ``diag`` holds over the following ``dt``.
     Returns whether ``y`` is in contact."""
     in_contact = fc > 0.0
+    track_whirl(acc, t, y, in_contact, in_contact_before, dt)
+    spin = y[L.SPIN]
+    if spin < acc[L.A_MIN_SPIN]:
+        acc[L.A_MIN_SPIN] = spin
+    if acc[L.A_RUNDOWN] < 0.0 and spin <= P[L.P_RUNDOWN_SPEED]:
+        acc[L.A_RUNDOWN] = t
     acc[L.A_ACT_ENERGY] += abs(diag[L.D_ACT_POWER]) * dt
     acc[L.A_ACT_NET_ENERGY] += diag[L.D_ACT_POWER] * dt
     acc[L.A_FRICTION_ENERGY] += diag[L.D_FRICTION_POWER] * dt
@@ -44,6 +50,32 @@ def track(acc, t, y, fc, in_contact_before, diag, dt):
     if rb > acc[L.A_MAX_BEARING]:
         acc[L.A_MAX_BEARING] = rb
     return in_contact
+
+
+@njit(cache=True)
+def track_whirl(acc, t, y, in_contact, in_contact_before, dt):
+    """The relative orbit r = z_r - z_b in contact: how far it turns backward within each
+    contact interval (angular speed Im(conj(r) r') / |r|^2, MODEL.md), its largest backward
+    speed, and the onset of backward whirl: the start of the first contact interval that
+    turns BW_TURNS times backward."""
+    r = math.hypot(y[L.XR], y[L.YR])
+    if r > acc[L.A_MAX_ORBIT]:
+        acc[L.A_MAX_ORBIT] = r
+    if not in_contact:
+        return
+    if not in_contact_before:
+        acc[L.A_BW_ANGLE] = 0.0
+        acc[L.A_BW_START] = t
+    rel = complex(y[L.XR] - y[L.XB], y[L.YR] - y[L.YB])
+    rel_dot = complex(y[L.VXR] - y[L.VXB], y[L.VYR] - y[L.VYB])
+    w = (rel.conjugate() * rel_dot).imag / (rel.real * rel.real + rel.imag * rel.imag)
+    acc[L.A_BW_ANGLE] -= w * dt
+    if w < 0.0:
+        acc[L.A_LAST_BW] = t
+        if -w > acc[L.A_PEAK_WHIRL]:
+            acc[L.A_PEAK_WHIRL] = -w
+    if acc[L.A_WHIRL_ONSET] < 0.0 and acc[L.A_BW_ANGLE] >= 2.0 * math.pi * L.BW_TURNS:
+        acc[L.A_WHIRL_ONSET] = acc[L.A_BW_START]
 
 
 @njit(cache=True)
@@ -89,6 +121,11 @@ def init_accumulators(acc):
     acc[L.A_SUP_STOP] = -1.0
     acc[L.A_EARLY_EXIT] = -1.0
     acc[L.A_FINAL_T] = -1.0
+    acc[L.A_BW_START] = -1.0
+    acc[L.A_WHIRL_ONSET] = -1.0
+    acc[L.A_RUNDOWN] = -1.0
+    acc[L.A_LAST_BW] = -1.0
+    acc[L.A_MIN_SPIN] = math.inf
 
 
 @njit(cache=True)

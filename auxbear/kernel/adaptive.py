@@ -349,7 +349,7 @@ def integrate_adaptive(
             fc_end = fs if (fs > 0.0) == end_contact else contact_force(z[0], P)
             copy_into(ynew, z[0])
         # --- accepted, either method -----------------------------------------------------------
-        in_contact = track(acc, t, y, fc, in_contact, diag, h)
+        in_contact = track(acc, t, y, fc, in_contact, diag, h, P)
         if fc > 0.0:
             rev_contact += t_new - t
         t = t_new
@@ -429,7 +429,7 @@ def integrate_adaptive(
         h *= rh
         wait = q + 1
         growth = GROWTH
-    track(acc, t, y, fc, in_contact, diag, 0.0)
+    track(acc, t, y, fc, in_contact, diag, 0.0, P)
     acc[L.A_FINAL_T] = t
     for k in range(n):
         acc[L.A_FINAL_STATE + k] = y[k]

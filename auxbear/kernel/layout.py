@@ -41,6 +41,11 @@ STATE = (
         "orbits are fed forward exactly, not through it",
     ),
     ("YP", 1, "y_p [m]"),
+    ("TH", 1, "rotor rotation angle since t = 0 [rad] (spin free or driven; else unused)"),
+    ("SPIN", 1, "rotor spin speed [rad/s] (spin free or driven; else Omega, constant)"),
+    ("RACE", 1, "touchdown bearing race speed [rad/s] (a race with inertia; else 0)"),
+    ("W_FRIC", 1, "work done against contact friction since t = 0 [J]"),
+    ("W_DAMP", 1, "work dissipated by the mount damper and the race drag since t = 0 [J]"),
 )
 
 # --- parameters ----------------------------------------------------------------------------
@@ -76,6 +81,32 @@ PARAMS = (
     ("P_SHOCK_AY", 1, "... y [m/s^2]"),
     ("P_SHOCK_START", 1, "... pulse start [s]"),
     ("P_SHOCK_DURATION", 1, "... pulse duration [s]; 0: no shock"),
+    ("P_GX", 1, "gravity acceleration, x [m/s^2] (environment.gravity)"),
+    ("P_GY", 1, "... y [m/s^2]"),
+    ("P_SPIN_MODE", 1, "SPIN_* code: constant speed, or spin as a state"),
+    ("P_I_P", 1, "rotor polar moment of inertia [kg m^2]"),
+    ("P_DRIVE_TORQUE", 1, "drive torque on the rotor (spin driven) [N m]"),
+    ("P_ME", 1, "unbalance m_r e [kg m] (spin as a state: m_r e (th'^2 - i th'') exp(i th))"),
+    ("P_FRICTION_LAW", 1, "FRICTION_* code"),
+    ("P_V_EPS", 1, "slip velocity scale of the regularised friction law [m/s]"),
+    ("P_RACE_INERTIA", 1, "touchdown race polar inertia [kg m^2]; 0: the race does not turn"),
+    ("P_RACE_DRAG", 1, "race viscous drag torque per speed [N m s]"),
+    ("P_R_B", 1, "auxiliary bearing bore radius R_b [m] (the race's contact radius)"),
+    ("P_RUNDOWN_SPEED", 1, "spin speed whose first crossing is the run-down time [rad/s]"),
+)
+SPIN_CONSTANT, SPIN_FREE, SPIN_DRIVEN = range(3)
+SPIN_NAMES = ("constant", "free", "driven")
+FRICTION_PAPER, FRICTION_REGULARISED = range(2)
+FRICTION_NAMES = ("paper", "regularized")
+
+# --- mount schedule rows (events) --------------------------------------------------------------
+MOUNT = (
+    ("M_T_FROM", 1, "the row holds from this time on [s]"),
+    ("M_C_B", 1, "mount damping c_b [N s/m]"),
+    ("M_K_B", 1, "mount stiffness k_b [N/m]"),
+    ("M_MB_ON", 1, "1: the magnetic bearing works; 0: failed (no force, no control)"),
+    ("M_F_MAX", 1, "magnetic bearing force capacity k_m / k_f [N]"),
+    ("M_K_F", 1, "k_f for that capacity (k_m kept: the same small-signal bearing)"),
 )
 
 # --- control --------------------------------------------------------------------------------
@@ -184,7 +215,24 @@ ACCUM = (
     ("A_EARLY_REASON", 1, "EARLY_* code"),
     ("A_FINAL_T", 1, "where the run ended [s] (t_end, or the early exit's stop) ..."),
     ("A_FINAL_STATE", len(STATE), "... and the state there: the orbit check starts from it"),
+    ("A_MAX_ORBIT", 1, "largest |z_r| [m]"),
+    (
+        "A_BW_ANGLE",
+        1,
+        "backward angle the relative orbit turned in the current contact interval [rad]",
+    ),
+    ("A_BW_START", 1, "start of the current contact interval [s]"),
+    (
+        "A_WHIRL_ONSET",
+        1,
+        "start of the first contact interval that turned BW_TURNS backward [s], -1",
+    ),
+    ("A_PEAK_WHIRL", 1, "largest backward whirl speed in contact [rad/s]"),
+    ("A_RUNDOWN", 1, "first time the spin speed fell to P_RUNDOWN_SPEED [s], -1 if never"),
+    ("A_MIN_SPIN", 1, "lowest spin speed [rad/s]"),
+    ("A_LAST_BW", 1, "last time in contact and whirling backward [s], -1 if never"),
 )
+BW_TURNS = 2.0  # backward turns in one contact interval that make a backward whirl
 EARLY_NONE, EARLY_RECOVERED, EARLY_RUB = range(3)
 EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub")
 
@@ -207,6 +255,7 @@ LAYOUTS = {
     "N_CTRL": CTRL,
     "N_DIAG": DIAG,
     "N_ACCUM": ACCUM,
+    "N_MOUNT": MOUNT,
 }
 for _count, _spec in LAYOUTS.items():
     define_slots(_spec, globals(), _count)

@@ -36,6 +36,19 @@ def pack_parameters(system: System) -> np.ndarray:
     P[L.P_EARLY_AFTER] = math.inf
     P[L.P_EARLY_RUB] = math.inf
     P[L.P_SHOCK_AX] = P[L.P_SHOCK_AY] = P[L.P_SHOCK_START] = P[L.P_SHOCK_DURATION] = 0.0
+    env, rotor = system.environment, system.rotor
+    d = math.radians(env.gravity_direction_deg)
+    P[L.P_GX], P[L.P_GY] = env.gravity * math.cos(d), env.gravity * math.sin(d)
+    P[L.P_SPIN_MODE] = L.SPIN_NAMES.index(rotor.spin)
+    P[L.P_I_P] = rotor.polar_inertia or 0.0
+    P[L.P_DRIVE_TORQUE] = rotor.drive_torque if rotor.spin == "driven" else 0.0
+    P[L.P_ME] = rotor.mass * rotor.eccentricity
+    P[L.P_FRICTION_LAW] = L.FRICTION_NAMES.index(system.contact.friction_law)
+    P[L.P_V_EPS] = system.contact.slip_velocity
+    P[L.P_RACE_INERTIA] = system.bearing.race_inertia
+    P[L.P_RACE_DRAG] = system.bearing.race_drag
+    P[L.P_R_B] = system.bearing.radius
+    P[L.P_RUNDOWN_SPEED] = -1.0 if rotor.rundown_speed is None else rotor.rundown_speed
     return P
 
 
@@ -48,7 +61,25 @@ def pack_shock(P: np.ndarray, shock) -> None:
 
 
 def mount_schedule(system: System, changes=()) -> np.ndarray:
-    """Mount schedule rows ``[t_from, c_b, k_b]``; ``changes`` is ``[(t, c_b, k_b), ...]``."""
-    rows = [(-math.inf, system.mount.damping, system.mount.stiffness)]
-    rows += sorted(changes)
-    return np.array(rows, dtype=np.float64).reshape(-1, 3)
+    """Schedule rows (``layout.MOUNT``) of the mount and the magnetic bearing; ``changes``
+    is ``[(t, {path: value}), ...]`` (events), each keeping what it does not set. A lost
+    force capacity ``magnetic_bearing.F_max`` keeps k_m (the small-signal bearing) and
+    lowers the saturation: k_f = k_m / F_max."""
+    k_m = system.gains().k_m
+    row = {
+        "mount.damping": system.mount.damping,
+        "mount.stiffness": system.mount.stiffness,
+        "magnetic_bearing.enabled": 1.0 if system.magnetic_bearing.enabled else 0.0,
+        "magnetic_bearing.F_max": system.magnetic_bearing.F_max,
+    }
+
+    def as_row(t):
+        f_max = row["magnetic_bearing.F_max"]
+        return (t, row["mount.damping"], row["mount.stiffness"],
+                row["magnetic_bearing.enabled"], f_max, k_m / f_max)  # fmt: skip
+
+    rows = [as_row(-math.inf)]
+    for t, values in sorted(changes, key=lambda c: c[0]):
+        row.update({k: float(v) for k, v in values.items()})
+        rows.append(as_row(t))
+    return np.array(rows, dtype=np.float64).reshape(-1, L.N_MOUNT)

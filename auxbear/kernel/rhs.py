@@ -105,15 +105,35 @@ def _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b):
 
 
 @njit(cache=True, _nrt=False)
+def friction_coefficient(mu, slip, law, v_eps):
+    """The friction coefficient acting at slip speed ``slip`` [m/s] (rotor surface over the
+    bearing bore, along i n). The paper's law: mu, always in the direction of forward slip.
+    The regularised law: mu tanh(slip / v_eps), odd, smooth, zero at zero slip, with slope
+    mu / v_eps there and |mu_eff| < mu, tending to +-mu once |slip| >> v_eps."""
+    if law == L.FRICTION_PAPER:
+        return mu
+    return mu * math.tanh(slip / v_eps)
+
+
+@njit(cache=True, _nrt=False)
 def rhs(t, y, P, mount, act, ctrl, dydt, diag):
     xr, yr, vxr, vyr = y[L.XR], y[L.YR], y[L.VXR], y[L.VYR]
     xb, yb, vxb, vyb = y[L.XB], y[L.YB], y[L.VXB], y[L.VYB]
+    row = mount_at(t, mount)
+    c_b = mount[row, L.M_C_B]
+    k_b = mount[row, L.M_K_B]
 
-    # Magnetic bearing, each axis independently (eq. 3).
-    c_m, f_max, k_f, v0 = P[L.P_C_M], P[L.P_F_MAX], P[L.P_K_F], P[L.P_V0]
-    kp, kd, ki = P[L.P_KP], P[L.P_KD], P[L.P_KI]
-    fmx = magnetic_force(xr, vxr, y[L.IX], c_m, f_max, k_f, v0, kp, kd, ki)
-    fmy = magnetic_force(yr, vyr, y[L.IY], c_m, f_max, k_f, v0, kp, kd, ki)
+    # Magnetic bearing, each axis independently (eq. 3); a failed bearing gives no force.
+    fmx = 0.0
+    fmy = 0.0
+    if mount[row, L.M_MB_ON] != 0.0:
+        c_m, f_max, k_f, v0 = P[L.P_C_M], mount[row, L.M_F_MAX], mount[row, L.M_K_F], P[L.P_V0]
+        kp, kd, ki = P[L.P_KP], P[L.P_KD], P[L.P_KI]
+        fmx = magnetic_force(xr, vxr, y[L.IX], c_m, f_max, k_f, v0, kp, kd, ki)
+        fmy = magnetic_force(yr, vyr, y[L.IY], c_m, f_max, k_f, v0, kp, kd, ki)
+
+    spin_mode = P[L.P_SPIN_MODE]
+    omega = P[L.P_OMEGA] if spin_mode == L.SPIN_CONSTANT else y[L.SPIN]
 
     # Contact (eqs. 4-7): (1 + i mu) f_c n acts on the bearing, its opposite on the rotor.
     fcx = 0.0
@@ -125,28 +145,53 @@ def rhs(t, y, P, mount, act, ctrl, dydt, diag):
     fc = 0.0
     mu = P[L.P_MU]
     friction_power = 0.0
+    friction_work = 0.0  # rate of work against friction, all sliding included [W]
+    torque_rotor = 0.0
+    torque_race = 0.0
     if delta > 0.0:
         if delta >= P[L.P_DELTA_STAR]:
             return -1.0
         fc = hertz_force(delta, P[L.P_HZ_K], P[L.P_HZ_C])
         nx = dx / dr
         ny = dy / dr
-        fcx = fc * (nx - mu * ny)
-        fcy = fc * (ny + mu * nx)
-        # slip of the rotor surface over the bearing bore, along i n: Omega R_r plus the
-        # tangential relative velocity of the centres
-        slip = P[L.P_OMEGA] * P[L.P_R_R] + (-ny * (vxr - vxb) + nx * (vyr - vyb))
-        friction_power = mu * fc * abs(slip)
+        # slip of the rotor surface over the bearing bore, along i n: Omega R_r, less the
+        # race's surface speed, plus the tangential relative velocity of the centres
+        slip = (omega * P[L.P_R_R] - y[L.RACE] * P[L.P_R_B]
+                + (-ny * (vxr - vxb) + nx * (vyr - vyb)))  # fmt: skip
+        mu_eff = friction_coefficient(mu, slip, P[L.P_FRICTION_LAW], P[L.P_V_EPS])
+        fcx = fc * (nx - mu_eff * ny)
+        fcy = fc * (ny + mu_eff * nx)
+        friction_work = mu_eff * fc * slip
+        friction_power = (
+            mu * fc * abs(slip) if P[L.P_FRICTION_LAW] == L.FRICTION_PAPER else friction_work
+        )
+        torque_rotor = -mu_eff * fc * P[L.P_R_R]
+        torque_race = mu_eff * fc * P[L.P_R_B]
 
-    # Unbalance m_r e Omega^2 exp(i (Omega t + phi)) (eq. 2, erratum fixed).
-    ph = P[L.P_OMEGA] * t + P[L.P_PHI]
-    fux = P[L.P_UNB] * math.cos(ph)
-    fuy = P[L.P_UNB] * math.sin(ph)
+    if spin_mode == L.SPIN_CONSTANT:
+        # Unbalance m_r e Omega^2 exp(i (Omega t + phi)) (eq. 2, erratum fixed).
+        ph = P[L.P_OMEGA] * t + P[L.P_PHI]
+        fux = P[L.P_UNB] * math.cos(ph)
+        fuy = P[L.P_UNB] * math.sin(ph)
+        spin_rate = 0.0
+        angle_rate = 0.0
+    else:
+        # I_p Omega' = T_drive - mu f_c R_r; the unbalance follows the rotation angle th:
+        # m_r e (th'^2 - i th'') exp(i (th + phi)) (MODEL.md, Spin)
+        spin_rate = (P[L.P_DRIVE_TORQUE] + torque_rotor) / P[L.P_I_P]
+        angle_rate = omega
+        ph = y[L.TH] + P[L.P_PHI]
+        f_u = P[L.P_ME] * complex(omega * omega, -spin_rate) * complex(math.cos(ph), math.sin(ph))
+        fux = f_u.real
+        fuy = f_u.imag
+    race_rate = 0.0
+    drag_power = 0.0
+    if P[L.P_RACE_INERTIA] > 0.0:
+        drag = P[L.P_RACE_DRAG] * y[L.RACE]
+        race_rate = (torque_race - drag) / P[L.P_RACE_INERTIA]
+        drag_power = drag * y[L.RACE]
 
     # Actuator: fed-forward orbits plus a closed-loop law, within stroke and force limits.
-    row = mount_at(t, mount)
-    c_b = mount[row, 1]
-    k_b = mount[row, 2]
     m_b = P[L.P_M_B]
     zr = complex(xr, yr)
     vr = complex(vxr, vyr)
@@ -174,18 +219,20 @@ def rhs(t, y, P, mount, act, ctrl, dydt, diag):
         f_act *= f_limit / abs(f_act)
         saturated = True
     coupling = f_act - k_b * zb - c_b * vb  # force of the coupling on the bearing
+    slide = vp - vb
+    damper_power = c_b * (slide.real * slide.real + slide.imag * slide.imag)
 
     # Base shock: coordinates are relative to the housing, so its acceleration a_h is the
-    # inertial force -m a_h on each mass (model.disturbance).
-    ahx = 0.0
-    ahy = 0.0
+    # inertial force -m a_h on each mass (model.disturbance). Gravity acts on both masses.
+    ahx = -P[L.P_GX]
+    ahy = -P[L.P_GY]
     tau = P[L.P_SHOCK_DURATION]
     if tau > 0.0:
         s = t - P[L.P_SHOCK_START]
         if 0.0 <= s <= tau:
             pulse = math.sin(math.pi * s / tau)
-            ahx = P[L.P_SHOCK_AX] * pulse
-            ahy = P[L.P_SHOCK_AY] * pulse
+            ahx += P[L.P_SHOCK_AX] * pulse
+            ahy += P[L.P_SHOCK_AY] * pulse
 
     m_r = P[L.P_M_R]
     dydt[L.XR] = vxr
@@ -200,6 +247,11 @@ def rhs(t, y, P, mount, act, ctrl, dydt, diag):
     dydt[L.IY] = yr
     dydt[L.XP] = state_rate.real
     dydt[L.YP] = state_rate.imag
+    dydt[L.TH] = angle_rate
+    dydt[L.SPIN] = spin_rate
+    dydt[L.RACE] = race_rate
+    dydt[L.W_FRIC] = friction_work
+    dydt[L.W_DAMP] = damper_power + drag_power
     diag[L.D_STROKE] = abs(zp)
     diag[L.D_ACT_POWER] = (coupling.conjugate() * vp).real
     diag[L.D_FRICTION_POWER] = friction_power

@@ -108,7 +108,7 @@ def integrate_rk4(
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
         rev_add(revs, t, y, fc, xss, omega, early)
         window(acc, t, y, fc, fc > 0.0 and not in_contact, win_start, win_mid, omega)
-        in_contact = track(acc, t, y, fc, in_contact, diag, dt)
+        in_contact = track(acc, t, y, fc, in_contact, diag, dt, P)
         if i % save_every == 0:
             out_t[n_saved] = t
             out_y[n_saved, :] = y

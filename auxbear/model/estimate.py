@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auxbear.model.linear import unbalance_response
+from auxbear.model.linear import steady_state, unbalance_response
 from auxbear.model.system import System
 
 SAMPLE_RATE = 10_000.0  # [Hz] sensor sampling
@@ -52,13 +52,7 @@ def estimate_unbalance_phase(
     save_every = max(1, round(1.0 / SAMPLE_RATE / dt))
     n_steps = round(revs * period / dt)
     n_steps -= n_steps % save_every
-    phi = math.radians(system.rotor.unbalance_phase_deg)
-    X = unbalance_response(system) * complex(math.cos(phi), math.sin(phi))
-    y0 = np.zeros(L.N_STATE)
-    y0[[L.XR, L.YR]] = X.real, X.imag
-    v0, i0 = 1j * omega * X, X / (1j * omega)
-    y0[[L.VXR, L.VYR]] = v0.real, v0.imag
-    y0[[L.IX, L.IY]] = i0.real, i0.imag
+    y0 = steady_state(system)
     n_save = n_steps // save_every + 1
     out_t, out_y, out_fc = np.empty(n_save), np.empty((n_save, L.N_STATE)), np.empty(n_save)
     acc = np.empty(L.N_ACCUM)

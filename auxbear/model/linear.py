@@ -32,4 +32,5 @@ def steady_state(system: System) -> np.ndarray:
     v, i = 1j * w * z, z / (1j * w)
     y[[L.VXR, L.VYR]] = v.real, v.imag
     y[[L.IX, L.IY]] = i.real, i.imag
+    y[L.SPIN] = w
     return y

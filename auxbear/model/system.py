@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import Literal, Optional
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -28,6 +28,26 @@ class Rotor(BaseModel):
     speed: float = Field(1000.0, gt=0, description="Omega [rad/s]")
     youngs_modulus: float = Field(2.1e11, gt=0, description="E_r [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="nu_r [-]")
+    spin: Literal["constant", "free", "driven"] = Field(
+        "constant",
+        description="constant: Omega fixed (the paper); free: I_p Omega' = -friction torque; "
+        "driven: plus drive_torque",
+    )
+    polar_inertia: Optional[float] = Field(
+        None, gt=0, description="I_p [kg m^2] (spin free/driven)"
+    )
+    drive_torque: float = Field(0.0, description="drive torque, spin driven [N m]")
+    rundown_speed: Optional[float] = Field(
+        None, ge=0, description="report the time the spin falls to this speed [rad/s]"
+    )
+
+
+class Environment(BaseModel):
+    """Gravity on the rotor and the auxiliary bearing mass (off in the paper's model)."""
+
+    model_config = _STRICT
+    gravity: float = Field(0.0, ge=0, description="g [m/s^2]; 9.81 for a horizontal rotor")
+    gravity_direction_deg: float = Field(-90.0, description="direction of g in x-y [deg]")
 
 
 class AuxiliaryBearing(BaseModel):
@@ -40,6 +60,12 @@ class AuxiliaryBearing(BaseModel):
     clearance: float = Field(0.5e-3, gt=0, description="radial clearance c_r [m]")
     youngs_modulus: float = Field(2.1e11, gt=0, description="E_b [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="nu_b [-]")
+    race_inertia: float = Field(
+        0.0,
+        ge=0,
+        description="inner race polar inertia [kg m^2]; 0: the race does not turn (paper)",
+    )
+    race_drag: float = Field(0.0, ge=0, description="race viscous drag torque per speed [N m s]")
 
 
 class Mount(BaseModel):
@@ -65,6 +91,7 @@ class MagneticBearing(BaseModel):
     w_n: float = Field(440.0, gt=0, description="levitated natural frequency [rad/s]")
     zeta: float = Field(0.1, ge=0, description="levitated damping ratio [-]")
     w_I: float = Field(10.0, ge=0, description="integral corner K_i/K_p [rad/s]")
+    enabled: bool = Field(True, description="false: failed, no force and no control")
 
 
 class Contact(BaseModel):
@@ -72,6 +99,12 @@ class Contact(BaseModel):
 
     model_config = _STRICT
     friction: float = Field(0.05, ge=0, description="Coulomb coefficient mu [-]")
+    friction_law: Literal["paper", "regularized"] = Field(
+        "paper",
+        description="paper: mu f_c in the direction of forward slip, always; regularized: "
+        "mu tanh(v_slip / slip_velocity) f_c against the slip at the contact",
+    )
+    slip_velocity: float = Field(0.01, gt=0, description="v_eps of the regularized law [m/s]")
 
 
 @dataclass(frozen=True)
@@ -108,9 +141,19 @@ class System(BaseModel):
     mount: Mount = Mount()
     magnetic_bearing: MagneticBearing = MagneticBearing()
     contact: Contact = Contact()
+    environment: Environment = Environment()
 
     @model_validator(mode="after")
     def _geometry(self) -> System:
+        if self.rotor.spin != "constant" and self.rotor.polar_inertia is None:
+            raise ValueError(
+                f"rotor.spin: {self.rotor.spin} makes the speed a state; give rotor.polar_inertia [kg m^2]"
+            )
+        if self.bearing.race_inertia > 0 and self.contact.friction_law != "regularized":
+            raise ValueError(
+                "bearing.race_inertia > 0: a turning race needs contact.friction_law: regularized "
+                "(the slip, and so the friction, can change sign)"
+            )
         c_r = self.bearing.clearance
         if self.magnetic_bearing.clearance <= c_r:
             raise ValueError(

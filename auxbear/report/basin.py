@@ -25,6 +25,8 @@ COLOURS = {
     "unresolved": "#bdbdbd",
     "diverged": "#000000",
     "transient_rub": "#fb9a99",
+    "backward_whirl": "#6a3d9a",
+    "bouncing": "#cab2d6",
 }
 AXIS_LABELS = {
     "initial.beta_deg": r"$\beta$ [deg]",

@@ -9,6 +9,8 @@ Layout of a run file (``file_kind = "run"``)::
     /cases/<case>/rotor         (N, 2) [m]   rotor centre x_r, y_r
     /cases/<case>/bearing       (N, 2) [m]   auxiliary bearing centre x_b, y_b
     /cases/<case>/contact_force (N,)   [N]   normal contact force f_c
+    /cases/<case>/spin_speed    (N,) [rad/s] rotor spin speed (rotor.spin free or driven only)
+    /cases/<case>/race_speed    (N,) [rad/s] race speed (bearing.race_inertia > 0 only)
                             attrs: the metrics (``auxbear.analysis.metrics.METRIC_UNITS``), ``units``
                                    (JSON: metric -> unit), ``parameters`` (JSON: the fully
                                    resolved system, SI, with derived constants), ``swept``
@@ -33,12 +35,17 @@ import numpy as np
 
 from auxbear.analysis.metrics import METRIC_UNITS
 from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
 
 HISTORY = {  # dataset -> (units, long name)
     "t": ("s", "time"),
     "rotor": ("m", "rotor centre"),
     "bearing": ("m", "auxiliary bearing centre"),
     "contact_force": ("N", "normal contact force"),
+}
+OPTIONAL_HISTORY = {  # written where the case has them
+    "spin_speed": ("rad/s", "rotor spin speed (rotor.spin free or driven)"),
+    "race_speed": ("rad/s", "touchdown bearing race speed (bearing.race_inertia > 0)"),
 }
 
 
@@ -107,6 +114,10 @@ class CaseRecord:
                 "bearing": result.bearing,
                 "contact_force": result.contact_force,
             }
+            if case.system.rotor.spin != "constant":
+                arrays["spin_speed"] = result.state[:, L.SPIN]
+            if case.system.bearing.race_inertia > 0:
+                arrays["race_speed"] = result.state[:, L.RACE]
         return cls(result.name, attrs, arrays)
 
 
@@ -120,7 +131,8 @@ def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
     t.make_scale("t")
     xy = g.create_dataset("xy", data=np.array([b"x", b"y"]))
     xy.make_scale("xy")
-    for name, (units, long_name) in HISTORY.items():
+    present = {**HISTORY, **{k: v for k, v in OPTIONAL_HISTORY.items() if k in rec.arrays}}
+    for name, (units, long_name) in present.items():
         ds = (
             t
             if name == "t"

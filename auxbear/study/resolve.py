@@ -137,18 +137,21 @@ def initial_state(initial: Initial, system: System) -> np.ndarray:
     y0[[L.XB, L.YB]] = initial.bearing_position
     y0[[L.VXB, L.VYB]] = initial.bearing_velocity
     y0[[L.IX, L.IY]] = initial.pid_integral
+    y0[L.SPIN] = system.rotor.speed
     return y0
 
 
-def mount_changes(system: System, events: list[Event]) -> list[tuple[float, float, float]]:
-    """Cumulative ``(t, c_b, k_b)`` rows: each event keeps what it does not set."""
-    c_b, k_b = system.mount.damping, system.mount.stiffness
-    rows = []
-    for ev in sorted(events, key=lambda e: e.t):
-        c_b = ev.set.get("mount.damping", c_b)
-        k_b = ev.set.get("mount.stiffness", k_b)
-        rows.append((ev.t, c_b, k_b))
-    return rows
+def speeds_fixed(system: System) -> bool:
+    """Whether rotor and race speeds are fixed, so the forced system can have periodic
+    orbits (the asymptotic horizon); a spinning-down rotor or a race spinning up has none,
+    and its class is that of the final window before t_end."""
+    return system.rotor.spin == "constant" and system.bearing.race_inertia == 0
+
+
+def mount_changes(system: System, events: list[Event]) -> list[tuple[float, dict]]:
+    """``(t, {path: value})`` per event, in time order (``kernel.pack.mount_schedule``
+    makes them cumulative)."""
+    return [(ev.t, dict(ev.set)) for ev in sorted(events, key=lambda e: e.t)]
 
 
 @functools.lru_cache(maxsize=256)
@@ -184,11 +187,17 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         overrides, source, f"{where}.parameters" if case.parameters else "parameters"
     )
     changes = mount_changes(system, case.events)
-    mounts = [(system.mount.damping, system.mount.stiffness)] + [(c, k) for _, c, k in changes]
+    schedule = mount_schedule(system, changes)
+    mounts = [(row[L.M_C_B], row[L.M_K_B]) for row in schedule]
     integ = study.integration
     n_steps = check_step(integ, system, mounts, source)
     y0 = initial_state(case.initial, system)
     check_initial(y0, system, source, where)
+    if case.supervisor is not None and system.rotor.spin != "constant":
+        raise StudyError(
+            f"{source}: {where}.supervisor decides at revolutions of a constant speed; it "
+            "cannot run with rotor.spin free or driven"
+        )
     if case.disturbance is not None and case.disturbance.end >= integ.t_end:
         raise StudyError(
             f"{source}: {where}.disturbance ends at {case.disturbance.end:g} s, not before "
@@ -199,7 +208,7 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         system=system,
         y0=y0,
         actuation=actuation_array(case.actuations(), system),
-        mount=mount_schedule(system, changes),
+        mount=schedule,
         ctrl=control_array(case.actuator, case.control, case.supervisor),
         supervisor=case.supervisor,
         dt=integ.dt,
@@ -208,7 +217,7 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         t_end=integ.t_end,
         method=integ.method,
         early_exit=integ.early_exit,
-        horizon=integ.horizon,
+        horizon=integ.horizon if speeds_fixed(system) else "t_end",
         asymptotic_limit=integ.asymptotic_limit,
         rtol=integ.rtol,
         atol=integ.atol,

@@ -118,18 +118,39 @@ class Initial(BaseModel):
         return self
 
 
+EVENT_KEYS = (
+    "mount.damping",
+    "mount.stiffness",
+    "magnetic_bearing.enabled",
+    "magnetic_bearing.F_max",
+)
+
+
 class Event(BaseModel):
-    """A change of the mount at time ``t`` (e.g. Figure 6: c_b 2500 -> 17500 N s/m)."""
+    """A change at time ``t``: of the mount (Figure 6: c_b 2500 -> 17500 N s/m), or of the
+    magnetic bearing (``magnetic_bearing.enabled: false``, a failure; a lower
+    ``magnetic_bearing.F_max``, a loss of force capacity)."""
 
     model_config = _STRICT
     t: float = Field(ge=0, description="[s]")
-    set: dict[Literal["mount.damping", "mount.stiffness"], float] = Field(min_length=1)
+    set: dict[
+        Literal[
+            "mount.damping", "mount.stiffness", "magnetic_bearing.enabled", "magnetic_bearing.F_max"
+        ],
+        Union[bool, float],
+    ] = Field(min_length=1)
 
     @model_validator(mode="after")
     def _positive(self) -> Event:
         for key, value in self.set.items():
-            if value < 0 or (key == "mount.stiffness" and value == 0):
-                raise ValueError(f"{key} must be {'> 0' if 'stiff' in key else '>= 0'}")
+            if key == "magnetic_bearing.enabled":
+                if not isinstance(value, bool):
+                    raise ValueError("magnetic_bearing.enabled takes true or false")
+                continue
+            if isinstance(value, bool):
+                raise ValueError(f"{key} takes a number")
+            if value < 0 or (key in ("mount.stiffness", "magnetic_bearing.F_max") and value == 0):
+                raise ValueError(f"{key} must be {'>= 0' if key == 'mount.damping' else '> 0'}")
         return self
 
 
