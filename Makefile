@@ -108,6 +108,25 @@ $(RUNS)/map-beta-v-200.h5: $(MAPS_DEPS)
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) map --beta-range -180:178.2:200 --v-range 0.05:0.5:200 -o $@ --force -j 2
 
+# Drops: the magnetic bearing fails under gravity; where backward whirl happens, on a dry
+# ring (drop-dry) and on a rolling touchdown bearing whose race spins up (drop).
+# (drop.h5 comes from studies/drop.yaml by the pattern rule above)
+DROP_FRICTION := --axis contact.friction=0.05:0.35:7
+$(RUNS)/map-drop-speed-friction.h5: studies/drop.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case drop-dry --axis rotor.speed=200:1400:7 $(DROP_FRICTION) --refine 0 -o $@ --force -j 2
+
+$(RUNS)/map-drop-damping-friction.h5: studies/drop.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case drop-dry --axis mount.damping=500:20000:7 $(DROP_FRICTION) --refine 0 -o $@ --force -j 2
+
+$(RUNS)/map-drop-race.h5: studies/drop.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case drop --axis rotor.speed=200:1400:7 $(DROP_FRICTION) --refine 0 -o $@ --force -j 2
+
+DROPS := $(RUNS)/drop.h5 $(RUNS)/map-drop-speed-friction.h5 $(RUNS)/map-drop-damping-friction.h5 \
+         $(RUNS)/map-drop-race.h5
+
 STATISTICS := $(RUNS)/mc-beta-v.h5 $(RUNS)/mc-shock.h5 $(RUNS)/mc-shock-supervisor.h5 \
               $(RUNS)/mc-damping.h5 $(RUNS)/map-shock.h5 $(RUNS)/map-beta-v-200.h5
 
@@ -116,7 +135,7 @@ CONTROL := $(RUNS)/control-laws.h5 $(RUNS)/control-supervisor.h5 $(RUNS)/map-sup
 
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
          $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS) \
-         $(STATISTICS)
+         $(STATISTICS) $(DROPS)
 	@mkdir -p $(FIGS)
 	$(AUXBEAR) figure 3 $(RUNS)/paper-fig3.h5 -o $(FIGS)/fig3.png
 	$(AUXBEAR) figure 4 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig4.png
@@ -138,6 +157,11 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-amp-phase.h5 -o $(FIGS)/map-supervisor-amp-phase.png
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-modes.h5 -o $(FIGS)/map-supervisor-modes.png
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-phase-error.h5 -o $(FIGS)/map-supervisor-phase-error.png
+	$(AUXBEAR) figure drop $(RUNS)/drop.h5 -o $(FIGS)/drop.png
+	$(AUXBEAR) basin $(RUNS)/map-drop-speed-friction.h5 -o $(FIGS)/map-drop-speed-friction.png
+	$(AUXBEAR) basin $(RUNS)/map-drop-damping-friction.h5 -o $(FIGS)/map-drop-damping-friction.png
+	$(AUXBEAR) basin $(RUNS)/map-drop-race.h5 -o $(FIGS)/map-drop-race.png
+	$(AUXBEAR) show $(RUNS)/drop.h5
 	$(AUXBEAR) basin $(RUNS)/mc-beta-v.h5 -o $(FIGS)/mc-beta-v.png
 	$(AUXBEAR) basin $(RUNS)/mc-shock.h5 -o $(FIGS)/mc-shock.png
 	$(AUXBEAR) basin $(RUNS)/mc-shock-supervisor.h5 -o $(FIGS)/mc-shock-supervisor.png

@@ -53,8 +53,8 @@ def test_steady_forward_rub():
 
 
 def test_backward_whirl_rub():
-    """A sustained backward rub is a dry whirl: its onset is the start of the contact, two
-    backward turns in; its whirl speed is the orbit's, Omega."""
+    """A sustained backward rub is a dry whirl: its onset is the start of the contact, one
+    backward turn in; its whirl speed is the orbit's, Omega."""
     m, _ = classify_signals(CASE, np.conj(RUB_ORBIT), np.full(T.size, 900.0))
     assert (m["outcome"], m["whirl"]) == ("backward_whirl", "backward")
     assert m["rel_sync_backward"] > 100 * m["rel_sync_forward"]

@@ -230,8 +230,10 @@ def drop_metrics(acc: np.ndarray, case) -> dict:
         return float(acc[k]) if acc[k] >= 0 else nan
 
     first = when(L.A_FIRST_CONTACT)
-    end = float(acc[L.A_FINAL_T]) if acc[L.A_FINAL_T] >= 0 else float(acc[L.A_STATUS_TIME])
-    friction, damper = float(final[L.W_FRIC]), float(final[L.W_DAMP])
+    end = when(L.A_FINAL_T)  # the end, or a stator contact; NaN after other failures
+    known = not math.isnan(end)
+    friction = float(final[L.W_FRIC]) if known else nan
+    damper = float(final[L.W_DAMP]) if known else nan
     dry_whirl = system.rotor.speed * system.rotor.radius / c_r
     peak = float(acc[L.A_PEAK_WHIRL])
     spinning = system.rotor.spin != "constant"
@@ -244,13 +246,17 @@ def drop_metrics(acc: np.ndarray, case) -> dict:
         "peak_whirl_frequency": peak,
         "whirl_frequency_ratio": peak / dry_whirl,
         "rundown_time": when(L.A_RUNDOWN),
-        "final_spin_speed": float(final[L.SPIN]) if spinning else system.rotor.speed,
+        "final_spin_speed": (float(final[L.SPIN]) if known else nan)
+        if spinning
+        else system.rotor.speed,
         "min_spin_speed": float(acc[L.A_MIN_SPIN]) if spinning else system.rotor.speed,
-        "final_race_speed": float(final[L.RACE]),
+        "final_race_speed": float(final[L.RACE]) if known else nan,
         "friction_work": friction,
         "damper_work": damper,
         "dissipated_energy": friction + damper,
-        "heat_rate": friction / (end - first) if not math.isnan(first) and end > first else 0.0,
+        "heat_rate": friction / (end - first)
+        if known and not math.isnan(first) and end > first
+        else (0.0 if known else nan),
     }
 
 
@@ -276,7 +282,7 @@ def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.n
     acc[L.A_EARLY_EXIT] = -1.0
     for k in (L.A_SUP_DETECT, L.A_SUP_STOP):
         acc[k] = -1.0
-    _history_whirl(acc, t, state, contact, starts)
+    _history_whirl(acc, t, state, contact, starts, 2 * np.pi / omega)
     w = t >= window_start
     h1 = w & (t < window_mid)
     acc[L.A_WIN_STEPS] = w.sum()
@@ -305,9 +311,9 @@ def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.n
     return acc
 
 
-def _history_whirl(acc, t, state, contact, starts) -> None:
-    """``accumulate.track_whirl`` in numpy: backward turning per contact interval (rectangle
-    sums over the samples, as the kernel sums over its steps)."""
+def _history_whirl(acc, t, state, contact, starts, gap) -> None:
+    """``accumulate.track_whirl`` sample by sample (rectangle sums over the samples, as the
+    kernel sums over its steps)."""
     acc[L.A_MAX_ORBIT] = np.hypot(state[:, L.XR], state[:, L.YR]).max()
     acc[L.A_MIN_SPIN] = state[:, L.SPIN].min()
     acc[L.A_RUNDOWN] = -1.0
@@ -315,19 +321,22 @@ def _history_whirl(acc, t, state, contact, starts) -> None:
     rel_dot = (state[:, L.VXR] - state[:, L.VXB]) + 1j * (state[:, L.VYR] - state[:, L.VYB])
     with np.errstate(invalid="ignore", divide="ignore"):
         w = np.where(contact, (np.conj(rel) * rel_dot).imag / np.abs(rel) ** 2, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        w_all = (np.conj(rel) * rel_dot).imag / np.abs(rel) ** 2
     dt = np.diff(t, append=t[-1])
-    interval = np.cumsum(starts)  # contact interval number of each sample
-    turned = np.zeros_like(t)
-    onset = last_bw = -1.0
-    for k in np.unique(interval[contact]):
-        m = contact & (interval == k)
-        turned[m] = np.cumsum(-w[m] * dt[m])
-        if onset < 0 and (turned[m] >= 2 * np.pi * L.BW_TURNS).any():
-            onset = t[m][0]
-    back = contact & (w < 0)
-    if back.any():
-        last_bw = t[back][-1]
-    acc[L.A_WHIRL_ONSET], acc[L.A_LAST_BW] = onset, last_bw
-    acc[L.A_PEAK_WHIRL] = float((-w[back]).max()) if back.any() else 0.0
-    acc[L.A_BW_ANGLE] = turned[-1]
-    acc[L.A_BW_START] = t[starts][-1] if starts.any() else -1.0
+    angle, start, onset, last_bw, last_contact, peak = 0.0, -1.0, -1.0, -1.0, -1.0, 0.0
+    for k in range(t.size):
+        if starts[k] and (last_contact < 0 or t[k] - last_contact > gap):
+            angle, start = 0.0, t[k]
+        if start >= 0 and (contact[k] or t[k] - last_contact <= gap):
+            angle -= w_all[k] * dt[k]
+            if angle < 0:
+                angle, start = 0.0, t[k]
+            if contact[k] and w[k] < 0:
+                last_bw, peak = t[k], max(peak, -w[k])
+            if onset < 0 and angle >= 2 * np.pi * L.BW_TURNS:
+                onset = start
+        if contact[k]:
+            last_contact = t[k]
+    acc[L.A_WHIRL_ONSET], acc[L.A_LAST_BW], acc[L.A_PEAK_WHIRL] = onset, last_bw, peak
+    acc[L.A_BW_ANGLE], acc[L.A_BW_START] = angle, start

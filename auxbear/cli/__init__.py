@@ -459,7 +459,9 @@ def cell(
 
 @app.command()
 def figure(
-    number: str = typer.Argument(..., help="paper figure 3 to 8, or 'forces' (every case)"),
+    number: str = typer.Argument(
+        ..., help="paper figure 3 to 8, 'forces' (every case) or 'drop' (orbit, force, speeds)"
+    ),
     results: Path = typer.Argument(..., help="HDF5 run file of that figure's study"),
     output: Path = typer.Option(..., "-o", "--output", help="PNG file"),
     case: Optional[str] = typer.Option(None, help="case to draw [the first]"),
@@ -472,10 +474,16 @@ def figure(
 
         if number == "forces":
             typer.echo(f"wrote {forces_figure(results, output)}", err=True)
+        elif number == "drop":
+            from auxbear.report.drop import drop_figure
+
+            typer.echo(f"wrote {drop_figure(results, output)}", err=True)
         elif number.isdigit():
             typer.echo(f"wrote {paper_figure(int(number), results, output, case)}", err=True)
         else:
-            raise StudyError(f"figure '{number}': give a paper figure number (3-8) or 'forces'")
+            raise StudyError(
+                f"figure '{number}': give a paper figure number (3-8), 'forces' or 'drop'"
+            )
 
     _guard(go)
 

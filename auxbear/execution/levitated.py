@@ -32,7 +32,7 @@ def _phase_zero_orbit(system):
     from auxbear.study.resolve import ResolvedCase
 
     bare = ResolvedCase(  # the system alone: no actuation, control, events or disturbance
-        name="levitated", system=system, y0=steady_state(system),
+        name="levitated", system=system, y0=steady_state(system) + static_offset(system),
         actuation=np.zeros((0, 5)), mount=mount_schedule(system), ctrl=control_array(None, None, None),
         dt=2e-6, n_steps=1, save_every=1, t_end=1.0, method="rk4", early_exit=False,
         rtol=1e-6, atol=None, window_start=0.0, window_mid=0.0, window_revolutions=0,
@@ -52,6 +52,54 @@ def _phase_zero_orbit(system):
     return ps, orbit.state
 
 
+def static_offset(system) -> np.ndarray:
+    """The static load's share of the levitated state: under gravity the PID integral
+    carries the rotor's weight at the centre (each axis: f_m(0, 0, I) = -m_r g), or, with
+    no integral action, the rotor sags to where the proportional action does; the bearing
+    sags on its mount by m_b g / k_b. Zero without gravity."""
+    from scipy.optimize import brentq
+
+    from auxbear.kernel import layout as L
+    from auxbear.kernel.forces import magnetic_force
+
+    y = np.zeros(L.N_STATE)
+    env = system.environment
+    if env.gravity == 0.0:
+        return y
+    if not system.magnetic_bearing.enabled:
+        raise StudyError(
+            "initial: levitated: the magnetic bearing is disabled (magnetic_bearing.enabled: "
+            "false), so nothing levitates the rotor; start it elsewhere or fail the bearing by an event"
+        )
+    g = system.gains()
+    mb = system.magnetic_bearing
+    d = math.radians(env.gravity_direction_deg)
+    weight = system.rotor.mass * env.gravity * np.array([math.cos(d), math.sin(d)])
+
+    def force(z, i):
+        return magnetic_force(z, 0.0, i, mb.clearance, mb.F_max, g.k_f, g.V0, g.K_p, g.K_d, g.K_i)
+
+    if abs(system.rotor.mass * env.gravity) >= 0.999 * mb.F_max:
+        raise StudyError(
+            f"initial: levitated: the rotor's weight ({system.rotor.mass * env.gravity:.4g} N) "
+            f"is beyond the magnetic bearing's capacity F_max = {mb.F_max:g} N"
+        )
+    for axis, (pos, integ) in enumerate(((L.XR, L.IX), (L.YR, L.IY))):
+        w = weight[axis]
+        if w == 0.0:
+            continue
+        if g.K_i > 0:  # the integral carries the load with the rotor at the centre
+            span = 10.0 * mb.clearance / max(mb.w_I, 1e-9)
+            y[integ] = brentq(lambda i, w=w: force(0.0, i) + w, -span, span, xtol=1e-18)
+        else:  # proportional action alone: a sag
+            y[pos] = brentq(lambda z, w=w: force(z, 0.0) + w, -0.9 * mb.clearance,
+                            0.9 * mb.clearance, xtol=1e-15)  # fmt: skip
+    k_b = system.mount.stiffness
+    sag = system.bearing.mass * env.gravity / k_b
+    y[L.XB], y[L.YB] = sag * math.cos(d), sag * math.sin(d)
+    return y
+
+
 def levitated_state(case) -> np.ndarray:
     """The steady contact-free orbit's state at t = 0 for ``case``'s system. The unbalance
     phase only shifts the orbit in time (the forcing is exp(i (Omega t + phi))), so the
@@ -66,9 +114,14 @@ def levitated_state(case) -> np.ndarray:
     t_phi = math.radians(rotor.unbalance_phase_deg) % (2 * math.pi) / rotor.speed
     if t_phi == 0.0:
         return state.copy()
+    from auxbear.kernel import layout as L
+
     n = max(1, math.ceil(t_phi / ps.dt))
     Y, _, _ = ps.flow(state, 0.0, n, t_phi / n)
-    return Y[0]
+    y = Y[0]
+    # the rotation angle counts from the case's own t = 0, and the work sums start there
+    y[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0
+    return y
 
 
 def with_levitated_start(case):

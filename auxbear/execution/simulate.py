@@ -158,5 +158,5 @@ def integrate(case: ResolvedCase) -> CaseResult:
     final = acc[L.A_FINAL_STATE : L.A_FINAL_STATE + L.N_STATE].copy()
     return CaseResult(
         case.name, out_t[:n_saved], out_y[:n_saved], out_fc[:n_saved], metrics,
-        float(acc[L.A_FINAL_T]), final,
+        float(acc[L.A_FINAL_T]) if status == L.STATUS_OK else -1.0, final,
     )  # fmt: skip

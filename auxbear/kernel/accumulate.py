@@ -24,7 +24,7 @@ def track(acc, t, y, fc, in_contact_before, diag, dt, P):
     """Whole-run quantities at time ``t``; ``diag`` holds over the following ``dt``.
     Returns whether ``y`` is in contact."""
     in_contact = fc > 0.0
-    track_whirl(acc, t, y, in_contact, in_contact_before, dt)
+    track_whirl(acc, t, y, in_contact, in_contact_before, dt, 2.0 * math.pi / P[L.P_OMEGA])
     spin = y[L.SPIN]
     if spin < acc[L.A_MIN_SPIN]:
         acc[L.A_MIN_SPIN] = spin
@@ -53,24 +53,30 @@ def track(acc, t, y, fc, in_contact_before, diag, dt, P):
 
 
 @njit(cache=True)
-def track_whirl(acc, t, y, in_contact, in_contact_before, dt):
-    """The relative orbit r = z_r - z_b in contact: how far it turns backward within each
-    contact interval (angular speed Im(conj(r) r') / |r|^2, MODEL.md), its largest backward
-    speed, and the onset of backward whirl: the start of the first contact interval that
-    turns BW_TURNS times backward."""
+def track_whirl(acc, t, y, in_contact, in_contact_before, dt, gap):
+    """The relative orbit r = z_r - z_b around the clearance: its net backward turning
+    (angular speed Im(conj(r) r') / |r|^2, MODEL.md) over a run of contacts that follow
+    each other within ``gap``, flights between them included (a dry whirl often bounces
+    before it locks in), restarted when it turns forward on balance; its largest backward
+    speed in contact; and the onset of backward whirl, the start of the first such run that
+    turned BW_TURNS times backward."""
     r = math.hypot(y[L.XR], y[L.YR])
     if r > acc[L.A_MAX_ORBIT]:
         acc[L.A_MAX_ORBIT] = r
-    if not in_contact:
-        return
-    if not in_contact_before:
+    last = acc[L.A_LAST_CONTACT]
+    if in_contact and not in_contact_before and (last < 0.0 or t - last > gap):
         acc[L.A_BW_ANGLE] = 0.0
         acc[L.A_BW_START] = t
+    if acc[L.A_BW_START] < 0.0 or not (in_contact or t - last <= gap):
+        return
     rel = complex(y[L.XR] - y[L.XB], y[L.YR] - y[L.YB])
     rel_dot = complex(y[L.VXR] - y[L.VXB], y[L.VYR] - y[L.VYB])
     w = (rel.conjugate() * rel_dot).imag / (rel.real * rel.real + rel.imag * rel.imag)
     acc[L.A_BW_ANGLE] -= w * dt
-    if w < 0.0:
+    if acc[L.A_BW_ANGLE] < 0.0:  # forward on balance: no backward run under way
+        acc[L.A_BW_ANGLE] = 0.0
+        acc[L.A_BW_START] = t
+    if in_contact and w < 0.0:
         acc[L.A_LAST_BW] = t
         if -w > acc[L.A_PEAK_WHIRL]:
             acc[L.A_PEAK_WHIRL] = -w
@@ -146,6 +152,14 @@ def supervise(ctrl, acc, t, rev_fraction, persist, free):
         acc[L.A_SUP_STOP] = t
         persist = 0
     return persist, free
+
+
+@njit(cache=True)
+def keep_final(acc, t, y):
+    """The state where the run ended (its end, or a stator contact)."""
+    acc[L.A_FINAL_T] = t
+    for k in range(y.shape[0]):
+        acc[L.A_FINAL_STATE + k] = y[k]
 
 
 @njit(cache=True)

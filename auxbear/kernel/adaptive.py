@@ -43,6 +43,7 @@ from auxbear.kernel.accumulate import (
     N_STEADY,
     check_state,
     init_accumulators,
+    keep_final,
     supervise,
     track,
 )
@@ -361,6 +362,7 @@ def integrate_adaptive(
         status = check_state(y, P)
         if status != L.STATUS_OK:
             acc[L.A_STATUS_TIME] = t
+            keep_final(acc, t, y)  # where it failed: the work done until then
             return status, int(smp[S_SAVED])
         at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
         if at_breakpoint:

@@ -232,7 +232,7 @@ ACCUM = (
     ("A_MIN_SPIN", 1, "lowest spin speed [rad/s]"),
     ("A_LAST_BW", 1, "last time in contact and whirling backward [s], -1 if never"),
 )
-BW_TURNS = 2.0  # backward turns in one contact interval that make a backward whirl
+BW_TURNS = 1.0  # backward turns in one contact interval that make a backward whirl
 EARLY_NONE, EARLY_RECOVERED, EARLY_RUB = range(3)
 EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub")
 

@@ -17,6 +17,7 @@ from auxbear.kernel.accumulate import (
     N_STEADY,
     check_state,
     init_accumulators,
+    keep_final,
     rev_add,
     rev_fraction,
     settle,
@@ -134,6 +135,7 @@ def integrate_rk4(
         status = check_state(y, P)
         if status != L.STATUS_OK:
             acc[L.A_STATUS_TIME] = t + dt
+            keep_final(acc, t + dt, y)  # where it failed: the work done until then
             return status, n_saved
     return L.STATUS_OK, n_saved
 
