@@ -88,7 +88,7 @@ def test_run_gives_what_simulating_each_case_gives(runs):
                     assert got.metrics[key] == value, key
     assert {memory["fig4[V=0.05]"].metrics["outcome"], memory["fig4[V=0.3]"].metrics["outcome"]} \
         == {"recovered", "transient_rub"}  # an early-exit rub is orbit-checked  # fmt: skip
-    assert memory.attrs["study_yaml"] == STUDY and memory.attrs["format_version"] == 2
+    assert memory.attrs["study_yaml"] == STUDY and memory.attrs["format_version"] == 3
 
 
 def test_results_to_xarray(runs):

@@ -35,7 +35,9 @@ def git_commit() -> str:
 # Files without the attribute were written before it existed (version 1). Version 2 adds
 # the classes at a horizon (transient_rub, outcome_at_t_end, destination and the orbit
 # metrics), map destination grids, and integration attributes that record the method as run.
-FORMAT_VERSION = 2
+# Version 3 adds the classes backward_whirl and bouncing (codes 7 and 8, after the others),
+# the drop metrics, spin_speed and race_speed histories, and sample files.
+FORMAT_VERSION = 3
 
 
 def provenance() -> dict:
