@@ -86,11 +86,18 @@ def trajectory(g, points: int) -> dict:
     t = g["t"][()][rows]
     rotor = g["rotor"][()][rows]
     bearing = g["bearing"][()][rows]
-    z = (rotor[:, 0] + 1j * rotor[:, 1]) * np.exp(-1j * omega * t)  # eq. 8, rotating frame
+    return panels(t, rotor, bearing, g["contact_force"][()][rows], omega,
+                  float(params["bearing"]["clearance"]), stride, n)  # fmt: skip
+
+
+def panels(t, rotor, bearing, force, omega: float, clearance, stride: int, rows: int) -> dict:
+    """The four panels' series, quantised: rotor orbit in the stationary and the rotating
+    frame (eq. 8), bearing deflection, contact force; lengths in metres."""
+    z = (rotor[:, 0] + 1j * rotor[:, 1]) * np.exp(-1j * omega * t)
     return {
         "stride": stride,
-        "rows": n,
-        "clearance": float(params["bearing"]["clearance"]),
+        "rows": rows,
+        "clearance": clearance,
         "t": quantise_time(t),
         "x": quantise(rotor[:, 0]),
         "y": quantise(rotor[:, 1]),
@@ -98,7 +105,7 @@ def trajectory(g, points: int) -> dict:
         "v": quantise(z.imag),
         "xb": quantise(bearing[:, 0]),
         "yb": quantise(bearing[:, 1]),
-        "f": quantise(g["contact_force"][()][rows]),
+        "f": quantise(force),
     }
 
 
@@ -251,28 +258,19 @@ def orbit_part(h5, points: int) -> dict:
     rows, stride = downsample_rows(g["t"].shape[0], points)
     summary = json.loads(h5.attrs["summary"])
     system = _case_system(h5, summary["case"])
-    omega = system.rotor.speed
-    t = g["t"][()][rows]
-    rotor = g["rotor"][()][rows]
-    bearing = g["bearing"][()][rows]
-    z = (rotor[:, 0] + 1j * rotor[:, 1]) * np.exp(-1j * omega * t)
     mult = g["floquet_multipliers"][()]
-    clearance = system.bearing.clearance
     return {
         "summary": {k: plain(v) for k, v in g.attrs.items()},
-        "orbit": {
-            "t": quantise_time(t),
-            "x": quantise(rotor[:, 0]),
-            "y": quantise(rotor[:, 1]),
-            "u": quantise(z.real),
-            "v": quantise(z.imag),
-            "xb": quantise(bearing[:, 0]),
-            "yb": quantise(bearing[:, 1]),
-            "f": quantise(g["contact_force"][()][rows]),
-            "clearance": clearance,
-            "stride": stride,
-            "rows": g["t"].shape[0],
-        },  # fmt: skip
+        "orbit": panels(
+            g["t"][()][rows],
+            g["rotor"][()][rows],
+            g["bearing"][()][rows],
+            g["contact_force"][()][rows],
+            system.rotor.speed,
+            system.bearing.clearance,
+            stride,
+            g["t"].shape[0],
+        ),  # fmt: skip
         "multipliers": {"re": mult[:, 0].tolist(), "im": mult[:, 1].tolist()},
     }
 
