@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from auxbear.attractors.floquet import ESCAPE_RADIUS
+from auxbear.kernel import layout as L
 
 EPSILON = 0.01  # [state scales]: where the samples start, well inside the linear region
 N_PHASES = 12  # samples around a complex pair's phase circle
@@ -65,6 +66,7 @@ def _build(case, orbit) -> Manifold | None:
     frame = shifted(case, orbit.t0)
     ps = periodic_system(frame, periods=orbit.system.periods, t_from=0.0)
     start = np.round(orbit.state / ps.scales / ROUNDING) * ROUNDING * ps.scales
+    start[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0  # not fed back: the angle and the work sums
     canon = find_orbit(ps, start, 0.0)
     if not canon.converged or canon.floquet is None or canon.floquet.stable:
         return None
@@ -96,9 +98,9 @@ def manifold_for(case, orbit) -> Manifold | None:
     """The cached manifold of the orbit ``orbit`` of ``case``, built on first use; None
     (cached too, so not tried again) where it does not apply."""
     entries = _CACHE.setdefault(_key(case), [])  # (orbit state, Manifold or None)
-    scales = orbit.system.scales
+    scales, act = orbit.system.scales, orbit.system.active  # the states fed back
     for state, m in entries:
-        if np.max(np.abs((orbit.state - state) / scales)) < 1e-6:
+        if np.max(np.abs((orbit.state - state)[act] / scales[act])) < 1e-6:
             return m
     m = _build(case, orbit)
     entries.append((orbit.state.copy(), m))
