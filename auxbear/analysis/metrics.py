@@ -239,8 +239,8 @@ def drop_metrics(acc: np.ndarray, case) -> dict:
     spinning = system.rotor.spin != "constant"
     return {
         "first_contact_time": first,
-        "max_orbit": float(acc[L.A_MAX_ORBIT]),
-        "max_orbit_cr": float(acc[L.A_MAX_ORBIT] / c_r),
+        "max_orbit": math.sqrt(acc[L.A_MAX_ORBIT]),
+        "max_orbit_cr": math.sqrt(acc[L.A_MAX_ORBIT]) / c_r,
         "whirl_onset_time": when(L.A_WHIRL_ONSET),
         "last_backward_whirl_time": when(L.A_LAST_BW),
         "peak_whirl_frequency": peak,
@@ -314,7 +314,7 @@ def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.n
 def _history_whirl(acc, t, state, contact, starts, gap) -> None:
     """``accumulate.track_whirl`` sample by sample (rectangle sums over the samples, as the
     kernel sums over its steps)."""
-    acc[L.A_MAX_ORBIT] = np.hypot(state[:, L.XR], state[:, L.YR]).max()
+    acc[L.A_MAX_ORBIT] = (state[:, L.XR] ** 2 + state[:, L.YR] ** 2).max()
     acc[L.A_MIN_SPIN] = state[:, L.SPIN].min()
     acc[L.A_RUNDOWN] = -1.0
     rel = (state[:, L.XR] - state[:, L.XB]) + 1j * (state[:, L.YR] - state[:, L.YB])

@@ -60,9 +60,11 @@ def track_whirl(acc, t, y, in_contact, in_contact_before, dt, gap):
     before it locks in), restarted when it turns forward on balance; its largest backward
     speed in contact; and the onset of backward whirl, the start of the first such run that
     turned BW_TURNS times backward."""
-    r = math.hypot(y[L.XR], y[L.YR])
-    if r > acc[L.A_MAX_ORBIT]:
-        acc[L.A_MAX_ORBIT] = r
+    r2 = y[L.XR] * y[L.XR] + y[L.YR] * y[L.YR]
+    if r2 > acc[L.A_MAX_ORBIT]:
+        acc[L.A_MAX_ORBIT] = r2  # squared here, the metric takes the root
+    if not in_contact and acc[L.A_BW_START] < 0.0:
+        return
     last = acc[L.A_LAST_CONTACT]
     if in_contact and not in_contact_before and (last < 0.0 or t - last > gap):
         acc[L.A_BW_ANGLE] = 0.0

@@ -215,7 +215,7 @@ ACCUM = (
     ("A_EARLY_REASON", 1, "EARLY_* code"),
     ("A_FINAL_T", 1, "where the run ended [s] (t_end, or the early exit's stop) ..."),
     ("A_FINAL_STATE", len(STATE), "... and the state there: the orbit check starts from it"),
-    ("A_MAX_ORBIT", 1, "largest |z_r| [m]"),
+    ("A_MAX_ORBIT", 1, "largest |z_r|^2 [m^2]"),
     (
         "A_BW_ANGLE",
         1,
