@@ -290,18 +290,6 @@ def test_orbit_and_branch_pages_draw(browser, tmp_path, name):
     assert plots == (5 if name == "orbit" else 3)
 
 
-def test_help_does_not_import_plotly():
-    code = (
-        "import sys, runpy\n"
-        "sys.argv = ['auxbear', 'report', '--help']\n"
-        "try:\n    runpy.run_module('auxbear', run_name='__main__')\n"
-        "except SystemExit:\n    pass\n"
-        "print('plotly' in sys.modules, 'playwright' in sys.modules)\n"
-    )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout
-    assert out.strip().splitlines()[-1] == "False False"
-
-
 def test_layer_select_draws_the_escape_time_map(browser, maps, tmp_path):
     kept, _ = maps
     out = tmp_path / "layers.html"

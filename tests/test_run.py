@@ -174,16 +174,16 @@ def test_show_on_missing_or_unreadable_file(tmp_path, content):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
-def test_help_does_not_import_numba():
+def test_help_does_not_import_numba_or_the_report_libraries():
     code = (
         "import sys, runpy\n"
         "sys.argv = ['auxbear', '--help']\n"
         "try:\n    runpy.run_module('auxbear', run_name='__main__')\n"
         "except SystemExit:\n    pass\n"
-        "print('numba' in sys.modules, 'matplotlib' in sys.modules, 'h5py' in sys.modules)\n"
+        "print([m in sys.modules for m in ('numba', 'matplotlib', 'h5py', 'plotly', 'playwright')])\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout
-    assert out.strip().splitlines()[-1] == "False False False"
+    assert out.strip().splitlines()[-1] == "[False, False, False, False, False]"
 
 
 def test_report_and_figures(runs, tmp_path):

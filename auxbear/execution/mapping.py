@@ -24,7 +24,7 @@ from auxbear.execution.maps import check_axes, level_points, levels_for, refine
 from auxbear.execution.pipeline import as_loaded, default_workers, identity, stopped_error
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.store.mapfile import pack_label
-from auxbear.store.provenance import provenance
+from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, integration_record
 
 DEFAULT_MAP_BASE = """\
@@ -155,17 +155,15 @@ def run_map(
         {"axes": axes_json, "case": grid.base_raw["name"], "refine": levels,
          "histories": keep_histories},
     )  # fmt: skip
-    root = {
-        "file_kind": "map",
-        "study_name": loaded.study.name,
-        "study_yaml": loaded.text,
-        "base_case": grid.base_raw["name"],
-        "axes": json.dumps(axes_json),
-        "refine_levels": levels,
-        "grid_count": grid.count,
-        "integration": json.dumps(integration_record(first)),
-        **provenance(),
-    }
+    root = file_root(
+        "map",
+        loaded,
+        base_case=grid.base_raw["name"],
+        axes=json.dumps(axes_json),
+        refine_levels=levels,
+        grid_count=grid.count,
+        integration=json.dumps(integration_record(first)),
+    )
     coarse = math.prod(len(level_points(n, 2**levels)) for n in grid.shape)
     need = budget.estimate_map(first, grid.count, coarse, workers, keep_histories)
     budget.check(need, workers, out)

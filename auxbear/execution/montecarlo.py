@@ -28,7 +28,7 @@ from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import Axis
 from auxbear.execution.pipeline import default_workers, identity, stopped_error
 from auxbear.execution.progress import SILENT, Progress
-from auxbear.store.provenance import provenance
+from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, integration_record
 
 KINDS = {"uniform": ("low", "high"), "normal": ("mean", "std")}
@@ -238,16 +238,14 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
             raise stopped_error(sink, len(records), planned, "planned samples", e) from None
         finally:
             progress.close()
-        root = {
-            "file_kind": "sample",
-            "study_name": loaded.study.name,
-            "study_yaml": loaded.text,
-            "base_case": samples.base_raw["name"],
-            "sampling": json.dumps(source),
-            "success_classes": json.dumps(list(success)),
-            "integration": json.dumps(integration_record(first)),
-            **provenance(),
-        }
+        root = file_root(
+            "sample",
+            loaded,
+            base_case=samples.base_raw["name"],
+            sampling=json.dumps(source),
+            success_classes=json.dumps(list(success)),
+            integration=json.dumps(integration_record(first)),
+        )
 
         def assemble(h5, _entries):
             write_samples(h5, draws, over, steps, records, success)

@@ -11,7 +11,7 @@ from auxbear.errors import StudyError
 from auxbear.execution import interrupt
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.progress import SILENT, Progress
-from auxbear.store.provenance import provenance
+from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, copy_cases
 from auxbear.study import LoadedStudy, load_study
 
@@ -76,13 +76,7 @@ def run_study(
     # the default output is in the working folder whatever the name holds (names are
     # checked to hold no path separators, and .name keeps only the last part regardless)
     out = Path(output) if output is not None else Path.cwd() / Path(f"{loaded.study.name}.h5").name
-    root = {
-        "file_kind": "run",
-        "study_name": loaded.study.name,
-        "study_yaml": loaded.text,
-        "study_file": loaded.source,
-        **provenance(),
-    }
+    root = file_root("run", loaded, study_file=loaded.source)
     from auxbear.execution import budget
 
     need = budget.estimate(cases, workers)

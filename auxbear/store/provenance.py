@@ -55,3 +55,10 @@ def provenance() -> dict:
         "numba_version": numba.__version__,
         "h5py_version": h5py.__version__,
     }
+
+
+def file_root(kind: str, loaded, **extra) -> dict:
+    """Root attributes of a results file of ``kind`` written from the study ``loaded``:
+    what it is, the study as written, ``extra``, and what produced it."""
+    return {"file_kind": kind, "study_name": loaded.study.name, "study_yaml": loaded.text,
+            **extra, **provenance()}  # fmt: skip
