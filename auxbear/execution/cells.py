@@ -53,7 +53,6 @@ def cell_study_text(h5, indices) -> str:
         case["name"] = cell_case_name(index)
         cases.append(case)
     raw["cases"] = cases
-    raw["name"] = f"{raw['name']}-cells"
     return yaml.safe_dump(raw, sort_keys=False)
 
 
