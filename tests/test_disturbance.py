@@ -166,3 +166,19 @@ def test_disturbance_paths_sweep():
     cases = s.cases()
     assert [c.shock.direction_deg for c in cases] == [0.0, 90.0]
     assert dataclasses.replace(cases[0]).levitated
+
+
+def test_an_orbit_check_continues_from_the_state_it_is_given():
+    """Following a rub on from a period boundary (``attractors.asymptotic.shifted``) must not
+    restart a levitated case on its orbit, nor shock it again: the shock is over by then."""
+    from auxbear.attractors.asymptotic import continued
+
+    case = study(
+        "cases:\n  - name: c\n    initial: {levitated: true}\n"
+        "    disturbance: {kind: base_shock, peak_g: 20, duration: 0.005}\n",
+        t_end=0.05,
+    ).cases()[0]
+    y = np.full(L.N_STATE, 1e-5)
+    more = continued(case, y, 0.04, 0.1)
+    assert more.shock is None and not more.levitated
+    assert np.array_equal(more.y0, y)

@@ -70,10 +70,12 @@ def test_free_fall_to_first_contact(method, dt):
 
 def test_run_down_rate_in_a_steady_rub():
     """Figure 4's forward rub with the spin as a state: I_p Omega' = -mu f_c R_r, so the
-    speed lost over an interval is mu R_r / I_p times the integral of the contact force."""
+    speed lost over an interval is mu R_r / I_p times the integral of the contact force (the
+    regularised law is mu itself at this 15 m/s slip: tanh(1500) = 1)."""
     case = one_case(
         "    initial: {V: 0.3, beta_deg: 135}\n",
-        "parameters: {rotor: {spin: free, polar_inertia: 0.05, rundown_speed: 999.5}}\n",
+        "parameters: {rotor: {spin: free, polar_inertia: 0.05, rundown_speed: 999.5},\n"
+        "  contact: {friction_law: regularized, slip_velocity: 0.01}}\n",
         t_end=0.2, save_every=1,
     )  # fmt: skip
     r = integrate(case)
@@ -240,6 +242,9 @@ def test_high_friction_case_is_a_backward_whirl():
 def test_bad_drop_inputs_are_one_line():
     with pytest.raises(StudyError, match="give rotor.polar_inertia"):
         one_case("    initial: {V: 0.3, beta_deg: 0}\n", "parameters: {rotor: {spin: free}}\n")
+    with pytest.raises(StudyError, match="brake the rotor through zero speed"):
+        one_case("    initial: {V: 0.3, beta_deg: 0}\n",
+                 "parameters: {rotor: {spin: free, polar_inertia: 1e-3}}\n")  # fmt: skip
     with pytest.raises(StudyError, match="friction_law: regularized"):
         one_case(
             "    initial: {V: 0.3, beta_deg: 0}\n", "parameters: {bearing: {race_inertia: 1e-5}}\n"

@@ -28,7 +28,7 @@ def structure_summary(h5, box: int = 5, times=DEFAULT_TIMES, layer: str = "class
     if layer not in ("class", "destination") or layer not in g:
         raise StudyError(f"--layer {layer}: give class or destination (where the map has one)")
     classes = np.asarray(g[layer][()], dtype=np.int64)
-    if box < 2 or min(s for s in classes.shape if s > 1) < box:
+    if box < 2 or min((s for s in classes.shape if s > 1), default=1) < box:
         raise StudyError(
             f"--box {box}: give a box of 2 cells or more, within the grid {classes.shape}"
         )

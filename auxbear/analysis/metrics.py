@@ -230,7 +230,8 @@ def drop_metrics(acc: np.ndarray, case) -> dict:
         return float(acc[k]) if acc[k] >= 0 else nan
 
     first = when(L.A_FIRST_CONTACT)
-    end = when(L.A_FINAL_T)  # the end, or a stator contact; NaN after other failures
+    end = when(L.A_FINAL_T)  # the end, a stator contact or a non-finite state (whose work
+    # sums are then NaN themselves); NaN where the contact law gave out
     known = not math.isnan(end)
     friction = float(final[L.W_FRIC]) if known else nan
     damper = float(final[L.W_DAMP]) if known else nan
@@ -316,7 +317,7 @@ def _history_whirl(acc, t, state, contact, starts, gap) -> None:
     kernel sums over its steps)."""
     acc[L.A_MAX_ORBIT] = (state[:, L.XR] ** 2 + state[:, L.YR] ** 2).max()
     acc[L.A_MIN_SPIN] = state[:, L.SPIN].min()
-    acc[L.A_RUNDOWN] = -1.0
+    acc[L.A_RUNDOWN] = -1.0  # the run-down speed is a parameter: the kernel's alone
     rel = (state[:, L.XR] - state[:, L.XB]) + 1j * (state[:, L.YR] - state[:, L.YB])
     rel_dot = (state[:, L.VXR] - state[:, L.VXB]) + 1j * (state[:, L.VYR] - state[:, L.VYB])
     with np.errstate(invalid="ignore", divide="ignore"):

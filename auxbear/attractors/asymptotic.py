@@ -126,14 +126,17 @@ def check_orbit(case, result, periods: int = 1) -> OrbitCheck:
 def shifted(case, t0: float):
     """``case`` with its schedules (mount changes, actuation switching, law start) moved by
     ``-t0``: the same system seen from a period boundary ``t0`` as t = 0. The forcing repeats
-    every period, so nothing else changes."""
+    every period, so nothing else changes. ``t0`` is past every breakpoint, so a base shock
+    is over, and the run starts from the state it is given, not a levitated one."""
     mount = case.mount.copy()
     mount[1:, 0] -= t0
     act = case.actuation.copy()
     act[:, 3:5] -= t0
     ctrl = case.ctrl.copy()
     ctrl[L.C_LAW_START] -= t0
-    return dataclasses.replace(case, mount=mount, actuation=act, ctrl=ctrl)
+    return dataclasses.replace(
+        case, mount=mount, actuation=act, ctrl=ctrl, shock=None, levitated=False
+    )
 
 
 def continued(case, y: np.ndarray, t0: float, t_end: float):

@@ -135,8 +135,9 @@ def periodic_system(
     mounts = tuple((row[1], row[2]) for row in case.mount)
     jac_dt = min(JACOBIAN_MAX_DT, 0.5 * cached_step_limit(case.system, mounts).dt_max)
     active = [L.XR, L.YR, L.VXR, L.VYR, L.XB, L.YB, L.VXB, L.VYB]
-    if case.system.gains().K_i != 0.0:  # with w_I = 0 the PID integral feeds nothing back
-        active += [L.IX, L.IY]
+    bearing_on = case.mount[-1, L.M_MB_ON] != 0.0  # a failed bearing reads no integral
+    if case.system.gains().K_i != 0.0 and bearing_on:  # with w_I = 0 the PID integral
+        active += [L.IX, L.IY]  # feeds nothing back
     if case.ctrl[L.C_LAW] != L.LAW_NONE:  # the actuator lag is a state only under a law
         active += [L.XP, L.YP]
     return PeriodicSystem(

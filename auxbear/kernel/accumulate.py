@@ -28,7 +28,7 @@ def track(acc, t, y, fc, in_contact_before, diag, dt, P):
     spin = y[L.SPIN]
     if spin < acc[L.A_MIN_SPIN]:
         acc[L.A_MIN_SPIN] = spin
-    if acc[L.A_RUNDOWN] < 0.0 and spin <= P[L.P_RUNDOWN_SPEED]:
+    if acc[L.A_RUNDOWN] < 0.0 and P[L.P_RUNDOWN_SPEED] >= 0.0 and spin <= P[L.P_RUNDOWN_SPEED]:
         acc[L.A_RUNDOWN] = t
     acc[L.A_ACT_ENERGY] += abs(diag[L.D_ACT_POWER]) * dt
     acc[L.A_ACT_NET_ENERGY] += diag[L.D_ACT_POWER] * dt

@@ -149,11 +149,17 @@ class System(BaseModel):
             raise ValueError(
                 f"rotor.spin: {self.rotor.spin} makes the speed a state; give rotor.polar_inertia [kg m^2]"
             )
-        if self.bearing.race_inertia > 0 and self.contact.friction_law != "regularized":
-            raise ValueError(
-                "bearing.race_inertia > 0: a turning race needs contact.friction_law: regularized "
-                "(the slip, and so the friction, can change sign)"
-            )
+        if self.contact.friction_law != "regularized":
+            if self.bearing.race_inertia > 0:
+                raise ValueError(
+                    "bearing.race_inertia > 0: a turning race needs contact.friction_law: "
+                    "regularized (the slip, and so the friction, can change sign)"
+                )
+            if self.rotor.spin != "constant":
+                raise ValueError(
+                    f"rotor.spin: {self.rotor.spin} needs contact.friction_law: regularized (the "
+                    "paper's law would brake the rotor through zero speed)"
+                )
         c_r = self.bearing.clearance
         if self.magnetic_bearing.clearance <= c_r:
             raise ValueError(

@@ -56,6 +56,8 @@ def quantise(values: np.ndarray, steps: int = QUANT, offset: float = 0.0) -> dic
     1 / ``steps`` of the largest ``|values - o|``: differences of consecutive samples
     compress to about two thirds the size."""
     values = np.asarray(values, dtype=float) - offset
+    finite = np.isfinite(values)
+    values = np.where(finite, values, 0.0)  # a non-finite row (a diverging run) drawn at 0
     top = float(np.max(np.abs(values))) if values.size else 0.0
     scale = top / steps if top > 0 and math.isfinite(top) else 1.0
     q = np.rint(np.nan_to_num(values / scale)).astype(np.int64)
