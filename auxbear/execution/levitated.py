@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
 from auxbear.model.control import control_array
 
 
@@ -59,7 +60,6 @@ def static_offset(system) -> np.ndarray:
     sags on its mount by m_b g / k_b. Zero without gravity."""
     from scipy.optimize import brentq
 
-    from auxbear.kernel import layout as L
     from auxbear.kernel.forces import magnetic_force
 
     y = np.zeros(L.N_STATE)
@@ -114,7 +114,6 @@ def levitated_state(case) -> np.ndarray:
     t_phi = math.radians(rotor.unbalance_phase_deg) % (2 * math.pi) / rotor.speed
     if t_phi == 0.0:
         return state.copy()
-    from auxbear.kernel import layout as L
 
     n = max(1, math.ceil(t_phi / ps.dt))
     Y, _, _ = ps.flow(state, 0.0, n, t_phi / n)
