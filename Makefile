@@ -15,7 +15,7 @@ env: $(STAMP)
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test,cluster,report]'
+	$(BIN)/pip install --quiet -e '.[test,cluster,report,ross]'
 	touch $(STAMP)
 
 $(RUNS)/%.h5: studies/%.yaml $(STAMP) auxbear/*.py auxbear/*/*.py

@@ -542,6 +542,62 @@ def structure(
     _guard(go)
 
 
+@app.command()
+def modes(
+    file: Path = typer.Argument(..., help="study or system YAML (paper-table1 too)"),
+    speed_range: Optional[str] = typer.Option(
+        None, "--speed-range", help="start:stop:num [rad/s]; default the rotor's speed"
+    ),
+    free_free: bool = typer.Option(
+        False, "--free-free", help="the bare rotor, unsupported (as modal-tested on soft supports)"
+    ),
+    as_json: bool = typer.Option(False, "--json", help="one JSON object per mode and speed"),
+    plot: Optional[Path] = typer.Option(
+        None, "--plot", help="also draw the Campbell diagram (PNG)"
+    ),
+):
+    """Natural frequencies, damping ratios and whirl directions of the linearised levitated
+    rotor (magnetic bearings linearised at the centre, auxiliary bearings out of contact)."""
+
+    def go():
+        import json
+
+        from auxbear.errors import StudyError
+        from auxbear.rotors.campbell import load_description, mode_table
+
+        system = load_description(file)
+        if speed_range is None:
+            speeds = [system.rotor.speed]
+        else:
+            try:
+                start, stop, num = speed_range.split(":")
+                import numpy as np
+
+                speeds = np.linspace(float(start), float(stop), int(num)).tolist()
+            except ValueError:
+                raise StudyError(
+                    f"--speed-range '{speed_range}': give start:stop:num, e.g. 0:2000:21"
+                )
+            if int(num) < 1 or float(start) < 0:
+                raise StudyError("--speed-range: num >= 1 and speeds >= 0 [rad/s]")
+        rows = mode_table(system, speeds, free_free)
+        if as_json:
+            typer.echo(json.dumps(rows, indent=1))
+        else:
+            typer.echo(f"{'speed [rad/s]':>14} {'mode':>5} {'f [Hz]':>10} {'zeta':>8}  whirl")
+            for r in rows:
+                typer.echo(f"{r['speed']:14.1f} {r['mode']:5d} {r['frequency_hz']:10.2f} "
+                           f"{r['damping_ratio']:8.4f}  {r['whirl']}")  # fmt: skip
+        if plot is not None:
+            from auxbear.report.campbell import campbell_figure
+
+            kind = "free-free rotor" if free_free else "levitated rotor"
+            path = campbell_figure(rows, plot, f"{file.stem}: Campbell diagram, {kind}")
+            typer.echo(f"wrote {path}", err=True)
+
+    _guard(go)
+
+
 @app.command("estimate-phase")
 def estimate_phase(
     base: Optional[Path] = typer.Option(None, "--base", help="study whose system to use [Table 1]"),

@@ -114,6 +114,10 @@ def integrate(case: ResolvedCase) -> CaseResult:
     from auxbear.execution.levitated import with_levitated_start
     from auxbear.kernel.rk4 import integrate_rk4  # numba: imported only when simulating
 
+    if case.stations is not None:  # a rotor description: the multi-station kernel
+        from auxbear.rotors.simulate import integrate_stations
+
+        return integrate_stations(case)
     case = with_levitated_start(case)
     n_save = case.n_steps // case.save_every + 1
     out_t = np.empty(n_save)

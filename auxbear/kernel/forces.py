@@ -62,6 +62,13 @@ def magnetic_force(z, v, integral, c_m, f_max, k_f, v0, kp, kd, ki):
     ``z`` [m], ``v`` [m/s] and ``integral`` [m s] are the rotor's displacement, velocity and
     displacement integral along the axis; ``Vc = kp z + kd v + ki integral``.
     """
-    vc = kp * z + kd * v + ki * integral
+    return magnetic_force_gap(z, kp * z + kd * v + ki * integral, c_m, f_max, k_f, v0)
+
+
+@njit(cache=True)
+def magnetic_force_gap(z, vc, c_m, f_max, k_f, v0):
+    """Eq. 3's force [N] at rotor displacement ``z`` [m] in the gap under control voltage
+    ``vc`` [V] (a sensor elsewhere than the actuator measures the displacement that sets
+    ``vc``)."""
     g = (v0 + vc) ** 2 / (c_m + z) ** 2 - (v0 - vc) ** 2 / (c_m - z) ** 2
     return -f_max * math.tanh(k_f * g)

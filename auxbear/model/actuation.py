@@ -48,6 +48,9 @@ class Actuation(BaseModel):
     start: float = Field(0.0, ge=0, description="[s]")
     stop: Optional[float] = Field(None, description="[s], default never")
     components: list[Component] = []
+    bearing: Optional[str] = Field(
+        None, description="the auxiliary bearing it drives, by name (rotor descriptions)"
+    )
 
     @model_validator(mode="after")
     def _consistent(self) -> Actuation:

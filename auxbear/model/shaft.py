@@ -1,5 +1,5 @@
 """Timoshenko shaft elements, rigid disks and isotropic supports: the linear matrices of a
-flexible rotor (groundwork for the rotor-systems issue; not yet used by studies).
+flexible rotor (``rotors.assembly`` builds a study's shaft from them).
 
 Elements follow Friswell et al., *Dynamics of Rotating Machines* (2010), ch. 5, and Nelson
 and McVaugh (1976): shear deformation (``phi = 12 E I / (kappa G A L^2)``), consistent
@@ -119,13 +119,29 @@ class Disk:
 
 @dataclass
 class ShaftModel:
+    """``M q'' + (C + Omega G) q' + K q = f``, DOF per node ``(x, y, theta_x, theta_y)``."""
+
     nodes: np.ndarray  # axial positions [m]
     M: np.ndarray
     K: np.ndarray
     G: np.ndarray
+    C: np.ndarray | None = None  # speed-independent damping [N s/m]; None: none
 
     def dof(self, node: int, which: int) -> int:
         return DOF * node + which
+
+
+def add_disk(M, G, b, mass, polar, diametral):
+    """A rigid disk's mass, diametral inertia and gyroscopic terms at the node whose first
+    DOF is ``b``."""
+    M[b + X, b + X] += mass
+    M[b + Y, b + Y] += mass
+    M[b + TX, b + TX] += diametral
+    M[b + TY, b + TY] += diametral
+    # in slopes x' = theta_y, y' = -theta_x: I_d x'' + I_p Omega y'_dot, so the theta_y
+    # row gets -I_p Omega theta_x_dot and the theta_x row +I_p Omega theta_y_dot
+    G[b + TY, b + TX] -= polar
+    G[b + TX, b + TY] += polar
 
 
 def assemble(sections, E, nu, rho, disks=(), supports=()) -> ShaftModel:
@@ -143,15 +159,7 @@ def assemble(sections, E, nu, rho, disks=(), supports=()) -> ShaftModel:
         K[s, s] += k
         G[s, s] += g
     for d in disks:
-        b = DOF * d.node
-        M[b + X, b + X] += d.mass
-        M[b + Y, b + Y] += d.mass
-        M[b + TX, b + TX] += d.diametral_inertia
-        M[b + TY, b + TY] += d.diametral_inertia
-        # in slopes x' = theta_y, y' = -theta_x: I_d x''' + I_p Omega y'_dot, so the theta_y
-        # row gets -I_p Omega theta_x_dot and the theta_x row +I_p Omega theta_y_dot
-        G[b + TY, b + TX] -= d.polar_inertia
-        G[b + TX, b + TY] += d.polar_inertia
+        add_disk(M, G, DOF * d.node, d.mass, d.polar_inertia, d.diametral_inertia)
     for node, k in supports:
         b = DOF * node
         K[b + X, b + X] += k

@@ -68,6 +68,11 @@ def rk4_step_limit(system: System, mounts: list[tuple[float, float]]) -> StepLim
             for kc in (0.0, k_c)
         ]
     )
+    return step_limit(eigs)
+
+
+def step_limit(eigs: np.ndarray) -> StepLimit:
+    """Largest stable RK4 dt for the linear modes ``eigs`` [1/s]."""
     # A growing mode (an unstable controller, say) is physics, not a step-size question:
     # the limit is set by the decaying modes, and the trajectory shows what the growth does.
     eigs = eigs[eigs.real <= 0]

@@ -46,6 +46,10 @@ HISTORY = {  # dataset -> (units, long name)
 OPTIONAL_HISTORY = {  # written where the case has them
     "spin_speed": ("rad/s", "rotor spin speed (rotor.spin free or driven)"),
     "race_speed": ("rad/s", "touchdown bearing race speed (bearing.race_inertia > 0)"),
+    # rotor descriptions (auxbear.rotors): every auxiliary bearing, in the description's order
+    "station_rotor": ("m", "rotor at each auxiliary bearing (t, bearing, xy)"),
+    "station_bearing": ("m", "each auxiliary bearing centre (t, bearing, xy)"),
+    "station_contact_force": ("N", "contact force at each auxiliary bearing (t, bearing)"),
 }
 
 
@@ -53,8 +57,30 @@ def to_json(obj) -> str:
     return json.dumps(obj, sort_keys=True, allow_nan=True)
 
 
-def resolved_parameters(system) -> dict:
-    """The system as nested SI values plus the derived constants (for the record)."""
+def resolved_parameters(system, stations=None) -> dict:
+    """The system as nested SI values plus the derived constants (for the record); for a
+    rotor description, the description with each magnetic bearing's derived gains and the
+    reduction as it ran."""
+    if stations is not None:
+        model = stations.model
+        out = model.system.model_dump(mode="json")
+        out["derived"] = {
+            "magnetic_bearings": [
+                {"mass_share": s, **dataclasses.asdict(g)}
+                for s, g in zip(model.mass_shares, model.gains, strict=True)
+            ],
+            "auxiliary_bearings_hertz": [
+                dataclasses.asdict(b.hertz()) for b in model.bearing_systems
+            ],
+            "reduction": {
+                "method": model.basis.method,
+                "coordinates": model.size,
+                "physical_dof": model.physical.size,
+                "flexible_modes_kept": model.basis.kept_modes,
+                "static_shapes": model.basis.static_shapes,
+            },
+        }
+        return out
     out = system.model_dump(mode="json")
     out["derived"] = {
         "magnetic_bearing": dataclasses.asdict(system.gains()),
@@ -103,7 +129,7 @@ class CaseRecord:
         attrs["swept"] = to_json(case.swept)
         if describe:
             attrs["units"] = to_json(METRIC_UNITS)
-            attrs["parameters"] = to_json(resolved_parameters(case.system))
+            attrs["parameters"] = to_json(resolved_parameters(case.system, case.stations))
             attrs["definition"] = to_json(case.definition)
             attrs["integration"] = to_json(integration_record(case))
         arrays = {}
@@ -114,9 +140,13 @@ class CaseRecord:
                 "bearing": result.bearing,
                 "contact_force": result.contact_force,
             }
-            if case.system.rotor.spin != "constant":
+            if case.stations is None and case.system.rotor.spin != "constant":
                 arrays["spin_speed"] = result.state[:, L.SPIN]
-            if case.system.bearing.race_inertia > 0:
+            if case.stations is not None:
+                arrays["station_rotor"] = result.station_rotor
+                arrays["station_bearing"] = result.station_bearing
+                arrays["station_contact_force"] = result.station_force
+            elif case.system.bearing.race_inertia > 0:
                 arrays["race_speed"] = result.state[:, L.RACE]
         return cls(result.name, attrs, arrays)
 

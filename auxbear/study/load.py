@@ -37,10 +37,57 @@ def load_study_text(text: str, source: str = "<study>") -> LoadedStudy:
         study = Study.model_validate(raw)
     except ValidationError as e:
         raise from_validation_error(e, Study, source) from None
-    if study.system not in SYSTEMS:  # guarded by the schema too; kept for clarity
-        raise StudyError(f"{source}: unknown system {study.system!r}")
-    build_system(study.parameters, source)  # fail early on a bad override
+    if isinstance(study.system, dict):
+        study = study.model_copy(update={"system": _description(study.system, source)})
+    if isinstance(study.system, str) and study.system not in SYSTEMS:
+        study = study.model_copy(update={"system": _system_file(study.system, source)})
+    if isinstance(study.system, str):
+        build_system(study.parameters, source)  # fail early on a bad override
+    else:
+        study = study.model_copy(update={"system": _absolute_files(study.system, source)})
+        from auxbear.rotors.resolve import build_rotor_system
+
+        build_rotor_system(study.system.model_dump(mode="json"), study.parameters, source, "")
     return LoadedStudy(study, text, raw, source)
+
+
+def _base_dir(source: str) -> Path:
+    path = Path(source)
+    return path.parent if path.suffix in (".yaml", ".yml") and path.exists() else Path.cwd()
+
+
+def _system_file(name: str, source: str):
+    """A rotor description from the YAML file ``name`` (relative to the study's folder)."""
+
+    path = Path(name) if Path(name).is_absolute() else _base_dir(source) / name
+    if not path.exists():
+        raise StudyError(
+            f"{source}: system: '{name}' is neither paper-table1 nor a file ({path} does not "
+            "exist); give paper-table1, a rotor description mapping, or its YAML file"
+        )
+    text, _ = read_yaml(path)
+    return _description(parse_yaml(text, str(path)), str(path), "")
+
+
+def _description(raw, source: str, where: str = "system"):
+    from auxbear.rotors.description import RotorSystem
+
+    if not isinstance(raw, dict):
+        raise StudyError(f"{source}: {where or 'system'}: a rotor description is a mapping "
+                         "with rotor, magnetic_bearings and auxiliary_bearings")  # fmt: skip
+    try:
+        return RotorSystem.model_validate(raw)
+    except ValidationError as e:
+        raise from_validation_error(e, RotorSystem, source, where) from None
+
+
+def _absolute_files(system, source: str):
+    """A ROSS rotor's file made absolute, relative to the study's folder."""
+    rotor = system.rotor
+    if rotor.kind != "ross" or Path(rotor.file).is_absolute():
+        return system
+    path = (_base_dir(source) / rotor.file).resolve()
+    return system.model_copy(update={"rotor": rotor.model_copy(update={"file": str(path)})})
 
 
 def load_study(path: str | Path) -> LoadedStudy:

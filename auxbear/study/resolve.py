@@ -85,6 +85,8 @@ class ResolvedCase:
     manifold_reuse: bool = False  # transient rubs' ends from their orbit's manifold (big maps)
     shock: Optional[BaseShock] = None  # a base shock (model.disturbance)
     levitated: bool = False  # y0 is the steady orbit's linear guess; simulate refines it
+    stations: Optional[object] = None  # rotors.resolve.StationCase: a rotor description's
+    # model and actuation (y0 is then in kernel.station_layout; system is its first bearing)
 
 
 def merge(base: dict, override: dict) -> dict:
@@ -168,6 +170,10 @@ def check_step(integ: Integration, system: System, mounts: list, source: str) ->
             f"{lim.dt_max:.3g} s of this system's stiffest mode ({lim.stiffest_rate:.3g} rad/s, "
             f"contact mode near 10 kN); use dt <= {lim.dt_max:.2g} s (2e-6 s is converged)"
         )
+    return check_step_count(integ, source)
+
+
+def check_step_count(integ: Integration, source: str) -> int:
     n_steps = round(integ.t_end / integ.dt)
     if abs(n_steps * integ.dt - integ.t_end) > 1e-9 * integ.t_end:
         raise StudyError(
@@ -182,6 +188,13 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         case = Case.model_validate(raw_case)
     except ValidationError as e:
         raise from_validation_error(e, Case, source, where) from None
+    if not isinstance(study.system, str):
+        return resolve_station_case(study, case, source, where, swept)
+    if case.initial.shape != "cylindrical" or any(a.bearing for a in case.actuations()):
+        raise StudyError(
+            f"{source}: {where}: initial.shape and actuation.bearing are for rotor descriptions "
+            "(system: a mapping); the paper's point rotor has one station"
+        )
     overrides = merge(study.parameters, case.parameters)
     system = build_system(
         overrides, source, f"{where}.parameters" if case.parameters else "parameters"
@@ -242,3 +255,49 @@ def final_window(system: System, integ: Integration, length: float) -> dict:
         "window_mid": start + (n_win // 2) * integ.dt,
         "window_revolutions": revs,
     }
+
+
+_STEP_CHECKED: dict = {}  # (system JSON, dt) already checked against the RK4 limit
+
+
+def resolve_station_case(study: Study, case: Case, source: str, where: str, swept: dict):
+    """A case on a rotor description (``rotors``): multi-station kernel, rk4, horizon t_end."""
+    from auxbear.rotors import resolve as R
+    from auxbear.rotors.model import station_model
+
+    R.check_supported(case, study, source, where)
+    overrides = merge(study.parameters, case.parameters)
+    described = R.build_rotor_system(
+        study.system.model_dump(mode="json"), overrides, source,
+        f"{where}.parameters: " if case.parameters else "",
+    )  # fmt: skip
+    model = station_model(described)
+    integ = study.integration
+    key = (described.model_dump_json(), integ.dt)
+    if key not in _STEP_CHECKED:
+        R.check_rk4_step(model, integ.dt, source)
+        _STEP_CHECKED[key] = True
+    n_steps = check_step_count(integ, source)
+    system = model.bearing_systems[0]
+    return ResolvedCase(
+        name=case.name,
+        system=system,
+        y0=R.initial_state(case, model, source, where),
+        actuation=np.zeros((0, 5)),
+        mount=mount_schedule(system),
+        ctrl=control_array(None, None, None),
+        dt=integ.dt,
+        n_steps=n_steps,
+        save_every=integ.save_every,
+        t_end=integ.t_end,
+        method=integ.method,
+        early_exit=False,
+        horizon="t_end",
+        asymptotic_limit=integ.asymptotic_limit,
+        rtol=integ.rtol,
+        atol=integ.atol,
+        **final_window(system, integ, study.metrics.final_window),
+        swept=swept,
+        definition=case.model_dump(mode="json", exclude_defaults=True),
+        stations=R.StationCase(model, R.actuation_rows(case, model, source, where)),
+    )

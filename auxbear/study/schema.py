@@ -18,6 +18,7 @@ from auxbear.model.actuation import Actuation
 from auxbear.model.control import Actuator, Control, Supervisor
 from auxbear.model.disturbance import BaseShock
 from auxbear.model.system import System
+from auxbear.rotors.description import RotorSystem
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 Pair = tuple[float, float]
@@ -98,6 +99,11 @@ class Initial(BaseModel):
     bearing_position: Pair = (0.0, 0.0)
     bearing_velocity: Pair = (0.0, 0.0)
     pid_integral: Pair = (0.0, 0.0)
+    shape: Literal["cylindrical", "conical"] = Field(
+        "cylindrical",
+        description="a rotor description's start at its auxiliary bearings: the same at each "
+        "(cylindrical) or tilted about their midpoint (conical, rotors.resolve)",
+    )
 
     @model_validator(mode="after")
     def _velocity_once(self) -> Initial:
@@ -222,7 +228,11 @@ class Study(BaseModel):
     model_config = _STRICT
     name: Name
     description: str = ""
-    system: Literal["paper-table1"] = "paper-table1"
+    system: Union[Literal["paper-table1"], dict, str, RotorSystem] = Field(
+        "paper-table1",
+        description="paper-table1, a rotor description (rotors.description), or a YAML file "
+        "holding one (relative to the study)",
+    )
     parameters: dict[str, dict[str, Any]] = {}
     integration: Integration
     metrics: MetricsSettings = MetricsSettings()
@@ -257,10 +267,13 @@ class Study(BaseModel):
 CASE_SECTIONS = ("initial", "actuation", "actuator", "control", "supervisor", "disturbance")
 
 
+ROTOR_SECTIONS = ("unbalances", "magnetic_bearings", "auxiliary_bearings")  # and rotor
+
+
 def check_path(path: str) -> None:
     head, _, rest = path.partition(".")
-    if not rest or (head not in CASE_SECTIONS and head not in PARAMETER_SECTIONS):
+    heads = CASE_SECTIONS + PARAMETER_SECTIONS + ROTOR_SECTIONS
+    if not rest or head not in heads:
         raise ValueError(
-            f"sweep path '{path}' must be <section>.<key> with section one of "
-            f"{', '.join(CASE_SECTIONS + PARAMETER_SECTIONS)}"
+            f"sweep path '{path}' must be <section>.<key> with section one of {', '.join(heads)}"
         )

@@ -1,0 +1,88 @@
+"""Array layouts of the multi-station kernel (``station_rhs``, ``station_rk4``): rotors with
+several magnetic and auxiliary bearings (``auxbear.rotors``).
+
+Like ``layout``, each table is one specification of named slots turned into offsets by
+``layout.define_slots``; the state's blocks have widths that depend on the case, so the
+state's offsets are computed per case (``state_offsets``) into the integer array ``off``
+whose slots are ``OFFSETS``. Nothing here imports Numba.
+
+State ``y``, in blocks: rotor coordinates q (n), their rates (n), per auxiliary bearing
+``(x_b, y_b, x_b', y_b')``, per magnetic bearing the sensor's ``(int x, int y)``, then the
+work against friction and the work dissipated in the mounts [J].
+"""
+
+from auxbear.kernel.layout import define_slots
+
+OFFSETS = (
+    ("O_N", 1, "n, number of rotor coordinates"),
+    ("O_NA", 1, "auxiliary bearings"),
+    ("O_NM", 1, "magnetic bearings"),
+    ("O_Q", 1, "offset of q in y"),
+    ("O_V", 1, "... of q'"),
+    ("O_B", 1, "... of the first auxiliary bearing's (x_b, y_b, x_b', y_b')"),
+    ("O_I", 1, "... of the first magnetic bearing's integrals"),
+    ("O_WF", 1, "... of the friction work [J]"),
+    ("O_WD", 1, "... of the mount damping work [J]"),
+    ("O_SIZE", 1, "length of y"),
+)
+BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
+INTEGRAL_STATE = 2
+
+AUX = (  # one row per auxiliary bearing
+    ("AX_M_B", 1, "ring mass [kg]"),
+    ("AX_C_R", 1, "radial clearance [m]"),
+    ("AX_MU", 1, "friction coefficient [-]"),
+    ("AX_HZ_K", 1, "Hertz K [N/m]"),
+    ("AX_HZ_C", 1, "Hertz C [N]"),
+    ("AX_DELTA_STAR", 1, "contact law limit [m]"),
+    ("AX_K_B", 1, "mount stiffness [N/m]"),
+    ("AX_C_B", 1, "mount damping [N s/m]"),
+    ("AX_R_R", 1, "journal radius [m]"),
+)
+MAG = (  # one row per magnetic bearing
+    ("MG_C_M", 1, "clearance [m]"),
+    ("MG_F_MAX", 1, "k_m / k_f [N]"),
+    ("MG_K_F", 1, "k_f"),
+    ("MG_V0", 1, "bias voltage [V]"),
+    ("MG_KP", 1, "[V/m]"),
+    ("MG_KD", 1, "[V s/m]"),
+    ("MG_KI", 1, "[V/(m s)]"),
+    ("MG_ON", 1, "1: working; 0: failed (no force)"),
+)
+ACT = (  # one row per rotating component of a prescribed bearing orbit
+    ("AC_RE", 1, "Re A [m]"),
+    ("AC_IM", 1, "Im A [m]"),
+    ("AC_W", 1, "frequency [rad/s]"),
+    ("AC_ON", 1, "on from [s]"),
+    ("AC_OFF", 1, "off from [s]"),
+    ("AC_BEARING", 1, "index of the auxiliary bearing it drives"),
+)
+
+for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG, "N_ACT": ACT}.items():
+    define_slots(_spec, globals(), _count)
+del _count, _spec
+
+
+def state_blocks(n: int, n_aux: int, n_mag: int):
+    """``(name, width)`` of the state's blocks, in order."""
+    return (
+        ("q", n),
+        ("q_rate", n),
+        ("bearings", BEARING_STATE * n_aux),
+        ("integrals", INTEGRAL_STATE * n_mag),
+        ("friction_work", 1),
+        ("damper_work", 1),
+    )
+
+
+def state_offsets(n: int, n_aux: int, n_mag: int) -> list[int]:
+    """The ``OFFSETS`` slots of a case (an int array for the kernel)."""
+    starts, at = [], 0
+    for _, width in state_blocks(n, n_aux, n_mag):
+        starts.append(at)
+        at += width
+    out = [0] * N_OFFSETS  # noqa: F821 (defined by define_slots)
+    out[O_N], out[O_NA], out[O_NM] = n, n_aux, n_mag  # noqa: F821
+    out[O_Q], out[O_V], out[O_B], out[O_I], out[O_WF], out[O_WD] = starts  # noqa: F821
+    out[O_SIZE] = at  # noqa: F821
+    return out

@@ -1,0 +1,134 @@
+"""Right-hand side of a rotor on several magnetic and auxiliary bearings (``auxbear.rotors``).
+
+The rotor is linear in its (reduced) coordinates q, ``M q'' + (C + Omega G) q' + K q = f``,
+passed premultiplied by ``M^-1`` (``AK = M^-1 K``, ``AC = M^-1 (C + Omega G)`` at the
+constant speed). Each station j sees the displacement ``S_j q`` (S: (2, n)), and its force f
+(x, y) enters q'' as ``B_j f`` with ``B_j = M^-1 S_j^T``. At each station the paper's laws act
+unchanged: eq. 3 per magnetic bearing (its sensor's displacement sets the voltage, its
+actuator's sets the gap), eqs. 4-7 per auxiliary bearing with its own ring and mount. The
+unbalance is ``UNB[0] cos(Omega t) + UNB[1] sin(Omega t)`` in q''.
+
+Layouts: ``station_layout``. Like ``rhs.rhs``, it allocates nothing (``_nrt=False``), writes
+``dy/dt`` into ``dydt``, each bearing's contact force into ``fc`` (na,) and its diagnostics
+into ``diag`` (na, N_DIAG), and returns the total contact force, or -1.0 past a contact
+law's limit.
+"""
+
+import math
+
+from numba import njit
+
+from auxbear.kernel import layout as L
+from auxbear.kernel import station_layout as S
+from auxbear.kernel.forces import hertz_force, magnetic_force_gap
+
+
+@njit(cache=True, _nrt=False)
+def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega, dydt, fc, diag):
+    n, na, nm = off[S.O_N], off[S.O_NA], off[S.O_NM]
+    oq, ov, ob, oi = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_I]
+    c = math.cos(omega * t)
+    s = math.sin(omega * t)
+    for i in range(n):
+        a = UNB[0, i] * c + UNB[1, i] * s
+        for j in range(n):
+            a -= AK[i, j] * y[oq + j] + AC[i, j] * y[ov + j]
+        dydt[oq + i] = y[ov + i]
+        dydt[ov + i] = a
+
+    for k in range(nm):
+        if MAG[k, S.MG_ON] == 0.0:  # failed: no force, and nothing to integrate
+            dydt[oi + S.INTEGRAL_STATE * k] = 0.0
+            dydt[oi + S.INTEGRAL_STATE * k + 1] = 0.0
+            continue
+        zsx = zsy = vsx = vsy = zax = zay = 0.0
+        for j in range(n):
+            qj, vj = y[oq + j], y[ov + j]
+            zsx += SS[k, 0, j] * qj
+            zsy += SS[k, 1, j] * qj
+            vsx += SS[k, 0, j] * vj
+            vsy += SS[k, 1, j] * vj
+            zax += SM[k, 0, j] * qj
+            zay += SM[k, 1, j] * qj
+        ix, iy = y[oi + S.INTEGRAL_STATE * k], y[oi + S.INTEGRAL_STATE * k + 1]
+        kp, kd, ki = MAG[k, S.MG_KP], MAG[k, S.MG_KD], MAG[k, S.MG_KI]
+        c_m, f_max, k_f, v0 = (
+            MAG[k, S.MG_C_M],
+            MAG[k, S.MG_F_MAX],
+            MAG[k, S.MG_K_F],
+            MAG[k, S.MG_V0],
+        )
+        fx = magnetic_force_gap(zax, kp * zsx + kd * vsx + ki * ix, c_m, f_max, k_f, v0)
+        fy = magnetic_force_gap(zay, kp * zsy + kd * vsy + ki * iy, c_m, f_max, k_f, v0)
+        for i in range(n):
+            dydt[ov + i] += BM[k, i, 0] * fx + BM[k, i, 1] * fy
+        dydt[oi + S.INTEGRAL_STATE * k] = zsx
+        dydt[oi + S.INTEGRAL_STATE * k + 1] = zsy
+
+    total = 0.0
+    friction_work = 0.0
+    damper_work = 0.0
+    for b in range(na):
+        xr = yr = vxr = vyr = 0.0
+        for j in range(n):
+            qj, vj = y[oq + j], y[ov + j]
+            xr += SA[b, 0, j] * qj
+            yr += SA[b, 1, j] * qj
+            vxr += SA[b, 0, j] * vj
+            vyr += SA[b, 1, j] * vj
+        o = ob + S.BEARING_STATE * b
+        xb, yb, vxb, vyb = y[o], y[o + 1], y[o + 2], y[o + 3]
+        dx = xr - xb
+        dy = yr - yb
+        dr = math.sqrt(dx * dx + dy * dy)
+        delta = dr - AUX[b, S.AX_C_R]
+        f = 0.0
+        fcx = fcy = 0.0
+        power = 0.0
+        if delta > 0.0:
+            if delta >= AUX[b, S.AX_DELTA_STAR]:
+                return -1.0
+            f = hertz_force(delta, AUX[b, S.AX_HZ_K], AUX[b, S.AX_HZ_C])
+            nx = dx / dr
+            ny = dy / dr
+            mu = AUX[b, S.AX_MU]
+            slip = omega * AUX[b, S.AX_R_R] + (-ny * (vxr - vxb) + nx * (vyr - vyb))
+            fcx = f * (nx - mu * ny)
+            fcy = f * (ny + mu * nx)
+            power = mu * f * abs(slip)
+        fc[b] = f
+        total += f
+        # the prescribed orbit's components for this bearing, fed forward (rhs._feedforward)
+        k_b, c_b, m_b = AUX[b, S.AX_K_B], AUX[b, S.AX_C_B], AUX[b, S.AX_M_B]
+        zp = 0j
+        vp = 0j
+        for r in range(act.shape[0]):
+            if act[r, S.AC_BEARING] != b or not (act[r, S.AC_ON] <= t < act[r, S.AC_OFF]):
+                continue
+            w = act[r, S.AC_W]
+            gain = complex(k_b - m_b * w * w, w * c_b) / complex(k_b, w * c_b)
+            comp = (
+                gain
+                * complex(act[r, S.AC_RE], act[r, S.AC_IM])
+                * complex(math.cos(w * t), math.sin(w * t))
+            )
+            zp += comp
+            vp += 1j * w * comp
+        cx = k_b * (zp.real - xb) + c_b * (vp.real - vxb)
+        cy = k_b * (zp.imag - yb) + c_b * (vp.imag - vyb)
+        dydt[o] = vxb
+        dydt[o + 1] = vyb
+        dydt[o + 2] = (cx + fcx) / m_b
+        dydt[o + 3] = (cy + fcy) / m_b
+        for i in range(n):
+            dydt[ov + i] -= BA[b, i, 0] * fcx + BA[b, i, 1] * fcy
+        sx, sy = vp.real - vxb, vp.imag - vyb
+        damper_work += c_b * (sx * sx + sy * sy)
+        friction_work += power
+        diag[b, L.D_STROKE] = abs(zp)
+        diag[b, L.D_ACT_POWER] = cx * vp.real + cy * vp.imag
+        diag[b, L.D_FRICTION_POWER] = power
+        diag[b, L.D_SATURATED] = 0.0
+    dydt[off[S.O_WF]] = friction_work
+    dydt[off[S.O_WD]] = damper_work
+    return total

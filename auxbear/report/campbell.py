@@ -1,0 +1,36 @@
+"""The Campbell diagram: whirl frequencies of the levitated rotor against speed, forward and
+backward apart, with the synchronous line (crossings are the critical speeds)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from auxbear.report.figures import _save  # noqa: E402
+
+
+def campbell_figure(rows: list[dict], output, title: str = "", max_hz: float | None = None) -> Path:
+    """``rows`` from ``rotors.campbell.mode_table``."""
+    fig, ax = plt.subplots(figsize=(7, 5), layout="constrained")
+    for whirl, style in (("forward", dict(color="tab:blue", marker="o")),
+                         ("backward", dict(color="tab:red", marker="s"))):  # fmt: skip
+        pts = [(r["speed"], r["frequency_hz"]) for r in rows if r["whirl"] == whirl]
+        if pts:
+            x, y = zip(*pts, strict=True)
+            ax.scatter(x, y, s=10, label=f"{whirl} whirl", **style)
+    speeds = sorted({r["speed"] for r in rows})
+    if speeds:
+        top = max_hz or max(r["frequency_hz"] for r in rows) * 1.05
+        ax.plot(speeds, [w / (2 * math.pi) for w in speeds], "k--", lw=1, label="1x (synchronous)")
+        ax.set_ylim(0, top)
+    ax.set_xlabel("rotor speed [rad/s]")
+    ax.set_ylabel("natural frequency [Hz]")
+    ax.set_title(title or "Campbell diagram of the levitated rotor")
+    ax.legend(loc="upper left")
+    ax.grid(alpha=0.3)
+    return _save(fig, Path(output))

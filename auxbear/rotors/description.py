@@ -1,0 +1,231 @@
+"""The system description for rotors beyond the paper's point mass, SI units.
+
+A study's ``system:`` is either ``paper-table1`` (the paper's point rotor, ``model.system``)
+or a mapping (or a YAML file holding one) of this schema:
+
+- ``rotor``: ``kind: point`` (the paper's 2-DOF rotor), ``rigid`` (4 DOF with tilt and
+  gyroscopic coupling) or ``shaft`` (Timoshenko beam elements, ``model.shaft``, reduced by
+  ``rotors.reduction``); positions along the axis from the rotor's left end [m];
+- ``unbalances``: magnitude [kg m] and phase at positions;
+- ``magnetic_bearings`` and ``auxiliary_bearings``: lists of named stations, each carrying
+  the paper's parameters (``model.system``) at its position.
+
+Every value is reachable by a study path, stations by name:
+``auxiliary_bearings.B.mount.damping``, ``magnetic_bearings.A.w_n``, ``rotor.speed``.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Optional, Union
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from auxbear.model.system import AuxiliaryBearing, Contact, MagneticBearing, Mount
+
+_STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class _Spinning(BaseModel):
+    model_config = _STRICT
+    speed: float = Field(1000.0, gt=0, description="Omega [rad/s], constant")
+    youngs_modulus: float = Field(2.1e11, gt=0, description="journal E_r for the Hertz law [Pa]")
+    poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="journal nu_r [-]")
+
+
+class PointRotor(_Spinning):
+    """The paper's rotor: a point mass, every station at its centre (no tilt)."""
+
+    kind: Literal["point"]
+    mass: float = Field(4.25, gt=0, description="m_r [kg]")
+
+
+class RigidRotor(_Spinning):
+    """A rigid rotor: translation of its centre of mass and tilt (x, y, theta_x, theta_y)."""
+
+    kind: Literal["rigid"]
+    mass: float = Field(gt=0, description="[kg]")
+    polar_inertia: float = Field(gt=0, description="I_p about the spin axis [kg m^2]")
+    transverse_inertia: float = Field(
+        gt=0, description="I_t about a diameter through the CoM [kg m^2]"
+    )
+    center_of_mass: float = Field(description="axial position of the centre of mass [m]")
+
+
+class Material(BaseModel):
+    model_config = _STRICT
+    density: float = Field(7850.0, gt=0, description="[kg/m^3]")
+    youngs_modulus: float = Field(2.1e11, gt=0, description="[Pa]")
+    poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="[-]")
+
+
+class ShaftSection(BaseModel):
+    model_config = _STRICT
+    length: float = Field(gt=0, description="[m]")
+    outer_diameter: float = Field(gt=0, description="[m]")
+    inner_diameter: float = Field(0.0, ge=0, description="[m]")
+    elements: int = Field(1, ge=1, description="elements of equal length (stations add nodes)")
+
+    @model_validator(mode="after")
+    def _bore(self) -> ShaftSection:
+        if self.inner_diameter >= self.outer_diameter:
+            raise ValueError("inner_diameter must be below outer_diameter")
+        return self
+
+
+class DiskSpec(BaseModel):
+    """A rigid disk on the shaft."""
+
+    model_config = _STRICT
+    position: float = Field(description="[m]")
+    mass: float = Field(gt=0, description="[kg]")
+    polar_inertia: float = Field(ge=0, description="[kg m^2]")
+    diametral_inertia: float = Field(ge=0, description="[kg m^2]")
+
+
+class Reduction(BaseModel):
+    """Which bending modes the shaft keeps (``rotors.reduction``): the free-free modes up to
+    ``max_frequency`` or the lowest ``modes``, plus a static correction at every station."""
+
+    model_config = _STRICT
+    method: Literal["modal_static", "none"] = Field(
+        "modal_static",
+        description="modal_static: kept free-free modes plus static correction (residual "
+        "flexibility) at every station; none: every node's DOF",
+    )
+    modes: Optional[int] = Field(
+        None, ge=0, description="flexible modes kept (both planes count once)"
+    )
+    max_frequency: Optional[float] = Field(None, gt=0, description="keep modes up to [Hz]")
+    modal_damping: float = Field(
+        0.0, ge=0, lt=1, description="damping ratio of each flexible mode (material damping)"
+    )
+
+    @model_validator(mode="after")
+    def _one(self) -> Reduction:
+        if self.method == "modal_static" and (self.modes is None) == (self.max_frequency is None):
+            raise ValueError("give reduction.modes or reduction.max_frequency (one of them)")
+        return self
+
+
+class ShaftRotor(_Spinning):
+    """A flexible shaft of Timoshenko elements carrying rigid disks (``model.shaft``)."""
+
+    kind: Literal["shaft"]
+    material: Material = Material()
+    sections: list[ShaftSection] = Field(min_length=1)
+    disks: list[DiskSpec] = []
+    reduction: Reduction = Reduction(modes=6)
+
+
+class RossRotor(_Spinning):
+    """A rotor built in ROSS and saved with ``Rotor.save`` (``model.ross_import``): its bare
+    shaft and disks; auxbear's bearings replace ROSS's."""
+
+    kind: Literal["ross"]
+    file: str = Field(description="a file saved by ross.Rotor.save (relative to the study)")
+    reduction: Reduction = Reduction(modes=6)
+
+
+RotorSpec = Annotated[
+    Union[PointRotor, RigidRotor, ShaftRotor, RossRotor], Field(discriminator="kind")
+]
+
+
+class Unbalance(BaseModel):
+    model_config = _STRICT
+    position: float = Field(0.0, description="[m]")
+    magnitude: float = Field(ge=0, description="m e [kg m]")
+    phase_deg: float = Field(0.0, description="[deg], from +x towards +y at t = 0")
+
+
+class Gains(BaseModel):
+    """PID gains given explicitly (eq. 3's K_p, K_d, K_i)."""
+
+    model_config = _STRICT
+    K_p: float = Field(gt=0, description="[V/m]")
+    K_d: float = Field(ge=0, description="[V s/m]")
+    K_i: float = Field(ge=0, description="[V/(m s)]")
+
+
+class MagneticBearingStation(MagneticBearing):
+    """A magnetic bearing at ``position``. Gains are derived as for the paper's bearing
+    (``System.gains``: ``w_n``, ``zeta``, ``w_I``) with the mass it carries, its share of the
+    rotor's weight by the lever rule (all of it for one bearing), unless ``gains`` gives them."""
+
+    name: str = Field(min_length=1)
+    position: float = Field(0.0, description="actuator position [m]")
+    sensor_position: Optional[float] = Field(
+        None, description="sensor position; default the actuator's"
+    )
+    gains: Optional[Gains] = None
+
+
+class AuxiliaryBearingStation(BaseModel):
+    """An auxiliary bearing at ``position`` with the paper's ring, mount and contact."""
+
+    model_config = _STRICT
+    name: str = Field(min_length=1)
+    position: float = Field(0.0, description="[m]")
+    journal_radius: float = Field(15.0e-3, gt=0, description="rotor radius R_r at the bearing [m]")
+    bearing: AuxiliaryBearing = AuxiliaryBearing()
+    mount: Mount = Mount()
+    contact: Contact = Contact()
+
+    @model_validator(mode="after")
+    def _supported(self) -> AuxiliaryBearingStation:
+        if self.bearing.race_inertia > 0 or self.contact.friction_law != "paper":
+            raise ValueError(
+                "a turning race and the regularised friction law run on the point rotor only "
+                "(system: paper-table1) for now"
+            )
+        return self
+
+
+class RotorSystem(BaseModel):
+    model_config = _STRICT
+    rotor: RotorSpec
+    unbalances: list[Unbalance] = []
+    magnetic_bearings: list[MagneticBearingStation] = Field(min_length=1)
+    auxiliary_bearings: list[AuxiliaryBearingStation] = Field(min_length=1)
+
+    @model_validator(mode="after")
+    def _stations(self) -> RotorSystem:
+        for kind in ("magnetic_bearings", "auxiliary_bearings"):
+            names = [s.name for s in getattr(self, kind)]
+            dup = sorted({n for n in names if names.count(n) > 1})
+            if dup:
+                raise ValueError(f"{kind}: duplicate names {dup}; name each station once")
+        for aux in self.auxiliary_bearings:
+            for mb in self.magnetic_bearings:
+                if mb.clearance <= aux.bearing.clearance:
+                    raise ValueError(
+                        f"magnetic_bearings.{mb.name}.clearance ({mb.clearance:g} m) must exceed "
+                        f"auxiliary_bearings.{aux.name}.bearing.clearance "
+                        f"({aux.bearing.clearance:g} m), so the auxiliary bearings protect it"
+                    )
+            if aux.bearing.radius <= aux.bearing.clearance:
+                raise ValueError(
+                    f"auxiliary_bearings.{aux.name}.bearing.radius must exceed its clearance"
+                )
+        if self.rotor.kind == "point":
+            off = [s.name for s in (*self.magnetic_bearings, *self.auxiliary_bearings)
+                   if s.position != 0.0] + [f"unbalances[{i}]" for i, u in enumerate(self.unbalances)
+                                            if u.position != 0.0]  # fmt: skip
+            if off:
+                raise ValueError(
+                    f"a point rotor has one station at position 0; {', '.join(off)} lie elsewhere "
+                    "(use rotor kind rigid or shaft for stations along the axis)"
+                )
+        if len(self.magnetic_bearings) > 2 and any(m.gains is None for m in self.magnetic_bearings):
+            raise ValueError(
+                "more than two magnetic bearings: the lever rule cannot share the weight; give "
+                "every magnetic_bearings[].gains (K_p, K_d, K_i)"
+            )
+        return self
+
+    def positions(self) -> list[float]:
+        """Every station's axial position [m]: bearings, sensors and unbalances."""
+        out = [s.position for s in self.auxiliary_bearings]
+        for m in self.magnetic_bearings:
+            out += [m.position, m.position if m.sensor_position is None else m.sensor_position]
+        return out + [u.position for u in self.unbalances]

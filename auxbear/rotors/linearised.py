@@ -1,0 +1,144 @@
+"""The linearised levitated rotor of a ``RotorSystem``: its modes (``auxbear modes``, the
+Campbell diagram) and the RK4 step limit of the multi-station kernel.
+
+Each magnetic bearing is linearised at the centre: ``f = k_s z_a - k_i (K_p z_s + K_d z_s'
++ K_i int z_s)`` (eq. 3's small-signal form, sensor s and actuator a). State
+``[q, q', int z_s per bearing]``; for the step limit every auxiliary bearing is added with its
+mount and, in contact, the Hertz law's tangent stiffness at a reference force
+(``model.stability``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auxbear.model.stability import (
+    REFERENCE_CONTACT_FORCE,
+    StepLimit,
+    contact_stiffness,
+    step_limit,
+)
+from auxbear.rotors.model import StationModel
+
+
+def state_matrix(model: StationModel, speed: float, contact: bool | None = None) -> np.ndarray:
+    """``A`` of ``x' = A x``; ``contact``: None leaves the auxiliary bearings out (the
+    levitated rotor), False adds them free, True in contact."""
+    n, nm = model.size, len(model.gains)
+    na = 0 if contact is None else len(model.aux_out)
+    N = 2 * n + 2 * nm + 4 * na
+    A = np.zeros((N, N))
+    Minv = np.linalg.inv(model.M)
+    A[:n, n : 2 * n] = np.eye(n)
+    force_q = -model.K.copy()  # generalised force per q, q' and integral
+    force_v = -(model.C + speed * model.G)
+    force_i = np.zeros((n, 2 * nm))
+    for k in range(nm):
+        if not model.system.magnetic_bearings[k].enabled:
+            continue
+        kp, kd, ki, ks = model.magnetic_linear(k)
+        Ss, Sa = model.sensor_out[k], model.actuator_out[k]
+        force_q += Sa.T @ (ks * Sa - kp * Ss)
+        force_v += -kd * Sa.T @ Ss
+        force_i[:, 2 * k : 2 * k + 2] = -ki * Sa.T
+        A[2 * n + 2 * k : 2 * n + 2 * k + 2, :n] = Ss
+    rows = slice(n, 2 * n)
+    A[rows, :n] = Minv @ force_q
+    A[rows, n : 2 * n] = Minv @ force_v
+    A[rows, 2 * n : 2 * n + 2 * nm] = Minv @ force_i
+    for b in range(na):
+        s = model.bearing_systems[b]
+        kc = contact_stiffness(s, REFERENCE_CONTACT_FORCE) if contact else 0.0
+        o = 2 * n + 2 * nm + 4 * b
+        Sb = model.aux_out[b]
+        m_b, k_b, c_b = s.bearing.mass, s.mount.stiffness, s.mount.damping
+        A[rows, :n] += -kc * Minv @ Sb.T @ Sb
+        A[rows, o : o + 2] += kc * Minv @ Sb.T
+        A[o : o + 2, o + 2 : o + 4] = np.eye(2)
+        A[o + 2 : o + 4, :n] = kc / m_b * Sb
+        A[o + 2 : o + 4, o : o + 2] = -(k_b + kc) / m_b * np.eye(2)
+        A[o + 2 : o + 4, o + 2 : o + 4] = -c_b / m_b * np.eye(2)
+    return A
+
+
+def rk4_limit(model: StationModel) -> StepLimit:
+    eigs = np.concatenate(
+        [np.linalg.eigvals(state_matrix(model, model.speed, c)) for c in (False, True)]
+    )
+    return step_limit(eigs)
+
+
+OVERDAMPED = 0.99  # damping ratio
+
+
+@dataclass(frozen=True)
+class Mode:
+    speed: float  # [rad/s]
+    frequency_hz: float
+    damping_ratio: float
+    whirl: str  # "forward" or "backward"
+
+    def as_dict(self) -> dict:
+        return {"speed": self.speed, "frequency_hz": self.frequency_hz,
+                "damping_ratio": self.damping_ratio, "whirl": self.whirl}  # fmt: skip
+
+
+def _station_xy(model: StationModel, q: np.ndarray) -> np.ndarray:
+    """(stations, 2) complex x, y amplitudes of the state vector part ``q`` at the nodes
+    (shafts) or the stations."""
+    u = model.basis.T @ q
+    phys = model.physical
+    positions = phys.nodes if phys.kind == "shaft" else sorted(set(model.system.positions()))
+    return np.array([phys.station(p) @ u for p in positions])
+
+
+def _whirl(xy: np.ndarray) -> str:
+    """With x = Re(a e^{iwt}) and y = Re(b e^{iwt}) at the station that moves most, the orbit
+    turns from +x towards +y (forward, with the spin) when Im(conj(a) b) < 0 (b = -i a for a
+    forward circle)."""
+    i = int(np.argmax(np.abs(xy[:, 0]) ** 2 + np.abs(xy[:, 1]) ** 2))
+    return "forward" if (np.conj(xy[i, 0]) * xy[i, 1]).imag < 0 else "backward"
+
+
+def _split_pair(model, v1, v2):
+    """A repeated eigenvalue (an isotropic rotor without gyroscopic coupling: the x and y
+    motions have one frequency) spans a forward and a backward circular mode: the two
+    combinations of ``v1``, ``v2`` with b = -i a and b = +i a at the station that moves most."""
+    x1, x2 = _station_xy(model, v1), _station_xy(model, v2)
+    i = int(np.argmax(np.abs(x1).sum(axis=1) + np.abs(x2).sum(axis=1)))
+    (a1, b1), (a2, b2) = x1[i], x2[i]
+    fwd = (b2 + 1j * a2) * v1 - (b1 + 1j * a1) * v2
+    bwd = (b2 - 1j * a2) * v1 - (b1 - 1j * a1) * v2
+    return fwd, bwd
+
+
+def modes(model: StationModel, speed: float, free_free: bool = False, count: int | None = None):
+    """Oscillatory modes at ``speed`` [rad/s], ascending in frequency: of the levitated system,
+    or with ``free_free`` of the bare rotor (no bearings; the rigid-body modes left out).
+    Non-oscillatory roots are not modes and are left out: real ones, and those damped at or
+    above ``OVERDAMPED`` (the PID integrals' slow roots, which the gyroscopic coupling turns
+    slightly complex)."""
+    n = model.size
+    if free_free:
+        Minv = np.linalg.inv(model.M)
+        A = np.block([[np.zeros((n, n)), np.eye(n)],
+                      [-Minv @ model.K, -Minv @ (model.C + speed * model.G)]])  # fmt: skip
+    else:
+        A = state_matrix(model, speed)
+    lam, vec = np.linalg.eig(A)
+    scale = np.abs(lam).max() if lam.size else 1.0
+    keep = (lam.imag > 1e-7 * scale) & (-lam.real < OVERDAMPED * np.abs(lam))
+    idx = np.flatnonzero(keep)[np.argsort(lam.imag[keep])]
+    vectors = {k: vec[:n, k] for k in idx}
+    for a, b in zip(idx[:-1], idx[1:], strict=True):  # repeated roots: forward and backward
+        if abs(lam[a] - lam[b]) <= 1e-9 * abs(lam[a]):
+            vectors[a], vectors[b] = _split_pair(model, vectors[a], vectors[b])
+    out = []
+    for k in idx:
+        lk = lam[k]
+        out.append(Mode(float(speed), float(lk.imag / (2 * math.pi)), float(-lk.real / abs(lk)),
+                        _whirl(_station_xy(model, vectors[k]))))  # fmt: skip
+    return out[:count] if count is not None else out

@@ -1,0 +1,196 @@
+"""A ``RotorSystem`` made ready for the multi-station kernel: reduced rotor matrices,
+station matrices, per-bearing constants and the state layout (``kernel.station_layout``).
+
+Magnetic bearing gains follow the paper's rule per bearing (``System.gains``: ``w_n``,
+``zeta``, ``w_I``) with the mass that bearing carries: the lever-rule share of the rotor's
+mass about its centre of mass for two bearings, all of it for one. Explicit ``gains``
+replace the rule.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from auxbear.errors import StudyError
+from auxbear.kernel import layout as L
+from auxbear.kernel import station_layout as SL
+from auxbear.model.system import MagneticBearing, MagneticBearingGains, Rotor, System
+from auxbear.rotors.assembly import PhysicalRotor, build
+from auxbear.rotors.description import RotorSystem
+from auxbear.rotors.reduction import Basis, project, reduce
+
+
+@dataclass(frozen=True)
+class StationModel:
+    system: RotorSystem
+    physical: PhysicalRotor
+    basis: Basis
+    M: np.ndarray  # reduced (n, n)
+    K: np.ndarray
+    C: np.ndarray
+    G: np.ndarray
+    aux_out: np.ndarray  # (na, 2, n): each auxiliary bearing's station in q
+    sensor_out: np.ndarray  # (nm, 2, n)
+    actuator_out: np.ndarray  # (nm, 2, n)
+    gains: tuple[MagneticBearingGains, ...]
+    bearing_systems: tuple[System, ...]  # each auxiliary bearing as the paper's one-station system
+    mass_shares: tuple[float, ...]  # [kg] carried by each magnetic bearing
+
+    @property
+    def size(self) -> int:
+        return self.M.shape[0]
+
+    @property
+    def speed(self) -> float:
+        return self.system.rotor.speed
+
+    def offsets(self) -> np.ndarray:
+        return np.array(
+            SL.state_offsets(self.size, len(self.aux_out), len(self.sensor_out)), dtype=np.int64
+        )
+
+    def unbalance_acceleration(self) -> np.ndarray:
+        """(2, n): q'' of the unbalance is ``U[0] cos(Omega t) + U[1] sin(Omega t)``: each
+        m e Omega^2 exp(i (Omega t + phi)) at its station."""
+        w = self.speed
+        F = np.zeros((2, self.size))
+        for u in self.system.unbalances:
+            out = self.station(u.position)
+            phi = math.radians(u.phase_deg)
+            f = u.magnitude * w * w
+            # x: f cos(wt + phi), y: f sin(wt + phi), split into cos(wt) and sin(wt) parts
+            F[0] += out.T @ np.array([f * math.cos(phi), f * math.sin(phi)])
+            F[1] += out.T @ np.array([-f * math.sin(phi), f * math.cos(phi)])
+        return np.linalg.solve(self.M, F.T).T
+
+    def station(self, position: float) -> np.ndarray:
+        return self.physical.station(position) @ self.basis.T
+
+    def magnetic_linear(self, k: int) -> tuple[float, float, float, float]:
+        """``(k_i K_p, k_i K_d, k_i K_i, k_s)`` of magnetic bearing ``k`` linearised at the centre:
+        force = -k_i (K_p z_s + K_d z_s' + K_i int z_s) + k_s z_a."""
+        g, k_i = self.gains[k], self.system.magnetic_bearings[k].k_i
+        return k_i * g.K_p, k_i * g.K_d, k_i * g.K_i, g.k_s
+
+
+def _mass_shares(system: RotorSystem, mass: float, center: float) -> list[float]:
+    mbs = system.magnetic_bearings
+    if len(mbs) == 1:
+        return [mass]
+    if len(mbs) > 2:
+        return [math.nan] * len(mbs)  # explicit gains required (checked by RotorSystem)
+    p1, p2 = mbs[0].position, mbs[1].position
+    if p1 == p2:
+        raise StudyError("system: two magnetic bearings at one position; separate them")
+    shares = [mass * (p2 - center) / (p2 - p1), mass * (center - p1) / (p2 - p1)]
+    if min(shares) <= 0 and any(m.gains is None for m in mbs):
+        raise StudyError(
+            f"system: the centre of mass ({center:g} m) is not between the magnetic bearings, "
+            "so the lever rule gives one a negative share; give magnetic_bearings[].gains"
+        )
+    return shares
+
+
+def _gains(mb, share: float) -> MagneticBearingGains:
+    fields = {k: getattr(mb, k) for k in MagneticBearing.model_fields}
+    derived = System(rotor=Rotor(mass=share if share > 0 else 1.0),
+                     magnetic_bearing=MagneticBearing(**fields)).gains()  # fmt: skip
+    if mb.gains is None:
+        return derived
+    return MagneticBearingGains(derived.k_m, derived.k_f, derived.V0, derived.k_s,
+                                mb.gains.K_p, mb.gains.K_d, mb.gains.K_i)  # fmt: skip
+
+
+def _bearing_system(system: RotorSystem, aux, mass: float) -> System:
+    r = system.rotor
+    me = sum(u.magnitude for u in system.unbalances)
+    phase = system.unbalances[0].phase_deg if system.unbalances else 0.0
+    mb = system.magnetic_bearings[0]
+    return System(
+        rotor=Rotor(mass=mass, radius=aux.journal_radius, eccentricity=me / mass,
+                    unbalance_phase_deg=phase, speed=r.speed, youngs_modulus=r.youngs_modulus,
+                    poisson_ratio=r.poisson_ratio),
+        bearing=aux.bearing, mount=aux.mount, contact=aux.contact,
+        magnetic_bearing=MagneticBearing(**{k: getattr(mb, k) for k in MagneticBearing.model_fields}),
+    )  # fmt: skip
+
+
+@functools.lru_cache(maxsize=64)
+def _cached(text: str, base_dir: str | None) -> StationModel:
+    return _station_model(RotorSystem.model_validate_json(text), base_dir)
+
+
+def station_model(system: RotorSystem, base_dir=None) -> StationModel:
+    """The kernel-ready model of ``system`` (cached: maps reuse one model for every cell)."""
+    return _cached(system.model_dump_json(), None if base_dir is None else str(base_dir))
+
+
+def _station_model(system: RotorSystem, base_dir) -> StationModel:
+    phys = build(system, base_dir)
+    mass, center = phys.mass_and_center()
+    shares = _mass_shares(system, mass, center)
+    gains = tuple(_gains(mb, s) for mb, s in zip(system.magnetic_bearings, shares, strict=True))
+    stations = [phys.station(p) for p in sorted(set(system.positions()))]
+    support = []
+    for mb, g in zip(system.magnetic_bearings, gains, strict=True):
+        k_eq = mb.k_i * g.K_p - g.k_s  # the levitated bearing's net stiffness
+        support.append((phys.station(mb.position), max(k_eq, 0.0)))
+    red = getattr(system.rotor, "reduction", None)
+    basis = reduce(phys, red.method if red else "none", red.modes if red else None,
+                   red.max_frequency if red else None, stations, support)  # fmt: skip
+    M, K, C, G = project(phys, basis, red.modal_damping if red else 0.0)
+
+    def outs(positions):
+        return np.array([phys.station(p) @ basis.T for p in positions]).reshape(-1, 2, basis.size)
+
+    mbs = system.magnetic_bearings
+    return StationModel(
+        system=system, physical=phys, basis=basis, M=M, K=K, C=C, G=G,
+        aux_out=outs([a.position for a in system.auxiliary_bearings]),
+        sensor_out=outs([m.position if m.sensor_position is None else m.sensor_position for m in mbs]),
+        actuator_out=outs([m.position for m in mbs]),
+        gains=gains,
+        bearing_systems=tuple(_bearing_system(system, a, mass) for a in system.auxiliary_bearings),
+        mass_shares=tuple(shares),
+    )  # fmt: skip
+
+
+def kernel_arrays(model: StationModel) -> dict:
+    """The arrays ``kernel.station_rk4.integrate_stations_rk4`` takes, by name."""
+    Minv = np.linalg.inv(model.M)
+    w = model.speed
+    aux = np.empty((len(model.aux_out), SL.N_AUX))
+    for b, s in enumerate(model.bearing_systems):
+        h = s.hertz()
+        aux[b, [SL.AX_M_B, SL.AX_C_R, SL.AX_MU, SL.AX_HZ_K, SL.AX_HZ_C, SL.AX_DELTA_STAR,
+                SL.AX_K_B, SL.AX_C_B, SL.AX_R_R]] = (
+            s.bearing.mass, s.bearing.clearance, s.contact.friction, h.K, h.C, h.delta_star,
+            s.mount.stiffness, s.mount.damping, s.rotor.radius)  # fmt: skip
+    mag = np.empty((len(model.gains), SL.N_MAG))
+    for k, (mb, g) in enumerate(zip(model.system.magnetic_bearings, model.gains, strict=True)):
+        mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI,
+                SL.MG_ON]] = (mb.clearance, mb.F_max, g.k_f, g.V0, g.K_p, g.K_d, g.K_i,
+                              1.0 if mb.enabled else 0.0)  # fmt: skip
+    from auxbear.kernel.pack import pack_parameters
+
+    Pst = np.array([pack_parameters(s) for s in model.bearing_systems]).reshape(-1, L.N_PARAMS)
+    Pst[:, L.P_RUNDOWN_SPEED] = -1.0
+    return {
+        "off": model.offsets(),
+        "AK": Minv @ model.K,
+        "AC": Minv @ (model.C + w * model.G),
+        "SA": np.ascontiguousarray(model.aux_out),
+        "BA": np.ascontiguousarray(np.einsum("ij,bkj->bik", Minv, model.aux_out)),
+        "SS": np.ascontiguousarray(model.sensor_out),
+        "SM": np.ascontiguousarray(model.actuator_out),
+        "BM": np.ascontiguousarray(np.einsum("ij,bkj->bik", Minv, model.actuator_out)),
+        "UNB": np.ascontiguousarray(model.unbalance_acceleration()),
+        "AUX": aux,
+        "MAG": mag,
+        "omega": float(w),
+        "Pst": Pst,
+    }

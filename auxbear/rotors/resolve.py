@@ -1,0 +1,198 @@
+"""A study case on a ``RotorSystem`` into the ``ResolvedCase`` the multi-station kernel runs.
+
+Overrides and sweep paths address the description by name: ``auxiliary_bearings.B.mount.
+damping``, ``magnetic_bearings.A.w_n``, ``unbalances.0.magnitude``, ``rotor.speed``. They come
+as ``parameters: {auxiliary_bearings: {B.mount.damping: 5000}}`` (a sweep writes them so) or
+nested (``{auxiliary_bearings: {B: {mount: {damping: 5000}}}}``).
+
+Initial state (eq. 15 at every auxiliary bearing): the rotor touches each bearing at
+``-c_r`` (x) moving at ``V exp(i beta)``, the bearings centred at rest. ``shape: conical``
+tilts it instead about the midpoint between the first and the last auxiliary bearing: the
+first at ``-c_r`` moving at ``V exp(i beta)``, the last mirrored through the pivot.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from pydantic import ValidationError
+
+from auxbear.errors import StudyError, from_validation_error
+from auxbear.kernel import station_layout as SL
+from auxbear.model.actuation import components_of
+from auxbear.rotors.description import RotorSystem
+from auxbear.rotors.model import StationModel
+
+SECTIONS = ("rotor", "unbalances", "magnetic_bearings", "auxiliary_bearings")
+UNSUPPORTED = ("actuator", "control", "supervisor", "events", "disturbance")
+
+
+@dataclass(frozen=True)
+class StationCase:
+    model: StationModel
+    actuation: np.ndarray  # (rows, SL.N_ACT)
+
+
+def _flatten(prefix: str, value, out: dict) -> None:
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _flatten(f"{prefix}.{k}", v, out)
+    else:
+        out[prefix] = value
+
+
+def apply_overrides(description: dict, overrides: dict, source: str) -> dict:
+    """``description`` (a RotorSystem as a dict) with ``overrides`` applied by path."""
+    out = copy.deepcopy(description)
+    paths: dict = {}
+    for head, value in overrides.items():
+        if head not in SECTIONS:
+            raise StudyError(
+                f"{source}: parameters.{head}: this study's system is a rotor description; "
+                f"override one of {', '.join(SECTIONS)} (stations by name, e.g. "
+                "auxiliary_bearings.<name>.mount.damping)"
+            )
+        _flatten(head, value, paths)
+    for path, value in paths.items():
+        _set(out, path.split("."), value, source, path)
+    return out
+
+
+def _set(node, tokens, value, source, path):
+    for i, tok in enumerate(tokens):
+        last = i == len(tokens) - 1
+        if isinstance(node, list):
+            named = [
+                k
+                for k, item in enumerate(node)
+                if isinstance(item, dict) and item.get("name") == tok
+            ]
+            if named:
+                idx = named[0]
+            elif tok.isdigit() and int(tok) < len(node):
+                idx = int(tok)
+            else:
+                names = [item.get("name") for item in node if isinstance(item, dict)]
+                raise StudyError(f"{source}: '{path}': no station '{tok}' (have {names})")
+            if last:
+                node[idx] = value
+                return
+            node = node[idx]
+        elif isinstance(node, dict):
+            if last:
+                node[tok] = value
+                return
+            node = node.setdefault(tok, {})
+        else:
+            raise StudyError(f"{source}: '{path}': cannot set inside a value")
+
+
+def build_rotor_system(description: dict, overrides: dict, source: str, where: str) -> RotorSystem:
+    try:
+        return RotorSystem.model_validate(apply_overrides(description, overrides, source))
+    except ValidationError as e:
+        raise from_validation_error(
+            e, RotorSystem, source, f"{where}system" if where else "system"
+        ) from None
+
+
+def initial_state(case, model: StationModel, source: str, where: str) -> np.ndarray:
+    init = case.initial
+    bad = [k for k in ("rotor_position", "rotor_velocity") if getattr(init, k) is not None]
+    if init.levitated or bad or tuple(init.pid_integral) != (0.0, 0.0):
+        raise StudyError(
+            f"{source}: {where}.initial: a rotor description starts from eq. 15 at its "
+            "auxiliary bearings (V, beta_deg, shape); levitated, rotor_position, rotor_velocity "
+            "and pid_integral are for the point rotor (system: paper-table1)"
+        )
+    system, phys = model.system, model.physical
+    aux = system.auxiliary_bearings
+    c_r = aux[0].bearing.clearance
+    if init.shape == "cylindrical":
+        shape = phys.translation(0.0)
+        vshape = phys.translation(math.radians(init.beta_deg or 0.0))
+    else:
+        if phys.kind == "point" or len(aux) < 2:
+            raise StudyError(f"{source}: {where}.initial.shape: conical needs a rigid or shaft "
+                             "rotor with two auxiliary bearings")  # fmt: skip
+        p_a, p_b = aux[0].position, aux[-1].position
+        pivot = 0.5 * (p_a + p_b)
+        arm = p_a - pivot
+        shape = phys.rigid_tilt(0.0, pivot) / arm
+        vshape = phys.rigid_tilt(math.radians(init.beta_deg or 0.0), pivot) / arm
+    T, Mp = model.basis.T, phys.M
+    project = np.linalg.solve(T.T @ Mp @ T, T.T @ Mp)  # least squares in the mass norm
+    off = SL.state_offsets(model.size, len(aux), len(system.magnetic_bearings))
+    y = np.zeros(off[SL.O_SIZE])
+    n = model.size
+    y[off[SL.O_Q] : off[SL.O_Q] + n] = project @ (-c_r * shape)
+    if init.V is not None:
+        y[off[SL.O_V] : off[SL.O_V] + n] = project @ (init.V * vshape)
+    ob = off[SL.O_B]
+    for b in range(len(aux)):
+        o = ob + SL.BEARING_STATE * b
+        y[o : o + 2] = init.bearing_position
+        y[o + 2 : o + 4] = init.bearing_velocity
+    q = y[off[SL.O_Q] : off[SL.O_Q] + n]
+    for mb, S in zip(system.magnetic_bearings, model.actuator_out, strict=True):
+        if np.abs(S @ q).max() >= mb.clearance:
+            raise StudyError(f"{source}: {where}.initial: the rotor starts at or beyond magnetic "
+                             f"bearing {mb.name}'s clearance; start it inside")  # fmt: skip
+    for b, (a, S) in enumerate(zip(aux, model.aux_out, strict=True)):
+        o = ob + SL.BEARING_STATE * b
+        gap = math.hypot(*(S @ q - y[o : o + 2])) - a.bearing.clearance
+        if gap >= model.bearing_systems[b].hertz().delta_star:
+            raise StudyError(f"{source}: {where}.initial: the rotor starts beyond the contact "
+                             f"law's limit at auxiliary bearing {a.name}; start it closer in")  # fmt: skip
+    return y
+
+
+def actuation_rows(case, model: StationModel, source: str, where: str) -> np.ndarray:
+    names = [a.name for a in model.system.auxiliary_bearings]
+    rows = []
+    for act in case.actuations():
+        if act.bearing is None and len(names) > 1:
+            raise StudyError(f"{source}: {where}.actuation: name the auxiliary bearing it drives "
+                             f"(bearing: one of {names})")  # fmt: skip
+        name = act.bearing or names[0]
+        if name not in names:
+            raise StudyError(f"{source}: {where}.actuation.bearing: no auxiliary bearing "
+                             f"'{name}' (have {names})")  # fmt: skip
+        b = names.index(name)
+        stop = math.inf if act.stop is None else act.stop
+        for amp, w in components_of(act, model.bearing_systems[b]):
+            rows.append((amp.real, amp.imag, w, act.start, stop, b))
+    return np.array(rows, dtype=np.float64).reshape(-1, SL.N_ACT)
+
+
+def check_supported(case, study, source: str, where: str) -> None:
+    given = [k for k in UNSUPPORTED if getattr(case, k)]
+    if given:
+        raise StudyError(
+            f"{source}: {where}: {', '.join(given)} run on the point rotor (system: "
+            "paper-table1) only for now; a rotor description takes open-loop actuation"
+        )
+    integ = study.integration
+    if integ.method != "rk4":
+        raise StudyError(
+            f"{source}: integration.method: a rotor description runs with rk4 only for now; set "
+            "integration.method: rk4 (and dt, e.g. 2e-6)"
+        )
+    if integ.early_exit:
+        raise StudyError(f"{source}: integration.early_exit is for the point rotor only for now; "
+                         "set it false")  # fmt: skip
+
+
+def check_rk4_step(model: StationModel, dt: float, source: str) -> None:
+    from auxbear.rotors.linearised import rk4_limit
+
+    lim = rk4_limit(model)
+    if dt > lim.dt_max:
+        raise StudyError(
+            f"{source}: integration.dt = {dt:g} s is above the RK4 stability limit "
+            f"{lim.dt_max:.3g} s of this rotor's stiffest mode ({lim.stiffest_rate:.3g} rad/s, "
+            f"with contact); use dt <= {lim.dt_max:.2g} s or keep fewer shaft modes"
+        )

@@ -1,0 +1,113 @@
+"""One trajectory of a multi-station rotor: the kernel, each auxiliary bearing's metrics and
+class (the paper's classifier on its station view, ``kernel.station_rk4``), and the overall
+outcome.
+
+Overall outcome: the most severe of the bearings' classes, in ``SEVERITY`` order (a rub at
+either bearing is a rub). Its metrics are those of the bearing that decided it (the
+*governing* bearing, recorded as ``governing_bearing``), except the peak contact force (the
+largest at any bearing) and the first contact time (the earliest). Every bearing's own
+metrics are recorded as ``<name>.<metric>`` (``PER_BEARING``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import SimpleNamespace
+
+import numpy as np
+
+from auxbear.analysis.metrics import metrics_from_accumulators
+from auxbear.execution.simulate import CaseResult
+from auxbear.kernel import layout as L
+from auxbear.kernel import station_layout as SL
+from auxbear.rotors.model import kernel_arrays
+
+SEVERITY = ("diverged", "backward_whirl", "persistent_rub", "intermittent", "bouncing",
+            "unresolved", "recovered", "no_contact")  # fmt: skip
+PER_BEARING = (
+    "outcome", "whirl", "peak_contact_force", "final_mean_contact_force",
+    "final_contact_fraction", "first_contact_time", "last_contact_time", "contact_events",
+    "friction_energy", "max_bearing_deflection_cr", "max_orbit_cr", "whirl_onset_time",
+)  # fmt: skip
+
+
+@dataclass
+class StationResult(CaseResult):
+    """A ``CaseResult`` whose ``rotor``, ``bearing`` and ``contact_force`` are the first
+    auxiliary bearing's; ``station_*`` hold every bearing's (N, na, ...)."""
+
+    station_rotor: np.ndarray = field(default_factory=lambda: np.empty((0, 0, 2)))
+    station_bearing: np.ndarray = field(default_factory=lambda: np.empty((0, 0, 2)))
+    station_force: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+
+    @property
+    def rotor(self) -> np.ndarray:
+        return self.station_rotor[:, 0, :]
+
+    @property
+    def bearing(self) -> np.ndarray:
+        return self.station_bearing[:, 0, :]
+
+
+def combine(per_bearing: list[dict], names: list[str]) -> dict:
+    """The overall metrics from each bearing's (module docstring)."""
+    rank = [SEVERITY.index(m["outcome"]) for m in per_bearing]
+    worst = min(rank)
+    candidates = [i for i, r in enumerate(rank) if r == worst]
+    g = max(candidates, key=lambda i: per_bearing[i]["peak_contact_force"])
+    out = dict(per_bearing[g])
+    out["governing_bearing"] = names[g]
+    out["peak_contact_force"] = max(m["peak_contact_force"] for m in per_bearing)
+    firsts = [
+        m["first_contact_time"] for m in per_bearing if not math.isnan(m["first_contact_time"])
+    ]
+    out["first_contact_time"] = min(firsts) if firsts else math.nan
+    if len(names) > 1 or names[0] != "":
+        for name, m in zip(names, per_bearing, strict=True):
+            for key in PER_BEARING:
+                out[f"{name}.{key}"] = m[key]
+    return out
+
+
+def integrate_stations(case) -> StationResult:
+    """The trajectory of ``case`` (a ``ResolvedCase`` with ``stations``) to t_end."""
+    from auxbear.kernel.station_rk4 import integrate_stations_rk4
+
+    st = case.stations
+    arrays = kernel_arrays(st.model)
+    off = arrays["off"]
+    na = int(off[SL.O_NA])
+    n_save = case.n_steps // case.save_every + 1
+    out_t = np.empty(n_save)
+    out_y = np.empty((n_save, int(off[SL.O_SIZE])))
+    out_fc = np.empty((n_save, na))
+    acc = np.empty((na, L.N_ACCUM))
+    final = np.full(int(off[SL.O_SIZE]), np.nan)
+    a = arrays
+    status, n_saved = integrate_stations_rk4(
+        case.y0, off, a["AK"], a["AC"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"], a["UNB"],
+        a["AUX"], a["MAG"], st.actuation, a["omega"], a["Pst"], case.dt, case.n_steps,
+        case.save_every, case.window_start, case.window_mid, out_t, out_y, out_fc, acc, final,
+    )  # fmt: skip
+    names = [b.name for b in st.model.system.auxiliary_bearings]
+    per = [
+        metrics_from_accumulators(acc[b], status, SimpleNamespace(
+            system=st.model.bearing_systems[b], window_revolutions=case.window_revolutions))
+        for b in range(na)
+    ]  # fmt: skip
+    metrics = combine(per, names)
+    metrics["state_size"] = int(off[SL.O_SIZE])
+    metrics["rotor_coordinates"] = int(off[SL.O_N])
+    y = out_y[:n_saved]
+    q = y[:, off[SL.O_Q] : off[SL.O_Q] + off[SL.O_N]]
+    rotor = np.einsum("bkj,nj->nbk", st.model.aux_out, q)
+    ob = int(off[SL.O_B])
+    bearing = np.stack([y[:, ob + SL.BEARING_STATE * b : ob + SL.BEARING_STATE * b + 2]
+                        for b in range(na)], axis=1)  # fmt: skip
+    ok = status == L.STATUS_OK
+    return StationResult(
+        case.name, out_t[:n_saved], y, out_fc[:n_saved, 0], metrics,
+        float(acc[0, L.A_FINAL_T]) if ok else -1.0, final,
+        station_rotor=rotor, station_bearing=bearing, station_force=out_fc[:n_saved],
+    )  # fmt: skip
