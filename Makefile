@@ -127,6 +127,36 @@ $(RUNS)/map-drop-race.h5: studies/drop.yaml $(MAPS_DEPS)
 DROPS := $(RUNS)/drop.h5 $(RUNS)/map-drop-speed-friction.h5 $(RUNS)/map-drop-damping-friction.h5 \
          $(RUNS)/map-drop-race.h5
 
+# Rotor systems: the two-bearing rigid rotor's tilting rub and its open-loop recovery; the
+# flexible shaft above its first bending critical. (rigid-conical.h5 and flexible-shaft.h5
+# come from the pattern rule; their system files are prerequisites here.)
+$(RUNS)/rigid-conical.h5 $(RUNS)/rigid-recovery-base.h5: studies/systems/rigid-two-bearing.yaml
+$(RUNS)/flexible-shaft.h5: studies/systems/flexible-shaft.yaml
+
+$(RUNS)/map-rigid-beta-v.h5: studies/rigid-conical.yaml studies/systems/rigid-two-bearing.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case conical --beta-range -180:170:36 --v-range 0.05:0.5:10 -o $@ --force -j 2
+
+$(RUNS)/map-rigid-recovery.h5: studies/rigid-recovery-base.yaml studies/systems/rigid-two-bearing.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case one-bearing --axis actuation.phase_deg=-180:170:36 --axis actuation.amplitude=2.5e-5:2.5e-4:10 -o $@ --force -j 2
+
+$(RUNS)/map-rigid-recovery-both.h5: studies/rigid-recovery-base.yaml studies/systems/rigid-two-bearing.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case both-bearings --axis actuation.A.phase_deg=-180:165:24 --axis actuation.B.phase_deg=-180:165:24 -o $@ --force -j 2
+
+$(RUNS)/map-flexible-beta-v.h5: studies/flexible-shaft.yaml studies/systems/flexible-shaft.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case conical --beta-range -180:165:24 --v-range 0.1:1.0:10 -o $@ --force -j 2
+
+$(RUNS)/map-flexible-beta-v-cylindrical.h5: studies/flexible-shaft.yaml studies/systems/flexible-shaft.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case cylindrical --beta-range -180:165:24 --v-range 0.1:1.0:10 -o $@ --force -j 2
+
+ROTORS := $(RUNS)/rigid-conical.h5 $(RUNS)/map-rigid-beta-v.h5 $(RUNS)/map-rigid-recovery.h5 \
+          $(RUNS)/map-rigid-recovery-both.h5 $(RUNS)/flexible-shaft.h5 $(RUNS)/map-flexible-beta-v.h5 \
+          $(RUNS)/map-flexible-beta-v-cylindrical.h5
+
 STATISTICS := $(RUNS)/mc-beta-v.h5 $(RUNS)/mc-shock.h5 $(RUNS)/mc-shock-supervisor.h5 \
               $(RUNS)/mc-damping.h5 $(RUNS)/map-shock.h5 $(RUNS)/map-beta-v-200.h5
 
@@ -135,7 +165,7 @@ CONTROL := $(RUNS)/control-laws.h5 $(RUNS)/control-supervisor.h5 $(RUNS)/map-sup
 
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
          $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS) \
-         $(STATISTICS) $(DROPS)
+         $(STATISTICS) $(DROPS) $(ROTORS)
 	@mkdir -p $(FIGS)
 	$(AUXBEAR) figure 3 $(RUNS)/paper-fig3.h5 -o $(FIGS)/fig3.png
 	$(AUXBEAR) figure 4 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig4.png
@@ -184,6 +214,17 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) show $(RUNS)/paper-fig7.h5
 	$(AUXBEAR) show $(RUNS)/control-laws.h5
 	$(AUXBEAR) show $(RUNS)/control-supervisor.h5
+	$(AUXBEAR) modes studies/systems/rigid-two-bearing.yaml --speed-range 0:2000:41 --plot $(FIGS)/campbell-rigid.png > /dev/null
+	$(AUXBEAR) modes studies/systems/flexible-shaft.yaml --speed-range 0:2000:41 --plot $(FIGS)/campbell-flexible.png > /dev/null
+	$(AUXBEAR) figure forces $(RUNS)/rigid-conical.h5 -o $(FIGS)/rigid-conical.png
+	$(AUXBEAR) figure forces $(RUNS)/flexible-shaft.h5 -o $(FIGS)/flexible-shaft.png
+	$(AUXBEAR) basin $(RUNS)/map-rigid-beta-v.h5 -o $(FIGS)/map-rigid-beta-v.png
+	$(AUXBEAR) basin $(RUNS)/map-rigid-recovery.h5 -o $(FIGS)/map-rigid-recovery.png
+	$(AUXBEAR) basin $(RUNS)/map-rigid-recovery-both.h5 -o $(FIGS)/map-rigid-recovery-both.png
+	$(AUXBEAR) basin $(RUNS)/map-flexible-beta-v.h5 -o $(FIGS)/map-flexible-beta-v.png
+	$(AUXBEAR) basin $(RUNS)/map-flexible-beta-v-cylindrical.h5 -o $(FIGS)/map-flexible-beta-v-cylindrical.png
+	$(AUXBEAR) show $(RUNS)/rigid-conical.h5
+	$(AUXBEAR) show $(RUNS)/flexible-shaft.h5
 
 test: $(STAMP)
 	$(BIN)/pytest -q

@@ -194,6 +194,36 @@ def _print_sample_summary(path, s: dict) -> None:
     print(f"  auxbear {s['auxbear_version']}, commit {s['git_commit']}, written {s['created_utc']}")
 
 
+_STATION_COLUMNS = (
+    ("outcome", "outcome", "{}"),
+    ("whirl", "whirl", "{}"),
+    ("peak_contact_force", "peak f_c [N]", "{:.0f}"),
+    ("final_mean_contact_force", "mean f_c [N]", "{:.0f}"),
+    ("final_contact_fraction", "contact frac", "{:.3f}"),
+    ("max_orbit_cr", "max orbit/c_r", "{:.3f}"),
+    ("last_contact_time", "last contact [s]", "{:.4f}"),
+)
+
+
+def _station_table(records, escape, Table):
+    """Each auxiliary bearing of rotor-description cases (metrics ``<name>.<metric>``)."""
+    rows = [r for r in records if r.get("auxiliary_bearings")]
+    if not rows:
+        return None
+    table = Table(title="per auxiliary bearing (the case's outcome is the most severe)")
+    table.add_column("case")
+    table.add_column("bearing")
+    for _, title, _ in _STATION_COLUMNS:
+        table.add_column(title, justify="right")
+    for rec in rows:
+        names = rec["auxiliary_bearings"]
+        names = json.loads(names) if isinstance(names, str) else names
+        for name in names:
+            table.add_row(escape(rec["case"]), escape(name),
+                          *(_fmt(rec.get(f"{name}.{k}"), f) for k, _, f in _STATION_COLUMNS))  # fmt: skip
+    return table
+
+
 def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     with open_results(path) as h5:
         info = file_info(h5)
@@ -249,6 +279,9 @@ def show_results(path, as_json: bool = False, cells: bool = False) -> None:
         table.add_row(escape(rec["case"]), *(_fmt(rec.get(k), f) for k, _, f in columns))
     console = Console(width=None if Console().is_terminal else 160)
     console.print(table)
+    stations = _station_table(records, escape, Table)
+    if stations is not None:
+        console.print(stations)
     console.print(
         f"auxbear {info.get('auxbear_version')}, commit {info.get('git_commit')}, "
         f"written {info.get('created_utc')}"

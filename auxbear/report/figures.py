@@ -196,6 +196,19 @@ def forces_figure(results, output, columns: int = 4) -> Path:
     return _save(fig, output)
 
 
+def _rotor_description(results):
+    """The rotor description a run file's first case ran (None for the paper's system)."""
+    from auxbear.rotors.description import RotorSystem
+
+    with open_results(results) as h5:
+        if "cases" not in h5 or not len(h5["cases"]):
+            return None
+        params = json.loads(next(iter(h5["cases"].values())).attrs["parameters"])
+    if "auxiliary_bearings" not in params:
+        return None
+    return RotorSystem.model_validate({k: params[k] for k in RotorSystem.model_fields})
+
+
 def report_run(results, outdir) -> list[Path]:
     """Figures for any results file: per case the paper's four panels (run files, and map
     files with histories), and for map files the basin map with class fractions."""
@@ -217,6 +230,15 @@ def report_run(results, outdir) -> list[Path]:
         paths.append(basin_figure(results, outdir / f"{Path(results).stem}-basin.png"))
         if not has_cases:
             return paths
+    description = _rotor_description(results)
+    if description is not None:
+        from auxbear.report.campbell import campbell_figure
+        from auxbear.rotors.campbell import mode_table
+
+        speeds = np.linspace(0.0, 2.0 * description.rotor.speed, 41)
+        title = f"{Path(results).stem}: Campbell diagram of the levitated rotor"
+        out = outdir / f"{Path(results).stem}-campbell.png"
+        paths.append(campbell_figure(mode_table(description, speeds), out, title))
     for tr in load_traces(results):
         fig, axes = plt.subplots(2, 2, figsize=(9, 8.5), layout="constrained")
         orbit_panels(axes[0], tr)

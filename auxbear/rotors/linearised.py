@@ -142,3 +142,22 @@ def modes(model: StationModel, speed: float, free_free: bool = False, count: int
         out.append(Mode(float(speed), float(lk.imag / (2 * math.pi)), float(-lk.real / abs(lk)),
                         _whirl(_station_xy(model, vectors[k]))))  # fmt: skip
     return out[:count] if count is not None else out
+
+
+def unbalance_orbits(model: StationModel) -> np.ndarray:
+    """Largest radius [m] of the steady contact-free unbalance orbit at each auxiliary
+    bearing, from the linearised levitated rotor: the q'' forcing ``U[0] cos + U[1] sin`` is
+    ``Re((U[0] - i U[1]) exp(i Omega t))``. An orbit wider than the clearance cannot
+    levitate contact-free."""
+    w = model.speed
+    A = state_matrix(model, w)
+    n = model.size
+    b = np.zeros(A.shape[0], dtype=complex)
+    U = model.unbalance_acceleration()
+    b[n : 2 * n] = U[0] - 1j * U[1]
+    X = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b)[:n]
+    out = []
+    for S in model.aux_out:
+        x, y = S @ X
+        out.append(0.5 * (abs(x + 1j * y) + abs(x - 1j * y)))
+    return np.array(out)

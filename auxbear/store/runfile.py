@@ -11,6 +11,12 @@ Layout of a run file (``file_kind = "run"``)::
     /cases/<case>/contact_force (N,)   [N]   normal contact force f_c
     /cases/<case>/spin_speed    (N,) [rad/s] rotor spin speed (rotor.spin free or driven only)
     /cases/<case>/race_speed    (N,) [rad/s] race speed (bearing.race_inertia > 0 only)
+    rotor descriptions (``auxbear.rotors``): rotor, bearing and contact_force are the first
+    auxiliary bearing's, and every bearing's are kept too:
+    /cases/<case>/station       (S,)         auxiliary bearing names (dimension scale)
+    /cases/<case>/station_rotor (N, S, 2) [m] rotor at each auxiliary bearing
+    /cases/<case>/station_bearing (N, S, 2) [m] each auxiliary bearing centre
+    /cases/<case>/station_contact_force (N, S) [N] contact force at each
                             attrs: the metrics (``auxbear.analysis.metrics.METRIC_UNITS``), ``units``
                                    (JSON: metric -> unit), ``parameters`` (JSON: the fully
                                    resolved system, SI, with derived constants), ``swept``
@@ -46,7 +52,7 @@ HISTORY = {  # dataset -> (units, long name)
 OPTIONAL_HISTORY = {  # written where the case has them
     "spin_speed": ("rad/s", "rotor spin speed (rotor.spin free or driven)"),
     "race_speed": ("rad/s", "touchdown bearing race speed (bearing.race_inertia > 0)"),
-    # rotor descriptions (auxbear.rotors): every auxiliary bearing, in the description's order
+    # rotor descriptions (auxbear.rotors): every auxiliary bearing ("station" scale: names)
     "station_rotor": ("m", "rotor at each auxiliary bearing (t, bearing, xy)"),
     "station_bearing": ("m", "each auxiliary bearing centre (t, bearing, xy)"),
     "station_contact_force": ("N", "contact force at each auxiliary bearing (t, bearing)"),
@@ -80,6 +86,9 @@ def resolved_parameters(system, stations=None) -> dict:
                 "static_shapes": model.basis.static_shapes,
             },
         }
+        # rotor, bearing and contact_force hold the first auxiliary bearing's station: its
+        # ring under the one-station name too, for readers of the paper's layout
+        out["bearing"] = model.system.auxiliary_bearings[0].bearing.model_dump(mode="json")
         return out
     out = system.model_dump(mode="json")
     out["derived"] = {
@@ -127,6 +136,10 @@ class CaseRecord:
         attrs = dict(result.metrics)
         attrs["index"] = case.index
         attrs["swept"] = to_json(case.swept)
+        if case.stations is not None:  # the order of the station_* histories' second axis
+            attrs["auxiliary_bearings"] = to_json(
+                [a.name for a in case.stations.model.system.auxiliary_bearings]
+            )
         if describe:
             attrs["units"] = to_json(METRIC_UNITS)
             attrs["parameters"] = to_json(resolved_parameters(case.system, case.stations))
@@ -161,6 +174,10 @@ def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
     t.make_scale("t")
     xy = g.create_dataset("xy", data=np.array([b"x", b"y"]))
     xy.make_scale("xy")
+    if "station_rotor" in rec.arrays:
+        names = json.loads(rec.attrs["auxiliary_bearings"])
+        stations = g.create_dataset("station", data=np.array([n.encode() for n in names]))
+        stations.make_scale("station")
     present = {**HISTORY, **{k: v for k, v in OPTIONAL_HISTORY.items() if k in rec.arrays}}
     for name, (units, long_name) in present.items():
         ds = (
@@ -178,7 +195,11 @@ def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
         ds.attrs["long_name"] = long_name
         if name != "t":
             ds.dims[0].attach_scale(t)
-            if ds.ndim == 2:
+            if name.startswith("station_"):  # (t, station[, xy])
+                ds.dims[1].attach_scale(stations)
+                if ds.ndim == 3:
+                    ds.dims[2].attach_scale(xy)
+            elif ds.ndim == 2:
                 ds.dims[1].attach_scale(xy)
 
 
@@ -245,6 +266,12 @@ def record_dict(name: str, attrs, extra: dict | None = None) -> dict:
     for key in METRIC_UNITS:
         if key in attrs:
             rec[key] = plain(attrs[key])
+    if "auxiliary_bearings" in attrs:  # a rotor description: each bearing's metrics too
+        names = json.loads(attrs["auxiliary_bearings"])
+        rec["auxiliary_bearings"] = names
+        for key in attrs:
+            if key.split(".", 1)[0] in names and "." in key:
+                rec[key] = plain(attrs[key])
     rec["parameters"] = json.loads(attrs.get("swept", "{}"))
     rec.update(extra or {})
     return rec

@@ -35,6 +35,19 @@ def set_path(case: dict, path: str, value: float) -> None:
                 "section to vary; add one"
             )
         case.setdefault(head, {})[rest] = value
+    elif head == "actuation" and isinstance(case.get("actuation"), list):
+        # several orbits (one per auxiliary bearing): actuation.<bearing name or index>.<key>
+        which, _, key = rest.partition(".")
+        acts = case["actuation"]
+        found = [a for a in acts if isinstance(a, dict) and a.get("bearing") == which]
+        if not found and which.isdigit() and int(which) < len(acts):
+            found = [acts[int(which)]]
+        if not found or not key:
+            raise StudyError(
+                f"cannot sweep '{path}' in case '{case.get('name')}': with several actuations "
+                "give actuation.<bearing name or index>.<key>"
+            )
+        found[0][key] = value
     elif head == "actuation":
         act = case.get("actuation")
         if not isinstance(act, dict):

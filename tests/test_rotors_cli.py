@@ -1,0 +1,159 @@
+"""Rotor descriptions through the commands and files a user meets: system files, ``auxbear
+modes``, run and map files (h5py, xarray), ``show`` per bearing and the report's Campbell
+diagram."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from auxbear.cli import app
+from auxbear.model.linear import unbalance_response
+from auxbear.model.system import System
+from auxbear.rotors.campbell import paper_description
+from auxbear.rotors.linearised import unbalance_orbits
+from auxbear.rotors.model import station_model
+
+ROOT = Path(__file__).resolve().parents[1]
+runner = CliRunner()
+
+
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture
+def rigid_study(tmp_path):
+    """The repository's rigid rotor study, shortened, beside a copy of its system file."""
+    (tmp_path / "systems").mkdir()
+    shutil.copy(ROOT / "studies/systems/rigid-two-bearing.yaml", tmp_path / "systems")
+    doc = yaml.safe_load((ROOT / "studies/rigid-conical.yaml").read_text())
+    doc["integration"]["t_end"] = 0.06
+    doc["metrics"] = {"final_window": 0.03}
+    path = tmp_path / "rigid.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_point_description_unbalance_orbit_is_the_paper_closed_form():
+    """The linearised multi-station model's steady orbit at the one station equals
+    ``model.linear``'s analytic X = m e Omega^2 / (k_i K_p - k_s - m Omega^2 + i ...)."""
+    orbit = unbalance_orbits(station_model(paper_description(System())))
+    assert orbit[0] == pytest.approx(abs(unbalance_response(System())), rel=1e-10)
+
+
+def test_run_file_holds_every_bearing_and_opens_in_xarray(rigid_study, tmp_path):
+    out = tmp_path / "r.h5"
+    res = invoke("run", rigid_study, "-o", out)
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as h5:
+        g = h5["cases/conical"]
+        assert g["station_rotor"].shape[1:] == (2, 2)
+        assert [s.decode() for s in g["station"][()]] == ["A", "B"]
+        # the one-station datasets are the first bearing's
+        assert np.array_equal(g["rotor"][()], g["station_rotor"][:, 0, :])
+        params = json.loads(g.attrs["parameters"])
+        assert params["rotor"]["kind"] == "rigid"
+        assert params["derived"]["reduction"]["coordinates"] == 4
+        assert [m["mass_share"] for m in params["derived"]["magnetic_bearings"]] == pytest.approx(
+            [4.25, 4.25]
+        )
+        assert g.attrs["A.outcome"] and g.attrs["governing_bearing"] in ("A", "B")
+    xr = pytest.importorskip("xarray")
+    ds = xr.open_dataset(out, engine="h5netcdf", group="cases/conical")
+    assert ds["station_contact_force"].dims == ("t", "station")
+    assert list(ds["station"].values.astype(str)) == ["A", "B"]
+    shown = invoke("show", out)
+    assert "per auxiliary bearing" in shown.output
+    records = json.loads(invoke("show", out, "--json").output)
+    assert {"A.outcome", "B.peak_contact_force"} <= set(records[0])
+
+
+def test_report_draws_the_campbell_diagram(rigid_study, tmp_path):
+    out = tmp_path / "r.h5"
+    assert invoke("run", rigid_study, "-o", out).exit_code == 0
+    res = invoke("report", out, "-o", tmp_path / "figs")
+    assert res.exit_code == 0, res.output
+    assert (tmp_path / "figs" / "r-campbell.png").stat().st_size > 10_000
+
+
+def test_map_over_a_rotor_description(rigid_study, tmp_path):
+    out = tmp_path / "m.h5"
+    res = invoke("map", "--base", rigid_study, "--case", "conical", "--beta-range", "-180:90:4",
+                 "--v-range", "0.1:0.3:2", "--refine", "0", "-o", out, "-j", "1")  # fmt: skip
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as h5:
+        assert h5["map/simulated"][()].all()
+        assert h5["map/class"].shape == (4, 2)
+
+
+def test_modes_json_has_one_object_per_mode_and_speed():
+    path = ROOT / "studies/systems/rigid-two-bearing.yaml"
+    res = invoke("modes", path, "--speed-range", "0:2000:3", "--json")
+    assert res.exit_code == 0, res.output
+    rows = json.loads(res.output)
+    assert {tuple(sorted(r)) for r in rows} == {
+        ("damping_ratio", "frequency_hz", "mode", "speed", "whirl")
+    }
+    assert sorted({r["speed"] for r in rows}) == [0.0, 1000.0, 2000.0]
+    at_speed = [r for r in rows if r["speed"] == 2000.0]
+    # the conical pair splits: forward above backward, both between the rigid-body bounds
+    fwd = max(r["frequency_hz"] for r in at_speed if r["whirl"] == "forward")
+    bwd = [r["frequency_hz"] for r in at_speed if r["whirl"] == "backward"]
+    assert fwd > max(bwd)
+
+
+def test_modes_of_the_paper_study_and_free_free():
+    res = invoke("modes", ROOT / "studies/paper-fig4.yaml", "--json")
+    rows = json.loads(res.output)
+    # the paper's levitated rotor: one forward and one backward mode near w_n = 440 rad/s
+    assert sorted(r["whirl"] for r in rows) == ["backward", "forward"]
+    assert all(abs(2 * math.pi * r["frequency_hz"] - 440) < 10 for r in rows)
+    free = invoke("modes", ROOT / "studies/systems/flexible-shaft.yaml", "--free-free",
+                  "--speed-range", "0:0:1", "--json")  # fmt: skip
+    # at rest the rigid-body modes are left out: the first is bending (spinning, the free
+    # rotor's nutation comes first)
+    assert json.loads(free.output)[0]["frequency_hz"] > 100
+
+
+@pytest.mark.parametrize("bad", ["0:100", "a:b:c", "-5:10:3"])
+def test_modes_bad_speed_range_is_one_line(bad):
+    res = invoke("modes", ROOT / "studies/paper-fig4.yaml", "--speed-range", bad)
+    assert res.exit_code != 0
+    assert "--speed-range" in res.output and res.output.strip().count("\n") == 0
+
+
+def test_missing_system_file_is_one_line(tmp_path):
+    path = tmp_path / "s.yaml"
+    path.write_text("name: s\nsystem: nowhere.yaml\nintegration: {method: rk4, t_end: 0.1}\n"
+                    "cases: [{name: c}]\n")  # fmt: skip
+    res = invoke("run", path, "-o", tmp_path / "o.h5")
+    assert res.exit_code != 0 and "nowhere.yaml" in res.output
+    assert not (tmp_path / "o.h5").exists()
+
+
+def test_sweep_of_one_bearing_orbit_by_name():
+    from auxbear.study import load_study
+
+    loaded = load_study(ROOT / "studies/rigid-recovery-base.yaml")
+    raw = loaded.raw
+    raw["sweep"] = {"actuation.B.phase_deg": [0.0, 90.0]}
+    raw["cases"] = [c for c in raw["cases"] if c["name"] == "both-bearings"]
+    from auxbear.study import load_study_text
+
+    cases = load_study_text(
+        yaml.safe_dump(raw), str(ROOT / "studies/rigid-recovery-base.yaml")
+    ).cases()
+    rows = [c.stations.actuation for c in cases]
+    # bearing A's orbit unchanged; bearing B's turned by 90 deg
+    assert np.allclose(rows[0][0], rows[1][0])
+    a0, a1 = complex(*rows[0][1][:2]), complex(*rows[1][1][:2])
+    assert np.angle(a1 / a0, deg=True) == pytest.approx(90.0)
