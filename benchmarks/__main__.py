@@ -6,7 +6,8 @@ import argparse
 from benchmarks import bench
 
 PARTS = (
-    "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale", "all",
+    "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
+    "rotors", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -24,6 +25,10 @@ elif args.what == "scale":
     from benchmarks.scale import scale
 
     scale()
+elif args.what == "rotors":
+    from benchmarks.rotors import rotors
+
+    rotors()
 elif args.what == "all":
     bench.main(args.t_end)
 else:

@@ -157,3 +157,21 @@ def test_sweep_of_one_bearing_orbit_by_name():
     assert np.allclose(rows[0][0], rows[1][0])
     a0, a1 = complex(*rows[0][1][:2]), complex(*rows[1][1][:2])
     assert np.angle(a1 / a0, deg=True) == pytest.approx(90.0)
+
+
+@pytest.mark.slow
+def test_refined_rotor_map_equals_the_full_grid(rigid_study, tmp_path):
+    """Refinement fills cells between neighbours of one class; on the rigid rotor's conical
+    map it must give the full grid's classes (measured on make figures' maps too: 0 of 360
+    cells differ on the rigid rotor's, 0 of 240 on the flexible rotor's cylindrical map)."""
+    grids = {}
+    for levels in ("0", "2"):
+        out = tmp_path / f"m{levels}.h5"
+        res = invoke("map", "--base", rigid_study, "--case", "conical", "--beta-range",
+                     "-180:160:18", "--v-range", "0.05:0.5:6", "--refine", levels, "-o", out,
+                     "-j", "2")  # fmt: skip
+        assert res.exit_code == 0, res.output
+        with h5py.File(out) as h5:
+            grids[levels] = (h5["map/class"][()], int(h5.attrs["simulated_count"]))
+    assert grids["2"][1] < grids["0"][1]  # refinement saved runs ...
+    assert np.array_equal(grids["2"][0], grids["0"][0])  # ... and changed no class
