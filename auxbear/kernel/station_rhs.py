@@ -23,6 +23,19 @@ from auxbear.kernel import station_layout as S
 from auxbear.kernel.forces import hertz_force, magnetic_force_gap
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def station_motion(out, k, y, oq, ov, n):
+    """``(x, y, x', y')`` at station ``k`` of the output matrices ``out`` (stations, 2, n)."""
+    x = z = vx = vz = 0.0
+    for j in range(n):
+        qj, vj = y[oq + j], y[ov + j]
+        x += out[k, 0, j] * qj
+        z += out[k, 1, j] * qj
+        vx += out[k, 0, j] * vj
+        vz += out[k, 1, j] * vj
+    return x, z, vx, vz
+
+
 @njit(cache=True, _nrt=False)
 def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega, dydt, fc, diag):
     n, na, nm = off[S.O_N], off[S.O_NA], off[S.O_NM]
@@ -41,15 +54,8 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega
             dydt[oi + S.INTEGRAL_STATE * k] = 0.0
             dydt[oi + S.INTEGRAL_STATE * k + 1] = 0.0
             continue
-        zsx = zsy = vsx = vsy = zax = zay = 0.0
-        for j in range(n):
-            qj, vj = y[oq + j], y[ov + j]
-            zsx += SS[k, 0, j] * qj
-            zsy += SS[k, 1, j] * qj
-            vsx += SS[k, 0, j] * vj
-            vsy += SS[k, 1, j] * vj
-            zax += SM[k, 0, j] * qj
-            zay += SM[k, 1, j] * qj
+        zsx, zsy, vsx, vsy = station_motion(SS, k, y, oq, ov, n)
+        zax, zay, _, _ = station_motion(SM, k, y, oq, ov, n)
         ix, iy = y[oi + S.INTEGRAL_STATE * k], y[oi + S.INTEGRAL_STATE * k + 1]
         kp, kd, ki = MAG[k, S.MG_KP], MAG[k, S.MG_KD], MAG[k, S.MG_KI]
         c_m, f_max, k_f, v0 = (
@@ -69,13 +75,7 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega
     friction_work = 0.0
     damper_work = 0.0
     for b in range(na):
-        xr = yr = vxr = vyr = 0.0
-        for j in range(n):
-            qj, vj = y[oq + j], y[ov + j]
-            xr += SA[b, 0, j] * qj
-            yr += SA[b, 1, j] * qj
-            vxr += SA[b, 0, j] * vj
-            vyr += SA[b, 1, j] * vj
+        xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
         o = ob + S.BEARING_STATE * b
         xb, yb, vxb, vyb = y[o], y[o + 1], y[o + 2], y[o + 3]
         dx = xr - xb

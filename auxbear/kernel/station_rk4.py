@@ -16,7 +16,7 @@ from numba import literal_unroll, njit
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.accumulate import init_accumulators, keep_final, track, window
-from auxbear.kernel.station_rhs import station_rhs
+from auxbear.kernel.station_rhs import station_motion, station_rhs
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 
@@ -25,12 +25,7 @@ def station_views(y, off, SA, omega, view):
     """Fill ``view`` (na, N_STATE) from the multi-station state ``y``."""
     n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
     for b in range(off[S.O_NA]):
-        xr = yr = vxr = vyr = 0.0
-        for j in range(n):
-            xr += SA[b, 0, j] * y[oq + j]
-            yr += SA[b, 1, j] * y[oq + j]
-            vxr += SA[b, 0, j] * y[ov + j]
-            vyr += SA[b, 1, j] * y[ov + j]
+        xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
         o = ob + S.BEARING_STATE * b
         view[b, :] = 0.0
         view[b, L.XR], view[b, L.YR], view[b, L.VXR], view[b, L.VYR] = xr, yr, vxr, vyr
@@ -47,13 +42,9 @@ def station_status(y, off, SM, MAG):
     for k in range(y.shape[0]):
         if not math.isfinite(y[k]):
             return L.STATUS_NONFINITE
-    n, oq = off[S.O_N], off[S.O_Q]
+    n, oq, ov = off[S.O_N], off[S.O_Q], off[S.O_V]
     for m in range(off[S.O_NM]):
-        x = 0.0
-        z = 0.0
-        for j in range(n):
-            x += SM[m, 0, j] * y[oq + j]
-            z += SM[m, 1, j] * y[oq + j]
+        x, z, _, _ = station_motion(SM, m, y, oq, ov, n)
         if abs(x) >= MAG[m, S.MG_C_M] or abs(z) >= MAG[m, S.MG_C_M]:
             return L.STATUS_STATOR_CONTACT
     return L.STATUS_OK
@@ -63,7 +54,12 @@ def station_status(y, off, SM, MAG):
 def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega, K, tmp,
                    fc, diag):  # fmt: skip
     """RK4's stages 1 to 3 given ``K[0]`` (``runge_kutta.rk_stages`` over ``station_rhs``);
-    returns the last stage's total contact force (negative or not finite: failed)."""
+    returns the last stage's total contact force (negative or not finite: failed).
+
+    A loop of its own, not ``rk_stages`` with the right-hand side passed in: Numba keys a
+    function taking another jitted function by that function's identity, so it would
+    recompile in every process instead of loading its cache (measured: a cache miss on
+    every run)."""
     n = y.shape[0]
     f = 0.0
     for row in literal_unroll(RK4_ROWS):
