@@ -145,7 +145,8 @@ class RossModel:
         disks = [rs.DiskElement(n=phys.node_at(d.position), m=d.mass, Id=d.diametral_inertia,
                                 Ip=d.polar_inertia) for d in r.disks]  # fmt: skip
         n_nodes, masses, bearings = len(phys.nodes), [], []
-        for b, (a, s) in enumerate(zip(system.auxiliary_bearings, model.bearing_systems)):
+        for b, (a, s) in enumerate(zip(system.auxiliary_bearings, model.bearing_systems,
+                                               strict=True)):  # fmt: skip
             masses.append(rs.PointMass(n=n_nodes + b, m=s.bearing.mass))
             bearings += [
                 rs.BearingElement(n=phys.node_at(a.position), n_link=n_nodes + b, kxx=0.0,
@@ -210,7 +211,10 @@ class RossModel:
 def rotors() -> None:
     reduced = {dt: _case(True, dt) for dt in AUXBEAR_DTS}
     c_r = reduced[DT].stations.model.system.auxiliary_bearings[0].bearing.clearance
+    simulate(reduced[DT])  # Numba compiles the kernel on the first call
+    t0 = time.perf_counter()
     ref = simulate(_case(False, 1e-6))
+    t_ref = time.perf_counter() - t0
     rows = []  # (name, wall [s], simulated [s], error [c_r] or None, note)
     red = {}  # dt: (wall, error)
     for dt, case in reduced.items():
@@ -222,8 +226,7 @@ def rotors() -> None:
     wall, res = _best(lambda: simulate(_case(False)))
     rows.append(("auxbear, full 68 DOF, RK4 2 us", wall, T_END,
                  _error(res.t, res.station_rotor, ref, c_r), "best of 3"))  # fmt: skip
-    wall, _ = _best(lambda: simulate(_case(False, 1e-6)), repeats=1)
-    rows.append(("reference: auxbear full, RK4 1 us", wall, T_END, None, "one run"))
+    rows.append(("reference: auxbear full, RK4 1 us", t_ref, T_END, None, "one run"))
 
     ross = RossModel(_case(False))
     ross.run(DT, 2e-4)  # warm-up: ROSS's Newmark compiles (Numba) on first use
@@ -231,8 +234,8 @@ def rotors() -> None:
     dt_a = max(dt for dt, (_, e) in red.items() if e <= 1.05 * err_red)  # matched: auxbear's
     goal, ross_runs = red[dt_a][1], {}
     for dt in ROSS_DTS:
-        if dt > DT and (not ross_runs or min(e for _, e in ross_runs.values()) > goal):
-            break  # coarser steps are only worth running while this one met the goal
+        if dt > DT and list(ross_runs.values())[-1][1] > goal:
+            break  # a coarser step is only worth running while the last one met the goal
         span = min(T_END, max(0.02, math.floor(ROSS_BUDGET / per_step * dt / 0.01) * 0.01))
         try:
             wall, t, orbit = ross.run(dt, span)
@@ -268,7 +271,7 @@ def rotors() -> None:
     met = [dt for dt, (_, e) in ross_runs.items() if e <= goal]
     if met:
         dt_r = max(met)
-        last = dt_r == max(ross_runs) and dt_r == ROSS_DTS[-1]
+        last = dt_r == ROSS_DTS[-1]
         print(f"matched accuracy: auxbear at {dt_a * 1e6:g} us ({goal:.2e} c_r), ROSS at "
               f"{dt_r * 1e6:g} us ({ross_runs[dt_r][1]:.2e} c_r): ROSS / auxbear = "
               f"{ross_runs[dt_r][0] / red[dt_a][0]:.1f}"

@@ -93,6 +93,10 @@ def test_map_over_a_rotor_description(rigid_study, tmp_path):
     with h5py.File(out) as h5:
         assert h5["map/simulated"][()].all()
         assert h5["map/class"].shape == (4, 2)
+        # each bearing's grids: the governing bearing's equal the case's
+        a, b = h5["map/A.peak_contact_force"][()], h5["map/B.peak_contact_force"][()]
+        assert np.array_equal(np.maximum(a, b), h5["map/peak_contact_force"][()])
+        assert h5["map/A.final_contact_fraction"].attrs["units"] == "1"
 
 
 def test_modes_json_has_one_object_per_mode_and_speed():

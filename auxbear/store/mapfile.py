@@ -83,6 +83,21 @@ def _slabs(shape: tuple[int, ...]):
         yield slice(start, min(start + rows, shape[0]))
 
 
+STATION_GRID_METRICS = ("peak_contact_force", "final_mean_contact_force", "final_contact_fraction")
+
+
+def station_metrics(records: dict) -> tuple[str, ...]:
+    """Each auxiliary bearing's grids of a rotor description's map, ``<name>.<metric>``
+    (simulated cells only: refinement fills in the case's class, not each bearing's)."""
+    if not records:
+        return ()
+    first = next(iter(records.values()))
+    if "auxiliary_bearings" not in first:
+        return ()
+    names = json.loads(first["auxiliary_bearings"])
+    return tuple(f"{n}.{m}" for n in names for m in STATION_GRID_METRICS)
+
+
 def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np.ndarray,
               records: dict, histories) -> None:  # fmt: skip
     """``labels``: the planner's label grid (``mapping.pack_label`` codes); ``simulated``: its
@@ -126,10 +141,12 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     from auxbear.analysis.metrics import METRIC_UNITS
 
     flat = np.array(sorted(records), dtype=np.int64)
-    values = {m: np.array([records[f][m] for f in flat], dtype=float) for m in GRID_METRICS}
+    metrics = GRID_METRICS + station_metrics(records)
+    values = {m: np.array([records[f][m] for f in flat], dtype=float) for m in metrics}
     first_axis = np.unravel_index(flat, shape)[0] if len(flat) else flat
-    for m in GRID_METRICS:
-        ds = grid_dataset(m, dtype=np.float64, units=METRIC_UNITS[m])
+    for m in metrics:
+        unit = METRIC_UNITS[m.split(".", 1)[-1]]
+        ds = grid_dataset(m, dtype=np.float64, units=unit)
         for rows in _slabs(shape):
             inside = (first_axis >= rows.start) & (first_axis < rows.stop)
             if not inside.any():
