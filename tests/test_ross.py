@@ -187,3 +187,45 @@ def test_a_missing_ross_is_a_one_line_error_naming_the_extra(monkeypatch):
     with pytest.raises(ImportError, match=r"auxbear\[ross\]") as err:
         from_ross(object())
     assert "\n" not in str(err.value)
+
+
+def test_a_saved_ross_rotor_runs_as_a_rotor_description(rs, tmp_path):
+    """``rotor: {kind: ross, file}``: the imported matrices are ``load_ross``'s, the study
+    runs and ``auxbear modes`` reads it; a station off the rotor's nodes is a one-line error."""
+    import yaml
+
+    from auxbear.errors import StudyError
+    from auxbear.execution.simulate import simulate
+    from auxbear.rotors.linearised import modes
+    from auxbear.study import load_study
+
+    rotor = ross_rotor(rs, shear=None)
+    rotor.save(tmp_path / "rotor.toml")
+    doc = {
+        "name": "ross",
+        "system": {
+            "rotor": {"kind": "ross", "file": "rotor.toml", "reduction": {"modes": 3}},
+            "unbalances": [{"position": 0.30, "magnitude": 1e-3}],
+            "magnetic_bearings": [{"name": "A", "position": 0.04}, {"name": "B", "position": 0.46}],
+            "auxiliary_bearings": [
+                {"name": "A", "position": 0.02},
+                {"name": "B", "position": 0.50},
+            ],
+        },
+        "integration": {"method": "rk4", "dt": 2e-6, "t_end": 0.02},
+        "metrics": {"final_window": 0.01},
+        "cases": [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135, "shape": "conical"}}],
+    }
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    (case,) = load_study(path).cases()
+    model = case.stations.model
+    assert_same(load_ross(tmp_path / "rotor.toml"), model.physical, names="MKG")
+    assert model.size == 4 + 2 * 3 + model.basis.static_shapes
+    result = simulate(case)
+    assert result.metrics["status"] == "ok" and result.metrics["A.peak_contact_force"] > 0
+    assert modes(model, 1000.0)[0].frequency_hz > 0
+    doc["system"]["auxiliary_bearings"][1]["position"] = 0.51
+    path.write_text(yaml.safe_dump(doc))
+    with pytest.raises(StudyError, match="not at a node"):
+        load_study(path).cases()

@@ -55,9 +55,11 @@ class PhysicalRotor:
     def node_at(self, position: float) -> int:
         i = int(np.argmin(np.abs(self.nodes - position)))
         if abs(self.nodes[i] - position) > NODE_TOLERANCE:
+            near = self.nodes[np.argsort(np.abs(self.nodes - position))[:2]]
             raise StudyError(
-                f"position {position:g} m is not on the rotor (nodes from {self.nodes[0]:g} to "
-                f"{self.nodes[-1]:g} m)"
+                f"system: position {position:g} m is not at a node of the rotor (nearest "
+                f"{', '.join(f'{p:g}' for p in sorted(near))} m); a ROSS rotor needs a node at "
+                "every station"
             )
         return i
 
