@@ -8,14 +8,15 @@ mass on its mount), which auxbear reduces to 4 bending modes plus static shapes 
 coordinates). The trajectory starts conically at both auxiliary bearings (V 0.3 m/s, beta
 135 deg), touches down, and recovers; 0.2 s.
 
-Rows: auxbear reduced (RK4 at 2 us, and coarser steps) and full (2 us), best of 3 after a
-warm-up call; ROSS 2.3's ``run_time_response(method="newmark")`` on the full rotor, one run
-per step size (a run expected to exceed ROSS_BUDGET runs a shorter horizon, scaled); the
-point-mass paper model (Figures 4, rubbing, and 3, recovering) for the cost per simulated
-second. Error: the largest journal-orbit difference at the two auxiliary bearings from a
-reference (auxbear full, RK4 at 1 us) over the run, in units of the clearance c_r. Matched
-accuracy: auxbear at the coarsest step that keeps its error within 5 % of its 2 us error (the
-reduction's), ROSS at the coarsest step at least as accurate as that.
+Rows: auxbear reduced (RK4 at 2 us and coarser) and full (2 us), best of 3 after a warm-up
+call; ROSS 2.3's ``run_time_response(method="newmark")`` on the full rotor, one run per step
+(a run expected to exceed ROSS_BUDGET runs a shorter horizon, scaled); the point-mass paper
+model (Figures 4, rubbing, and 3, recovering) for the cost per simulated second. Error: the
+largest journal-orbit difference at the auxiliary bearings from a reference (auxbear full,
+RK4 at 1 us) over the run [c_r]. Matched accuracy: the goal is auxbear's reduced error at
+2 us (the reduction's); auxbear runs at its coarsest step whose orbit stays within 10 % of
+that from its 2 us orbit; ROSS at the step where a power law ``error ~ dt^p`` fitted through
+its runs meets the goal, at the cost per step measured.
 
 The ROSS model, as close to auxbear's as ROSS allows:
 - the same M, K, G: ROSS's shaft and disk elements on auxbear's nodes with auxbear's shear
@@ -55,7 +56,7 @@ from auxbear.study import load_study, load_study_text
 ROOT = Path(__file__).resolve().parent.parent
 T_END, DT, SAMPLE = 0.2, 2e-6, 1e-5  # [s]: horizon, RK4 step, orbit sampling
 AUXBEAR_DTS = (2e-6, 5e-6, 1e-5, 2e-5)  # reduced model's steps [s]
-ROSS_DTS = (1e-6, 2e-6, 5e-6, 1e-5, 2e-5)  # the coarser ones run while accurate enough
+ROSS_DTS = (1e-6, 2e-6, 4e-6, 8e-6)  # [s]
 ROSS_BUDGET = 90.0  # [s] of one ROSS run
 TAU = 2e-3  # [s]: the initial-state path p(t) is at rest from then on
 
@@ -216,33 +217,34 @@ def rotors() -> None:
     ref = simulate(_case(False, 1e-6))
     t_ref = time.perf_counter() - t0
     rows = []  # (name, wall [s], simulated [s], error [c_r] or None, note)
-    red = {}  # dt: (wall, error)
+    red, first = {}, None  # dt: (wall, error, difference from the 2 us run [c_r])
     for dt, case in reduced.items():
         wall, res = _best(lambda case=case: simulate(case))
-        red[dt] = wall, _error(res.t, res.station_rotor, ref, c_r)
+        first = first or res
+        own = _error(res.t, res.station_rotor, first, c_r)
+        red[dt] = wall, _error(res.t, res.station_rotor, ref, c_r), own
         rows.append((f"auxbear, {case.stations.model.size} coordinates, RK4 {dt * 1e6:g} us",
-                     wall, T_END, red[dt][1], "best of 3"))  # fmt: skip
-    base, err_red = red[DT]
-    wall, res = _best(lambda: simulate(_case(False)))
-    rows.append(("auxbear, full 68 DOF, RK4 2 us", wall, T_END,
-                 _error(res.t, res.station_rotor, ref, c_r), "best of 3"))  # fmt: skip
+                     wall, T_END, red[dt][1], f"best of 3; {own:.1e} from 2 us"))  # fmt: skip
+    base, err_red, _ = red[DT]
+    w_full, res = _best(lambda: simulate(_case(False)))
+    err_full = _error(res.t, res.station_rotor, ref, c_r)
+    rows.append(("auxbear, full 68 DOF, RK4 2 us", w_full, T_END, err_full, "best of 3"))
     rows.append(("reference: auxbear full, RK4 1 us", t_ref, T_END, None, "one run"))
 
     ross = RossModel(_case(False))
     ross.run(DT, 2e-4)  # warm-up: ROSS's Newmark compiles (Numba) on first use
     per_step = ross.run(DT, 2e-3)[0] / 1000
-    dt_a = max(dt for dt, (_, e) in red.items() if e <= 1.05 * err_red)  # matched: auxbear's
-    goal, ross_runs = red[dt_a][1], {}
+    # matched: auxbear's coarsest step within 10 % of its error from its 2 us orbit
+    dt_a = max(dt for dt, (_, _, own) in red.items() if own <= 0.1 * err_red)
+    goal, ross_runs = err_red, {}
     for dt in ROSS_DTS:
-        if dt > DT and list(ross_runs.values())[-1][1] > goal:
-            break  # a coarser step is only worth running while the last one met the goal
         span = min(T_END, max(0.02, math.floor(ROSS_BUDGET / per_step * dt / 0.01) * 0.01))
         try:
             wall, t, orbit = ross.run(dt, span)
             err = _error(t, orbit, ref, c_r)
         except RuntimeError:
             wall, err = math.nan, math.inf
-        per_step = wall / round(span / dt)
+        per_step = wall / round(span / dt) if math.isfinite(wall) else per_step
         ross_runs[dt] = wall * T_END / span, err
         note = "one run" if span == T_END else f"one run of {span:g} s, scaled to {T_END:g} s"
         rows.append((f"ROSS Newmark, full, dt {dt * 1e6:g} us", wall * T_END / span, T_END,
@@ -267,16 +269,18 @@ def rotors() -> None:
           f"{flex / points['4']:.2f} (Figure 4), {flex / points['3']:.2f} (Figure 3)")  # fmt: skip
     wall_2 = ross_runs[DT][0]
     print(f"ROSS / auxbear, both at 2 us: {wall_2 / base:.1f} (ROSS's error "
-          f"{ross_runs[DT][1] / err_red:.2f} x auxbear's); goal >= 50")  # fmt: skip
-    met = [dt for dt, (_, e) in ross_runs.items() if e <= goal]
-    if met:
-        dt_r = max(met)
-        last = dt_r == ROSS_DTS[-1]
-        print(f"matched accuracy: auxbear at {dt_a * 1e6:g} us ({goal:.2e} c_r), ROSS at "
-              f"{dt_r * 1e6:g} us ({ross_runs[dt_r][1]:.2e} c_r): ROSS / auxbear = "
-              f"{ross_runs[dt_r][0] / red[dt_a][0]:.1f}"
-              f"{' (ROSS could go coarser: an upper bound)' if last else ''}")  # fmt: skip
-    else:
-        print(f"matched accuracy: ROSS at {min(ross_runs) * 1e6:g} us is still less accurate "
-              f"than auxbear at {dt_a * 1e6:g} us: ROSS / auxbear = "
-              f"{ross_runs[min(ross_runs)][0] / red[dt_a][0]:.1f} is a lower bound")  # fmt: skip
+          f"{ross_runs[DT][1] / err_red:.2f} x auxbear's); goal >= 50; the same full model "
+          f"in both at 2 us: {wall_2 / w_full:.1f} (errors {ross_runs[DT][1]:.1e} and "
+          f"{err_full:.1e} c_r)")  # fmt: skip
+    # ROSS's error against its step: a power law fitted through the runs, solved for the goal
+    ok = [(dt, w, e) for dt, (w, e) in ross_runs.items() if math.isfinite(e)]
+    p, c = np.polyfit(np.log([r[0] for r in ok]), np.log([r[2] for r in ok]), 1)
+    dt_g = math.exp((math.log(goal) - c) / p)
+    wall_g = float(np.median([w * dt for dt, w, _ in ok])) / dt_g  # cost ~ 1 / dt
+    where = "" if ok[0][0] <= dt_g <= ok[-1][0] else " (extrapolated)"
+    print(
+        f"matched accuracy (goal {goal:.2e} c_r, auxbear's reduced error at 2 us): auxbear "
+        f"at {dt_a * 1e6:g} us {red[dt_a][0]:.3f} s; ROSS's error ~ dt^{p:.2f} meets it at "
+        f"dt {dt_g * 1e6:.1f} us{where}, {wall_g:.1f} s: ROSS / auxbear = "
+        f"{wall_g / red[dt_a][0]:.0f} ({wall_g / base:.0f} against auxbear at 2 us); goal >= 50"
+    )

@@ -87,6 +87,38 @@ def test_point_description_reproduces_the_paper_kernel(beta):
     assert np.abs(point.rotor - paper.rotor).max() < 1e-12
 
 
+CONTROLLED = {
+    "law-bearing": {"control": {"law": "bearing", "delta_damping": 15000, "start": 0.05},
+                    "actuator": {"stroke": 1.5e-4, "force_limit": 1.0e4}},
+    "law-relative": {"control": {"law": "relative", "gain": 0.3, "start": 0.0},
+                     "actuator": {"stroke": 1.5e-4, "force_limit": 1.0e4}},
+    "law-anticipation": {"control": {"law": "anticipation", "gain": 1.0, "lookahead": 2.0e-4,
+                                     "trigger_radius": 4.0e-4, "start": 0.0},
+                         "actuator": {"stroke": 1.5e-4, "force_limit": 1.0e4}},
+    "law-force": {"control": {"law": "force", "gain": 1.0, "start": 0.05},
+                  "actuator": {"stroke": 1.5e-4, "force_limit": 1.0e4}},
+    "supervisor": {"supervisor": {"amplitude": 1.05e-4, "phase_deg": 180, "detect_revolutions": 5,
+                                  "detect_fraction": 0.9, "stop_revolutions": 10,
+                                  "unbalance_phase": "true"},
+                   "actuator": {"stroke": 1.5e-4, "force_limit": 1.0e4}},
+    "orbit": {"actuation": {"kind": "circular", "amplitude": 1.05e-4, "phase_deg": 180,
+                            "start": 0.01}},
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", sorted(CONTROLLED))
+def test_point_description_runs_actuators_laws_and_supervisor_as_the_paper_kernel(name):
+    """Each auxiliary bearing's actuator is the paper kernel's (``rhs.actuator``): on the
+    one-station description, the Figure 4 rub under each closed-loop law (i)-(iv), the
+    supervisor and an open-loop orbit gives the paper kernel's results."""
+    cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135}, **CONTROLLED[name]}]
+    ((_, paper),) = run(study(None, cases, t_end=0.25))
+    ((_, point),) = run(study(POINT, cases, t_end=0.25))
+    assert point.metrics["outcome_at_t_end"] == paper.metrics["outcome_at_t_end"]
+    close(paper.metrics, point.metrics, 1e-7)
+    assert np.abs(point.rotor - paper.rotor).max() < 1e-11
+
+
 def test_paper_description_is_table1():
     """``paper_description`` (what ``auxbear modes`` uses for paper-table1) is POINT."""
     expected = {**POINT, "auxiliary_bearings": [{"name": "AB", "journal_radius": 15e-3}],
@@ -287,7 +319,7 @@ def test_sweep_by_station_name_changes_that_station_only():
 @pytest.mark.parametrize(
     "change, message",
     [
-        ({"sweep": {"auxiliary_bearings.C.mount.damping": [1.0]}}, "no station 'C'"),
+        ({"sweep": {"auxiliary_bearings.C.mount.damping": [1.0]}}, "no entry 'C'"),
         ({"sweep": {"mount.damping": [1.0]}}, "override one of rotor, unbalances"),
         ({"integration": {"method": "auto", "t_end": 0.01}}, "rk4 only"),
         ({"integration": {"method": "rk4", "dt": 1e-4, "t_end": 0.01}}, "RK4 stability limit"),

@@ -159,7 +159,7 @@ def test_sweep_of_one_bearing_orbit_by_name():
     rows = [c.stations.actuation for c in cases]
     # bearing A's orbit unchanged; bearing B's turned by 90 deg
     assert np.allclose(rows[0][0], rows[1][0])
-    a0, a1 = complex(*rows[0][1][:2]), complex(*rows[1][1][:2])
+    a0, a1 = complex(*rows[0][1][0, :2]), complex(*rows[1][1][0, :2])
     assert np.angle(a1 / a0, deg=True) == pytest.approx(90.0)
 
 
@@ -179,3 +179,87 @@ def test_refined_rotor_map_equals_the_full_grid(rigid_study, tmp_path):
             grids[levels] = (h5["map/class"][()], int(h5.attrs["simulated_count"]))
     assert grids["2"][1] < grids["0"][1]  # refinement saved runs ...
     assert np.array_equal(grids["2"][0], grids["0"][0])  # ... and changed no class
+
+
+def test_a_map_cell_reruns_from_the_stored_study_anywhere(rigid_study, tmp_path, monkeypatch):
+    """The study's system file is inlined as loaded: a map's cell reruns from the file
+    alone, from another folder, and equals the map's own trajectory."""
+    out = tmp_path / "m.h5"
+    res = invoke("map", "--base", rigid_study, "--case", "conical", "--beta-range", "-180:90:4",
+                 "--v-range", "0.1:0.3:2", "--refine", "0", "-o", out, "-j", "1",
+                 "--keep-histories")  # fmt: skip
+    assert res.exit_code == 0, res.output
+    with h5py.File(out) as h5:
+        assert "inlined as loaded" in h5.attrs["study_yaml"]
+        name = sorted(h5["cases"])[0]
+        index = int(h5["cases"][name].attrs["index"])
+        mapped = h5["cases"][name]["station_rotor"][()]
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    res = invoke("cell", out, "--index", index, "-o", "cell.h5")
+    assert res.exit_code == 0, res.output
+    with h5py.File(elsewhere / "cell.h5") as h5:
+        (group,) = h5["cases"].values()
+        assert np.array_equal(group["station_rotor"][()], mapped)
+
+
+def test_resume_sees_a_changed_system_file(rigid_study):
+    from auxbear.study import load_study
+
+    before = load_study(rigid_study).raw
+    system = rigid_study.parent / "systems/rigid-two-bearing.yaml"
+    system.write_text(system.read_text().replace("mass: 8.5", "mass: 9.0"))
+    after = load_study(rigid_study).raw
+    assert before["system"] != after["system"]  # the identity hashes raw
+
+
+def test_overall_metrics_span_both_bearings(rigid_study, tmp_path):
+    out = tmp_path / "r.h5"
+    assert invoke("run", rigid_study, "-o", out).exit_code == 0
+    with h5py.File(out) as h5:
+        a = h5["cases/conical"].attrs
+        assert a["contact_events"] == a["A.contact_events"] + a["B.contact_events"]
+        assert a["last_contact_time"] == max(a["A.last_contact_time"], a["B.last_contact_time"])
+        assert a["peak_contact_force"] == max(a["A.peak_contact_force"], a["B.peak_contact_force"])
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"rotor": {"kind": "ross", "file": "missing.toml"}}, "missing.toml"),
+        ({"magnetic_bearings": [{"name": "A", "position": 0.05, "gains": {"K_p": 1.0}}]}, "K_d"),
+    ],
+)
+def test_bad_system_files_are_one_line_errors(tmp_path, change, message):
+    system = yaml.safe_load((ROOT / "studies/systems/rigid-two-bearing.yaml").read_text())
+    system.update(change)
+    (tmp_path / "sys.yaml").write_text(yaml.safe_dump(system))
+    for args in (("modes", tmp_path / "sys.yaml"),):
+        res = invoke(*args)
+        assert res.exit_code != 0 and message in res.output, res.output
+        assert res.output.strip().count("\n") == 0
+
+
+def test_small_clearances_and_gains_by_path():
+    """A magnetic bearing tighter than Table 1's ring is valid when its own rings are
+    tighter still; explicit gains can be set by path."""
+    from auxbear.study import load_study_text
+
+    system = yaml.safe_load((ROOT / "studies/systems/rigid-two-bearing.yaml").read_text())
+    for mb in system["magnetic_bearings"]:
+        mb["clearance"] = 4e-4
+    for ab in system["auxiliary_bearings"]:
+        ab["bearing"] = {"clearance": 2.5e-4}
+    doc = {"name": "s", "system": system, "integration": {"method": "rk4", "t_end": 0.1},
+           "parameters": {"magnetic_bearings": {"A.gains": {"K_p": 2.0e4, "K_d": 2.0, "K_i": 1.0e5}}},
+           "cases": [{"name": "c", "initial": {"V": 0.1, "beta_deg": 0}}]}  # fmt: skip
+    (case,) = load_study_text(yaml.safe_dump(doc)).cases()
+    gains = case.stations.model.gains
+    assert (gains[0].K_p, gains[0].K_d, gains[0].K_i) == (2.0e4, 2.0, 1.0e5)
+    assert gains[1].K_p != 2.0e4  # B keeps the rule
+
+
+def test_orbit_and_continuation_refuse_rotor_descriptions():
+    res = invoke("orbit", ROOT / "studies/rigid-conical.yaml")
+    assert res.exit_code != 0 and "paper-table1 only" in res.output

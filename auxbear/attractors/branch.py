@@ -126,7 +126,9 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     from auxbear.attractors.asymptotic import check_orbit
     from auxbear.execution.simulate import integrate
     from auxbear.study import check_path, resolve_case, set_path
+    from auxbear.study.load import require_paper_system
 
+    require_paper_system(loaded, "auxbear continue")
     check_path(path)
     names = [c["name"] for c in loaded.raw["cases"]]
     k = 0 if case_name is None else (names.index(case_name) if case_name in names else -1)

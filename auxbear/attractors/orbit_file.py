@@ -31,7 +31,9 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
     import dataclasses
 
     from auxbear.execution.simulate import integrate
+    from auxbear.study.load import require_paper_system
 
+    require_paper_system(loaded, "auxbear orbit")
     if case is None:
         cases = loaded.cases()
         names = [c.name for c in cases]

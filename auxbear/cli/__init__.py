@@ -616,6 +616,11 @@ def estimate_phase(
         system = build_system({}, "table1")
         if base is not None:
             loaded = load_study(base)
+            from auxbear.study.load import require_paper_system
+
+            require_paper_system(
+                loaded, "auxbear estimate-phase", "its estimator is the point rotor's"
+            )
             first = loaded.raw["cases"][0].get("parameters", {})
             system = build_system(merge(loaded.study.parameters, first), str(base))
         est = estimate_unbalance_phase(system, sensor_noise, duration, seed)

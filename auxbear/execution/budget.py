@@ -22,6 +22,37 @@ from auxbear.kernel import layout as L
 
 KERNEL_ROW_BYTES = (L.N_STATE + 2) * 8
 STORED_ROW_BYTES = 48  # t, rotor (2), bearing (2), contact force: float64
+
+
+def kernel_row_bytes(case) -> int:
+    """A saved row in the kernel's output: state, time, contact force(s)."""
+    if case.stations is None:
+        return KERNEL_ROW_BYTES
+    return (len(case.y0) + 1 + len(case.stations.ctrl)) * 8
+
+
+def stored_row_bytes(case) -> int:
+    """A saved row in the file: a rotor description adds each bearing's rotor, ring and force."""
+    if case.stations is None:
+        return STORED_ROW_BYTES
+    return STORED_ROW_BYTES + 5 * 8 * len(case.stations.ctrl)
+
+
+def step_seconds(case) -> float:
+    """One RK4 step: the paper's rotor, or a rotor description of n coordinates, whose
+    matrix products grow as n^2 (measured: 1.3 us at n = 4, 5.4 us at n = 18)."""
+    if case.stations is None:
+        return RK4_STEP_S
+    n = case.stations.model.size
+    return RK4_STEP_S * (1.0 + (n / 8.0) ** 2)
+
+
+def case_seconds(case) -> float:
+    return (
+        case.n_steps * step_seconds(case) if case.method == "rk4" else case.t_end * ADAPTIVE_S_PER_S
+    )
+
+
 IN_FLIGHT_COPIES = 3  # kernel arrays, the result's arrays, the pickled copy to the parent
 MEMORY_SHARE = 0.8  # of the memory available when the run starts
 PLANNER_CELL_BYTES = 40  # a map's refinement planner, per grid cell, at its peak (measured 35)
@@ -79,13 +110,11 @@ def estimate(cases, workers: int, histories: bool = True) -> Budget:
         return Budget(0, "", 0, 0, 0.0)
     rows = [c.n_steps // c.save_every + 1 for c in cases] if histories else [2] * len(cases)
     big = max(range(len(cases)), key=rows.__getitem__)
-    per_case = rows[big] * KERNEL_ROW_BYTES * IN_FLIGHT_COPIES
+    per_case = rows[big] * kernel_row_bytes(cases[big]) * IN_FLIGHT_COPIES
     in_flight = min(workers, len(cases)) + 1  # one more arriving at the parent
-    pending = min(FLUSH_BYTES, sum(rows) * STORED_ROW_BYTES)
-    stored = sum(rows) * STORED_ROW_BYTES
-    seconds = [
-        c.n_steps * RK4_STEP_S if c.method == "rk4" else c.t_end * ADAPTIVE_S_PER_S for c in cases
-    ]
+    stored = sum(r * stored_row_bytes(c) for r, c in zip(rows, cases, strict=True))
+    pending = min(FLUSH_BYTES, stored)
+    seconds = [case_seconds(c) for c in cases]
     processes = (min(workers, len(cases)) + 1) * PROCESS_BYTES if workers > 1 else PROCESS_BYTES
     memory = processes + in_flight * per_case + pending
     return Budget(rows[big], cases[big].name, memory, 2 * stored, sum(seconds), max(seconds))
@@ -99,12 +128,12 @@ def estimate_map(case, cells: int, planned: int, workers: int, histories: bool) 
     from auxbear.execution.checkpoint import FLUSH_BYTES
 
     rows = case.n_steps // case.save_every + 1 if histories else 2
-    per_case = rows * KERNEL_ROW_BYTES * IN_FLIGHT_COPIES
+    per_case = rows * kernel_row_bytes(case) * IN_FLIGHT_COPIES
     processes = (workers + 1) * PROCESS_BYTES if workers > 1 else PROCESS_BYTES
-    pending = min(FLUSH_BYTES, cells * rows * STORED_ROW_BYTES) if histories else 0
+    pending = min(FLUSH_BYTES, cells * rows * stored_row_bytes(case)) if histories else 0
     memory = processes + cells * PLANNER_CELL_BYTES + (workers + 1) * per_case + pending
-    seconds = case.n_steps * RK4_STEP_S if case.method == "rk4" else case.t_end * ADAPTIVE_S_PER_S
-    disk = 2 * cells * rows * STORED_ROW_BYTES if histories else 0
+    seconds = case_seconds(case)
+    disk = 2 * cells * rows * stored_row_bytes(case) if histories else 0
     return Budget(rows, case.name, memory, disk, seconds * planned, seconds)
 
 

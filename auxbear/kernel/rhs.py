@@ -105,6 +105,35 @@ def _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b):
 
 
 @njit(cache=True, _nrt=False)
+def actuator(t, omega, m_b, c_b, k_b, act, ctrl, zr, vr, zb, vb, zs):
+    """The actuator of one auxiliary bearing: fed-forward orbits (``act``, and the
+    supervisor's) plus a closed-loop law (``ctrl``, its state ``zs``), within the stroke and
+    force limits. Returns ``(coupling, z_p, z_p', zs', saturated)``: the coupling's force on
+    the bearing, the actuator's displacement and rate, the law state's rate."""
+    zp, vp = _feedforward(t, omega, m_b, c_b, k_b, act, ctrl)
+    saturated = False
+    stroke = ctrl[L.C_STROKE]
+    if abs(zp) > stroke:
+        scale = stroke / abs(zp)
+        zp *= scale
+        vp *= scale
+        saturated = True
+    law = int(ctrl[L.C_LAW])
+    state_rate = 0j
+    if law != L.LAW_NONE:
+        _, state_rate, sat = _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b)
+        saturated = saturated or sat
+        zp += zs
+        vp += state_rate
+    f_act = k_b * zp + c_b * vp
+    f_limit = ctrl[L.C_FORCE_LIMIT]
+    if abs(f_act) > f_limit:
+        f_act *= f_limit / abs(f_act)
+        saturated = True
+    return f_act - k_b * zb - c_b * vb, zp, vp, state_rate, saturated
+
+
+@njit(cache=True, _nrt=False)
 def friction_coefficient(mu, slip, law, v_eps):
     """The friction coefficient acting at slip speed ``slip`` [m/s] (rotor surface over the
     bearing bore, along i n). The paper's law: mu, always in the direction of forward slip.
@@ -193,32 +222,12 @@ def rhs(t, y, P, mount, act, ctrl, dydt, diag):
 
     # Actuator: fed-forward orbits plus a closed-loop law, within stroke and force limits.
     m_b = P[L.P_M_B]
-    zr = complex(xr, yr)
-    vr = complex(vxr, vyr)
     zb = complex(xb, yb)
     vb = complex(vxb, vyb)
-    zp, vp = _feedforward(t, P[L.P_OMEGA], m_b, c_b, k_b, act, ctrl)
-    saturated = False
-    stroke = ctrl[L.C_STROKE]
-    if abs(zp) > stroke:
-        scale = stroke / abs(zp)
-        zp *= scale
-        vp *= scale
-        saturated = True
-    law = int(ctrl[L.C_LAW])
-    state_rate = 0j
-    if law != L.LAW_NONE:
-        zs = complex(y[L.XP], y[L.YP])
-        _, state_rate, sat = _command(t, law, ctrl, zr, vr, zb, vb, zs, c_b, k_b)
-        saturated = saturated or sat
-        zp += zs
-        vp += state_rate
-    f_act = k_b * zp + c_b * vp
-    f_limit = ctrl[L.C_FORCE_LIMIT]
-    if abs(f_act) > f_limit:
-        f_act *= f_limit / abs(f_act)
-        saturated = True
-    coupling = f_act - k_b * zb - c_b * vb  # force of the coupling on the bearing
+    coupling, zp, vp, state_rate, saturated = actuator(
+        t, P[L.P_OMEGA], m_b, c_b, k_b, act, ctrl, complex(xr, yr), complex(vxr, vyr), zb, vb,
+        complex(y[L.XP], y[L.YP]),
+    )  # fmt: skip
     slide = vp - vb
     damper_power = c_b * (slide.real * slide.real + slide.imag * slide.imag)
 

@@ -7,8 +7,13 @@ state's offsets are computed per case (``state_offsets``) into the integer array
 whose slots are ``OFFSETS``. Nothing here imports Numba.
 
 State ``y``, in blocks: rotor coordinates q (n), their rates (n), per auxiliary bearing
-``(x_b, y_b, x_b', y_b')``, per magnetic bearing the sensor's ``(int x, int y)``, then the
-work against friction and the work dissipated in the mounts [J].
+``(x_b, y_b, x_b', y_b')``, per magnetic bearing the sensor's ``(int x, int y)``, per
+auxiliary bearing its closed-loop actuator state ``(x_p, y_p)``, then the work against
+friction and the work dissipated in the mounts [J].
+
+Each auxiliary bearing's actuator takes the point kernel's arrays (``layout``): its
+prescribed orbit's rows ``act[b]`` (``(rows, 5)``, padded with rows never on) and its
+control row ``ctrl[b]`` (``layout.CTRL``: law, limits, supervisor).
 """
 
 from auxbear.kernel.layout import define_slots
@@ -21,12 +26,14 @@ OFFSETS = (
     ("O_V", 1, "... of q'"),
     ("O_B", 1, "... of the first auxiliary bearing's (x_b, y_b, x_b', y_b')"),
     ("O_I", 1, "... of the first magnetic bearing's integrals"),
+    ("O_P", 1, "... of the first auxiliary bearing's closed-loop actuator state (x_p, y_p)"),
     ("O_WF", 1, "... of the friction work [J]"),
     ("O_WD", 1, "... of the mount damping work [J]"),
     ("O_SIZE", 1, "length of y"),
 )
 BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
 INTEGRAL_STATE = 2
+ACTUATOR_STATE = 2  # x_p, y_p of a closed-loop law (layout.XP, YP)
 
 AUX = (  # one row per auxiliary bearing
     ("AX_M_B", 1, "ring mass [kg]"),
@@ -49,16 +56,8 @@ MAG = (  # one row per magnetic bearing
     ("MG_KI", 1, "[V/(m s)]"),
     ("MG_ON", 1, "1: working; 0: failed (no force)"),
 )
-ACT = (  # one row per rotating component of a prescribed bearing orbit
-    ("AC_RE", 1, "Re A [m]"),
-    ("AC_IM", 1, "Im A [m]"),
-    ("AC_W", 1, "frequency [rad/s]"),
-    ("AC_ON", 1, "on from [s]"),
-    ("AC_OFF", 1, "off from [s]"),
-    ("AC_BEARING", 1, "index of the auxiliary bearing it drives"),
-)
 
-for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG, "N_ACT": ACT}.items():
+for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG}.items():
     define_slots(_spec, globals(), _count)
 del _count, _spec
 
@@ -70,6 +69,7 @@ def state_blocks(n: int, n_aux: int, n_mag: int):
         ("q_rate", n),
         ("bearings", BEARING_STATE * n_aux),
         ("integrals", INTEGRAL_STATE * n_mag),
+        ("actuators", ACTUATOR_STATE * n_aux),
         ("friction_work", 1),
         ("damper_work", 1),
     )
@@ -83,6 +83,6 @@ def state_offsets(n: int, n_aux: int, n_mag: int) -> list[int]:
         at += width
     out = [0] * N_OFFSETS  # noqa: F821 (defined by define_slots)
     out[O_N], out[O_NA], out[O_NM] = n, n_aux, n_mag  # noqa: F821
-    out[O_Q], out[O_V], out[O_B], out[O_I], out[O_WF], out[O_WD] = starts  # noqa: F821
+    out[O_Q], out[O_V], out[O_B], out[O_I], out[O_P], out[O_WF], out[O_WD] = starts  # noqa: F821
     out[O_SIZE] = at  # noqa: F821
     return out

@@ -5,7 +5,8 @@ passed premultiplied by ``M^-1`` (``AK = M^-1 K``, ``AC = M^-1 (C + Omega G)`` a
 constant speed). Each station j sees the displacement ``S_j q`` (S: (2, n)), and its force f
 (x, y) enters q'' as ``B_j f`` with ``B_j = M^-1 S_j^T``. At each station the paper's laws act
 unchanged: eq. 3 per magnetic bearing (its sensor's displacement sets the voltage, its
-actuator's sets the gap), eqs. 4-7 per auxiliary bearing with its own ring and mount. The
+actuator's sets the gap), eqs. 4-7 per auxiliary bearing with its own ring, mount and
+actuator (``rhs.actuator``: orbits, closed-loop law, limits, supervisor). The
 unbalance is ``UNB[0] cos(Omega t) + UNB[1] sin(Omega t)`` in q''.
 
 Layouts: ``station_layout``. Like ``rhs.rhs``, it allocates nothing (``_nrt=False``), writes
@@ -21,6 +22,7 @@ from numba import njit
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.forces import hertz_force, magnetic_force_gap
+from auxbear.kernel.rhs import actuator
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -37,7 +39,8 @@ def station_motion(out, k, y, oq, ov, n):
 
 
 @njit(cache=True, _nrt=False)
-def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega, dydt, fc, diag):
+def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl, omega, dydt, fc,
+                diag):  # fmt: skip
     n, na, nm = off[S.O_N], off[S.O_NA], off[S.O_NM]
     oq, ov, ob, oi = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_I]
     c = math.cos(omega * t)
@@ -85,6 +88,7 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega
         f = 0.0
         fcx = fcy = 0.0
         power = 0.0
+        work = 0.0
         if delta > 0.0:
             if delta >= AUX[b, S.AX_DELTA_STAR]:
                 return -1.0
@@ -96,26 +100,20 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega
             fcx = f * (nx - mu * ny)
             fcy = f * (ny + mu * nx)
             power = mu * f * abs(slip)
+            work = mu * f * slip  # rhs.py: the work state integrates the signed rate
         fc[b] = f
         total += f
-        # the prescribed orbit's components for this bearing, fed forward (rhs._feedforward)
         k_b, c_b, m_b = AUX[b, S.AX_K_B], AUX[b, S.AX_C_B], AUX[b, S.AX_M_B]
-        zp = 0j
-        vp = 0j
-        for r in range(act.shape[0]):
-            if act[r, S.AC_BEARING] != b or not (act[r, S.AC_ON] <= t < act[r, S.AC_OFF]):
-                continue
-            w = act[r, S.AC_W]
-            gain = complex(k_b - m_b * w * w, w * c_b) / complex(k_b, w * c_b)
-            comp = (
-                gain
-                * complex(act[r, S.AC_RE], act[r, S.AC_IM])
-                * complex(math.cos(w * t), math.sin(w * t))
-            )
-            zp += comp
-            vp += 1j * w * comp
-        cx = k_b * (zp.real - xb) + c_b * (vp.real - vxb)
-        cy = k_b * (zp.imag - yb) + c_b * (vp.imag - vyb)
+        op = off[S.O_P] + S.ACTUATOR_STATE * b
+        zb = complex(xb, yb)
+        vb = complex(vxb, vyb)
+        coupling, zp, vp, law_rate, saturated = actuator(
+            t, omega, m_b, c_b, k_b, act[b], ctrl[b], complex(xr, yr), complex(vxr, vyr), zb, vb,
+            complex(y[op], y[op + 1]),
+        )  # fmt: skip
+        cx, cy = coupling.real, coupling.imag
+        dydt[op] = law_rate.real
+        dydt[op + 1] = law_rate.imag
         dydt[o] = vxb
         dydt[o + 1] = vyb
         dydt[o + 2] = (cx + fcx) / m_b
@@ -124,11 +122,11 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega
             dydt[ov + i] -= BA[b, i, 0] * fcx + BA[b, i, 1] * fcy
         sx, sy = vp.real - vxb, vp.imag - vyb
         damper_work += c_b * (sx * sx + sy * sy)
-        friction_work += power
+        friction_work += work
         diag[b, L.D_STROKE] = abs(zp)
         diag[b, L.D_ACT_POWER] = cx * vp.real + cy * vp.imag
         diag[b, L.D_FRICTION_POWER] = power
-        diag[b, L.D_SATURATED] = 0.0
+        diag[b, L.D_SATURATED] = 1.0 if saturated else 0.0
     dydt[off[S.O_WF]] = friction_work
     dydt[off[S.O_WD]] = damper_work
     return total

@@ -15,7 +15,16 @@ from numba import literal_unroll, njit
 
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
-from auxbear.kernel.accumulate import init_accumulators, keep_final, track, window
+from auxbear.kernel.accumulate import (
+    N_REV,
+    init_accumulators,
+    keep_final,
+    rev_add,
+    rev_fraction,
+    supervise,
+    track,
+    window,
+)
 from auxbear.kernel.station_rhs import station_motion, station_rhs
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
@@ -51,8 +60,8 @@ def station_status(y, off, SM, MAG):
 
 
 @njit(cache=True, _nrt=False)
-def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega, K, tmp,
-                   fc, diag):  # fmt: skip
+def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl, omega, K,
+                   tmp, fc, diag):  # fmt: skip
     """RK4's stages 1 to 3 given ``K[0]`` (``runge_kutta.rk_stages`` over ``station_rhs``);
     returns the last stage's total contact force (negative or not finite: failed).
 
@@ -71,7 +80,7 @@ def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act,
                     a += row[j] * K[j, k]
             tmp[k] = y[k] + h * a
         f = station_rhs(t + RK4_NODES[st] * h, tmp, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX,
-                        MAG, act, omega, K[st], fc, diag)  # fmt: skip
+                        MAG, act, ctrl, omega, K[st], fc, diag)  # fmt: skip
         if f < 0.0 or not math.isfinite(f):
             return f
     return f
@@ -79,17 +88,29 @@ def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act,
 
 @njit(cache=True)
 def integrate_stations_rk4(
-    y0, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega, Pst,
+    y0, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl_in, omega, Pst,
     dt, n_steps, save_every, window_start, window_mid, out_t, out_y, out_fc, acc, final,
 ):  # fmt: skip
     """``n_steps`` RK4 steps of ``dt`` [s] from ``y0`` at t = 0. History every
     ``save_every`` steps into ``out_t``, ``out_y`` (n_save, N) and ``out_fc`` (n_save, na);
     accumulators per bearing into ``acc`` (na, N_ACCUM), with ``Pst`` (na, N_PARAMS) the
     point-layout parameters they read (the speed). ``final`` (N,) receives the last state.
+    ``act`` (na, rows, 5) and ``ctrl_in`` (na, N_CTRL) are each bearing's orbits and control
+    (``station_layout``); a supervisor decides per bearing at each revolution boundary, on
+    that bearing's own contact, as in ``rk4``.
     Returns ``(status, n_saved)``."""
     n = y0.shape[0]
     na = off[S.O_NA]
     y = y0.copy()
+    ctrl = ctrl_in.copy()  # the supervisors' runtime slots change; the caller's do not
+    rev_period = 2.0 * math.pi / omega
+    rev = 0
+    revs = np.zeros((na, N_REV))
+    persist = np.zeros(na, dtype=np.int64)
+    free = np.zeros(na, dtype=np.int64)
+    supervised = False
+    for b in range(na):
+        supervised = supervised or ctrl[b, L.C_SUP] != 0.0
     K = np.empty((len(RK4_WEIGHTS), n))
     tmp = np.empty(n)
     fc = np.empty(na)
@@ -110,7 +131,14 @@ def integrate_stations_rk4(
         return status, n_saved
     for i in range(n_steps + 1):
         t = i * dt
-        total = station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, omega,
+        if supervised and int(t / rev_period) > rev:
+            rev = int(t / rev_period)
+            for b in range(na):
+                if ctrl[b, L.C_SUP] != 0.0:
+                    persist[b], free[b] = supervise(ctrl[b], acc[b], t, rev_fraction(revs[b]),
+                                                    persist[b], free[b])  # fmt: skip
+                revs[b, :] = 0.0
+        total = station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl, omega,
                             K[0], fc, diag)  # fmt: skip
         if total < 0.0:
             for b in range(na):
@@ -118,6 +146,7 @@ def integrate_stations_rk4(
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
         station_views(y, off, SA, omega, view)
         for b in range(na):
+            rev_add(revs[b], t, view[b], fc[b], 0j, omega, False)
             window(acc[b], t, view[b], fc[b], fc[b] > 0.0 and not in_contact[b],
                    window_start, window_mid, omega)  # fmt: skip
             in_contact[b] = track(acc[b], t, view[b], fc[b], in_contact[b], diag[b], dt, Pst[b])
@@ -128,7 +157,7 @@ def integrate_stations_rk4(
             n_saved += 1
         if i == n_steps:
             break
-        f = station_stages(t, y, dt, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act,
+        f = station_stages(t, y, dt, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl,
                            omega, K, tmp, fc_tmp, diag_tmp)  # fmt: skip
         if f < 0.0 or not math.isfinite(f):
             for b in range(na):

@@ -121,7 +121,11 @@ def build(system: RotorSystem, base_dir=None) -> PhysicalRotor:
         path = Path(r.file)
         if base_dir is not None and not path.is_absolute():
             path = Path(base_dir) / path
-        model = load_ross(path)
+        try:
+            model = load_ross(path)
+        except (OSError, ValueError, ImportError) as e:
+            why = str(e).splitlines()[0] if str(e) else type(e).__name__
+            raise StudyError(f"system: rotor.file {path}: {why}") from None
         n = model.M.shape[0]
         C = model.C if model.C is not None else np.zeros((n, n))
         out = PhysicalRotor(model.M, model.K, C, model.G, "shaft", np.asarray(model.nodes), 0.0)

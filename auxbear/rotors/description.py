@@ -123,6 +123,9 @@ class RossRotor(_Spinning):
 
     kind: Literal["ross"]
     file: str = Field(description="a file saved by ross.Rotor.save (relative to the study)")
+    sha256: Optional[str] = Field(
+        None, description="its digest; auxbear records it on loading and refuses a changed file"
+    )
     reduction: Reduction = Reduction(modes=6)
 
 

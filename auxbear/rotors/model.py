@@ -18,7 +18,13 @@ import numpy as np
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
-from auxbear.model.system import MagneticBearing, MagneticBearingGains, Rotor, System
+from auxbear.model.system import (
+    AuxiliaryBearing,
+    MagneticBearing,
+    MagneticBearingGains,
+    Rotor,
+    System,
+)
 from auxbear.rotors.assembly import PhysicalRotor, build
 from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.reduction import Basis, project, reduce
@@ -96,8 +102,12 @@ def _mass_shares(system: RotorSystem, mass: float, center: float) -> list[float]
 
 
 def _gains(mb, share: float) -> MagneticBearingGains:
+    """``System.gains`` of the paper's bearing carrying ``share`` [kg]. The System is only the
+    vehicle of that formula: its auxiliary bearing takes a clearance below c_m so that any
+    valid magnetic bearing passes its check."""
     fields = {k: getattr(mb, k) for k in MagneticBearing.model_fields}
-    derived = System(rotor=Rotor(mass=share if share > 0 else 1.0),
+    ring = AuxiliaryBearing(clearance=0.5 * mb.clearance, radius=max(15.4e-3, mb.clearance))
+    derived = System(rotor=Rotor(mass=share if share > 0 else 1.0), bearing=ring,
                      magnetic_bearing=MagneticBearing(**fields)).gains()  # fmt: skip
     if mb.gains is None:
         return derived

@@ -21,19 +21,22 @@ import numpy as np
 from pydantic import ValidationError
 
 from auxbear.errors import StudyError, from_validation_error
+from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
-from auxbear.model.actuation import components_of
+from auxbear.model.actuation import actuation_array
+from auxbear.model.control import control_array
 from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.model import StationModel
 
 SECTIONS = ("rotor", "unbalances", "magnetic_bearings", "auxiliary_bearings")
-UNSUPPORTED = ("actuator", "control", "supervisor", "events", "disturbance")
+UNSUPPORTED = ("events", "disturbance")
 
 
 @dataclass(frozen=True)
 class StationCase:
     model: StationModel
-    actuation: np.ndarray  # (rows, SL.N_ACT)
+    actuation: np.ndarray  # (na, rows, 5): each auxiliary bearing's orbits (layout: act)
+    ctrl: np.ndarray  # (na, N_CTRL): each auxiliary bearing's control (layout.CTRL)
 
 
 def _flatten(prefix: str, value, out: dict) -> None:
@@ -76,7 +79,8 @@ def _set(node, tokens, value, source, path):
                 idx = int(tok)
             else:
                 names = [item.get("name") for item in node if isinstance(item, dict)]
-                raise StudyError(f"{source}: '{path}': no station '{tok}' (have {names})")
+                have = f"names {names}" if any(names) else f"indices 0 to {len(node) - 1}"
+                raise StudyError(f"{source}: '{path}': no entry '{tok}' (have {have})")
             if last:
                 node[idx] = value
                 return
@@ -85,7 +89,9 @@ def _set(node, tokens, value, source, path):
             if last:
                 node[tok] = value
                 return
-            node = node.setdefault(tok, {})
+            if node.get(tok) is None:  # an optional section not given (gains: null)
+                node[tok] = {}
+            node = node[tok]
         else:
             raise StudyError(f"{source}: '{path}': cannot set inside a value")
 
@@ -151,8 +157,10 @@ def initial_state(case, model: StationModel, source: str, where: str) -> np.ndar
 
 
 def actuation_rows(case, model: StationModel, source: str, where: str) -> np.ndarray:
+    """(na, rows, 5): each bearing's orbit components in the point kernel's rows, padded
+    with rows never on."""
     names = [a.name for a in model.system.auxiliary_bearings]
-    rows = []
+    rows: list[list] = [[] for _ in names]
     for act in case.actuations():
         if act.bearing is None and len(names) > 1:
             raise StudyError(f"{source}: {where}.actuation: name the auxiliary bearing it drives "
@@ -162,10 +170,30 @@ def actuation_rows(case, model: StationModel, source: str, where: str) -> np.nda
             raise StudyError(f"{source}: {where}.actuation.bearing: no auxiliary bearing "
                              f"'{name}' (have {names})")  # fmt: skip
         b = names.index(name)
-        stop = math.inf if act.stop is None else act.stop
-        for amp, w in components_of(act, model.bearing_systems[b]):
-            rows.append((amp.real, amp.imag, w, act.start, stop, b))
-    return np.array(rows, dtype=np.float64).reshape(-1, SL.N_ACT)
+        rows[b].append(actuation_array([act], model.bearing_systems[b]))
+    per = [np.concatenate(r) if r else np.zeros((0, 5)) for r in rows]
+    out = np.full((len(names), max([len(p) for p in per] + [1]), 5), math.inf)
+    for b, p in enumerate(per):
+        out[b, : len(p)] = p
+    return out
+
+
+def control_rows(case, model: StationModel, source: str, where: str) -> np.ndarray:
+    """(na, N_CTRL): the case's actuator, closed-loop law and supervisor at every auxiliary
+    bearing, each on its own station; the supervisor's orbit is phased from the (first)
+    unbalance's true phase."""
+    sup = case.supervisor
+    if sup is not None and sup.unbalance_phase == "estimated":
+        raise StudyError(f"{source}: {where}.supervisor.unbalance_phase: estimated is for the "
+                         "point rotor only for now; use true (with phase_error_deg)")  # fmt: skip
+    row = control_array(case.actuator, case.control, sup)
+    rows = np.tile(row, (len(model.bearing_systems), 1))
+    if sup is not None:
+        for b, s in enumerate(model.bearing_systems):
+            rows[b, L.C_SUP_PHASE] = math.radians(
+                s.rotor.unbalance_phase_deg + sup.phase_error_deg + sup.phase_deg
+            )
+    return rows
 
 
 def check_supported(case, study, source: str, where: str) -> None:
@@ -173,7 +201,8 @@ def check_supported(case, study, source: str, where: str) -> None:
     if given:
         raise StudyError(
             f"{source}: {where}: {', '.join(given)} run on the point rotor (system: "
-            "paper-table1) only for now; a rotor description takes open-loop actuation"
+            "paper-table1) only for now; a rotor description takes actuation, actuator, "
+            "control and supervisor"
         )
     integ = study.integration
     if integ.method != "rk4":

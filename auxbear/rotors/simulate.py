@@ -3,10 +3,13 @@ class (the paper's classifier on its station view, ``kernel.station_rk4``), and 
 outcome.
 
 Overall outcome: the most severe of the bearings' classes, in ``SEVERITY`` order (a rub at
-either bearing is a rub). Its metrics are those of the bearing that decided it (the
-*governing* bearing, recorded as ``governing_bearing``), except the peak contact force (the
-largest at any bearing) and the first contact time (the earliest). Every bearing's own
-metrics are recorded as ``<name>.<metric>`` (``PER_BEARING``).
+either bearing is a rub). Its window metrics (mean force, contact fractions, synchronous
+vector, ...) are those of the bearing that decided it (the *governing* bearing, recorded as
+``governing_bearing``); whole-run metrics are over all bearings: the largest (peak force,
+last contact, deflections; ``LATEST``), the earliest (first contact, whirl onset) or the sum
+(contact events, energies). The work metrics (``friction_work``, ``damper_work``,
+``dissipated_energy``, ``heat_rate``) are the whole rotor's. Every bearing's own metrics are
+recorded as ``<name>.<metric>`` (``PER_BEARING``).
 """
 
 from __future__ import annotations
@@ -23,8 +26,17 @@ from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
 from auxbear.rotors.model import kernel_arrays
 
-SEVERITY = ("diverged", "backward_whirl", "persistent_rub", "intermittent", "bouncing",
+# backward whirl first: a stator contact after a whirl's onset at one bearing is that whirl,
+# as the point classifier has it, even where another bearing only says "diverged"
+SEVERITY = ("backward_whirl", "diverged", "persistent_rub", "intermittent", "bouncing",
             "unresolved", "recovered", "no_contact")  # fmt: skip
+# whole-run metrics taken over all bearings rather than from the governing one
+LATEST = ("last_contact_time", "recovery_time", "max_bearing_deflection_cr", "max_orbit",
+          "max_orbit_cr", "peak_whirl_frequency", "whirl_frequency_ratio", "peak_stroke",
+          "saturation_fraction", "last_backward_whirl_time")  # fmt: skip
+EARLIEST = ("first_contact_time", "whirl_onset_time")
+SUMMED = ("contact_events", "final_contact_events", "friction_energy", "actuator_energy",
+          "actuator_net_energy", "supervisor_starts")  # fmt: skip
 PER_BEARING = (
     "outcome", "whirl", "peak_contact_force", "final_mean_contact_force",
     "final_contact_fraction", "first_contact_time", "last_contact_time", "contact_events",
@@ -50,6 +62,11 @@ class StationResult(CaseResult):
         return self.station_bearing[:, 0, :]
 
 
+def _nan_reduce(values, fn):
+    known = [v for v in values if not math.isnan(v)]
+    return fn(known) if known else math.nan
+
+
 def combine(per_bearing: list[dict], names: list[str]) -> dict:
     """The overall metrics from each bearing's (module docstring)."""
     rank = [SEVERITY.index(m["outcome"]) for m in per_bearing]
@@ -59,14 +76,17 @@ def combine(per_bearing: list[dict], names: list[str]) -> dict:
     out = dict(per_bearing[g])
     out["governing_bearing"] = names[g]
     out["peak_contact_force"] = max(m["peak_contact_force"] for m in per_bearing)
-    firsts = [
-        m["first_contact_time"] for m in per_bearing if not math.isnan(m["first_contact_time"])
-    ]
-    out["first_contact_time"] = min(firsts) if firsts else math.nan
-    if len(names) > 1 or names[0] != "":
-        for name, m in zip(names, per_bearing, strict=True):
-            for key in PER_BEARING:
-                out[f"{name}.{key}"] = m[key]
+    for key in LATEST:
+        out[key] = _nan_reduce([float(m[key]) for m in per_bearing], max)
+    for key in EARLIEST:
+        out[key] = _nan_reduce([float(m[key]) for m in per_bearing], min)
+    for key in SUMMED:
+        out[key] = type(per_bearing[0][key])(sum(m[key] for m in per_bearing))
+    if out["outcome"] != "recovered":
+        out["recovery_time"] = math.nan
+    for name, m in zip(names, per_bearing, strict=True):
+        for key in PER_BEARING:
+            out[f"{name}.{key}"] = m[key]
     return out
 
 
@@ -87,7 +107,7 @@ def integrate_stations(case) -> StationResult:
     a = arrays
     status, n_saved = integrate_stations_rk4(
         case.y0, off, a["AK"], a["AC"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"], a["UNB"],
-        a["AUX"], a["MAG"], st.actuation, a["omega"], a["Pst"], case.dt, case.n_steps,
+        a["AUX"], a["MAG"], st.actuation, st.ctrl, a["omega"], a["Pst"], case.dt, case.n_steps,
         case.save_every, case.window_start, case.window_mid, out_t, out_y, out_fc, acc, final,
     )  # fmt: skip
     names = [b.name for b in st.model.system.auxiliary_bearings]

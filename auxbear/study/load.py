@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import hashlib
 import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
 from pydantic import ValidationError
 
 from auxbear.errors import StudyError, from_validation_error
@@ -16,6 +18,17 @@ from auxbear.model.system import SYSTEMS
 from auxbear.study.resolve import ResolvedCase, build_system, label, resolve_case, set_path
 from auxbear.study.schema import MAX_CASES, Study, SweepRange
 from auxbear.study.yamlio import parse_yaml, read_yaml
+
+
+ORBITS_WHY = "the multi-station model has no periodic-orbit solver yet"
+
+
+def require_paper_system(loaded, what: str, why: str = ORBITS_WHY) -> None:
+    """``what`` (a command) runs on the paper's point rotor only: refuse a rotor description."""
+    if not isinstance(loaded.study.system, str):
+        raise StudyError(
+            f"{loaded.source}: {what} works on system: paper-table1 only for now ({why})"
+        )
 
 
 @dataclass
@@ -37,17 +50,25 @@ def load_study_text(text: str, source: str = "<study>") -> LoadedStudy:
         study = Study.model_validate(raw)
     except ValidationError as e:
         raise from_validation_error(e, Study, source) from None
-    if isinstance(study.system, dict):
-        study = study.model_copy(update={"system": _description(study.system, source)})
-    if isinstance(study.system, str) and study.system not in SYSTEMS:
-        study = study.model_copy(update={"system": _system_file(study.system, source)})
-    if isinstance(study.system, str):
+    if isinstance(study.system, str) and study.system in SYSTEMS:
         build_system(study.parameters, source)  # fail early on a bad override
+        return LoadedStudy(study, text, raw, source)
+    named = study.system if isinstance(study.system, str) else None
+    if named is not None:
+        description = _system_file(named, source)
     else:
-        study = study.model_copy(update={"system": _absolute_files(study.system, source)})
-        from auxbear.rotors.resolve import build_rotor_system
+        description = _with_files(_description(study.system, source), _base_dir(source))
+    from auxbear.rotors.resolve import build_rotor_system
 
-        build_rotor_system(study.system.model_dump(mode="json"), study.parameters, source, "")
+    build_rotor_system(description.model_dump(mode="json"), study.parameters, source, "")
+    study = study.model_copy(update={"system": description})
+    if named is not None or description.rotor.kind == "ross":
+        # Self-contained from here on: the description (and a ROSS file's absolute path and
+        # digest) replace the reference, so a map's cells rerun from the stored study, and
+        # --resume sees a changed system file as a changed study.
+        raw = {**raw, "system": description.model_dump(mode="json", exclude_none=True)}
+        header = f"# auxbear: system {named} inlined as loaded\n" if named else ""
+        text = header + yaml.safe_dump(raw, sort_keys=False)
     return LoadedStudy(study, text, raw, source)
 
 
@@ -57,7 +78,8 @@ def _base_dir(source: str) -> Path:
 
 
 def _system_file(name: str, source: str):
-    """A rotor description from the YAML file ``name`` (relative to the study's folder)."""
+    """A rotor description from the YAML file ``name`` (relative to the study's folder); a
+    ROSS file it names is relative to the system file's own folder."""
 
     path = Path(name) if Path(name).is_absolute() else _base_dir(source) / name
     if not path.exists():
@@ -66,7 +88,7 @@ def _system_file(name: str, source: str):
             "exist); give paper-table1, a rotor description mapping, or its YAML file"
         )
     text, _ = read_yaml(path)
-    return _description(parse_yaml(text, str(path)), str(path), "")
+    return _with_files(_description(parse_yaml(text, str(path)), str(path), ""), path.parent)
 
 
 def _description(raw, source: str, where: str = "system"):
@@ -81,13 +103,23 @@ def _description(raw, source: str, where: str = "system"):
         raise from_validation_error(e, RotorSystem, source, where) from None
 
 
-def _absolute_files(system, source: str):
-    """A ROSS rotor's file made absolute, relative to the study's folder."""
+def _with_files(system, folder: Path):
+    """A ROSS rotor's file made absolute (relative to ``folder``), with its SHA-256."""
     rotor = system.rotor
-    if rotor.kind != "ross" or Path(rotor.file).is_absolute():
+    if rotor.kind != "ross":
         return system
-    path = (_base_dir(source) / rotor.file).resolve()
-    return system.model_copy(update={"rotor": rotor.model_copy(update={"file": str(path)})})
+    path = Path(rotor.file) if Path(rotor.file).is_absolute() else (folder / rotor.file).resolve()
+    try:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError as e:
+        raise StudyError(f"system: rotor.file {path}: {e.strerror or e}; check the path") from None
+    if rotor.sha256 is not None and rotor.sha256 != digest:
+        raise StudyError(
+            f"system: rotor.file {path} has changed since this study was recorded (SHA-256 "
+            f"{digest[:12]}..., recorded {rotor.sha256[:12]}...); rerun from the original study"
+        )
+    update = {"file": str(path), "sha256": digest}
+    return system.model_copy(update={"rotor": rotor.model_copy(update=update)})
 
 
 def load_study(path: str | Path) -> LoadedStudy:

@@ -312,5 +312,10 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         **final_window(system, integ, study.metrics.final_window),
         swept=swept,
         definition=case.model_dump(mode="json", exclude_defaults=True),
-        stations=R.StationCase(model, R.actuation_rows(case, model, source, where)),
+        supervisor=case.supervisor,
+        stations=R.StationCase(
+            model,
+            R.actuation_rows(case, model, source, where),
+            R.control_rows(case, model, source, where),
+        ),
     )
