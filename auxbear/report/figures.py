@@ -33,6 +33,7 @@ class Trace:
     c_r: float
     omega: float
     outcome: str
+    stations: dict | None = None  # a rotor description: each auxiliary bearing's force [N]
 
     @property
     def rotating(self) -> np.ndarray:
@@ -48,6 +49,11 @@ def load_traces(path) -> list[Trace]:
         for name, g in groups:
             params = json.loads(g.attrs["parameters"])
             r, b = g["rotor"][()], g["bearing"][()]
+            stations = None
+            if "station_contact_force" in g:
+                forces = g["station_contact_force"][()]
+                names = json.loads(g.attrs["auxiliary_bearings"])
+                stations = {n: forces[:, i] for i, n in enumerate(names)}
             out.append(
                 Trace(
                     name,
@@ -58,6 +64,7 @@ def load_traces(path) -> list[Trace]:
                     params["bearing"]["clearance"],
                     params["rotor"]["speed"],
                     str(g.attrs["outcome"]),
+                    stations,
                 )
             )
     if not out:
@@ -113,7 +120,12 @@ def bearing_panel(ax, tr: Trace, title="(a) auxiliary bearing deflection") -> No
 
 
 def force_panel(ax, tr: Trace, title="(b) contact force") -> None:
-    ax.plot(tr.t, tr.force, lw=0.4, color="k")
+    if tr.stations:  # every auxiliary bearing of a rotor description
+        for name, force in tr.stations.items():
+            ax.plot(tr.t, force, lw=0.4, label=f"bearing {name}")
+        ax.legend(fontsize=7, loc="upper right")
+    else:
+        ax.plot(tr.t, tr.force, lw=0.4, color="k")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("$f_c$ [N]")
     ax.set_xlim(tr.t[0], tr.t[-1])
