@@ -109,6 +109,15 @@ MOUNT = (
     ("M_K_F", 1, "k_f for that capacity (k_m kept: the same small-signal bearing)"),
 )
 
+# --- actuation rows: one rotating component of a prescribed bearing orbit -------------------
+ACT = (
+    ("ACT_RE", 1, "Re A [m]"),
+    ("ACT_IM", 1, "Im A [m]"),
+    ("ACT_W", 1, "frequency w [rad/s]"),
+    ("ACT_ON", 1, "on from t_on [s]"),
+    ("ACT_OFF", 1, "off from t_off [s]"),
+)
+
 # --- control --------------------------------------------------------------------------------
 LAW_NONE, LAW_BEARING, LAW_RELATIVE, LAW_ANTICIPATION, LAW_FORCE = range(5)
 LAW_NAMES = ("none", "bearing", "relative", "anticipation", "force")
@@ -256,6 +265,7 @@ LAYOUTS = {
     "N_DIAG": DIAG,
     "N_ACCUM": ACCUM,
     "N_MOUNT": MOUNT,
+    "N_ACT": ACT,
 }
 for _count, _spec in LAYOUTS.items():
     define_slots(_spec, globals(), _count)

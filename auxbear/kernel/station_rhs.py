@@ -107,10 +107,15 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl,
         op = off[S.O_P] + S.ACTUATOR_STATE * b
         zb = complex(xb, yb)
         vb = complex(vxb, vyb)
-        coupling, zp, vp, law_rate, saturated = actuator(
-            t, omega, m_b, c_b, k_b, act[b], ctrl[b], complex(xr, yr), complex(vxr, vyr), zb, vb,
-            complex(y[op], y[op + 1]),
-        )  # fmt: skip
+        if ctrl[b, L.C_LAW] == 0.0 and ctrl[b, L.C_SUP] == 0.0 and act[b, 0, L.ACT_ON] == math.inf:
+            # a passive mount (no orbit, law or supervisor): the actuator's arithmetic, without
+            # its loops, cost 15 % of a step of the flexible rotor
+            coupling, zp, vp, law_rate, saturated = -k_b * zb - c_b * vb, 0j, 0j, 0j, False
+        else:
+            coupling, zp, vp, law_rate, saturated = actuator(
+                t, omega, m_b, c_b, k_b, act[b], ctrl[b], complex(xr, yr), complex(vxr, vyr),
+                zb, vb, complex(y[op], y[op + 1]),
+            )  # fmt: skip
         cx, cy = coupling.real, coupling.imag
         dydt[op] = law_rate.real
         dydt[op + 1] = law_rate.imag

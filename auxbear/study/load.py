@@ -19,7 +19,6 @@ from auxbear.study.resolve import ResolvedCase, build_system, label, resolve_cas
 from auxbear.study.schema import MAX_CASES, Study, SweepRange
 from auxbear.study.yamlio import parse_yaml, read_yaml
 
-
 ORBITS_WHY = "the multi-station model has no periodic-orbit solver yet"
 
 
