@@ -119,6 +119,36 @@ def test_point_description_runs_actuators_laws_and_supervisor_as_the_paper_kerne
     assert np.abs(point.rotor - paper.rotor).max() < 1e-11
 
 
+EVENTS = {
+    # Figure 6: the mount's damping raised at 50 ms
+    "damping-event": ({}, [{"t": 0.05, "set": {"mount.damping": 17500.0}}]),
+    # a drop: gravity, the magnetic bearing fails at 10 ms
+    "drop": ({"environment": {"gravity": 9.81}},
+             [{"t": 0.01, "set": {"magnetic_bearing.enabled": False}}]),
+    # a loss of force capacity
+    "capacity": ({}, [{"t": 0.02, "set": {"magnetic_bearing.F_max": 800.0}}]),
+}  # fmt: skip
+STATION_KEYS = {"mount.damping": "auxiliary_bearings.AB.mount.damping",
+                "magnetic_bearing.enabled": "magnetic_bearings.MB.enabled",
+                "magnetic_bearing.F_max": "magnetic_bearings.MB.F_max"}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", sorted(EVENTS))
+def test_point_description_takes_events_and_gravity_as_the_paper_kernel(name):
+    """Events by station (``auxiliary_bearings.AB.mount.damping``) and gravity on the
+    one-station description against the paper kernel's own schedule and gravity."""
+    parameters, events = EVENTS[name]
+    paper_case = {"name": "c", "initial": {"V": 0.3, "beta_deg": 135}, "events": events}
+    ((_, paper),) = run(study(None, [paper_case], parameters=parameters))
+    station_events = [{"t": e["t"], "set": {STATION_KEYS[k]: v for k, v in e["set"].items()}}
+                      for e in events]  # fmt: skip
+    point_case = {**paper_case, "events": station_events}
+    ((_, point),) = run(study({**POINT, **parameters}, [point_case]))
+    assert point.metrics["outcome_at_t_end"] == paper.metrics["outcome_at_t_end"]
+    close(paper.metrics, point.metrics, 1e-7)
+    assert np.abs(point.rotor - paper.rotor).max() < 1e-11
+
+
 def test_paper_description_is_table1():
     """``paper_description`` (what ``auxbear modes`` uses for paper-table1) is POINT."""
     expected = {**POINT, "auxiliary_bearings": [{"name": "AB", "journal_radius": 15e-3}],
@@ -316,6 +346,10 @@ def test_sweep_by_station_name_changes_that_station_only():
     assert cases[1].name == "c[damping=7000]"
 
 
+def event(values: dict) -> dict:
+    return {"cases": [{"name": "c", "events": [{"t": 0.001, "set": values}]}]}
+
+
 @pytest.mark.parametrize(
     "change, message",
     [
@@ -328,6 +362,9 @@ def test_sweep_by_station_name_changes_that_station_only():
             {"cases": [{"name": "c", "actuation": {"kind": "circular", "amplitude": 1e-4}}]},
             "name the auxiliary bearing",
         ),
+        (event({"auxiliary_bearings.C.mount.damping": 1.0}), "no auxiliary_bearings 'C'"),
+        (event({"mount.damping": 1.0}), "names no station"),
+        (event({"auxiliary_bearings.A.mount.damping": 1.0e7}), "RK4 stability limit"),
     ],
 )
 def test_bad_descriptions_are_one_line_errors(change, message):
@@ -354,6 +391,15 @@ def test_impossible_descriptions_name_the_problem(system, message):
     text = study(system, [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135}}], t_end=0.01)
     with pytest.raises(StudyError, match=message):
         load_study_text(text).cases()
+
+
+def test_station_events_on_the_paper_system_are_one_line_errors():
+    case = {
+        "name": "c",
+        "events": [{"t": 0.01, "set": {"auxiliary_bearings.A.mount.damping": 1.0}}],
+    }
+    with pytest.raises(StudyError, match="names a station"):
+        load_study_text(study(None, [case], t_end=0.02)).cases()
 
 
 def test_station_off_the_shaft_is_an_error():

@@ -48,13 +48,12 @@ AUX = (  # one row per auxiliary bearing
 )
 MAG = (  # one row per magnetic bearing
     ("MG_C_M", 1, "clearance [m]"),
-    ("MG_F_MAX", 1, "k_m / k_f [N]"),
-    ("MG_K_F", 1, "k_f"),
+    ("MG_F_MAX", 1, "k_m / k_f [N], nominal (the kernel reads the schedule MBS)"),
+    ("MG_K_F", 1, "k_f, nominal (likewise)"),
     ("MG_V0", 1, "bias voltage [V]"),
     ("MG_KP", 1, "[V/m]"),
     ("MG_KD", 1, "[V s/m]"),
     ("MG_KI", 1, "[V/(m s)]"),
-    ("MG_ON", 1, "1: working; 0: failed (no force)"),
 )
 
 for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG}.items():

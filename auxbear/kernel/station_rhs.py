@@ -6,7 +6,10 @@ constant speed). Each station j sees the displacement ``S_j q`` (S: (2, n)), and
 (x, y) enters q'' as ``B_j f`` with ``B_j = M^-1 S_j^T``. At each station the paper's laws act
 unchanged: eq. 3 per magnetic bearing (its sensor's displacement sets the voltage, its
 actuator's sets the gap), eqs. 4-7 per auxiliary bearing with its own ring, mount and
-actuator (``rhs.actuator``: orbits, closed-loop law, limits, supervisor). The
+actuator (``rhs.actuator``: orbits, closed-loop law, limits, supervisor). Events are
+schedules in the point kernel's ``layout.MOUNT`` rows: ``MNT[b]`` each auxiliary bearing's
+mount (``M_C_B``, ``M_K_B``), ``MBS[k]`` each magnetic bearing's state (``M_MB_ON``,
+``M_F_MAX``, ``M_K_F``). Gravity is ``GQ`` in q'' and ``GXY`` on every ring. The
 unbalance is ``UNB[0] cos(Omega t) + UNB[1] sin(Omega t)`` in q''.
 
 Layouts: ``station_layout``. Like ``rhs.rhs``, it allocates nothing (``_nrt=False``), writes
@@ -22,7 +25,7 @@ from numba import njit
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.forces import hertz_force, magnetic_force_gap
-from auxbear.kernel.rhs import actuator
+from auxbear.kernel.rhs import actuator, mount_at
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -39,21 +42,22 @@ def station_motion(out, k, y, oq, ov, n):
 
 
 @njit(cache=True, _nrt=False)
-def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl, omega, dydt, fc,
-                diag):  # fmt: skip
+def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, MNT, MBS, act,
+                ctrl, omega, dydt, fc, diag):  # fmt: skip
     n, na, nm = off[S.O_N], off[S.O_NA], off[S.O_NM]
     oq, ov, ob, oi = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_I]
     c = math.cos(omega * t)
     s = math.sin(omega * t)
     for i in range(n):
-        a = UNB[0, i] * c + UNB[1, i] * s
+        a = UNB[0, i] * c + UNB[1, i] * s + GQ[i]
         for j in range(n):
             a -= AK[i, j] * y[oq + j] + AC[i, j] * y[ov + j]
         dydt[oq + i] = y[ov + i]
         dydt[ov + i] = a
 
     for k in range(nm):
-        if MAG[k, S.MG_ON] == 0.0:  # failed: no force, and nothing to integrate
+        mb = mount_at(t, MBS[k])
+        if MBS[k, mb, L.M_MB_ON] == 0.0:  # failed: no force, and nothing to integrate
             dydt[oi + S.INTEGRAL_STATE * k] = 0.0
             dydt[oi + S.INTEGRAL_STATE * k + 1] = 0.0
             continue
@@ -61,12 +65,8 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl,
         zax, zay, _, _ = station_motion(SM, k, y, oq, ov, n)
         ix, iy = y[oi + S.INTEGRAL_STATE * k], y[oi + S.INTEGRAL_STATE * k + 1]
         kp, kd, ki = MAG[k, S.MG_KP], MAG[k, S.MG_KD], MAG[k, S.MG_KI]
-        c_m, f_max, k_f, v0 = (
-            MAG[k, S.MG_C_M],
-            MAG[k, S.MG_F_MAX],
-            MAG[k, S.MG_K_F],
-            MAG[k, S.MG_V0],
-        )
+        c_m, v0 = MAG[k, S.MG_C_M], MAG[k, S.MG_V0]
+        f_max, k_f = MBS[k, mb, L.M_F_MAX], MBS[k, mb, L.M_K_F]
         fx = magnetic_force_gap(zax, kp * zsx + kd * vsx + ki * ix, c_m, f_max, k_f, v0)
         fy = magnetic_force_gap(zay, kp * zsy + kd * vsy + ki * iy, c_m, f_max, k_f, v0)
         for i in range(n):
@@ -103,7 +103,8 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl,
             work = mu * f * slip  # rhs.py: the work state integrates the signed rate
         fc[b] = f
         total += f
-        k_b, c_b, m_b = AUX[b, S.AX_K_B], AUX[b, S.AX_C_B], AUX[b, S.AX_M_B]
+        row = mount_at(t, MNT[b])
+        k_b, c_b, m_b = MNT[b, row, L.M_K_B], MNT[b, row, L.M_C_B], AUX[b, S.AX_M_B]
         op = off[S.O_P] + S.ACTUATOR_STATE * b
         zb = complex(xb, yb)
         vb = complex(vxb, vyb)
@@ -121,8 +122,8 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl,
         dydt[op + 1] = law_rate.imag
         dydt[o] = vxb
         dydt[o + 1] = vyb
-        dydt[o + 2] = (cx + fcx) / m_b
-        dydt[o + 3] = (cy + fcy) / m_b
+        dydt[o + 2] = (cx + fcx) / m_b + GXY[0]
+        dydt[o + 3] = (cy + fcy) / m_b + GXY[1]
         for i in range(n):
             dydt[ov + i] -= BA[b, i, 0] * fcx + BA[b, i, 1] * fcy
         sx, sy = vp.real - vxb, vp.imag - vyb

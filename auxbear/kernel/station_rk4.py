@@ -60,8 +60,8 @@ def station_status(y, off, SM, MAG):
 
 
 @njit(cache=True, _nrt=False)
-def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl, omega, K,
-                   tmp, fc, diag):  # fmt: skip
+def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, MNT, MBS, act,
+                   ctrl, omega, K, tmp, fc, diag):  # fmt: skip
     """RK4's stages 1 to 3 given ``K[0]`` (``runge_kutta.rk_stages`` over ``station_rhs``);
     returns the last stage's total contact force (negative or not finite: failed).
 
@@ -79,8 +79,8 @@ def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act,
                 if row[j] != 0.0:
                     a += row[j] * K[j, k]
             tmp[k] = y[k] + h * a
-        f = station_rhs(t + RK4_NODES[st] * h, tmp, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX,
-                        MAG, act, ctrl, omega, K[st], fc, diag)  # fmt: skip
+        f = station_rhs(t + RK4_NODES[st] * h, tmp, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ,
+                        GXY, AUX, MAG, MNT, MBS, act, ctrl, omega, K[st], fc, diag)  # fmt: skip
         if f < 0.0 or not math.isfinite(f):
             return f
     return f
@@ -88,7 +88,7 @@ def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act,
 
 @njit(cache=True)
 def integrate_stations_rk4(
-    y0, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl_in, omega, Pst,
+    y0, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, MNT, MBS, act, ctrl_in, omega, Pst,
     dt, n_steps, save_every, window_start, window_mid, out_t, out_y, out_fc, acc, final,
 ):  # fmt: skip
     """``n_steps`` RK4 steps of ``dt`` [s] from ``y0`` at t = 0. History every
@@ -138,8 +138,8 @@ def integrate_stations_rk4(
                     persist[b], free[b] = supervise(ctrl[b], acc[b], t, rev_fraction(revs[b]),
                                                     persist[b], free[b])  # fmt: skip
                 revs[b, :] = 0.0
-        total = station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl, omega,
-                            K[0], fc, diag)  # fmt: skip
+        total = station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, MNT, MBS,
+                            act, ctrl, omega, K[0], fc, diag)  # fmt: skip
         if total < 0.0:
             for b in range(na):
                 acc[b, L.A_STATUS_TIME] = t
@@ -157,8 +157,8 @@ def integrate_stations_rk4(
             n_saved += 1
         if i == n_steps:
             break
-        f = station_stages(t, y, dt, off, AK, AC, SA, BA, SS, SM, BM, UNB, AUX, MAG, act, ctrl,
-                           omega, K, tmp, fc_tmp, diag_tmp)  # fmt: skip
+        f = station_stages(t, y, dt, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, MNT,
+                           MBS, act, ctrl, omega, K, tmp, fc_tmp, diag_tmp)  # fmt: skip
         if f < 0.0 or not math.isfinite(f):
             for b in range(na):
                 acc[b, L.A_STATUS_TIME] = t

@@ -20,7 +20,7 @@ from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from auxbear.model.system import AuxiliaryBearing, Contact, MagneticBearing, Mount
+from auxbear.model.system import AuxiliaryBearing, Contact, Environment, MagneticBearing, Mount
 
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
@@ -190,6 +190,7 @@ class RotorSystem(BaseModel):
     unbalances: list[Unbalance] = []
     magnetic_bearings: list[MagneticBearingStation] = Field(min_length=1)
     auxiliary_bearings: list[AuxiliaryBearingStation] = Field(min_length=1)
+    environment: Environment = Environment()
 
     @model_validator(mode="after")
     def _stations(self) -> RotorSystem:

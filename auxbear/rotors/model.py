@@ -44,6 +44,7 @@ class StationModel:
     actuator_out: np.ndarray  # (nm, 2, n)
     gains: tuple[MagneticBearingGains, ...]
     bearing_systems: tuple[System, ...]  # each auxiliary bearing as the paper's one-station system
+    magnet_systems: tuple[System, ...]  # each magnetic bearing as the paper's (its gains, schedule)
     mass_shares: tuple[float, ...]  # [kg] carried by each magnetic bearing
 
     @property
@@ -76,6 +77,24 @@ class StationModel:
     def station(self, position: float) -> np.ndarray:
         return self.physical.station(position) @ self.basis.T
 
+    def gravity_vector(self) -> np.ndarray:
+        """(2,): gravity's acceleration [m/s^2] in x, y (``environment``)."""
+        env = self.system.environment
+        d = math.radians(env.gravity_direction_deg)
+        return np.array([env.gravity * math.cos(d), env.gravity * math.sin(d)])
+
+    def gravity_acceleration(self) -> np.ndarray:
+        """(n,): q'' of gravity, the weight of every mass of the rotor: M^-1 T^T M_phys u g
+        for the unit translation u along gravity (exactly that translation for point and
+        rigid rotors)."""
+        g = self.gravity_vector()
+        norm = float(np.hypot(*g))
+        if norm == 0.0:
+            return np.zeros(self.size)
+        u = self.physical.translation(math.atan2(g[1], g[0]))
+        T = self.basis.T
+        return np.linalg.solve(self.M, T.T @ self.physical.M @ u) * norm
+
     def magnetic_linear(self, k: int) -> tuple[float, float, float, float]:
         """``(k_i K_p, k_i K_d, k_i K_i, k_s)`` of magnetic bearing ``k`` linearised at the centre:
         force = -k_i (K_p z_s + K_d z_s' + K_i int z_s) + k_s z_a."""
@@ -101,14 +120,19 @@ def _mass_shares(system: RotorSystem, mass: float, center: float) -> list[float]
     return shares
 
 
-def _gains(mb, share: float) -> MagneticBearingGains:
-    """``System.gains`` of the paper's bearing carrying ``share`` [kg]. The System is only the
-    vehicle of that formula: its auxiliary bearing takes a clearance below c_m so that any
-    valid magnetic bearing passes its check."""
+def _magnet_system(mb, share: float) -> System:
+    """The paper's system around magnetic bearing ``mb`` carrying ``share`` [kg]: the vehicle
+    of ``System.gains`` and of its event schedule (``kernel.pack.mount_schedule``). Its
+    auxiliary bearing takes a clearance below c_m so that any valid magnetic bearing passes
+    its check."""
     fields = {k: getattr(mb, k) for k in MagneticBearing.model_fields}
     ring = AuxiliaryBearing(clearance=0.5 * mb.clearance, radius=max(15.4e-3, mb.clearance))
-    derived = System(rotor=Rotor(mass=share if share > 0 else 1.0), bearing=ring,
-                     magnetic_bearing=MagneticBearing(**fields)).gains()  # fmt: skip
+    return System(rotor=Rotor(mass=share if share > 0 else 1.0), bearing=ring,
+                  magnetic_bearing=MagneticBearing(**fields))  # fmt: skip
+
+
+def _gains(mb, system: System) -> MagneticBearingGains:
+    derived = system.gains()
     if mb.gains is None:
         return derived
     return MagneticBearingGains(derived.k_m, derived.k_f, derived.V0, derived.k_s,
@@ -143,7 +167,10 @@ def _station_model(system: RotorSystem, base_dir) -> StationModel:
     phys = build(system, base_dir)
     mass, center = phys.mass_and_center()
     shares = _mass_shares(system, mass, center)
-    gains = tuple(_gains(mb, s) for mb, s in zip(system.magnetic_bearings, shares, strict=True))
+    magnets = tuple(
+        _magnet_system(mb, s) for mb, s in zip(system.magnetic_bearings, shares, strict=True)
+    )
+    gains = tuple(_gains(mb, m) for mb, m in zip(system.magnetic_bearings, magnets, strict=True))
     stations = [phys.station(p) for p in sorted(set(system.positions()))]
     support = []
     for mb, g in zip(system.magnetic_bearings, gains, strict=True):
@@ -165,6 +192,7 @@ def _station_model(system: RotorSystem, base_dir) -> StationModel:
         actuator_out=outs([m.position for m in mbs]),
         gains=gains,
         bearing_systems=tuple(_bearing_system(system, a, mass) for a in system.auxiliary_bearings),
+        magnet_systems=magnets,
         mass_shares=tuple(shares),
     )  # fmt: skip
 
@@ -182,9 +210,8 @@ def kernel_arrays(model: StationModel) -> dict:
             s.mount.stiffness, s.mount.damping, s.rotor.radius)  # fmt: skip
     mag = np.empty((len(model.gains), SL.N_MAG))
     for k, (mb, g) in enumerate(zip(model.system.magnetic_bearings, model.gains, strict=True)):
-        mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI,
-                SL.MG_ON]] = (mb.clearance, mb.F_max, g.k_f, g.V0, g.K_p, g.K_d, g.K_i,
-                              1.0 if mb.enabled else 0.0)  # fmt: skip
+        mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI]] = (
+            mb.clearance, mb.F_max, g.k_f, g.V0, g.K_p, g.K_d, g.K_i)  # fmt: skip
     from auxbear.kernel.pack import pack_parameters
 
     Pst = np.array([pack_parameters(s) for s in model.bearing_systems]).reshape(-1, L.N_PARAMS)
@@ -199,6 +226,8 @@ def kernel_arrays(model: StationModel) -> dict:
         "SM": np.ascontiguousarray(model.actuator_out),
         "BM": np.ascontiguousarray(np.einsum("ij,bkj->bik", Minv, model.actuator_out)),
         "UNB": np.ascontiguousarray(model.unbalance_acceleration()),
+        "GQ": model.gravity_acceleration(),
+        "GXY": model.gravity_vector(),
         "AUX": aux,
         "MAG": mag,
         "omega": float(w),

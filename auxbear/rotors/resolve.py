@@ -28,8 +28,8 @@ from auxbear.model.control import control_array
 from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.model import StationModel
 
-SECTIONS = ("rotor", "unbalances", "magnetic_bearings", "auxiliary_bearings")
-UNSUPPORTED = ("events", "disturbance")
+SECTIONS = ("rotor", "unbalances", "magnetic_bearings", "auxiliary_bearings", "environment")
+UNSUPPORTED = ("disturbance",)
 
 
 @dataclass(frozen=True)
@@ -37,6 +37,8 @@ class StationCase:
     model: StationModel
     actuation: np.ndarray  # (na, rows, 5): each auxiliary bearing's orbits (layout: act)
     ctrl: np.ndarray  # (na, N_CTRL): each auxiliary bearing's control (layout.CTRL)
+    mounts: np.ndarray  # (na, rows, N_MOUNT): each auxiliary bearing's mount schedule
+    magnetic: np.ndarray  # (nm, rows, N_MOUNT): each magnetic bearing's state schedule
 
 
 def _flatten(prefix: str, value, out: dict) -> None:
@@ -194,6 +196,48 @@ def control_rows(case, model: StationModel, source: str, where: str) -> np.ndarr
                 s.rotor.unbalance_phase_deg + sup.phase_error_deg + sup.phase_deg
             )
     return rows
+
+
+def schedules(case, model: StationModel, source: str, where: str):
+    """Each auxiliary bearing's mount schedule and each magnetic bearing's state schedule
+    (``layout.MOUNT`` rows, ``kernel.pack.mount_schedule``) from the case's events, keyed by
+    station: ``auxiliary_bearings.<name>.mount.damping``, ``magnetic_bearings.<name>.enabled``."""
+    from auxbear.kernel.pack import mount_schedule
+    from auxbear.study.schema import event_key
+
+    system = model.system
+    groups = {"auxiliary_bearings": [a.name for a in system.auxiliary_bearings],
+              "magnetic_bearings": [m.name for m in system.magnetic_bearings]}  # fmt: skip
+    changes = {(head, n): [] for head, names in groups.items() for n in names}
+    for ev in sorted(case.events, key=lambda e: e.t):
+        per: dict = {}
+        for key, value in ev.set.items():
+            head, _, rest = key.partition(".")
+            name = rest.partition(".")[0]
+            if head not in groups:
+                raise StudyError(f"{source}: {where}.events: '{key}' names no station; on a rotor "
+                                 "description write auxiliary_bearings.<name>.mount.damping or "
+                                 "magnetic_bearings.<name>.enabled")  # fmt: skip
+            if name not in groups[head]:
+                raise StudyError(f"{source}: {where}.events: '{key}': no {head} '{name}' "
+                                 f"(have {groups[head]})")  # fmt: skip
+            per.setdefault((head, name), {})[event_key(key)] = value
+        for station, values in per.items():
+            changes[station].append((ev.t, values))
+
+    def padded(rows):
+        out = np.full((len(rows), max(len(r) for r in rows), rows[0].shape[1]), np.inf)
+        for i, r in enumerate(rows):
+            out[i, : len(r)] = r
+        return out
+
+    mounts = [mount_schedule(s, changes[("auxiliary_bearings", a.name)])
+              for s, a in zip(model.bearing_systems, system.auxiliary_bearings, strict=True)]  # fmt: skip
+    magnetic = []
+    for k, mb in enumerate(system.magnetic_bearings):
+        rows = mount_schedule(model.magnet_systems[k], changes[("magnetic_bearings", mb.name)])
+        magnetic.append(rows)
+    return padded(mounts), padded(magnetic)
 
 
 def check_supported(case, study, source: str, where: str) -> None:

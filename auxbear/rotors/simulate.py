@@ -107,7 +107,8 @@ def integrate_stations(case) -> StationResult:
     a = arrays
     status, n_saved = integrate_stations_rk4(
         case.y0, off, a["AK"], a["AC"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"], a["UNB"],
-        a["AUX"], a["MAG"], st.actuation, st.ctrl, a["omega"], a["Pst"], case.dt, case.n_steps,
+        a["GQ"], a["GXY"], a["AUX"], a["MAG"], st.mounts, st.magnetic, st.actuation, st.ctrl,
+        a["omega"], a["Pst"], case.dt, case.n_steps,
         case.save_every, case.window_start, case.window_mid, out_t, out_y, out_fc, acc, final,
     )  # fmt: skip
     names = [b.name for b in st.model.system.auxiliary_bearings]

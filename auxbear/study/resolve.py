@@ -20,7 +20,7 @@ from auxbear.model.control import Supervisor, control_array
 from auxbear.model.disturbance import BaseShock
 from auxbear.model.stability import rk4_step_limit
 from auxbear.model.system import System
-from auxbear.study.schema import Case, Event, Initial, Integration, Study
+from auxbear.study.schema import EVENT_KEYS, Case, Event, Initial, Integration, Study
 
 
 # --- paths into a case ---------------------------------------------------------------------
@@ -203,6 +203,12 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         raise from_validation_error(e, Case, source, where) from None
     if not isinstance(study.system, str):
         return resolve_station_case(study, case, source, where, swept)
+    station_events = [k for ev in case.events for k in ev.set if k not in EVENT_KEYS]
+    if station_events:
+        raise StudyError(
+            f"{source}: {where}.events: '{station_events[0]}' names a station; the paper's "
+            f"system takes {', '.join(EVENT_KEYS)}"
+        )
     if case.initial.shape != "cylindrical" or any(a.bearing for a in case.actuations()):
         raise StudyError(
             f"{source}: {where}: initial.shape and actuation.bearing are for rotor descriptions "
@@ -286,10 +292,21 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
     )  # fmt: skip
     model = station_model(described)
     integ = study.integration
-    key = (described.model_dump_json(), integ.dt)
-    if key not in _STEP_CHECKED:
-        R.check_rk4_step(model, integ.dt, source)
-        _STEP_CHECKED[key] = True
+    mounts, magnetic = R.schedules(case, model, source, where)
+    # every mount a schedule sets: each bearing's stiffest and most damped at once bounds them
+    stiffest = described.model_copy(update={"auxiliary_bearings": [
+        a.model_copy(update={"mount": a.mount.model_copy(update={
+            "stiffness": float(np.nanmax(np.where(np.isfinite(m[:, L.M_K_B]), m[:, L.M_K_B], np.nan))),
+            "damping": float(np.nanmax(np.where(np.isfinite(m[:, L.M_C_B]), m[:, L.M_C_B], np.nan))),
+        })}) for a, m in zip(described.auxiliary_bearings, mounts, strict=True)]})  # fmt: skip
+    for checked in {
+        described.model_dump_json(): described,
+        stiffest.model_dump_json(): stiffest,
+    }.values():
+        key = (checked.model_dump_json(), integ.dt)
+        if key not in _STEP_CHECKED:
+            R.check_rk4_step(station_model(checked), integ.dt, source)
+            _STEP_CHECKED[key] = True
     n_steps = check_step_count(integ, source)
     system = model.bearing_systems[0]
     return ResolvedCase(
@@ -317,5 +334,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
             model,
             R.actuation_rows(case, model, source, where),
             R.control_rows(case, model, source, where),
+            mounts,
+            magnetic,
         ),
     )

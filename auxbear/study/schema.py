@@ -132,6 +132,23 @@ EVENT_KEYS = (
 )
 
 
+def event_key(key: str) -> str | None:
+    """The paper's event key that ``key`` is, by station for a rotor description
+    (``auxiliary_bearings.A.mount.damping`` is ``mount.damping``); None if neither."""
+    if key in EVENT_KEYS:
+        return key
+    head, _, rest = key.partition(".")
+    _, _, tail = rest.partition(".")
+    station = {"auxiliary_bearings": "", "magnetic_bearings": "magnetic_bearing."}.get(head)
+    if station is None or not tail:
+        return None
+    base = station + tail
+    ok = base in EVENT_KEYS and (
+        base.startswith("magnetic_bearing.") == (head == "magnetic_bearings")
+    )
+    return base if ok else None
+
+
 class Event(BaseModel):
     """A change at time ``t``: of the mount (Figure 6: c_b 2500 -> 17500 N s/m), or of the
     magnetic bearing (``magnetic_bearing.enabled: false``, a failure; a lower
@@ -139,16 +156,19 @@ class Event(BaseModel):
 
     model_config = _STRICT
     t: float = Field(ge=0, description="[s]")
-    set: dict[
-        Literal[
-            "mount.damping", "mount.stiffness", "magnetic_bearing.enabled", "magnetic_bearing.F_max"
-        ],
-        Union[bool, float],
-    ] = Field(min_length=1)
+    set: dict[str, Union[bool, float]] = Field(min_length=1)
 
     @model_validator(mode="after")
     def _positive(self) -> Event:
         for key, value in self.set.items():
+            base = event_key(key)
+            if base is None:
+                raise ValueError(
+                    f"event key '{key}': give one of {', '.join(EVENT_KEYS)}, or on a rotor "
+                    "description auxiliary_bearings.<name>.mount.damping|stiffness, "
+                    "magnetic_bearings.<name>.enabled|F_max"
+                )
+            key = base
             if key == "magnetic_bearing.enabled":
                 if not isinstance(value, bool):
                     raise ValueError("magnetic_bearing.enabled takes true or false")
