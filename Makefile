@@ -130,7 +130,7 @@ DROPS := $(RUNS)/drop.h5 $(RUNS)/map-drop-speed-friction.h5 $(RUNS)/map-drop-dam
 # Rotor systems: the two-bearing rigid rotor's tilting rub and its open-loop recovery; the
 # flexible shaft above its first bending critical. (rigid-conical.h5 and flexible-shaft.h5
 # come from the pattern rule; their system files are prerequisites here.)
-$(RUNS)/rigid-conical.h5 $(RUNS)/rigid-supervised.h5: studies/systems/rigid-two-bearing.yaml
+$(RUNS)/rigid-conical.h5 $(RUNS)/rigid-supervised.h5 $(RUNS)/rigid-drop.h5: studies/systems/rigid-two-bearing.yaml
 $(RUNS)/flexible-shaft.h5: studies/systems/flexible-shaft.yaml
 
 $(RUNS)/map-rigid-beta-v.h5: studies/rigid-conical.yaml studies/systems/rigid-two-bearing.yaml $(MAPS_DEPS)
@@ -153,7 +153,8 @@ $(RUNS)/map-flexible-beta-v-cylindrical.h5: studies/flexible-shaft.yaml studies/
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) map --base $< --case cylindrical --beta-range -180:165:24 --v-range 0.1:1.0:10 -o $@ --force -j 2
 
-ROTORS := $(RUNS)/rigid-conical.h5 $(RUNS)/rigid-supervised.h5 $(RUNS)/map-rigid-beta-v.h5 $(RUNS)/map-rigid-recovery.h5 \
+ROTORS := $(RUNS)/rigid-conical.h5 $(RUNS)/rigid-supervised.h5 $(RUNS)/rigid-drop.h5 \
+          $(RUNS)/map-rigid-beta-v.h5 $(RUNS)/map-rigid-recovery.h5 \
           $(RUNS)/map-rigid-recovery-both.h5 $(RUNS)/flexible-shaft.h5 $(RUNS)/map-flexible-beta-v.h5 \
           $(RUNS)/map-flexible-beta-v-cylindrical.h5
 
@@ -225,6 +226,8 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-flexible-beta-v-cylindrical.h5 -o $(FIGS)/map-flexible-beta-v-cylindrical.png
 	$(AUXBEAR) show $(RUNS)/rigid-conical.h5
 	$(AUXBEAR) show $(RUNS)/rigid-supervised.h5
+	$(AUXBEAR) show $(RUNS)/rigid-drop.h5
+	$(AUXBEAR) figure forces $(RUNS)/rigid-drop.h5 -o $(FIGS)/rigid-drop.png
 	$(AUXBEAR) figure forces $(RUNS)/rigid-supervised.h5 -o $(FIGS)/rigid-supervised.png
 	$(AUXBEAR) show $(RUNS)/flexible-shaft.h5
 

@@ -23,6 +23,7 @@ from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.linearised import modes
 from auxbear.rotors.model import station_model
 from auxbear.study import load_study_text
+from tests.helpers import complex_xy
 
 ROOT = Path(__file__).resolve().parents[1]
 FLEXIBLE = yaml.safe_load((ROOT / "studies/systems/flexible-shaft.yaml").read_text())
@@ -357,7 +358,7 @@ def event(values: dict) -> dict:
         ({"sweep": {"mount.damping": [1.0]}}, "override one of rotor, unbalances"),
         ({"integration": {"method": "auto", "t_end": 0.01}}, "rk4 only"),
         ({"integration": {"method": "rk4", "dt": 1e-4, "t_end": 0.01}}, "RK4 stability limit"),
-        ({"cases": [{"name": "c", "initial": {"levitated": True}}]}, "levitated"),
+        ({"cases": [{"name": "c", "initial": {"rotor_position": [0.0, 0.0]}}]}, "rotor_position"),
         (
             {"cases": [{"name": "c", "actuation": {"kind": "circular", "amplitude": 1e-4}}]},
             "name the auxiliary bearing",
@@ -400,6 +401,35 @@ def test_station_events_on_the_paper_system_are_one_line_errors():
     }
     with pytest.raises(StudyError, match="names a station"):
         load_study_text(study(None, [case], t_end=0.02)).cases()
+
+
+def test_levitated_start_is_the_paper_rotors_levitated_orbit():
+    """The linearised levitated start of the one-station description against the paper
+    rotor's Newton-refined one: the same orbit, to the linearisation's share of it."""
+    cases = [{"name": "c", "initial": {"levitated": True}}]
+    ((_, paper),) = run(study(None, cases, t_end=0.05))
+    ((_, point),) = run(study(POINT, cases, t_end=0.05))
+    radius = np.abs(complex_xy(paper.rotor)).max()
+    assert point.metrics["outcome"] == paper.metrics["outcome"] == "no_contact"
+    assert np.abs(complex_xy(point.rotor) - complex_xy(paper.rotor)).max() < 0.02 * radius
+
+
+def test_levitated_rigid_rotor_carries_its_weight():
+    """Under gravity the levitated start holds the rigid rotor on its unbalance orbit about
+    the centre (the integrals carry the weight): after 0.1 s its orbit at each bearing is
+    centred to 2 % of its radius and as wide as the linear response."""
+    d = rigid()
+    d["environment"] = {"gravity": 9.81}
+    ((case, res),) = run(study(d, [{"name": "c", "initial": {"levitated": True}}], t_end=0.1))
+    from auxbear.rotors.linearised import unbalance_orbits
+
+    orbit = unbalance_orbits(case.stations.model)
+    tail = res.t >= 0.05
+    for b in range(2):
+        z = complex_xy(res.station_rotor[tail, b])
+        assert abs(z.mean()) < 0.02 * orbit[b]
+        assert np.abs(z).max() == pytest.approx(orbit[b], rel=0.02)
+    assert res.metrics["outcome"] == "no_contact"
 
 
 def test_station_off_the_shaft_is_an_error():

@@ -161,3 +161,29 @@ def unbalance_orbits(model: StationModel) -> np.ndarray:
         x, y = S @ X
         out.append(0.5 * (abs(x + 1j * y) + abs(x - 1j * y)))
     return np.array(out)
+
+
+def levitated_state(model: StationModel) -> np.ndarray:
+    """The multi-station kernel's state at t = 0 on the linearised levitated orbit: the
+    static equilibrium under gravity (the integrals carrying the weight) plus the steady
+    unbalance response ``Re(X exp(i Omega t))`` at t = 0; the rings centred at rest. Not
+    refined on the nonlinear model as the paper rotor's levitated start is
+    (``execution.levitated``): what remains is the small transient between eq. 3 and its
+    linearisation."""
+    from auxbear.kernel import station_layout as SL
+
+    w = model.speed
+    A = state_matrix(model, w)
+    n, nm = model.size, len(model.gains)
+    U = model.unbalance_acceleration()
+    b_u = np.zeros(A.shape[0], dtype=complex)
+    b_u[n : 2 * n] = U[0] - 1j * U[1]
+    b_g = np.zeros(A.shape[0])
+    b_g[n : 2 * n] = model.gravity_acceleration()
+    x = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b_u).real - np.linalg.solve(A, b_g)
+    off = SL.state_offsets(n, len(model.aux_out), nm)
+    y = np.zeros(off[SL.O_SIZE])
+    y[off[SL.O_Q] : off[SL.O_Q] + n] = x[:n]
+    y[off[SL.O_V] : off[SL.O_V] + n] = x[n : 2 * n]
+    y[off[SL.O_I] : off[SL.O_I] + 2 * nm] = x[2 * n :]
+    return y

@@ -110,12 +110,20 @@ def build_rotor_system(description: dict, overrides: dict, source: str, where: s
 def initial_state(case, model: StationModel, source: str, where: str) -> np.ndarray:
     init = case.initial
     bad = [k for k in ("rotor_position", "rotor_velocity") if getattr(init, k) is not None]
-    if init.levitated or bad or tuple(init.pid_integral) != (0.0, 0.0):
+    if (
+        bad
+        or tuple(init.pid_integral) != (0.0, 0.0)
+        or (init.levitated and init.shape != "cylindrical")
+    ):
         raise StudyError(
             f"{source}: {where}.initial: a rotor description starts from eq. 15 at its "
-            "auxiliary bearings (V, beta_deg, shape); levitated, rotor_position, rotor_velocity "
-            "and pid_integral are for the point rotor (system: paper-table1)"
+            "auxiliary bearings (V, beta_deg, shape) or levitated; rotor_position, "
+            "rotor_velocity and pid_integral are for the point rotor (system: paper-table1)"
         )
+    if init.levitated:
+        from auxbear.rotors.linearised import levitated_state
+
+        return levitated_state(model)
     system, phys = model.system, model.physical
     aux = system.auxiliary_bearings
     c_r = aux[0].bearing.clearance
