@@ -86,12 +86,10 @@ METRIC_UNITS = {
     "orbit_distance": "1 (state scales)",
     "escape_time_estimate": "s",
     "destination_found": "",
-    # rotor descriptions (auxbear.rotors); each bearing's own metrics are "<name>.<metric>",
-    # in the unit of <metric>
-    "governing_bearing": "",
-    "state_size": "1",
-    "rotor_coordinates": "1",
 }
+# rotor descriptions (auxbear.rotors) add these; each bearing's own metrics are
+# "<name>.<metric>", in the unit of <metric>
+STATION_METRIC_UNITS = {"governing_bearing": "", "state_size": "1", "rotor_coordinates": "1"}
 
 
 def wrap_deg(angle: float) -> float:

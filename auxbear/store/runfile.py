@@ -39,7 +39,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from auxbear.analysis.metrics import METRIC_UNITS
+from auxbear.analysis.metrics import METRIC_UNITS, STATION_METRIC_UNITS
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 
@@ -141,7 +141,10 @@ class CaseRecord:
                 [a.name for a in case.stations.model.system.auxiliary_bearings]
             )
         if describe:
-            attrs["units"] = to_json(METRIC_UNITS)
+            units = (
+                METRIC_UNITS if case.stations is None else {**METRIC_UNITS, **STATION_METRIC_UNITS}
+            )
+            attrs["units"] = to_json(units)
             attrs["parameters"] = to_json(resolved_parameters(case.system, case.stations))
             attrs["definition"] = to_json(case.definition)
             attrs["integration"] = to_json(integration_record(case))
@@ -269,6 +272,7 @@ def record_dict(name: str, attrs, extra: dict | None = None) -> dict:
     if "auxiliary_bearings" in attrs:  # a rotor description: each bearing's metrics too
         names = json.loads(attrs["auxiliary_bearings"])
         rec["auxiliary_bearings"] = names
+        rec.update({k: plain(attrs[k]) for k in STATION_METRIC_UNITS if k in attrs})
         for key in attrs:
             if key.split(".", 1)[0] in names and "." in key:
                 rec[key] = plain(attrs[key])

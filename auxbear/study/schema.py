@@ -12,7 +12,7 @@ import unicodedata
 from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from auxbear.model.actuation import Actuation
 from auxbear.model.control import Actuator, Control, Supervisor
@@ -158,17 +158,22 @@ class Event(BaseModel):
     t: float = Field(ge=0, description="[s]")
     set: dict[str, Union[bool, float]] = Field(min_length=1)
 
-    @model_validator(mode="after")
-    def _positive(self) -> Event:
-        for key, value in self.set.items():
-            base = event_key(key)
-            if base is None:
+    @field_validator("set")
+    @classmethod
+    def _keys(cls, values: dict) -> dict:
+        for key in values:
+            if event_key(key) is None:
                 raise ValueError(
                     f"event key '{key}': give one of {', '.join(EVENT_KEYS)}, or on a rotor "
                     "description auxiliary_bearings.<name>.mount.damping|stiffness, "
                     "magnetic_bearings.<name>.enabled|F_max"
                 )
-            key = base
+        return values
+
+    @model_validator(mode="after")
+    def _positive(self) -> Event:
+        for key, value in self.set.items():
+            key = event_key(key)
             if key == "magnetic_bearing.enabled":
                 if not isinstance(value, bool):
                     raise ValueError("magnetic_bearing.enabled takes true or false")
