@@ -25,7 +25,10 @@ def campbell_figure(rows: list[dict], output, title: str = "", max_hz: float | N
             ax.scatter(x, y, s=10, label=f"{whirl} whirl", **style)
     speeds = sorted({r["speed"] for r in rows})
     if speeds:
-        top = max_hz or max(r["frequency_hz"] for r in rows) * 1.05
+        # up to four times the top speed's 1x line: the modes a run-up can excite (a shaft's
+        # static-correction modes lie in the kHz), unless every mode is below it
+        highest = max(r["frequency_hz"] for r in rows)
+        top = max_hz or 1.05 * min(highest, max(4 * speeds[-1] / (2 * math.pi), 1e-9))
         ax.plot(speeds, [w / (2 * math.pi) for w in speeds], "k--", lw=1, label="1x (synchronous)")
         ax.set_ylim(0, top)
     ax.set_xlabel("rotor speed [rad/s]")

@@ -243,22 +243,31 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         mount=schedule,
         ctrl=control_array(case.actuator, case.control, case.supervisor),
         supervisor=case.supervisor,
-        dt=integ.dt,
-        n_steps=n_steps,
-        save_every=integ.save_every,
-        t_end=integ.t_end,
-        method=integ.method,
         early_exit=integ.early_exit,
         horizon=integ.horizon if speeds_fixed(system) else "t_end",
-        asymptotic_limit=integ.asymptotic_limit,
-        rtol=integ.rtol,
-        atol=integ.atol,
-        **final_window(system, integ, study.metrics.final_window),
-        swept=swept,
-        definition=case.model_dump(mode="json", exclude_defaults=True),
+        **common_fields(study, case, system, n_steps, swept),
         shock=case.disturbance,
         levitated=case.initial.levitated,
     )
+
+
+def common_fields(study: Study, case: Case, system: System, n_steps: int, swept: dict) -> dict:
+    """The ``ResolvedCase`` fields every kind of system fills alike: integration as asked,
+    the final window, what the store records."""
+    integ = study.integration
+    return {
+        "dt": integ.dt,
+        "n_steps": n_steps,
+        "save_every": integ.save_every,
+        "t_end": integ.t_end,
+        "method": integ.method,
+        "asymptotic_limit": integ.asymptotic_limit,
+        "rtol": integ.rtol,
+        "atol": integ.atol,
+        **final_window(system, integ, study.metrics.final_window),
+        "swept": swept,
+        "definition": case.model_dump(mode="json", exclude_defaults=True),
+    }
 
 
 def final_window(system: System, integ: Integration, length: float) -> dict:
@@ -316,19 +325,9 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         actuation=np.zeros((0, 5)),
         mount=mount_schedule(system),
         ctrl=control_array(None, None, None),
-        dt=integ.dt,
-        n_steps=n_steps,
-        save_every=integ.save_every,
-        t_end=integ.t_end,
-        method=integ.method,
         early_exit=False,
         horizon="t_end",
-        asymptotic_limit=integ.asymptotic_limit,
-        rtol=integ.rtol,
-        atol=integ.atol,
-        **final_window(system, integ, study.metrics.final_window),
-        swept=swept,
-        definition=case.model_dump(mode="json", exclude_defaults=True),
+        **common_fields(study, case, system, n_steps, swept),
         supervisor=case.supervisor,
         stations=R.StationCase(
             model,

@@ -16,9 +16,9 @@ rotor:
 unbalances:
   - {position: 0.35, magnitude: 8.5e-4}
 # The paper's integral corner (w_I = 10 rad/s) makes each bearing anti-damping below
-# sqrt(K_i / K_d) = 325 rad/s, where this rotor's first bending mode lies (46 Hz): the
+# sqrt(K_i / K_d) = 317 rad/s, where this rotor's first bending mode lies (46 Hz): the
 # levitated rotor would be unstable (auxbear modes shows zeta < 0). A slower integral moves
-# that corner to 145 rad/s.
+# that corner to 142 rad/s.
 magnetic_bearings:
   - {name: A, position: 0.06, w_I: 2.0}
   - {name: B, position: 0.64, w_I: 2.0}
