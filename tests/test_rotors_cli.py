@@ -235,10 +235,9 @@ def test_bad_system_files_are_one_line_errors(tmp_path, change, message):
     system = yaml.safe_load((ROOT / "studies/systems/rigid-two-bearing.yaml").read_text())
     system.update(change)
     (tmp_path / "sys.yaml").write_text(yaml.safe_dump(system))
-    for args in (("modes", tmp_path / "sys.yaml"),):
-        res = invoke(*args)
-        assert res.exit_code != 0 and message in res.output, res.output
-        assert res.output.strip().count("\n") == 0
+    res = invoke("modes", tmp_path / "sys.yaml")
+    assert res.exit_code != 0 and message in res.output, res.output
+    assert res.output.strip().count("\n") == 0
 
 
 def test_small_clearances_and_gains_by_path():

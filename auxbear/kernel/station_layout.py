@@ -35,15 +35,13 @@ BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
 INTEGRAL_STATE = 2
 ACTUATOR_STATE = 2  # x_p, y_p of a closed-loop law (layout.XP, YP)
 
-AUX = (  # one row per auxiliary bearing
+AUX = (  # one row per auxiliary bearing; its mount is its schedule's (MNT)
     ("AX_M_B", 1, "ring mass [kg]"),
     ("AX_C_R", 1, "radial clearance [m]"),
     ("AX_MU", 1, "friction coefficient [-]"),
     ("AX_HZ_K", 1, "Hertz K [N/m]"),
     ("AX_HZ_C", 1, "Hertz C [N]"),
     ("AX_DELTA_STAR", 1, "contact law limit [m]"),
-    ("AX_K_B", 1, "mount stiffness [N/m]"),
-    ("AX_C_B", 1, "mount damping [N s/m]"),
     ("AX_R_R", 1, "journal radius [m]"),
 )
 MAG = (  # one row per magnetic bearing

@@ -25,6 +25,7 @@ from auxbear.kernel.accumulate import (
     track,
     window,
 )
+from auxbear.kernel.runge_kutta import failed, rk_update
 from auxbear.kernel.station_rhs import station_motion, station_rhs
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
@@ -81,7 +82,7 @@ def station_stages(t, y, h, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, 
             tmp[k] = y[k] + h * a
         f = station_rhs(t + RK4_NODES[st] * h, tmp, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ,
                         GXY, AUX, MAG, MNT, MBS, act, ctrl, omega, K[st], fc, diag)  # fmt: skip
-        if f < 0.0 or not math.isfinite(f):
+        if failed(f):
             return f
     return f
 
@@ -159,15 +160,16 @@ def integrate_stations_rk4(
             break
         f = station_stages(t, y, dt, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, MNT,
                            MBS, act, ctrl, omega, K, tmp, fc_tmp, diag_tmp)  # fmt: skip
-        if f < 0.0 or not math.isfinite(f):
+        if f < 0.0:
             for b in range(na):
                 acc[b, L.A_STATUS_TIME] = t
-            return (L.STATUS_CONTACT_LAW_LIMIT if f < 0.0 else L.STATUS_NONFINITE), n_saved
-        for k in range(n):
-            a = 0.0
-            for j in range(len(RK4_WEIGHTS)):
-                a += RK4_WEIGHTS[j] * K[j, k]
-            y[k] += dt / RK4_B_DENOMINATOR * a
+            return L.STATUS_CONTACT_LAW_LIMIT, n_saved
+        if failed(f):  # a non-finite stage: the step's end is not finite either (as rk4)
+            for b in range(na):
+                acc[b, L.A_STEPS] = i + 1
+                acc[b, L.A_STATUS_TIME] = t + dt
+            return L.STATUS_NONFINITE, n_saved
+        rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
         status = station_status(y, off, SM, MAG)
         for b in range(na):
             acc[b, L.A_STEPS] = i + 1

@@ -99,7 +99,7 @@ class PhysicalRotor:
         return m, first / m
 
 
-def build(system: RotorSystem, base_dir=None) -> PhysicalRotor:
+def build(system: RotorSystem) -> PhysicalRotor:
     r = system.rotor
     if r.kind == "point":
         M = np.diag([r.mass, r.mass])
@@ -118,9 +118,7 @@ def build(system: RotorSystem, base_dir=None) -> PhysicalRotor:
 
         from auxbear.model.ross_import import load_ross
 
-        path = Path(r.file)
-        if base_dir is not None and not path.is_absolute():
-            path = Path(base_dir) / path
+        path = Path(r.file)  # absolute once a study is loaded (study.load)
         try:
             model = load_ross(path)
         except (OSError, ValueError, ImportError) as e:

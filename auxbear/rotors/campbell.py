@@ -37,9 +37,9 @@ def load_description(path: str | Path) -> RotorSystem:
     text, _ = read_yaml(path)
     raw = parse_yaml(text, str(path))
     if isinstance(raw, dict) and "rotor" in raw and "cases" not in raw:
-        from auxbear.study.load import _system_file
+        from auxbear.study.load import system_file
 
-        return _system_file(str(Path(path).resolve()), str(path))
+        return system_file(str(Path(path).resolve()), str(path))
     loaded = load_study(path)
     study = loaded.study
     if isinstance(study.system, str):

@@ -154,17 +154,17 @@ def _bearing_system(system: RotorSystem, aux, mass: float) -> System:
 
 
 @functools.lru_cache(maxsize=64)
-def _cached(text: str, base_dir: str | None) -> StationModel:
-    return _station_model(RotorSystem.model_validate_json(text), base_dir)
+def _cached(text: str) -> StationModel:
+    return _station_model(RotorSystem.model_validate_json(text))
 
 
-def station_model(system: RotorSystem, base_dir=None) -> StationModel:
+def station_model(system: RotorSystem) -> StationModel:
     """The kernel-ready model of ``system`` (cached: maps reuse one model for every cell)."""
-    return _cached(system.model_dump_json(), None if base_dir is None else str(base_dir))
+    return _cached(system.model_dump_json())
 
 
-def _station_model(system: RotorSystem, base_dir) -> StationModel:
-    phys = build(system, base_dir)
+def _station_model(system: RotorSystem) -> StationModel:
+    phys = build(system)
     mass, center = phys.mass_and_center()
     shares = _mass_shares(system, mass, center)
     magnets = tuple(
@@ -205,9 +205,9 @@ def kernel_arrays(model: StationModel) -> dict:
     for b, s in enumerate(model.bearing_systems):
         h = s.hertz()
         aux[b, [SL.AX_M_B, SL.AX_C_R, SL.AX_MU, SL.AX_HZ_K, SL.AX_HZ_C, SL.AX_DELTA_STAR,
-                SL.AX_K_B, SL.AX_C_B, SL.AX_R_R]] = (
+                SL.AX_R_R]] = (
             s.bearing.mass, s.bearing.clearance, s.contact.friction, h.K, h.C, h.delta_star,
-            s.mount.stiffness, s.mount.damping, s.rotor.radius)  # fmt: skip
+            s.rotor.radius)  # fmt: skip
     mag = np.empty((len(model.gains), SL.N_MAG))
     for k, (mb, g) in enumerate(zip(model.system.magnetic_bearings, model.gains, strict=True)):
         mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI]] = (

@@ -248,6 +248,20 @@ def schedules(case, model: StationModel, source: str, where: str):
     return padded(mounts), padded(magnetic)
 
 
+def stiffest_mounts(system: RotorSystem, mounts: np.ndarray) -> RotorSystem:
+    """``system`` with each auxiliary bearing's stiffest and most damped scheduled mount at
+    once: the RK4 step that is stable for it is stable for every mount the events set."""
+    bearings = []
+    for a, rows in zip(system.auxiliary_bearings, mounts, strict=True):
+        rows = rows[rows[:, L.M_T_FROM] < math.inf]  # the padding rows are never in force
+        mount = {
+            "stiffness": float(rows[:, L.M_K_B].max()),
+            "damping": float(rows[:, L.M_C_B].max()),
+        }
+        bearings.append(a.model_copy(update={"mount": a.mount.model_copy(update=mount)}))
+    return system.model_copy(update={"auxiliary_bearings": bearings})
+
+
 def check_supported(case, study, source: str, where: str) -> None:
     given = [k for k in UNSUPPORTED if getattr(case, k)]
     if given:

@@ -54,7 +54,7 @@ def load_study_text(text: str, source: str = "<study>") -> LoadedStudy:
         return LoadedStudy(study, text, raw, source)
     named = study.system if isinstance(study.system, str) else None
     if named is not None:
-        description = _system_file(named, source)
+        description = system_file(named, source)
     else:
         description = _with_files(_description(study.system, source), _base_dir(source))
     from auxbear.rotors.resolve import build_rotor_system
@@ -76,10 +76,9 @@ def _base_dir(source: str) -> Path:
     return path.parent if path.suffix in (".yaml", ".yml") and path.exists() else Path.cwd()
 
 
-def _system_file(name: str, source: str):
+def system_file(name: str, source: str):
     """A rotor description from the YAML file ``name`` (relative to the study's folder); a
     ROSS file it names is relative to the system file's own folder."""
-
     path = Path(name) if Path(name).is_absolute() else _base_dir(source) / name
     if not path.exists():
         raise StudyError(

@@ -302,12 +302,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
     model = station_model(described)
     integ = study.integration
     mounts, magnetic = R.schedules(case, model, source, where)
-    # every mount a schedule sets: each bearing's stiffest and most damped at once bounds them
-    stiffest = described.model_copy(update={"auxiliary_bearings": [
-        a.model_copy(update={"mount": a.mount.model_copy(update={
-            "stiffness": float(np.nanmax(np.where(np.isfinite(m[:, L.M_K_B]), m[:, L.M_K_B], np.nan))),
-            "damping": float(np.nanmax(np.where(np.isfinite(m[:, L.M_C_B]), m[:, L.M_C_B], np.nan))),
-        })}) for a, m in zip(described.auxiliary_bearings, mounts, strict=True)]})  # fmt: skip
+    stiffest = R.stiffest_mounts(described, mounts)
     for checked in {
         described.model_dump_json(): described,
         stiffest.model_dump_json(): stiffest,
