@@ -7,7 +7,7 @@ from benchmarks import bench
 
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
-    "rotors", "all",
+    "rotors", "rotors-adaptive", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -29,6 +29,10 @@ elif args.what == "rotors":
     from benchmarks.rotors import rotors
 
     rotors()
+elif args.what == "rotors-adaptive":
+    from benchmarks.rotors_adaptive import rotors_adaptive
+
+    rotors_adaptive()
 elif args.what == "all":
     bench.main(args.t_end)
 else:

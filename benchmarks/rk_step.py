@@ -15,6 +15,7 @@ from numba import njit
 from auxbear.kernel import layout as L
 from auxbear.kernel.rhs import rhs
 from auxbear.kernel.runge_kutta import rk_stages, rk_update
+from auxbear.kernel.systems import PointSystem
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 
@@ -50,12 +51,15 @@ def tableau_loop(y, P, mount, act, ctrl, dt, n_steps):
     f0 = K[0]
     tmp = np.empty(n)
     diag, scratch = np.empty(L.N_DIAG), np.empty(L.N_DIAG)
+    fc_stage = np.empty(1)
+    system = PointSystem(P, mount, act)
     for i in range(n_steps):
         t = i * dt
         rhs(t, y, P, mount, act, ctrl, f0, diag)
         _, fc, _, _ = rk_stages(
-            t, y, dt, RK4_ROWS, RK4_NODES, t + dt, P, mount, act, ctrl, K, tmp, scratch, scratch
-        )
+            system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp, fc_stage, scratch,
+            fc_stage, scratch,
+        )  # fmt: skip
         if fc < 0.0:
             return -1
         rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)

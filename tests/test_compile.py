@@ -36,7 +36,7 @@ def test_kernels_already_in_numbas_cache_load_quietly(tmp_path, monkeypatch):
     """Kernels compiled by another path (in-process use, a worker) have Numba's index files
     but no marker: no announcement then, only the marker."""
     monkeypatch.setattr(first_run, "cache_dir", lambda: tmp_path)
-    for name in first_run.KERNELS:
+    for name in first_run.KERNELS[first_run.MARKER]:
         (tmp_path / "kernel_x").mkdir(exist_ok=True)
         (tmp_path / "kernel_x" / f"{name}-30.py311.nbi").write_bytes(b"")
     (case,) = cases_from("cases:\n  - name: c\n    initial: {V: 0.3, beta_deg: 135}\n")

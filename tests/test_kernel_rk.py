@@ -12,6 +12,7 @@ from auxbear.kernel.pack import pack_parameters
 from auxbear.kernel.rhs import rhs
 from auxbear.kernel.rk4 import integrate_rk4
 from auxbear.kernel.runge_kutta import rk_stages, rk_update
+from auxbear.kernel.systems import PointSystem
 from tests.helpers import cases_from
 
 # A rubbing start (Figure 4): the stages see contact, so the contact law is exercised too.
@@ -95,11 +96,13 @@ def test_one_kernel_rk4_step_is_the_textbook_formula_bit_for_bit():
     K = np.empty((4, L.N_STATE))
     K[0] = k1
     tmp, d1, d2 = np.empty(L.N_STATE), np.empty(L.N_DIAG), np.empty(L.N_DIAG)
-    calls, fc, any_c, all_c = rk_stages(
-        t0, y0, h, T.RK4_ROWS, T.RK4_NODES, t0 + h, P, case.mount, case.actuation, case.ctrl,
-        K, tmp, d1, d2,
+    f1, f2 = np.empty(1), np.empty(1)
+    calls, fc, union, common = rk_stages(
+        PointSystem(P, case.mount, case.actuation), t0, y0, h, T.RK4_ROWS, T.RK4_NODES, t0 + h,
+        case.ctrl, K, tmp, f1, d1, f2, d2,
     )  # fmt: skip
-    assert (calls, fc, any_c, all_c) == (3, fc4, True, True)
+    assert (calls, fc, union, common) == (3, fc4, 1, 1)
+    assert f1[0] == fc4
     y1 = y0.copy()
     rk_update(y1, h, T.RK4_WEIGHTS, T.RK4_B_DENOMINATOR, K)
     assert np.array_equal(y1, expected)
@@ -115,11 +118,12 @@ def test_dormand_prince_stages_are_those_of_its_tableau():
     K = np.empty((stages, L.N_STATE))
     K[0], _ = _f(t0, y0, case, P)
     tmp, d1, d2 = np.empty(L.N_STATE), np.empty(L.N_DIAG), np.empty(L.N_DIAG)
-    calls, fc, _, all_c = rk_stages(
-        t0, y0, h, T.DOPRI5_ROWS, T.DOPRI5_NODES, t0 + h, P, case.mount, case.actuation,
-        case.ctrl, K, tmp, d1, d2,
+    f1, f2 = np.empty(1), np.empty(1)
+    calls, fc, _, common = rk_stages(
+        PointSystem(P, case.mount, case.actuation), t0, y0, h, T.DOPRI5_ROWS, T.DOPRI5_NODES,
+        t0 + h, case.ctrl, K, tmp, f1, d1, f2, d2,
     )  # fmt: skip
-    assert calls == stages - 1 and all_c
+    assert calls == stages - 1 and common == 1
     for i in range(1, stages):
         yi = y0 + h * (T.DOPRI5_A[i, :i] @ K[:i])
         fi, fci = _f(t0 + T.DOPRI5_C[i] * h, yi, case, P)
@@ -138,8 +142,9 @@ def test_a_stage_past_the_contact_law_limit_stops_the_loop():
     K = np.empty((4, L.N_STATE))
     K[0], _ = _f(t0, y, case, P)
     tmp, d1, d2 = np.empty(L.N_STATE), np.empty(L.N_DIAG), np.empty(L.N_DIAG)
+    f1, f2 = np.empty(1), np.empty(1)
     calls, fc, _, _ = rk_stages(
-        t0, y, 2e-6, T.RK4_ROWS, T.RK4_NODES, t0 + 2e-6, P, case.mount, case.actuation,
-        case.ctrl, K, tmp, d1, d2,
+        PointSystem(P, case.mount, case.actuation), t0, y, 2e-6, T.RK4_ROWS, T.RK4_NODES,
+        t0 + 2e-6, case.ctrl, K, tmp, f1, d1, f2, d2,
     )  # fmt: skip
     assert fc < 0.0 and 1 <= calls <= 3

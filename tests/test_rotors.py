@@ -356,7 +356,6 @@ def event(values: dict) -> dict:
     [
         ({"sweep": {"auxiliary_bearings.C.mount.damping": [1.0]}}, "no entry 'C'"),
         ({"sweep": {"mount.damping": [1.0]}}, "override one of rotor, unbalances"),
-        ({"integration": {"method": "auto", "t_end": 0.01}}, "rk4 only"),
         ({"integration": {"method": "rk4", "dt": 1e-4, "t_end": 0.01}}, "RK4 stability limit"),
         ({"cases": [{"name": "c", "initial": {"rotor_position": [0.0, 0.0]}}]}, "rotor_position"),
         (

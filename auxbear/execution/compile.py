@@ -3,8 +3,10 @@
 Numba compiles the integrators on their first call and caches the machine code
 (``auxbear.kernel`` keys the cache directory by the kernel's sources), so a fresh install
 pays once (README: Set-up). Before a run's first trajectory, ``ensure_compiled`` compiles
-every integrator and the orbit check's flow at once if the cache does not have them yet, saying so while it happens, and leaves a marker in the cache
-directory with the measured time. Later runs, in any process, find the marker and go
+every integrator and the orbit check's flow at once if the cache does not have them yet,
+saying so while it happens, and leaves a marker in the cache directory with the measured
+time; a rotor description's multi-station kernels are compiled (and marked) the first time
+one runs. Later runs, in any process, find the marker and go
 straight on (they load the cache: well under a second).
 """
 
@@ -18,8 +20,12 @@ from pathlib import Path
 from auxbear.execution.progress import SILENT, Progress
 
 MARKER = "compiled.json"
+STATION_MARKER = "compiled-stations.json"  # a rotor description's kernels, compiled apart
 # Numba's cache index of each kernel ensure_compiled compiles: module.function
-KERNELS = ("rk4.integrate_rk4", "adaptive.integrate_adaptive", "flow.propagate_columns")
+KERNELS = {
+    MARKER: ("rk4.integrate_rk4", "adaptive.integrate_adaptive", "flow.propagate_columns"),
+    STATION_MARKER: ("station_rk4.integrate_stations_rk4",),
+}
 
 
 def cache_dir() -> Path:
@@ -28,10 +34,10 @@ def cache_dir() -> Path:
     return Path(os.environ["NUMBA_CACHE_DIR"])
 
 
-def compiled_info() -> dict | None:
+def compiled_info(marker: str = MARKER) -> dict | None:
     """What the compile of this install measured, or None if it has not happened."""
     try:
-        return json.loads((cache_dir() / MARKER).read_text())
+        return json.loads((cache_dir() / marker).read_text())
     except (OSError, ValueError):
         return None
 
@@ -54,11 +60,13 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
     from auxbear.execution.executors import short_case
     from auxbear.execution.simulate import integrate
 
-    if compiled_info() is not None:
+    stations = case.stations is not None  # a rotor description: the multi-station kernels
+    marker = STATION_MARKER if stations else MARKER
+    if compiled_info(marker) is not None:
         return 0.0
     # Kernels some other path compiled (a test, a worker) are in Numba's cache without the
     # marker: load them quietly and write it.
-    cached = all(any(cache_dir().glob(f"*/{name}-*.nbi")) for name in KERNELS)
+    cached = all(any(cache_dir().glob(f"*/{name}-*.nbi")) for name in KERNELS[marker])
     announce = SILENT if cached else progress
     announce.note(
         "compiling the integration kernels (once per install; about 30 s on one core) ..."
@@ -68,14 +76,15 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
     for method in ("rk4", "auto"):
         integrate(short_case(case, method=method))
         seconds[method] = time.perf_counter() - t0 - sum(seconds.values())
-    _orbit_flow(case)  # the periodic-orbit map that checks every rub (attractors)
-    seconds["orbit flow"] = time.perf_counter() - t0 - sum(seconds.values())
+    if not stations:
+        _orbit_flow(case)  # the periodic-orbit map that checks every rub (attractors)
+        seconds["orbit flow"] = time.perf_counter() - t0 - sum(seconds.values())
     total = time.perf_counter() - t0
     announce.note(f"compiled in {total:.1f} s; later runs load them from {cache_dir()}")
     try:
         cache_dir().mkdir(parents=True, exist_ok=True)
         record = {"seconds": seconds, "total": total, "from_cache": cached}
-        (cache_dir() / MARKER).write_text(json.dumps(record))
+        (cache_dir() / marker).write_text(json.dumps(record))
     except OSError:  # a read-only install still runs; it just announces again next time
         pass
     return total

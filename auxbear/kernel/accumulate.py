@@ -11,6 +11,7 @@ import math
 from numba import njit
 
 from auxbear.kernel import layout as L
+from auxbear.kernel.per_bearing import bearing_count, row
 
 
 @njit(cache=True)
@@ -259,3 +260,17 @@ def steady(P, rev, state):
 
 
 N_STEADY = 5 + RUB_REVS + 3
+
+
+@njit(cache=True)
+def steady_all(Pb, revs, memory):
+    """``steady`` at every bearing (per-bearing arrays as in ``systems``): the class is
+    settled only when it is at each, a rub where it is one at any."""
+    none = rub = False
+    for b in range(bearing_count(revs)):
+        code = steady(row(Pb, b), row(revs, b), row(memory, b))
+        none = none or code == L.EARLY_NONE
+        rub = rub or code == L.EARLY_RUB
+    if none:
+        return L.EARLY_NONE
+    return L.EARLY_RUB if rub else L.EARLY_RECOVERED

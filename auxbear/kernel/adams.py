@@ -11,7 +11,8 @@ operations. The step itself runs in ``adaptive.integrate_adaptive``.
 - The force law is not smooth at contact onset or separation, so the method restarts at
   order 1 after a crossing, and after every breakpoint (where the right-hand side jumps).
 - Dense output is the Nordsieck polynomial itself, y(t_n + s h) = sum_j z_j s^j, of the
-  method's own order; the contact gap is checked on it at ``GAP_CHECKS`` interior points.
+  method's own order; the contact gaps are checked on it at ``GAP_CHECKS`` interior points
+  (``systems.corrected_gap_mask``).
 - The whole-run quantities use the diagnostics and the force of the corrector's last call,
   at a state within the tolerance of the accepted one.
 """
@@ -20,7 +21,6 @@ import math
 
 from numba import njit
 
-from auxbear.kernel import layout as L
 from auxbear.kernel.vec import copy_into
 
 FIRST_STEP = 1.0e-6  # [s] the first step, and the step after a restart at most
@@ -72,17 +72,6 @@ def _interpolate(z, q, s, out):
     for j in range(q - 1, -1, -1):
         for k in range(out.shape[0]):
             out[k] = out[k] * s + z[j, k]
-
-
-@njit(cache=True)
-def _gap_corrected(z, el, acor, q, s, c_r):
-    """Contact gap at t_n + s h on the corrected polynomial z + el acor (positions only)."""
-    dx = 0.0
-    dy = 0.0
-    for j in range(q, -1, -1):
-        dx = dx * s + (z[j, L.XR] + el[j] * acor[L.XR]) - (z[j, L.XB] + el[j] * acor[L.XB])
-        dy = dy * s + (z[j, L.YR] + el[j] * acor[L.YR]) - (z[j, L.YB] + el[j] * acor[L.YB])
-    return math.sqrt(dx * dx + dy * dy) - c_r
 
 
 @njit(cache=True)

@@ -41,7 +41,6 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.accumulate import (
     N_REV,
     N_STEADY,
-    check_state,
     init_accumulators,
     keep_final,
     supervise,
@@ -54,7 +53,6 @@ from auxbear.kernel.adams import (
     GROWTH,
     MAX_CORRECTOR,
     TOLERANCE_SCALE,
-    _gap_corrected,
     _interpolate,
     _norm,
     _predict,
@@ -79,7 +77,15 @@ from auxbear.kernel.dopri5 import (
     step_factor,
     trial,
 )
-from auxbear.kernel.rhs import contact_force, rhs
+from auxbear.kernel.per_bearing import (
+    bearing_count,
+    contact_mask,
+    copy_rows_of,
+    full_mask,
+    row,
+    rows_like,
+    set_slot,
+)
 from auxbear.kernel.sampling import (
     N_SAMPLER,
     S_SAVED,
@@ -87,6 +93,14 @@ from auxbear.kernel.sampling import (
     init_sampler,
     next_sample_time,
     take_sample,
+)
+from auxbear.kernel.systems import (
+    PointSystem,
+    bearing_views,
+    contact_forces,
+    corrected_gap_mask,
+    state_status,
+    system_rhs,
 )
 from auxbear.kernel.tableaux import ADAMS_L, ADAMS_MAX_ORDER, ADAMS_TEST, DOPRI5_C
 from auxbear.kernel.vec import copy_into, copy_rows
@@ -118,15 +132,34 @@ def integrate_adaptive(
     mode=MODE_AUTO,
     max_order=ADAMS_MAX_ORDER,
 ):
-    """Integrate from ``y0`` at t = 0 to ``n_samples * sample_dt`` with the ``MODE_*``
-    method, at Adams orders up to ``max_order``.
+    """Integrate the paper's rotor from ``y0`` at t = 0 to ``n_samples * sample_dt`` with the
+    ``MODE_*`` method, at Adams orders up to ``max_order`` (``adaptive_run`` on a
+    ``PointSystem``).
 
     Rows ``k`` of the history (``out_t``, ``out_y``, ``out_fc``) hold the samples at
     ``k * save_every * sample_dt``; ``acc`` receives the accumulators, ``stats`` (N_STATS,)
     step counts and RHS calls; ``atol`` is a vector of per-state absolute tolerances.
     Returns ``(status, n_saved)`` like ``integrate_rk4``.
     """
+    final = np.empty(y0.shape[0])
+    return adaptive_run(
+        PointSystem(P, mount, act), y0, ctrl_in, P, sample_dt, n_samples, save_every,
+        window_start, window_mid, rtol, atol, breakpoints, out_t, out_y, out_fc, acc, stats,
+        final, mode, max_order,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def adaptive_run(
+    system, y0, ctrl_in, Pb, sample_dt, n_samples, save_every, window_start, window_mid, rtol,
+    atol, breakpoints, out_t, out_y, out_fc, acc, stats, final, mode, max_order,
+):  # fmt: skip
+    """``integrate_adaptive`` for either model (``systems``): ``ctrl_in``, ``Pb`` (each
+    bearing's point-layout parameters: speed, clearance, steady orbit, early exit) and
+    ``acc`` are per-bearing arrays (``per_bearing``), ``out_fc`` is (n_save,) for one
+    bearing or (n_save, na); ``final`` receives the state where the run ended."""
     n = y0.shape[0]
+    nb = bearing_count(Pb)
     maxq = max_order
     z = np.zeros((maxq + 1, n))  # Nordsieck array; row maxq keeps the last correction
     z_start = np.empty((maxq + 1, n))  # the array before prediction, to retract exactly
@@ -141,43 +174,54 @@ def integrate_adaptive(
     ys = np.empty(n)
     r5 = np.empty(n)
     ctrl = ctrl_in.copy()
-    diag = np.empty(L.N_DIAG)
-    diag_new = np.empty(L.N_DIAG)
-    scratch = np.empty(L.N_DIAG)
-    init_accumulators(acc)
+    fcv = np.empty(nb)  # each bearing's contact force at y, ...
+    fcv_new = np.empty(nb)  # ... at the step's end, ...
+    fcv_scratch = np.empty(nb)  # ... at the other stages ...
+    fcv_sample = np.empty(nb)  # ... and at a sample
+    diag = rows_like(Pb, L.N_DIAG)
+    diag_new = rows_like(Pb, L.N_DIAG)
+    scratch = rows_like(Pb, L.N_DIAG)
+    room = rows_like(Pb, L.N_STATE)  # the bearings' views (systems.bearing_views)
+    for b in range(nb):
+        init_accumulators(row(acc, b))
     stats[:] = 0.0
-    c_r = P[L.P_C_R]
-    acc[L.A_WIN_START] = window_start
-    acc[L.A_WIN_END] = n_samples * sample_dt
-    memory = np.zeros(N_STEADY)
-    revs = np.zeros(N_REV)
+    set_slot(acc, L.A_WIN_START, window_start)
+    set_slot(acc, L.A_WIN_END, n_samples * sample_dt)
+    memory = rows_like(Pb, N_STEADY)
+    revs = rows_like(Pb, N_REV)
     smp = np.empty(N_SAMPLER)
     init_sampler(smp, n_samples, sample_dt, window_start, window_mid, save_every)
-    status = check_state(y, P)
+    status = state_status(system, y)
     if status != L.STATUS_OK:
-        acc[L.A_STATUS_TIME] = 0.0
+        set_slot(acc, L.A_STATUS_TIME, 0.0)
         return status, 0
     t = 0.0
-    fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
+    fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
     stats[S_RHS_CALLS] += 1
     if fc < 0.0:
-        acc[L.A_STATUS_TIME] = 0.0
+        set_slot(acc, L.A_STATUS_TIME, 0.0)
         return L.STATUS_CONTACT_LAW_LIMIT, 0
-    take_sample(smp, 0.0, y, fc, P, acc, revs, memory, out_t, out_y, out_fc)
-    in_contact = False
+    mask = contact_mask(fcv)  # the bearings in contact at y
+    full = full_mask(fcv)
+    copy_into(fcv_sample, fcv)
+    take_sample(smp, 0.0, bearing_views(system, y, room), y, fcv_sample, Pb, acc, revs, memory,
+                out_t, out_y, out_fc)  # fmt: skip
+    tracked = 0  # the contact mask the accumulators saw last
     bp = 0
     while bp < breakpoints.shape[0] and breakpoints[bp] <= 0.0:
         bp += 1
-    # the supervisor: revolution boundaries, and the current revolution's time in contact
-    supervised = ctrl[L.C_SUP] != 0.0
-    rev_period = 2.0 * math.pi / P[L.P_OMEGA]
+    # the supervisors: revolution boundaries, and each bearing's time in contact in this one
+    supervised = False
+    for b in range(nb):
+        supervised = supervised or row(ctrl, b)[L.C_SUP] != 0.0
+    rev_period = 2.0 * math.pi / row(Pb, 0)[L.P_OMEGA]
     rev = 0
     rev_end = rev_period if supervised else math.inf
-    rev_contact = 0.0
-    persist = 0
-    free = 0
+    rev_contact = np.zeros(nb)
+    persist = np.zeros(nb, dtype=np.int64)
+    free = np.zeros(nb, dtype=np.int64)
 
-    rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and fc <= 0.0)  # Dormand-Prince now
+    rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and mask == 0)  # Dormand-Prince now
     h = FIRST_STEP
     _restart(z, y, K[0], h)
     q = 1
@@ -197,13 +241,13 @@ def integrate_adaptive(
             h = min(h, limit)
             t_new, t_eval = step_end(t, h, t_break)
             verdict, err, fc_new = trial(
-                t, y, fc, h, t_eval, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol,
-                atol, stats,
+                system, t, y, mask, h, t_eval, ctrl, K, ynew, tmp, ys, fcv_new, diag_new,
+                fcv_scratch, scratch, rtol, atol, stats,
             )  # fmt: skip
             if verdict == T_FAILED:
                 stats[S_REJECTED] += 1
                 if h <= MIN_STEP:
-                    acc[L.A_STATUS_TIME] = t
+                    set_slot(acc, L.A_STATUS_TIME, t)
                     return L.STATUS_CONTACT_LAW_LIMIT, int(smp[S_SAVED])
                 h *= 0.25
                 continue
@@ -220,9 +264,9 @@ def integrate_adaptive(
                 dense_term(K, h, r5)
             while ts >= 0.0:
                 dense(y, ynew, K[0], K[last], r5, h, (ts - t) / h, ys)
-                take_sample(
-                    smp, ts, ys, contact_force(ys, P), P, acc, revs, memory, out_t, out_y, out_fc
-                )
+                contact_forces(system, ys, fcv_sample)
+                take_sample(smp, ts, bearing_views(system, ys, room), ys, fcv_sample, Pb, acc,
+                            revs, memory, out_t, out_y, out_fc)  # fmt: skip
                 ts = next_sample_time(smp, sample_dt, t_new)
             crossed = verdict == T_CROSSED
             fc_end = fc_new  # the last stage is at ynew
@@ -241,21 +285,21 @@ def integrate_adaptive(
             # corrector: functional iteration
             copy_into(yi, z[0])
             acor[:] = 0.0
-            any_contact = fc > 0.0
-            all_contact = fc > 0.0
+            union = mask  # bearings in contact at any / every point of the step
+            common = mask
             converged = False
             law_failed = False
             dcor = 0.0
             dcor_prev = 0.0
             m = 0
             while True:
-                fs = rhs(t_eval, yi, P, mount, act, ctrl, tmp, diag_new)
+                fs = system_rhs(system, t_eval, yi, ctrl, tmp, fcv_new, diag_new)
                 stats[S_RHS_CALLS] += 1
                 if fs < 0.0 or not math.isfinite(fs):
                     law_failed = True
                     break
-                any_contact = any_contact or fs > 0.0
-                all_contact = all_contact and fs > 0.0
+                union |= contact_mask(fcv_new)
+                common &= contact_mask(fcv_new)
                 dcor = 0.0
                 for k in range(n):
                     corr = h * tmp[k] - z[1, k]
@@ -278,7 +322,7 @@ def integrate_adaptive(
                 copy_rows(z, z_start, q + 1)
                 stats[S_REJECTED] += 1
                 if h <= MIN_STEP:
-                    acc[L.A_STATUS_TIME] = t
+                    set_slot(acc, L.A_STATUS_TIME, t)
                     code = L.STATUS_CONTACT_LAW_LIMIT if law_failed else L.STATUS_NONFINITE
                     return code, int(smp[S_SAVED])
                 _rescale(z, q, 0.25)
@@ -293,11 +337,11 @@ def integrate_adaptive(
                 failures += 1
                 growth = 2.0
                 if h <= MIN_STEP:
-                    acc[L.A_STATUS_TIME] = t
+                    set_slot(acc, L.A_STATUS_TIME, t)
                     return L.STATUS_NONFINITE, int(smp[S_SAVED])
                 if failures >= 3:  # the history is of no use: order 1, a tenth of the step
                     h *= 0.1
-                    rhs(t, y, P, mount, act, ctrl, K[0], scratch)
+                    system_rhs(system, t, y, ctrl, K[0], fcv_scratch, scratch)
                     stats[S_RHS_CALLS] += 1
                     _restart(z, y, K[0], h)
                     q, el, wait = 1, ADAMS_L[0], 5
@@ -316,14 +360,15 @@ def integrate_adaptive(
                 wait = q + 1
                 continue
             # contact onset or separation inside the step?
-            end_contact = _gap_corrected(z, el, acor, q, 0.0, c_r) > 0.0
-            any_contact = any_contact or end_contact
-            all_contact = all_contact and end_contact
-            if not all_contact and h > EVENT_STEP:
-                crossing = any_contact
-                if not crossing:
+            end_mask = corrected_gap_mask(system, z, el, acor, q, 0.0, ys)
+            union |= end_mask
+            common &= end_mask
+            if common != full and h > EVENT_STEP:
+                crossing = union != common  # a bearing's contact changed at a point
+                if not crossing:  # or between them, at a bearing apart at every point
                     for i in range(1, GAP_CHECKS + 1):
-                        if _gap_corrected(z, el, acor, q, -i / (GAP_CHECKS + 1), c_r) > 0.0:
+                        s = -i / (GAP_CHECKS + 1)
+                        if corrected_gap_mask(system, z, el, acor, q, s, ys) & ~union != 0:
                             crossing = True
                             break
                 if crossing:
@@ -341,56 +386,79 @@ def integrate_adaptive(
             ts = next_sample_time(smp, sample_dt, t_new)
             while ts >= 0.0:
                 _interpolate(z, q, (ts - t_new) / h, ys)
-                take_sample(
-                    smp, ts, ys, contact_force(ys, P), P, acc, revs, memory, out_t, out_y, out_fc
-                )
+                contact_forces(system, ys, fcv_sample)
+                take_sample(smp, ts, bearing_views(system, ys, room), ys, fcv_sample, Pb, acc,
+                            revs, memory, out_t, out_y, out_fc)  # fmt: skip
                 ts = next_sample_time(smp, sample_dt, t_new)
-            crossed = any_contact and not all_contact
-            # the force at the new point: the corrector's last call, within the tolerance
-            fc_end = fs if (fs > 0.0) == end_contact else contact_force(z[0], P)
+            crossed = union != common
+            # the forces at the new point: the corrector's last call, within the tolerance
+            if contact_mask(fcv_new) == end_mask:
+                fc_end = fs
+            else:
+                contact_forces(system, z[0], fcv_new)
+                fc_end = 0.0
+                for b in range(nb):
+                    fc_end += fcv_new[b]
             copy_into(ynew, z[0])
         # --- accepted, either method -----------------------------------------------------------
-        in_contact = track(acc, t, y, fc, in_contact, diag, h, P)
-        if fc > 0.0:
-            rev_contact += t_new - t
+        views = bearing_views(system, y, room)
+        seen = 0
+        for b in range(nb):
+            before = tracked & (1 << b) != 0
+            if track(row(acc, b), t, row(views, b), fcv[b], before, row(diag, b), h, row(Pb, b)):
+                seen |= 1 << b
+            if fcv[b] > 0.0:
+                rev_contact[b] += t_new - t
+        tracked = seen
         t = t_new
         copy_into(y, ynew)
         fc = fc_end
-        copy_into(diag, diag_new)
+        copy_into(fcv, fcv_new)
+        mask = contact_mask(fcv)
+        copy_rows_of(diag, diag_new)
         stats[S_ACCEPTED] += 1
-        acc[L.A_STEPS] = stats[S_ACCEPTED]
-        status = check_state(y, P)
+        set_slot(acc, L.A_STEPS, stats[S_ACCEPTED])
+        status = state_status(system, y)
         if status != L.STATUS_OK:
-            acc[L.A_STATUS_TIME] = t
-            keep_final(acc, t, y)  # where it failed: the work done until then
+            set_slot(acc, L.A_STATUS_TIME, t)
+            _keep_final(system, acc, t, y, room, final)  # where it failed: the work done until then
             return status, int(smp[S_SAVED])
         at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
         if at_breakpoint:
             bp += 1
         if t >= rev_end * (1 - 1e-15):  # a revolution boundary (supervised only)
-            was_on = ctrl[L.C_SUP_ON]
-            persist, free = supervise(ctrl, acc, t, rev_contact / rev_period, persist, free)
+            switched = False
+            for b in range(nb):
+                cb = row(ctrl, b)
+                if cb[L.C_SUP] == 0.0:
+                    continue
+                was_on = cb[L.C_SUP_ON]
+                persist[b], free[b] = supervise(cb, row(acc, b), t, rev_contact[b] / rev_period,
+                                                persist[b], free[b])  # fmt: skip
+                switched = switched or cb[L.C_SUP_ON] != was_on
+                rev_contact[b] = 0.0
             rev += 1
             rev_end = (rev + 1) * rev_period
-            rev_contact = 0.0
             # a switched orbit is a jump in the right-hand side, handled as a breakpoint's
-            at_breakpoint = at_breakpoint or ctrl[L.C_SUP_ON] != was_on
+            at_breakpoint = at_breakpoint or switched
         if rk:
             copy_into(K[0], K[last])
             h = h_next
-            if at_breakpoint:
-                fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)  # the right-hand side jumped
+            if at_breakpoint:  # the right-hand side jumped
+                fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+                mask = contact_mask(fcv)
                 stats[S_RHS_CALLS] += 1
-            if mode == MODE_AUTO and fc > 0.0:  # into contact: Adams from order 1
+            if mode == MODE_AUTO and mask != 0:  # into contact: Adams from order 1
                 rk = False
                 h = min(h, FIRST_STEP)
                 _restart(z, y, K[0], h)
                 q, el, wait, growth = 1, ADAMS_L[0], 2, FIRST_GROWTH
             continue
         if at_breakpoint or crossed:  # the right-hand side is not smooth here: restart
-            fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
+            fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+            mask = contact_mask(fcv)
             stats[S_RHS_CALLS] += 1
-            rk = mode == MODE_AUTO and fc <= 0.0
+            rk = mode == MODE_AUTO and mask == 0
             if not rk:
                 h = min(h, FIRST_STEP)
                 _restart(z, y, K[0], h)
@@ -431,8 +499,19 @@ def integrate_adaptive(
         h *= rh
         wait = q + 1
         growth = GROWTH
-    track(acc, t, y, fc, in_contact, diag, 0.0, P)
-    acc[L.A_FINAL_T] = t
-    for k in range(n):
-        acc[L.A_FINAL_STATE + k] = y[k]
+    views = bearing_views(system, y, room)
+    for b in range(nb):
+        track(row(acc, b), t, row(views, b), fcv[b], tracked & (1 << b) != 0, row(diag, b), 0.0,
+              row(Pb, b))  # fmt: skip
+    _keep_final(system, acc, t, y, room, final)
     return L.STATUS_OK, int(smp[S_SAVED])
+
+
+@njit(cache=True)
+def _keep_final(system, acc, t, y, room, final):
+    """The state where the run ended, into each bearing's accumulators (its view) and
+    ``final``."""
+    views = bearing_views(system, y, room)
+    for b in range(bearing_count(acc)):
+        keep_final(row(acc, b), t, row(views, b))
+    copy_into(final, y)

@@ -6,8 +6,8 @@ output; the step loop is ``adaptive.integrate_adaptive``.
   of ``atol_k + rtol max(|y_k|, |y_new,k|)`` (``atol`` is a vector of per-state absolute
   tolerances), with the standard 0.9 err^(-1/5) step update, limited to [0.2, 5].
 - Contact onset is never stepped over: a trial step whose start, end, stages or interpolated
-  gap (cubic Hermite, at 1/4, 1/2, 3/4 of the step) disagree about contact is rejected
-  (``T_CROSSING``), down to ``EVENT_STEP``.
+  gap (cubic Hermite, at 1/4, 1/2, 3/4 of the step) disagree about any bearing's contact is
+  rejected (``T_CROSSING``), down to ``EVENT_STEP``.
 - Dense output: Shampine's 4th-order continuous extension (one more combination of the
   stages; f at both ends is free: FSAL).
 """
@@ -17,8 +17,9 @@ import math
 import numpy as np
 from numba import njit
 
-from auxbear.kernel import layout as L
+from auxbear.kernel.per_bearing import full_mask
 from auxbear.kernel.runge_kutta import failed, rk_stages
+from auxbear.kernel.systems import gap_mask
 from auxbear.kernel.tableaux import (
     DOPRI5_C,
     DOPRI5_DENSE,
@@ -77,14 +78,6 @@ def dense(y0, y1, f0, f1, r5, h, theta, out):
         out[k] = y0[k] + theta * (r2 + (1 - theta) * (r3 + theta * (r4 + (1 - theta) * r5[k])))
 
 
-@njit(cache=True)
-def gap(y, c_r):
-    """Contact gap |z_r - z_b| - c_r: positive in contact."""
-    dx = y[L.XR] - y[L.XB]
-    dy = y[L.YR] - y[L.YB]
-    return math.sqrt(dx * dx + dy * dy) - c_r
-
-
 @njit(cache=True, inline="always")
 def step_end(t, h, t_break):
     """``(t_new, t_eval)`` of a step of size ``h`` from ``t``: a step that reaches the next
@@ -97,25 +90,27 @@ def step_end(t, h, t_break):
 
 @njit(cache=True, inline="always")
 def trial(
-    t, y, fc, h, t_eval, P, mount, act, ctrl, K, ynew, tmp, ys, diag_new, scratch, rtol, atol,
-    stats,
+    system, t, y, mask, h, t_eval, ctrl, K, ynew, tmp, ys, fc_new, diag_new, fc_scratch, scratch,
+    rtol, atol, stats,
 ):  # fmt: skip
-    """One trial step of size ``h`` from ``(t, y)``, in contact when ``fc > 0``, with
-    ``K[0] = f(t, y)`` and the last stage at ``t_eval`` (``step_end``). Fills the stages
-    ``K`` (the last is f at ``ynew``) and ``diag_new``.
-    Returns ``(verdict, err, fc_new)``: a ``T_*`` code, the scaled error estimate and the
+    """One trial step of size ``h`` from ``(t, y)`` of ``system`` (``systems``), whose
+    bearings in contact there are the bits of ``mask``, with ``K[0] = f(t, y)`` and the last
+    stage at ``t_eval`` (``step_end``). Fills the stages ``K`` (the last is f at ``ynew``),
+    and ``fc_new`` and ``diag_new`` at ``ynew``.
+    Returns ``(verdict, err, fc)``: a ``T_*`` code, the scaled error estimate and the total
     contact force at ``ynew``."""
     n = y.shape[0]
     stages = DOPRI5_C.shape[0]
-    calls, fs, any_stage, all_stages = rk_stages(
-        t, y, h, DOPRI5_ROWS, DOPRI5_NODES, t_eval, P, mount, act, ctrl, K, tmp, diag_new, scratch
-    )
+    calls, fs, union, common = rk_stages(
+        system, t, y, h, DOPRI5_ROWS, DOPRI5_NODES, t_eval, ctrl, K, tmp, fc_new, diag_new,
+        fc_scratch, scratch,
+    )  # fmt: skip
     stats[S_RHS_CALLS] += calls
     if failed(fs):
         return T_FAILED, math.inf, fs
     copy_into(ynew, tmp)  # the last stage is at the new point (FSAL)
-    any_contact = fc > 0.0 or any_stage
-    all_contact = fc > 0.0 and all_stages
+    union |= mask
+    common &= mask
     err = 0.0
     for k in range(n):
         e = 0.0
@@ -128,13 +123,13 @@ def trial(
         return T_FAILED, err, fs
     if err > 1.0:
         return T_ERROR, err, fs
-    if all_contact:
+    if common == full_mask(fc_new):  # every bearing in contact throughout
         return T_OK, err, fs
-    crossing = any_contact
-    if not crossing:
+    crossing = union != common  # a bearing's contact changed at a stage
+    if not crossing:  # or between them, at a bearing apart at every stage
         for q in range(1, 4):
             hermite(y, ynew, K[0], K[stages - 1], h, 0.25 * q, ys)
-            if gap(ys, P[L.P_C_R]) > 0.0:
+            if gap_mask(system, ys) & ~union != 0:
                 crossing = True
                 break
     if not crossing:

@@ -20,6 +20,7 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.accumulate import check_state
 from auxbear.kernel.rhs import rhs
 from auxbear.kernel.runge_kutta import failed, rk_stages, rk_update
+from auxbear.kernel.systems import PointSystem
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 (
@@ -42,6 +43,8 @@ def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, K, tmp, diag):
     (N_FLOW_STATS,). ``K`` (4, N_STATE), ``tmp`` (N_STATE,) and ``diag`` (N_DIAG,) are
     workspace. Returns a ``layout.STATUS_*`` code."""
     omega = P[L.P_OMEGA]
+    system = PointSystem(P, mount, act)
+    fc_stage = np.empty(1)
     for i in range(n_steps):
         t = t0 + i * dt
         fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
@@ -62,8 +65,9 @@ def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, K, tmp, diag):
         rx, ry = y[L.XR] - y[L.XB], y[L.YR] - y[L.YB]
         stats[F_REL_ANGMOM] += rx * (y[L.VYR] - y[L.VYB]) - ry * (y[L.VXR] - y[L.VXB])
         _, fs, _, _ = rk_stages(
-            t, y, dt, RK4_ROWS, RK4_NODES, t + dt, P, mount, act, ctrl, K, tmp, diag, diag
-        )
+            system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp, fc_stage, diag, fc_stage,
+            diag,
+        )  # fmt: skip
         if fs < 0.0:
             return L.STATUS_CONTACT_LAW_LIMIT
         if failed(fs):  # a non-finite stage: the step's end state is not finite either

@@ -28,6 +28,7 @@ from auxbear.kernel.accumulate import (
 )
 from auxbear.kernel.rhs import contact_force, rhs
 from auxbear.kernel.runge_kutta import failed, rk_stages, rk_update
+from auxbear.kernel.systems import PointSystem
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 
@@ -63,6 +64,8 @@ def integrate_rk4(
     ctrl = ctrl_in.copy()  # the supervisor's runtime slots change; the caller's do not
     diag = np.empty(L.N_DIAG)
     scratch = np.empty(L.N_DIAG)
+    fc_stage = np.empty(1)
+    system = PointSystem(P, mount, act)
     rev_period = 2.0 * math.pi / P[L.P_OMEGA]
     rev = 0
     revs = np.zeros(N_REV)  # the current revolution's statistics
@@ -121,8 +124,9 @@ def integrate_rk4(
                 acc[L.A_FINAL_STATE + k] = y[k]
             break
         _, fs, _, _ = rk_stages(
-            t, y, dt, RK4_ROWS, RK4_NODES, t + dt, P, mount, act, ctrl, K, tmp, scratch, scratch
-        )
+            system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp, fc_stage, scratch,
+            fc_stage, scratch,
+        )  # fmt: skip
         if fs < 0.0:
             acc[L.A_STATUS_TIME] = t
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved

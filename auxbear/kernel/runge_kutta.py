@@ -1,5 +1,5 @@
 """The explicit Runge-Kutta step as data plus one loop: ``rk_stages`` runs the stages of any
-explicit tableau (``tableaux``) on ``rhs``, ``rk_update`` takes the weighted sum of them.
+explicit tableau (``tableaux``) on either model's right-hand side (``systems``), ``rk_update`` takes the weighted sum of them.
 Fixed-step RK4 (``rk4``, ``flow``) and the Dormand-Prince trial step (``dopri5``) are both
 this loop over their own tableau; neither has its stages written out by hand.
 
@@ -20,32 +20,35 @@ import math
 
 from numba import literal_unroll, njit
 
-from auxbear.kernel.rhs import rhs
+from auxbear.kernel.per_bearing import contact_mask
+from auxbear.kernel.systems import system_rhs
 
 
 @njit(cache=True, _nrt=False)
-def rk_stages(t, y, h, rows, nodes, t_last, P, mount, act, ctrl, K, tmp, diag_last, scratch):
-    """Stages 1 to s-1 of an explicit Runge-Kutta step of size ``h`` [s] from ``(t, y)``, given
-    ``K[0] = f(t, y)``: ``K[i] = f(t + c_i h, y + h sum_{j<i} A[i, j] K[j])``, with
-    ``rows[i-1] = A[i, :i]`` and ``nodes = c`` as tuples (``tableaux.stage_rows``), except
-    that the last stage is taken at ``t_last`` (a step that ends at a breakpoint takes it at
-    the left limit: ``dopri5.step_end``).
+def rk_stages(system, t, y, h, rows, nodes, t_last, ctrl, K, tmp, fc_last, diag_last, fc_scratch,
+              scratch):  # fmt: skip
+    """Stages 1 to s-1 of an explicit Runge-Kutta step of size ``h`` [s] from ``(t, y)`` of
+    ``system`` (``systems``), given ``K[0] = f(t, y)``: ``K[i] = f(t + c_i h, y + h sum_{j<i}
+    A[i, j] K[j])``, with ``rows[i-1] = A[i, :i]`` and ``nodes = c`` as tuples
+    (``tableaux.stage_rows``), except that the last stage is taken at ``t_last`` (a step that
+    ends at a breakpoint takes it at the left limit: ``dopri5.step_end``).
 
     ``K`` (s, n) receives the stages; ``tmp`` (n,) is left holding the last stage's state,
-    ``diag_last`` (N_DIAG,) its diagnostics, ``scratch`` (N_DIAG,) the others'. Zero entries
-    of A are skipped (RK4 has six of its ten): ``0 * K`` would add nothing for finite ``K``.
+    ``fc_last`` and ``diag_last`` its contact forces and diagnostics per bearing,
+    ``fc_scratch`` and ``scratch`` the others'. Zero entries of A are skipped (RK4 has six
+    of its ten): ``0 * K`` would add nothing for finite ``K``.
 
-    Returns ``(calls, fc, any_contact, all_contact)``: the right-hand-side calls made, the
-    contact force at the last stage called (negative past the contact law's limit, or not
-    finite; either ends the loop: ``failed(fc)``), and whether any / all of the stages called
-    were in contact.
+    Returns ``(calls, fc, union, common)``: the right-hand-side calls made, the total contact
+    force at the last stage called (negative past a contact law's limit, or not finite;
+    either ends the loop: ``failed(fc)``), and the contact masks (``systems.contact_mask``)
+    of the bearings in contact at any / at every stage called.
     """
     n = y.shape[0]
     last = len(rows)
     calls = 0
     fc = 0.0
-    any_contact = False
-    all_contact = True
+    union = 0
+    common = -1  # every bit: no stage called yet
     for row in literal_unroll(rows):
         s = len(row)  # this stage's index, a compile-time constant
         calls += 1
@@ -56,14 +59,16 @@ def rk_stages(t, y, h, rows, nodes, t_last, P, mount, act, ctrl, K, tmp, diag_la
                     acc += row[j] * K[j, k]
             tmp[k] = y[k] + h * acc
         if s == last:
-            fc = rhs(t_last, tmp, P, mount, act, ctrl, K[s], diag_last)
+            fc = system_rhs(system, t_last, tmp, ctrl, K[s], fc_last, diag_last)
+            mask = contact_mask(fc_last)
         else:
-            fc = rhs(t + nodes[s] * h, tmp, P, mount, act, ctrl, K[s], scratch)
+            fc = system_rhs(system, t + nodes[s] * h, tmp, ctrl, K[s], fc_scratch, scratch)
+            mask = contact_mask(fc_scratch)
         if failed(fc):
-            return calls, fc, any_contact, all_contact
-        any_contact = any_contact or fc > 0.0
-        all_contact = all_contact and fc > 0.0
-    return calls, fc, any_contact, all_contact
+            return calls, fc, union, common
+        union |= mask
+        common &= mask
+    return calls, fc, union, common
 
 
 @njit(cache=True, inline="always")

@@ -13,7 +13,8 @@ import math
 from numba import njit
 
 from auxbear.kernel import layout as L
-from auxbear.kernel.accumulate import rev_add, settle, steady, window
+from auxbear.kernel.accumulate import rev_add, settle, steady_all, window
+from auxbear.kernel.per_bearing import bearing_count, contact_mask, row, save_forces
 
 # Sampler state slots.
 (
@@ -23,7 +24,7 @@ from auxbear.kernel.accumulate import rev_add, settle, steady, window
     S_WIN_START,  # final window [s] (moves with an early exit)
     S_WIN_MID,
     S_REV,  # revolution of the last sample (early exit)
-    S_CONTACT,  # 1 if the last sample was in contact
+    S_CONTACT,  # the last sample's contact mask (systems.contact_mask)
     S_SAVED,  # rows of history written
     S_SAVE_IN,  # samples until the next saved row (a countdown: cheaper than k % save_every)
     # The run's constants, read only off the per-sample fast path (early-exit decisions,
@@ -66,45 +67,60 @@ def next_sample_time(smp, sample_dt, t_new):
 
 
 @njit(cache=True)
-def _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, sample_dt, n_samples, window_start,
+def _detect(smp, k, ts, views, fcv, Pb, acc, revs, memory, sample_dt, n_samples, window_start,
             window_mid):  # fmt: skip
     """The steady-state detector's share of a sample: per-revolution statistics, and at each
-    new revolution its decision, which may end the run one final window from now."""
-    omega = P[L.P_OMEGA]
+    new revolution its decision (every bearing's, ``accumulate.steady_all``), which may end
+    the run one final window from now."""
+    P0 = row(Pb, 0)
+    omega = P0[L.P_OMEGA]
     rev = int(ts / (2.0 * math.pi / omega))
+    nb = bearing_count(acc)
     if rev > smp[S_REV]:
         smp[S_REV] = rev
         span = n_samples - round(window_start / sample_dt)
-        if smp[S_STOP] == n_samples and ts >= P[L.P_EARLY_AFTER]:
-            code = steady(P, revs, memory)
-            if code == L.EARLY_RUB and ts > P[L.P_EARLY_RUB]:
+        if smp[S_STOP] == n_samples and ts >= P0[L.P_EARLY_AFTER]:
+            code = steady_all(Pb, revs, memory)
+            if code == L.EARLY_RUB and ts > P0[L.P_EARLY_RUB]:
                 code = L.EARLY_NONE
             if code != L.EARLY_NONE and k + span < n_samples:
                 smp[S_STOP] = k + span
                 smp[S_T_END] = (k + span) * sample_dt
-                smp[S_WIN_START], smp[S_WIN_MID] = settle(
-                    acc, ts, code, window_start, window_mid, smp[S_T_END]
-                )
-        revs[:] = 0.0
-    xss = complex(P[L.P_XSS_RE], P[L.P_XSS_IM])
-    rev_add(revs, ts, ys, fcs, xss, omega, True)
+                for b in range(nb):
+                    smp[S_WIN_START], smp[S_WIN_MID] = settle(
+                        row(acc, b), ts, code, window_start, window_mid, smp[S_T_END]
+                    )
+        for b in range(nb):
+            row(revs, b)[:] = 0.0
+    for b in range(nb):
+        Pj = row(Pb, b)
+        xss = complex(Pj[L.P_XSS_RE], Pj[L.P_XSS_IM])
+        rev_add(row(revs, b), ts, row(views, b), fcv[b], xss, omega, True)
 
 
 @njit(cache=True, inline="always")
-def take_sample(smp, ts, ys, fcs, P, acc, revs, memory, out_t, out_y, out_fc):
-    """Add the grid sample ``(ts, ys)`` with contact force ``fcs`` at index ``smp[S_NEXT]``
-    to the window sums, the steady-state detector (early exit) and the history."""
+def take_sample(smp, ts, views, ys, fcv, Pb, acc, revs, memory, out_t, out_y, out_fc):
+    """Add the grid sample ``(ts, ys)``, seen by each bearing as ``views``
+    (``systems.bearing_views``) with contact forces ``fcv``, at index ``smp[S_NEXT]`` to the
+    window sums, the steady-state detector (early exit) and the history. Per-bearing arrays
+    as ``systems`` has them (``Pb``: each bearing's point-layout parameters)."""
     k = int(smp[S_NEXT])
-    if fcs < 0.0:  # the interpolant overshoots where the steps did not: no force
-        fcs = 0.0
-    if P[L.P_EARLY_AFTER] < math.inf:
+    nb = fcv.shape[0]
+    for b in range(nb):
+        if fcv[b] < 0.0:  # the interpolant overshoots where the steps did not: no force
+            fcv[b] = 0.0
+    P0 = row(Pb, 0)
+    if P0[L.P_EARLY_AFTER] < math.inf:
         n_samples = int(smp[S_N])
-        _detect(smp, k, ts, ys, fcs, P, acc, revs, memory, smp[S_DT], n_samples, smp[S_WIN0],
+        _detect(smp, k, ts, views, fcv, Pb, acc, revs, memory, smp[S_DT], n_samples, smp[S_WIN0],
                 smp[S_WIN_MID0])  # fmt: skip
-    in_contact = fcs > 0.0
-    starts = in_contact and smp[S_CONTACT] == 0.0
-    window(acc, ts, ys, fcs, starts, smp[S_WIN_START], smp[S_WIN_MID], P[L.P_OMEGA])
-    smp[S_CONTACT] = 1.0 if in_contact else 0.0
+    mask = contact_mask(fcv)
+    before = int(smp[S_CONTACT])
+    for b in range(nb):
+        starts = fcv[b] > 0.0 and before & (1 << b) == 0
+        window(row(acc, b), ts, row(views, b), fcv[b], starts, smp[S_WIN_START], smp[S_WIN_MID],
+               P0[L.P_OMEGA])  # fmt: skip
+    smp[S_CONTACT] = mask
     smp[S_SAVE_IN] -= 1.0
     if smp[S_SAVE_IN] <= 0.0:
         smp[S_SAVE_IN] = smp[S_SAVE_EVERY]
@@ -112,6 +128,6 @@ def take_sample(smp, ts, ys, fcs, P, acc, revs, memory, out_t, out_y, out_fc):
         out_t[n] = ts
         for j in range(ys.shape[0]):
             out_y[n, j] = ys[j]
-        out_fc[n] = fcs
+        save_forces(out_fc, n, fcv)
         smp[S_SAVED] = n + 1
     smp[S_NEXT] = k + 1

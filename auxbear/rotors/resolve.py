@@ -270,15 +270,6 @@ def check_supported(case, study, source: str, where: str) -> None:
             "paper-table1) only for now; a rotor description takes actuation, actuator, "
             "control and supervisor"
         )
-    integ = study.integration
-    if integ.method != "rk4":
-        raise StudyError(
-            f"{source}: integration.method: a rotor description runs with rk4 only for now; set "
-            "integration.method: rk4 (and dt, e.g. 2e-6)"
-        )
-    if integ.early_exit:
-        raise StudyError(f"{source}: integration.early_exit is for the point rotor only for now; "
-                         "set it false")  # fmt: skip
 
 
 def check_rk4_step(model: StationModel, dt: float, source: str) -> None:

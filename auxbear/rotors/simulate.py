@@ -1,6 +1,6 @@
-"""One trajectory of a multi-station rotor: the kernel, each auxiliary bearing's metrics and
-class (the paper's classifier on its station view, ``kernel.station_rk4``), and the overall
-outcome.
+"""One trajectory of a multi-station rotor: the kernel (``kernel.station_rk4`` or the
+adaptive driver), each auxiliary bearing's metrics and class (the paper's classifier on its
+station view), and the overall outcome.
 
 Overall outcome: the most severe of the bearings' classes, in ``SEVERITY`` order (a rub at
 either bearing is a rub). Its window metrics (mean force, contact fractions, synchronous
@@ -91,8 +91,9 @@ def combine(per_bearing: list[dict], names: list[str]) -> dict:
 
 
 def integrate_stations(case) -> StationResult:
-    """The trajectory of ``case`` (a ``ResolvedCase`` with ``stations``) to t_end."""
-    from auxbear.kernel.station_rk4 import integrate_stations_rk4
+    """The trajectory of ``case`` (a ``ResolvedCase`` with ``stations``) to t_end, or to its
+    early exit, with the case's method."""
+    from auxbear.rotors import integration as I
 
     st = case.stations
     arrays = kernel_arrays(st.model)
@@ -104,13 +105,26 @@ def integrate_stations(case) -> StationResult:
     out_fc = np.empty((n_save, na))
     acc = np.empty((na, L.N_ACCUM))
     final = np.full(int(off[SL.O_SIZE]), np.nan)
-    a = arrays
-    status, n_saved = integrate_stations_rk4(
-        case.y0, off, a["AK"], a["AC"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"], a["UNB"],
-        a["GQ"], a["GXY"], a["AUX"], a["MAG"], st.mounts, st.magnetic, st.actuation, st.ctrl,
-        a["omega"], a["Pst"], case.dt, case.n_steps,
-        case.save_every, case.window_start, case.window_mid, out_t, out_y, out_fc, acc, final,
-    )  # fmt: skip
+    system = I.station_system(arrays, st)
+    Pst = I.bearing_parameters(arrays, st.model, I.early_exit_after(case))
+    window = (case.n_steps, case.save_every, case.window_start, case.window_mid)
+    if case.method == "rk4":
+        from auxbear.kernel.station_rk4 import integrate_stations_rk4
+
+        status, n_saved = integrate_stations_rk4(
+            system, case.y0, st.ctrl, Pst, case.dt, *window, out_t, out_y, out_fc, acc, final
+        )
+    else:
+        from auxbear.kernel.adaptive import MODES, adaptive_run
+        from auxbear.kernel.dopri5 import N_STATS
+        from auxbear.kernel.tableaux import ADAMS_MAX_ORDER
+
+        atol = (case.atol if case.atol is not None else case.rtol) * I.state_scales(st.model)
+        status, n_saved = adaptive_run(
+            system, case.y0, st.ctrl, Pst, case.dt, *window, case.rtol, atol,
+            I.breakpoints(st, case.t_end), out_t, out_y, out_fc, acc, np.empty(N_STATS), final,
+            MODES[case.method], ADAMS_MAX_ORDER,
+        )  # fmt: skip
     names = [b.name for b in st.model.system.auxiliary_bearings]
     per = [
         metrics_from_accumulators(acc[b], status, SimpleNamespace(

@@ -289,7 +289,8 @@ _STEP_CHECKED: dict = {}  # (system JSON, dt) already checked against the RK4 li
 
 
 def resolve_station_case(study: Study, case: Case, source: str, where: str, swept: dict):
-    """A case on a rotor description (``rotors``): multi-station kernel, rk4, horizon t_end."""
+    """A case on a rotor description (``rotors``): the multi-station kernel with the study's
+    method and early exit (recoveries only), classed at horizon t_end."""
     from auxbear.rotors import resolve as R
     from auxbear.rotors.model import station_model
 
@@ -303,14 +304,11 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
     integ = study.integration
     mounts, magnetic = R.schedules(case, model, source, where)
     stiffest = R.stiffest_mounts(described, mounts)
-    for checked in {
-        described.model_dump_json(): described,
-        stiffest.model_dump_json(): stiffest,
-    }.values():
-        key = (checked.model_dump_json(), integ.dt)
-        if key not in _STEP_CHECKED:
+    checks = {described.model_dump_json(): described, stiffest.model_dump_json(): stiffest}
+    for text, checked in checks.items():
+        if integ.method == "rk4" and (text, integ.dt) not in _STEP_CHECKED:
             R.check_rk4_step(station_model(checked), integ.dt, source)
-            _STEP_CHECKED[key] = True
+            _STEP_CHECKED[text, integ.dt] = True
     n_steps = check_step_count(integ, source)
     system = model.bearing_systems[0]
     return ResolvedCase(
@@ -320,7 +318,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         actuation=np.zeros((0, 5)),
         mount=mount_schedule(system),
         ctrl=control_array(None, None, None),
-        early_exit=False,
+        early_exit=integ.early_exit,
         horizon="t_end",
         **common_fields(study, case, system, n_steps, swept),
         supervisor=case.supervisor,

@@ -1,0 +1,219 @@
+"""The two models the integrators run, as typed tuples: ``PointSystem`` (the paper's rotor,
+``rhs``) and ``StationSystem`` (a rotor on several bearings, ``station_rhs``), and the
+operations an integrator needs of either, chosen at compile time by the tuple's type.
+
+Why tuples and ``overload``, not the right-hand side passed as a function: Numba keys a
+function that takes another jitted function by that function's identity, so it would
+recompile in every process instead of loading its cache (measured: a cache miss on every
+run). A named tuple is a type like any other: ``adaptive``, ``dopri5`` and the stage loop
+``runge_kutta.rk_stages`` are compiled once per system type and cached.
+
+Per-bearing arrays are 1-D for the point rotor and 2-D for a station system
+(``per_bearing``); contact is a bit mask over the bearings.
+"""
+
+import math
+from collections import namedtuple
+
+from numba import njit, types
+from numba.extending import overload
+
+from auxbear.kernel import layout as L
+from auxbear.kernel import station_layout as S
+from auxbear.kernel.accumulate import check_state
+from auxbear.kernel.forces import hertz_force
+from auxbear.kernel.rhs import contact_force, rhs
+from auxbear.kernel.station_rhs import station_motion, station_rhs
+
+PointSystem = namedtuple("PointSystem", "P mount act")
+StationSystem = namedtuple(
+    "StationSystem", "off AK AC SA BA SS SM BM UNB GQ GXY AUX MAG MNT MBS act omega"
+)
+
+
+def _is(system, cls) -> bool:
+    return isinstance(system, types.BaseNamedTuple) and system.instance_class is cls
+
+
+# --- the model's operations ---------------------------------------------------------------
+
+
+@njit(cache=True)
+def gap(y, c_r):
+    """The point rotor's contact gap |z_r - z_b| - c_r: positive in contact."""
+    dx = y[L.XR] - y[L.XB]
+    dy = y[L.YR] - y[L.YB]
+    return math.sqrt(dx * dx + dy * dy) - c_r
+
+
+def system_rhs(system, t, y, ctrl, dydt, fcv, diag):
+    """dy/dt into ``dydt``, each bearing's contact force into ``fcv``, diagnostics into
+    ``diag``; returns the total contact force (negative past a contact law's limit)."""
+    raise NotImplementedError
+
+
+@overload(system_rhs, jit_options={"cache": True, "_nrt": False})
+def _system_rhs(system, t, y, ctrl, dydt, fcv, diag):
+    if _is(system, PointSystem):
+
+        def point(system, t, y, ctrl, dydt, fcv, diag):
+            f = rhs(t, y, system.P, system.mount, system.act, ctrl, dydt, diag)
+            fcv[0] = f
+            return f
+
+        return point
+    if _is(system, StationSystem):
+
+        def station(system, t, y, ctrl, dydt, fcv, diag):
+            s = system
+            return station_rhs(t, y, s.off, s.AK, s.AC, s.SA, s.BA, s.SS, s.SM, s.BM, s.UNB, s.GQ,
+                               s.GXY, s.AUX, s.MAG, s.MNT, s.MBS, s.act, ctrl, s.omega, dydt, fcv,
+                               diag)  # fmt: skip
+
+        return station
+
+
+def contact_forces(system, y, fcv):
+    """Each bearing's contact force at ``y`` into ``fcv`` (0 apart, -1.0 past the law's
+    limit), without the rest of the right-hand side: for interpolated states."""
+    raise NotImplementedError
+
+
+@overload(contact_forces, jit_options={"cache": True})
+def _contact_forces(system, y, fcv):
+    if _is(system, PointSystem):
+
+        def point(system, y, fcv):
+            fcv[0] = contact_force(y, system.P)
+
+        return point
+    if _is(system, StationSystem):
+
+        def station(system, y, fcv):
+            off, AUX = system.off, system.AUX
+            n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
+            for b in range(off[S.O_NA]):
+                xr, yr, _, _ = station_motion(system.SA, b, y, oq, ov, n)
+                o = ob + S.BEARING_STATE * b
+                delta = math.hypot(xr - y[o], yr - y[o + 1]) - AUX[b, S.AX_C_R]
+                if delta <= 0.0:
+                    fcv[b] = 0.0
+                elif delta >= AUX[b, S.AX_DELTA_STAR]:
+                    fcv[b] = -1.0
+                else:
+                    fcv[b] = hertz_force(delta, AUX[b, S.AX_HZ_K], AUX[b, S.AX_HZ_C])
+
+        return station
+
+
+def gap_mask(system, y):
+    """The contact mask of ``y`` by the gaps alone (an interpolated state's)."""
+    raise NotImplementedError
+
+
+@overload(gap_mask, jit_options={"cache": True})
+def _gap_mask(system, y):
+    if _is(system, PointSystem):
+        return lambda system, y: 1 if gap(y, system.P[L.P_C_R]) > 0.0 else 0
+    if _is(system, StationSystem):
+
+        def station(system, y):
+            off, AUX = system.off, system.AUX
+            n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
+            m = 0
+            for b in range(off[S.O_NA]):
+                xr, yr, _, _ = station_motion(system.SA, b, y, oq, ov, n)
+                o = ob + S.BEARING_STATE * b
+                if math.hypot(xr - y[o], yr - y[o + 1]) > AUX[b, S.AX_C_R]:
+                    m |= 1 << b
+            return m
+
+        return station
+
+
+def corrected_gap_mask(system, z, el, acor, q, s, work):
+    """The contact mask at ``t_n + s h`` on an Adams step's corrected Nordsieck polynomial
+    ``z + el acor`` (``work``: a state's room)."""
+    raise NotImplementedError
+
+
+@overload(corrected_gap_mask, jit_options={"cache": True})
+def _corrected_gap_mask(system, z, el, acor, q, s, work):
+    if _is(system, PointSystem):
+
+        def point(system, z, el, acor, q, s, work):  # the four positions only
+            dx = 0.0
+            dy = 0.0
+            for j in range(q, -1, -1):
+                dx = dx * s + (z[j, L.XR] + el[j] * acor[L.XR]) - (z[j, L.XB] + el[j] * acor[L.XB])
+                dy = dy * s + (z[j, L.YR] + el[j] * acor[L.YR]) - (z[j, L.YB] + el[j] * acor[L.YB])
+            return 1 if math.sqrt(dx * dx + dy * dy) - system.P[L.P_C_R] > 0.0 else 0
+
+        return point
+    if _is(system, StationSystem):
+
+        def station(system, z, el, acor, q, s, work):
+            for k in range(work.shape[0]):
+                v = 0.0
+                for j in range(q, -1, -1):
+                    v = v * s + z[j, k] + el[j] * acor[k]
+                work[k] = v
+            return gap_mask(system, work)
+
+        return station
+
+
+def state_status(system, y):
+    """``layout.STATUS_*`` of the state: non-finite, or a stator contact."""
+    raise NotImplementedError
+
+
+@overload(state_status, jit_options={"cache": True})
+def _state_status(system, y):
+    if _is(system, PointSystem):
+        return lambda system, y: check_state(y, system.P)
+    if _is(system, StationSystem):
+
+        def station(system, y):
+            for k in range(y.shape[0]):
+                if not math.isfinite(y[k]):
+                    return L.STATUS_NONFINITE
+            off, MAG = system.off, system.MAG
+            n, oq, ov = off[S.O_N], off[S.O_Q], off[S.O_V]
+            for m in range(off[S.O_NM]):
+                x, z, _, _ = station_motion(system.SM, m, y, oq, ov, n)
+                if abs(x) >= MAG[m, S.MG_C_M] or abs(z) >= MAG[m, S.MG_C_M]:
+                    return L.STATUS_STATOR_CONTACT
+            return L.STATUS_OK
+
+        return station
+
+
+def bearing_views(system, y, room):
+    """Each bearing's view of ``y`` in the point layout (``layout.STATE``), for the
+    accumulators: ``y`` itself for the point rotor, else ``room`` (na, N_STATE) filled."""
+    raise NotImplementedError
+
+
+@overload(bearing_views, jit_options={"cache": True})
+def _bearing_views(system, y, room):
+    if _is(system, PointSystem):
+        return lambda system, y, room: y
+    if _is(system, StationSystem):
+
+        def station(system, y, room):
+            off, SA, omega = system.off, system.SA, system.omega
+            n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
+            for b in range(off[S.O_NA]):
+                xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
+                o = ob + S.BEARING_STATE * b
+                room[b, :] = 0.0
+                room[b, L.XR], room[b, L.YR], room[b, L.VXR], room[b, L.VYR] = xr, yr, vxr, vyr
+                room[b, L.XB], room[b, L.YB] = y[o], y[o + 1]
+                room[b, L.VXB], room[b, L.VYB] = y[o + 2], y[o + 3]
+                room[b, L.SPIN] = omega
+                room[b, L.W_FRIC] = y[off[S.O_WF]]
+                room[b, L.W_DAMP] = y[off[S.O_WD]]
+            return room
+
+        return station

@@ -1,0 +1,114 @@
+"""What the kernel needs to integrate a rotor description with any method: the model as a
+``kernel.systems.StationSystem``, each bearing's point-layout parameters (its steady orbit
+and the early exit), the adaptive methods' state scales and the breakpoints.
+
+The point rotor's counterparts are ``execution.simulate.state_scales``, ``breakpoints`` and
+``early_exit_after``; the rules are theirs, per station.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from auxbear.kernel import layout as L
+from auxbear.kernel import station_layout as SL
+from auxbear.kernel.systems import StationSystem
+from auxbear.rotors.linearised import state_matrix
+from auxbear.rotors.model import StationModel
+
+
+def station_system(arrays: dict, stations) -> StationSystem:
+    """The kernel's tuple from ``model.kernel_arrays`` and a case's ``StationCase``."""
+    a = arrays
+    return StationSystem(
+        a["off"], a["AK"], a["AC"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"], a["UNB"], a["GQ"],
+        a["GXY"], a["AUX"], a["MAG"], stations.mounts, stations.magnetic, stations.actuation,
+        a["omega"],
+    )  # fmt: skip
+
+
+def steady_orbits(model: StationModel) -> np.ndarray:
+    """The forward (synchronous) amplitude X of the contact-free unbalance orbit at each
+    auxiliary bearing, ``z = X exp(i Omega t)`` (complex, (na,)): the steady-state
+    detector's reference. On an isotropic rotor the orbit is forward and circular; any
+    backward part is left in the detector's transient term (a conservative bound)."""
+    w = model.speed
+    A = state_matrix(model, w)
+    n = model.size
+    b = np.zeros(A.shape[0], dtype=complex)
+    U = model.unbalance_acceleration()
+    b[n : 2 * n] = U[0] - 1j * U[1]
+    X = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b)[:n]
+    return np.array([0.5 * ((S[0] @ X) + 1j * (S[1] @ X)) for S in model.aux_out])
+
+
+def bearing_parameters(arrays: dict, model: StationModel, early_after: float) -> np.ndarray:
+    """``Pst`` (na, N_PARAMS) with each bearing's steady orbit and the early exit: from
+    ``early_after`` [s] (inf: never) for recoveries only. A rub is never a candidate: its
+    check, the periodic orbit (``attractors``), is the point rotor's alone so far."""
+    P = arrays["Pst"].copy()
+    X = steady_orbits(model)
+    P[:, L.P_XSS_RE], P[:, L.P_XSS_IM] = X.real, X.imag
+    P[:, L.P_EARLY_AFTER] = early_after
+    P[:, L.P_EARLY_RUB] = -math.inf
+    return P
+
+
+def state_scales(model: StationModel) -> np.ndarray:
+    """A typical size of each state [SI] for the adaptive methods' absolute tolerance, as
+    the point rotor's (``execution.simulate.state_scales``): for a rotor coordinate, the
+    amount that moves some station or node by the smallest clearance c; for its rate, that
+    times the speed; the rings and actuators c and c Omega, the integrals c / Omega, the work
+    sums the kinetic energy of a clearance-wide orbit of the whole rotor."""
+    system, phys, w = model.system, model.physical, model.speed
+    c = min(a.bearing.clearance for a in system.auxiliary_bearings)
+    positions = sorted(set(system.positions()) | set(np.asarray(phys.nodes).tolist()))
+    gain = np.zeros(model.size)
+    for p in positions:
+        gain = np.maximum(gain, np.abs(phys.station(p) @ model.basis.T).max(axis=0))
+    off = model.offsets()
+    s = np.empty(int(off[SL.O_SIZE]))
+    n = int(off[SL.O_N])
+    q = c / np.where(gain > 0, gain, 1.0)
+    s[off[SL.O_Q] : off[SL.O_Q] + n] = q
+    s[off[SL.O_V] : off[SL.O_V] + n] = q * w
+    for b in range(int(off[SL.O_NA])):
+        o = int(off[SL.O_B]) + SL.BEARING_STATE * b
+        s[o : o + 2] = c
+        s[o + 2 : o + 4] = c * w
+    s[off[SL.O_I] : off[SL.O_I] + SL.INTEGRAL_STATE * int(off[SL.O_NM])] = c / w
+    s[off[SL.O_P] : off[SL.O_P] + SL.ACTUATOR_STATE * int(off[SL.O_NA])] = c
+    mass, _ = phys.mass_and_center()
+    s[[off[SL.O_WF], off[SL.O_WD]]] = mass * (c * w) ** 2
+    return s
+
+
+def breakpoints(stations, t_end: float) -> np.ndarray:
+    """Times where the right-hand side jumps: every station's schedule changes, actuation
+    switching and law starts (the supervisors' revolutions the kernel ends steps at
+    itself)."""
+    times = set(stations.mounts[:, 1:, L.M_T_FROM].ravel().tolist())
+    times.update(stations.magnetic[:, 1:, L.M_T_FROM].ravel().tolist())
+    times.update(stations.actuation[:, :, L.ACT_ON].ravel().tolist())
+    times.update(stations.actuation[:, :, L.ACT_OFF].ravel().tolist())
+    times.update(stations.ctrl[:, L.C_LAW_START].tolist())
+    return np.array(sorted(t for t in times if math.isfinite(t) and 0.0 < t < t_end))
+
+
+def early_exit_after(case) -> float:
+    """From when the steady-state detector may end a description's run: as the point
+    rotor's rule, never with actuation, a law or a supervisor at any bearing, gravity, or a
+    failed magnetic bearing; otherwise after the last scheduled change."""
+    st = case.stations
+    if (not case.early_exit or np.isfinite(st.actuation[:, :, L.ACT_ON]).any()
+            or st.ctrl[:, L.C_LAW].any() or st.ctrl[:, L.C_SUP].any()):  # fmt: skip
+        return math.inf
+    if st.model.system.environment.gravity > 0:
+        return math.inf
+    held = st.magnetic[:, :, L.M_T_FROM] < math.inf
+    if not st.magnetic[:, :, L.M_MB_ON][held].all():
+        return math.inf
+    changes = [t for t in breakpoints(st, math.inf).tolist()]
+    return max(changes) if changes else 0.0

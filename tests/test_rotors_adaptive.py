@@ -1,0 +1,203 @@
+"""The adaptive methods (dopri5, adams, auto) and the early exit on rotor descriptions
+(``kernel.adaptive.adaptive_run`` over a ``StationSystem``), checked against independent
+runs: the paper's own kernel for the one-station description, fixed-step RK4 at its
+converged step for rigid and flexible rotors on two bearings, and the same maps run to
+t_end without the early exit."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from auxbear.execution.simulate import simulate
+from auxbear.study import load_study_text
+from tests.test_rotors import POINT
+
+ROOT = Path(__file__).resolve().parents[1]
+SYSTEMS = ROOT / "studies/systems"
+ADAPTIVE = ("auto", "dopri5", "adams")
+
+
+def text(system, cases, method, t_end=0.1, early_exit=False, **extra) -> str:
+    integ = {"method": method, "t_end": t_end, "horizon": "t_end", "save_every": 1,
+             "early_exit": early_exit}  # fmt: skip
+    doc = {"name": "s", "integration": integ, "cases": cases,
+           "metrics": {"final_window": min(0.05, t_end / 2)}, **extra}  # fmt: skip
+    if system is not None:
+        doc["system"] = system
+    return yaml.safe_dump(doc)
+
+
+def results(doc: str):
+    return [simulate(c) for c in load_study_text(doc, "t").cases()]
+
+
+def described(name: str) -> dict:
+    return yaml.safe_load((SYSTEMS / name).read_text())
+
+
+def bearings(m: dict) -> list[str]:
+    return sorted({k.split(".")[0] for k in m if k.endswith(".outcome")})
+
+
+# --- the one-station description against the paper's kernel ---------------------------------
+@pytest.mark.parametrize("method", ADAPTIVE)
+@pytest.mark.parametrize("beta", [135, -135])
+def test_point_description_adaptive_is_the_paper_kernels(method, beta):
+    """The same method on the same rotor through either kernel: the arithmetic differs in
+    order only (1/m as a matrix), so the step sequences part at rounding level and the
+    results agree to the tolerance's order (measured: mean force 3e-8, orbit 1e-4 c_r). The
+    peak force is taken at the accepted steps, a few us apart in an impact, so it moves with
+    the step sequence (measured: up to 3e-3)."""
+    cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": beta}}]
+    (paper,) = results(text(None, cases, method, t_end=0.2))
+    (point,) = results(text(POINT, cases, method, t_end=0.2))
+    a, b = paper.metrics, point.metrics
+    assert (b["outcome_at_t_end"], b["whirl"]) == (a["outcome_at_t_end"], a["whirl"])
+    assert b["contact_events"] == a["contact_events"]
+    assert b["final_mean_contact_force"] == pytest.approx(a["final_mean_contact_force"], rel=1e-6)
+    assert b["peak_contact_force"] == pytest.approx(a["peak_contact_force"], rel=1e-2)
+    assert b["last_contact_time"] == pytest.approx(a["last_contact_time"], abs=2e-6)
+    assert np.array_equal(point.t, paper.t)  # the same sampling grid
+    c_r = 2e-4
+    assert np.abs(point.rotor - paper.rotor).max() < 1e-3 * c_r
+
+
+# --- two bearings against RK4 --------------------------------------------------------------
+TWO_BEARING = {
+    "rigid-conical": ("rigid-two-bearing.yaml", {"V": 0.3, "beta_deg": 135, "shape": "conical"}),
+    "rigid-cylindrical": ("rigid-two-bearing.yaml", {"V": 0.3, "beta_deg": 135}),
+    "flexible-conical": ("flexible-shaft.yaml", {"V": 0.3, "beta_deg": 135, "shape": "conical"}),
+}
+
+
+@pytest.fixture(scope="module")
+def rk4_two_bearing():
+    out = {}
+    for key, (system, initial) in TWO_BEARING.items():
+        cases = [{"name": key, "initial": initial}]
+        (out[key],) = results(text(described(system), cases, "rk4"))
+    return out
+
+
+@pytest.mark.parametrize("method", ADAPTIVE)
+@pytest.mark.parametrize("key", sorted(TWO_BEARING))
+def test_adaptive_methods_follow_rk4_at_every_bearing(rk4_two_bearing, key, method):
+    """Every bearing's class, contact events, first and last contact (onsets and
+    separations located per bearing), mean and peak force against RK4 at 2 us. The rigid
+    conical case rubs at A while B leaves after a few ms; the flexible one recovers."""
+    system, initial = TWO_BEARING[key]
+    (res,) = results(text(described(system), [{"name": key, "initial": initial}], method))
+    ref = rk4_two_bearing[key].metrics
+    got = res.metrics
+    assert got["outcome"] == ref["outcome"]
+    for b in bearings(ref):
+        assert got[f"{b}.outcome"] == ref[f"{b}.outcome"], b
+        assert got[f"{b}.contact_events"] == ref[f"{b}.contact_events"], b
+        assert got[f"{b}.last_contact_time"] == pytest.approx(
+            ref[f"{b}.last_contact_time"], abs=1e-5
+        ), b
+        assert got[f"{b}.final_mean_contact_force"] == pytest.approx(
+            ref[f"{b}.final_mean_contact_force"], rel=1e-3, abs=1e-9
+        ), b
+        assert got[f"{b}.peak_contact_force"] == pytest.approx(
+            ref[f"{b}.peak_contact_force"], rel=1e-2
+        ), b
+    assert res.station_force.shape[1] == 2
+
+
+def test_adaptive_methods_take_station_events_as_rk4():
+    """A damping change at one bearing and a magnetic bearing's failure (breakpoints of
+    their own stations' schedules): auto against RK4, every bearing."""
+    events = [{"t": 0.01, "set": {"auxiliary_bearings.B.mount.damping": 17500}},
+              {"t": 0.03, "set": {"magnetic_bearings.A.enabled": False}}]  # fmt: skip
+    cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135}, "events": events}]
+    system = described("rigid-two-bearing.yaml")
+    (ref,) = results(text(system, cases, "rk4", t_end=0.06))
+    (got,) = results(text(system, cases, "auto", t_end=0.06))
+    assert got.metrics["outcome"] == ref.metrics["outcome"]
+    for b in bearings(ref.metrics):
+        for key in ("outcome", "contact_events"):
+            assert got.metrics[f"{b}.{key}"] == ref.metrics[f"{b}.{key}"], (b, key)
+        for key, tol in (("last_contact_time", 1e-5), ("final_mean_contact_force", 1.0)):
+            assert got.metrics[f"{b}.{key}"] == pytest.approx(ref.metrics[f"{b}.{key}"], abs=tol), (
+                b,
+                key,
+            )
+
+
+def test_supervisors_decide_at_the_same_revolution_under_auto():
+    """The supervisor at every bearing: auto ends steps at each revolution boundary and
+    decides there on each bearing's own contact, as RK4 does; the recovery at 0.4 c_r
+    (studies/rigid-supervised.yaml) starts and ends at the same revolutions."""
+    sup = {"amplitude": 2.0e-4, "phase_deg": 180, "unbalance_phase": "true"}
+    cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135, "shape": "conical"},
+              "supervisor": sup, "actuator": {"stroke": 3.0e-4, "force_limit": 2.0e4}}]  # fmt: skip
+    system = described("rigid-two-bearing.yaml")
+    (ref,) = results(text(system, cases, "rk4", t_end=0.15))
+    (got,) = results(text(system, cases, "auto", t_end=0.15))
+    period = 2 * math.pi / 1000.0
+    assert got.metrics["outcome"] == ref.metrics["outcome"] == "recovered"
+    for key in ("supervisor_detect_time", "supervisor_stop_time"):
+        assert got.metrics[key] == pytest.approx(ref.metrics[key], abs=0.5 * period), key
+    assert got.metrics["supervisor_starts"] == ref.metrics["supervisor_starts"]
+
+
+# --- the early exit ------------------------------------------------------------------------
+MAPS = {
+    # the flexible rotor: every conical hit recovers, translational ones partly end at a
+    # magnetic bearing's stator
+    "flexible": ("flexible-shaft.yaml", {"shape": "conical"}, [0.1, 0.3, 0.6, 1.0]),
+    "flexible-cylindrical": ("flexible-shaft.yaml", {}, [0.1, 0.3, 0.6]),
+    # the rigid rotor's recovery pocket (beta -130 to -80 deg) and the rubs around it
+    "rigid": ("rigid-two-bearing.yaml", {"shape": "conical"}, [0.1, 0.2, 0.3]),
+}
+
+
+FREE = ("recovered", "no_contact")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(MAPS))
+def test_early_exit_keeps_every_class_of_rotor_maps(name):
+    """beta x V grids at the studies' t_end (0.3 s) with the fast path (auto, 2e-5 s):
+    stopping where every bearing's detector says the recovery is final gives every cell's
+    class, and every bearing's, of running to t_end."""
+    system, initial, speeds = MAPS[name]
+    betas = [-180, -135, -110, -90, -45, 0, 45, 90, 135] if name != "rigid" else [
+        -150, -130, -115, -100, -90, -80, -60]  # fmt: skip
+    sweep = {"initial.beta_deg": betas, "initial.V": speeds}
+    cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": 0, **initial}}]
+    full = results(text(described(system), cases, "auto", t_end=0.3, sweep=sweep))
+    early = results(text(described(system), cases, "auto", t_end=0.3, early_exit=True,
+                         sweep=sweep))  # fmt: skip
+    exits = 0
+    for a, b in zip(full, early, strict=True):
+        assert b.metrics["outcome"] == a.metrics["outcome"], a.name
+        for k in bearings(a.metrics):
+            assert b.metrics[f"{k}.outcome"] == a.metrics[f"{k}.outcome"], (a.name, k)
+        if not math.isnan(b.metrics["early_exit_time"]):
+            exits += 1
+            assert b.metrics["outcome"] in FREE  # rubs are never a candidate here
+            assert b.t[-1] < 0.3
+    recovered = sum(r.metrics["outcome"] in FREE for r in full)
+    assert recovered > 0 and exits == recovered  # it acts on every recovery
+
+
+def test_early_exit_is_off_where_its_rule_does_not_hold():
+    """Gravity (the rotor is not the levitated rotor the detector bounds) and actuation
+    keep a description running to t_end; without either it stops."""
+    system = described("flexible-shaft.yaml")
+    heavy = {**system, "environment": {"gravity": 9.81}}
+    base = {"name": "c", "initial": {"V": 0.3, "beta_deg": 135, "shape": "conical"}}
+    orbit = {**base, "actuation": {"bearing": "A", "kind": "circular", "amplitude": 5e-5}}
+    (plain,) = results(text(system, [base], "auto", t_end=0.2, early_exit=True))
+    (g,) = results(text(heavy, [base], "auto", t_end=0.2, early_exit=True))
+    (act,) = results(text(system, [orbit], "auto", t_end=0.2, early_exit=True))
+    assert plain.metrics["early_exit_time"] < 0.2
+    assert math.isnan(g.metrics["early_exit_time"]) and g.t[-1] == pytest.approx(0.2)
+    assert math.isnan(act.metrics["early_exit_time"]) and act.t[-1] == pytest.approx(0.2)
