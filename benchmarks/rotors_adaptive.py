@@ -31,8 +31,10 @@ RUNS = (  # name, integration
     ("dopri5, rtol 1e-7", {"method": "dopri5", "dt": 2e-5, "rtol": 1e-7}),
     ("adams, rtol 1e-6", {"method": "adams", "dt": 2e-5, "rtol": 1e-6}),
     ("auto, rtol 1e-6", {"method": "auto", "dt": 2e-5, "rtol": 1e-6}),
-    ("auto, rtol 1e-6, early exit", {"method": "auto", "dt": 2e-5, "rtol": 1e-6,
-                                     "early_exit": True}),  # fmt: skip
+    (
+        "auto, rtol 1e-6, early exit",
+        {"method": "auto", "dt": 2e-5, "rtol": 1e-6, "early_exit": True},
+    ),  # fmt: skip
 )
 
 
