@@ -81,7 +81,6 @@ from auxbear.kernel.per_bearing import (
     bearing_count,
     contact_mask,
     copy_rows_of,
-    full_mask,
     row,
     rows_like,
     set_slot,
@@ -201,11 +200,10 @@ def adaptive_run(
     if fc < 0.0:
         set_slot(acc, L.A_STATUS_TIME, 0.0)
         return L.STATUS_CONTACT_LAW_LIMIT, 0
-    mask = contact_mask(fcv)  # the bearings in contact at y
-    full = full_mask(fcv)
-    copy_into(fcv_sample, fcv)
-    take_sample(smp, 0.0, bearing_views(system, y, room), y, fcv_sample, Pb, acc, revs, memory,
-                out_t, out_y, out_fc)  # fmt: skip
+    mask = contact_mask(fcv, nb)  # the bearings in contact at y
+    full = (1 << nb) - 1
+    take_sample(smp, 0.0, system, y, room, fcv_sample, Pb, acc, revs, memory, out_t, out_y,
+                out_fc)  # fmt: skip
     tracked = 0  # the contact mask the accumulators saw last
     bp = 0
     while bp < breakpoints.shape[0] and breakpoints[bp] <= 0.0:
@@ -264,9 +262,8 @@ def adaptive_run(
                 dense_term(K, h, r5)
             while ts >= 0.0:
                 dense(y, ynew, K[0], K[last], r5, h, (ts - t) / h, ys)
-                contact_forces(system, ys, fcv_sample)
-                take_sample(smp, ts, bearing_views(system, ys, room), ys, fcv_sample, Pb, acc,
-                            revs, memory, out_t, out_y, out_fc)  # fmt: skip
+                take_sample(smp, ts, system, ys, room, fcv_sample, Pb, acc, revs, memory, out_t,
+                            out_y, out_fc)  # fmt: skip
                 ts = next_sample_time(smp, sample_dt, t_new)
             crossed = verdict == T_CROSSED
             fc_end = fc_new  # the last stage is at ynew
@@ -298,8 +295,8 @@ def adaptive_run(
                 if fs < 0.0 or not math.isfinite(fs):
                     law_failed = True
                     break
-                union |= contact_mask(fcv_new)
-                common &= contact_mask(fcv_new)
+                union |= contact_mask(fcv_new, nb)
+                common &= contact_mask(fcv_new, nb)
                 dcor = 0.0
                 for k in range(n):
                     corr = h * tmp[k] - z[1, k]
@@ -386,13 +383,12 @@ def adaptive_run(
             ts = next_sample_time(smp, sample_dt, t_new)
             while ts >= 0.0:
                 _interpolate(z, q, (ts - t_new) / h, ys)
-                contact_forces(system, ys, fcv_sample)
-                take_sample(smp, ts, bearing_views(system, ys, room), ys, fcv_sample, Pb, acc,
-                            revs, memory, out_t, out_y, out_fc)  # fmt: skip
+                take_sample(smp, ts, system, ys, room, fcv_sample, Pb, acc, revs, memory, out_t,
+                            out_y, out_fc)  # fmt: skip
                 ts = next_sample_time(smp, sample_dt, t_new)
             crossed = union != common
             # the forces at the new point: the corrector's last call, within the tolerance
-            if contact_mask(fcv_new) == end_mask:
+            if contact_mask(fcv_new, nb) == end_mask:
                 fc_end = fs
             else:
                 contact_forces(system, z[0], fcv_new)
@@ -401,20 +397,16 @@ def adaptive_run(
                     fc_end += fcv_new[b]
             copy_into(ynew, z[0])
         # --- accepted, either method -----------------------------------------------------------
-        views = bearing_views(system, y, room)
-        seen = 0
+        tracked = _track(system, acc, Pb, room, t, y, fcv, tracked, diag, h)
         for b in range(nb):
-            before = tracked & (1 << b) != 0
-            if track(row(acc, b), t, row(views, b), fcv[b], before, row(diag, b), h, row(Pb, b)):
-                seen |= 1 << b
             if fcv[b] > 0.0:
                 rev_contact[b] += t_new - t
-        tracked = seen
         t = t_new
         copy_into(y, ynew)
         fc = fc_end
-        copy_into(fcv, fcv_new)
-        mask = contact_mask(fcv)
+        for b in range(nb):
+            fcv[b] = fcv_new[b]
+        mask = contact_mask(fcv, nb)
         copy_rows_of(diag, diag_new)
         stats[S_ACCEPTED] += 1
         set_slot(acc, L.A_STEPS, stats[S_ACCEPTED])
@@ -446,7 +438,7 @@ def adaptive_run(
             h = h_next
             if at_breakpoint:  # the right-hand side jumped
                 fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
-                mask = contact_mask(fcv)
+                mask = contact_mask(fcv, nb)
                 stats[S_RHS_CALLS] += 1
             if mode == MODE_AUTO and mask != 0:  # into contact: Adams from order 1
                 rk = False
@@ -456,7 +448,7 @@ def adaptive_run(
             continue
         if at_breakpoint or crossed:  # the right-hand side is not smooth here: restart
             fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
-            mask = contact_mask(fcv)
+            mask = contact_mask(fcv, nb)
             stats[S_RHS_CALLS] += 1
             rk = mode == MODE_AUTO and mask == 0
             if not rk:
@@ -499,15 +491,26 @@ def adaptive_run(
         h *= rh
         wait = q + 1
         growth = GROWTH
-    views = bearing_views(system, y, room)
-    for b in range(nb):
-        track(row(acc, b), t, row(views, b), fcv[b], tracked & (1 << b) != 0, row(diag, b), 0.0,
-              row(Pb, b))  # fmt: skip
+    _track(system, acc, Pb, room, t, y, fcv, tracked, diag, 0.0)
     _keep_final(system, acc, t, y, room, final)
     return L.STATUS_OK, int(smp[S_SAVED])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
+def _track(system, acc, Pb, room, t, y, fcv, tracked, diag, h):
+    """Each bearing's whole-run quantities at an accepted point (``accumulate.track`` on its
+    view); ``tracked`` and the result: the contact masks before and at it. Without
+    reference counting: it runs at every step."""
+    views = bearing_views(system, y, room)
+    seen = 0
+    for b in range(bearing_count(acc)):
+        before = tracked & (1 << b) != 0
+        if track(row(acc, b), t, row(views, b), fcv[b], before, row(diag, b), h, row(Pb, b)):
+            seen |= 1 << b
+    return seen
+
+
+@njit(cache=True, _nrt=False)
 def _keep_final(system, acc, t, y, room, final):
     """The state where the run ended, into each bearing's accumulators (its view) and
     ``final``."""

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from auxbear.kernel.per_bearing import full_mask
+from auxbear.kernel.per_bearing import bearing_count
 from auxbear.kernel.runge_kutta import failed, rk_stages
 from auxbear.kernel.systems import gap_mask
 from auxbear.kernel.tableaux import (
@@ -123,7 +123,7 @@ def trial(
         return T_FAILED, err, fs
     if err > 1.0:
         return T_ERROR, err, fs
-    if common == full_mask(fc_new):  # every bearing in contact throughout
+    if common == (1 << bearing_count(diag_new)) - 1:  # every bearing in contact throughout
         return T_OK, err, fs
     crossing = union != common  # a bearing's contact changed at a stage
     if not crossing:  # or between them, at a bearing apart at every stage

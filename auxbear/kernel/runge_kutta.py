@@ -20,7 +20,7 @@ import math
 
 from numba import literal_unroll, njit
 
-from auxbear.kernel.per_bearing import contact_mask
+from auxbear.kernel.per_bearing import bearing_count, contact_mask
 from auxbear.kernel.systems import system_rhs
 
 
@@ -40,10 +40,11 @@ def rk_stages(system, t, y, h, rows, nodes, t_last, ctrl, K, tmp, fc_last, diag_
 
     Returns ``(calls, fc, union, common)``: the right-hand-side calls made, the total contact
     force at the last stage called (negative past a contact law's limit, or not finite;
-    either ends the loop: ``failed(fc)``), and the contact masks (``systems.contact_mask``)
+    either ends the loop: ``failed(fc)``), and the contact masks (``per_bearing.contact_mask``)
     of the bearings in contact at any / at every stage called.
     """
     n = y.shape[0]
+    nb = bearing_count(diag_last)
     last = len(rows)
     calls = 0
     fc = 0.0
@@ -60,10 +61,10 @@ def rk_stages(system, t, y, h, rows, nodes, t_last, ctrl, K, tmp, fc_last, diag_
             tmp[k] = y[k] + h * acc
         if s == last:
             fc = system_rhs(system, t_last, tmp, ctrl, K[s], fc_last, diag_last)
-            mask = contact_mask(fc_last)
+            mask = contact_mask(fc_last, nb)
         else:
             fc = system_rhs(system, t + nodes[s] * h, tmp, ctrl, K[s], fc_scratch, scratch)
-            mask = contact_mask(fc_scratch)
+            mask = contact_mask(fc_scratch, nb)
         if failed(fc):
             return calls, fc, union, common
         union |= mask

@@ -15,6 +15,7 @@ from numba import njit
 from auxbear.kernel import layout as L
 from auxbear.kernel.accumulate import rev_add, settle, steady_all, window
 from auxbear.kernel.per_bearing import bearing_count, contact_mask, row, save_forces
+from auxbear.kernel.systems import bearing_views, contact_forces
 
 # Sampler state slots.
 (
@@ -66,7 +67,7 @@ def next_sample_time(smp, sample_dt, t_new):
     return -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _detect(smp, k, ts, views, fcv, Pb, acc, revs, memory, sample_dt, n_samples, window_start,
             window_mid):  # fmt: skip
     """The steady-state detector's share of a sample: per-revolution statistics, and at each
@@ -98,14 +99,18 @@ def _detect(smp, k, ts, views, fcv, Pb, acc, revs, memory, sample_dt, n_samples,
         rev_add(row(revs, b), ts, row(views, b), fcv[b], xss, omega, True)
 
 
-@njit(cache=True, inline="always")
-def take_sample(smp, ts, views, ys, fcv, Pb, acc, revs, memory, out_t, out_y, out_fc):
-    """Add the grid sample ``(ts, ys)``, seen by each bearing as ``views``
-    (``systems.bearing_views``) with contact forces ``fcv``, at index ``smp[S_NEXT]`` to the
-    window sums, the steady-state detector (early exit) and the history. Per-bearing arrays
-    as ``systems`` has them (``Pb``: each bearing's point-layout parameters)."""
+@njit(cache=True, _nrt=False)
+def take_sample(smp, ts, system, ys, room, fcv, Pb, acc, revs, memory, out_t, out_y, out_fc):
+    """Add the grid sample ``(ts, ys)`` of ``system`` (``systems``) at index ``smp[S_NEXT]``
+    to the window sums, the steady-state detector (early exit) and the history: each
+    bearing's contact force into ``fcv`` and its view of ``ys`` into ``room``
+    (``systems.bearing_views``). Per-bearing arrays as ``per_bearing`` has them (``Pb``: each
+    bearing's point-layout parameters). Without reference counting (``_nrt=False``): it
+    runs at every sample."""
+    contact_forces(system, ys, fcv)
+    views = bearing_views(system, ys, room)
     k = int(smp[S_NEXT])
-    nb = fcv.shape[0]
+    nb = bearing_count(acc)
     for b in range(nb):
         if fcv[b] < 0.0:  # the interpolant overshoots where the steps did not: no force
             fcv[b] = 0.0
@@ -114,7 +119,7 @@ def take_sample(smp, ts, views, ys, fcv, Pb, acc, revs, memory, out_t, out_y, ou
         n_samples = int(smp[S_N])
         _detect(smp, k, ts, views, fcv, Pb, acc, revs, memory, smp[S_DT], n_samples, smp[S_WIN0],
                 smp[S_WIN_MID0])  # fmt: skip
-    mask = contact_mask(fcv)
+    mask = contact_mask(fcv, nb)
     before = int(smp[S_CONTACT])
     for b in range(nb):
         starts = fcv[b] > 0.0 and before & (1 << b) == 0

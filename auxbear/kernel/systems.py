@@ -31,6 +31,13 @@ StationSystem = namedtuple(
 )
 
 
+# The operations compile as functions of their own without reference counting (as ``rhs``,
+# kernel/__init__): inlined instead, each read of a tuple's array would be counted, with
+# atomic instructions, in the NRT-managed integrator around it (measured: 10 % of an
+# adaptive step of the paper's rotor).
+NO_REFCOUNT = {"cache": True, "_nrt": False}
+
+
 def _is(system, cls) -> bool:
     return isinstance(system, types.BaseNamedTuple) and system.instance_class is cls
 
@@ -52,7 +59,7 @@ def system_rhs(system, t, y, ctrl, dydt, fcv, diag):
     raise NotImplementedError
 
 
-@overload(system_rhs, jit_options={"cache": True, "_nrt": False})
+@overload(system_rhs, jit_options=NO_REFCOUNT)
 def _system_rhs(system, t, y, ctrl, dydt, fcv, diag):
     if _is(system, PointSystem):
 
@@ -79,7 +86,7 @@ def contact_forces(system, y, fcv):
     raise NotImplementedError
 
 
-@overload(contact_forces, jit_options={"cache": True})
+@overload(contact_forces, jit_options=NO_REFCOUNT)
 def _contact_forces(system, y, fcv):
     if _is(system, PointSystem):
 
@@ -88,22 +95,7 @@ def _contact_forces(system, y, fcv):
 
         return point
     if _is(system, StationSystem):
-
-        def station(system, y, fcv):
-            off, AUX = system.off, system.AUX
-            n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
-            for b in range(off[S.O_NA]):
-                xr, yr, _, _ = station_motion(system.SA, b, y, oq, ov, n)
-                o = ob + S.BEARING_STATE * b
-                delta = math.hypot(xr - y[o], yr - y[o + 1]) - AUX[b, S.AX_C_R]
-                if delta <= 0.0:
-                    fcv[b] = 0.0
-                elif delta >= AUX[b, S.AX_DELTA_STAR]:
-                    fcv[b] = -1.0
-                else:
-                    fcv[b] = hertz_force(delta, AUX[b, S.AX_HZ_K], AUX[b, S.AX_HZ_C])
-
-        return station
+        return lambda system, y, fcv: _station_forces(system.off, system.SA, system.AUX, y, fcv)
 
 
 def gap_mask(system, y):
@@ -111,24 +103,12 @@ def gap_mask(system, y):
     raise NotImplementedError
 
 
-@overload(gap_mask, jit_options={"cache": True})
+@overload(gap_mask, jit_options=NO_REFCOUNT)
 def _gap_mask(system, y):
     if _is(system, PointSystem):
         return lambda system, y: 1 if gap(y, system.P[L.P_C_R]) > 0.0 else 0
     if _is(system, StationSystem):
-
-        def station(system, y):
-            off, AUX = system.off, system.AUX
-            n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
-            m = 0
-            for b in range(off[S.O_NA]):
-                xr, yr, _, _ = station_motion(system.SA, b, y, oq, ov, n)
-                o = ob + S.BEARING_STATE * b
-                if math.hypot(xr - y[o], yr - y[o + 1]) > AUX[b, S.AX_C_R]:
-                    m |= 1 << b
-            return m
-
-        return station
+        return lambda system, y: _station_gap_mask(system.off, system.SA, system.AUX, y)
 
 
 def corrected_gap_mask(system, z, el, acor, q, s, work):
@@ -137,28 +117,17 @@ def corrected_gap_mask(system, z, el, acor, q, s, work):
     raise NotImplementedError
 
 
-@overload(corrected_gap_mask, jit_options={"cache": True})
+@overload(corrected_gap_mask, jit_options=NO_REFCOUNT)
 def _corrected_gap_mask(system, z, el, acor, q, s, work):
     if _is(system, PointSystem):
-
-        def point(system, z, el, acor, q, s, work):  # the four positions only
-            dx = 0.0
-            dy = 0.0
-            for j in range(q, -1, -1):
-                dx = dx * s + (z[j, L.XR] + el[j] * acor[L.XR]) - (z[j, L.XB] + el[j] * acor[L.XB])
-                dy = dy * s + (z[j, L.YR] + el[j] * acor[L.YR]) - (z[j, L.YB] + el[j] * acor[L.YB])
-            return 1 if math.sqrt(dx * dx + dy * dy) - system.P[L.P_C_R] > 0.0 else 0
-
-        return point
+        return lambda system, z, el, acor, q, s, work: _point_corrected_gap_mask(
+            system.P, z, el, acor, q, s
+        )
     if _is(system, StationSystem):
 
         def station(system, z, el, acor, q, s, work):
-            for k in range(work.shape[0]):
-                v = 0.0
-                for j in range(q, -1, -1):
-                    v = v * s + z[j, k] + el[j] * acor[k]
-                work[k] = v
-            return gap_mask(system, work)
+            _corrected(z, el, acor, q, s, work)
+            return _station_gap_mask(system.off, system.SA, system.AUX, work)
 
         return station
 
@@ -168,52 +137,109 @@ def state_status(system, y):
     raise NotImplementedError
 
 
-@overload(state_status, jit_options={"cache": True})
+@overload(state_status, jit_options=NO_REFCOUNT)
 def _state_status(system, y):
     if _is(system, PointSystem):
         return lambda system, y: check_state(y, system.P)
     if _is(system, StationSystem):
+        return lambda system, y: _station_status(system.off, system.SM, system.MAG, y)
 
-        def station(system, y):
-            for k in range(y.shape[0]):
-                if not math.isfinite(y[k]):
-                    return L.STATUS_NONFINITE
-            off, MAG = system.off, system.MAG
-            n, oq, ov = off[S.O_N], off[S.O_Q], off[S.O_V]
-            for m in range(off[S.O_NM]):
-                x, z, _, _ = station_motion(system.SM, m, y, oq, ov, n)
-                if abs(x) >= MAG[m, S.MG_C_M] or abs(z) >= MAG[m, S.MG_C_M]:
-                    return L.STATUS_STATOR_CONTACT
-            return L.STATUS_OK
 
-        return station
+# --- the station system's work (plain functions: the overloads above only dispatch) --------
+
+
+@njit(cache=True)
+def _station_forces(off, SA, AUX, y, fcv):
+    n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
+    for b in range(off[S.O_NA]):
+        xr, yr, _, _ = station_motion(SA, b, y, oq, ov, n)
+        o = ob + S.BEARING_STATE * b
+        delta = math.hypot(xr - y[o], yr - y[o + 1]) - AUX[b, S.AX_C_R]
+        if delta <= 0.0:
+            fcv[b] = 0.0
+        elif delta >= AUX[b, S.AX_DELTA_STAR]:
+            fcv[b] = -1.0
+        else:
+            fcv[b] = hertz_force(delta, AUX[b, S.AX_HZ_K], AUX[b, S.AX_HZ_C])
+
+
+@njit(cache=True)
+def _station_gap_mask(off, SA, AUX, y):
+    n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
+    m = 0
+    for b in range(off[S.O_NA]):
+        xr, yr, _, _ = station_motion(SA, b, y, oq, ov, n)
+        o = ob + S.BEARING_STATE * b
+        if math.hypot(xr - y[o], yr - y[o + 1]) > AUX[b, S.AX_C_R]:
+            m |= 1 << b
+    return m
+
+
+@njit(cache=True)
+def _corrected(z, el, acor, q, s, out):
+    """The state at ``t_n + s h`` on the corrected polynomial ``z + el acor``."""
+    for k in range(out.shape[0]):
+        v = 0.0
+        for j in range(q, -1, -1):
+            v = v * s + z[j, k] + el[j] * acor[k]
+        out[k] = v
+
+
+@njit(cache=True)
+def _point_corrected_gap_mask(P, z, el, acor, q, s):
+    """``corrected_gap_mask`` of the point rotor, on its four positions only."""
+    dx = 0.0
+    dy = 0.0
+    for j in range(q, -1, -1):
+        dx = dx * s + (z[j, L.XR] + el[j] * acor[L.XR]) - (z[j, L.XB] + el[j] * acor[L.XB])
+        dy = dy * s + (z[j, L.YR] + el[j] * acor[L.YR]) - (z[j, L.YB] + el[j] * acor[L.YB])
+    return 1 if math.sqrt(dx * dx + dy * dy) - P[L.P_C_R] > 0.0 else 0
+
+
+@njit(cache=True)
+def _station_status(off, SM, MAG, y):
+    for k in range(y.shape[0]):
+        if not math.isfinite(y[k]):
+            return L.STATUS_NONFINITE
+    n, oq, ov = off[S.O_N], off[S.O_Q], off[S.O_V]
+    for m in range(off[S.O_NM]):
+        x, z, _, _ = station_motion(SM, m, y, oq, ov, n)
+        if abs(x) >= MAG[m, S.MG_C_M] or abs(z) >= MAG[m, S.MG_C_M]:
+            return L.STATUS_STATOR_CONTACT
+    return L.STATUS_OK
 
 
 def bearing_views(system, y, room):
     """Each bearing's view of ``y`` in the point layout (``layout.STATE``), for the
-    accumulators: ``y`` itself for the point rotor, else ``room`` (na, N_STATE) filled."""
+    accumulators: ``y`` itself for the point rotor, else ``room`` (na, N_STATE) filled.
+    Inlined, and called only from functions without reference counting (``_nrt=False``):
+    it returns an array it was given."""
     raise NotImplementedError
 
 
-@overload(bearing_views, jit_options={"cache": True})
+@overload(bearing_views, inline="always", jit_options={"cache": True})
 def _bearing_views(system, y, room):
     if _is(system, PointSystem):
         return lambda system, y, room: y
     if _is(system, StationSystem):
 
         def station(system, y, room):
-            off, SA, omega = system.off, system.SA, system.omega
-            n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
-            for b in range(off[S.O_NA]):
-                xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
-                o = ob + S.BEARING_STATE * b
-                room[b, :] = 0.0
-                room[b, L.XR], room[b, L.YR], room[b, L.VXR], room[b, L.VYR] = xr, yr, vxr, vyr
-                room[b, L.XB], room[b, L.YB] = y[o], y[o + 1]
-                room[b, L.VXB], room[b, L.VYB] = y[o + 2], y[o + 3]
-                room[b, L.SPIN] = omega
-                room[b, L.W_FRIC] = y[off[S.O_WF]]
-                room[b, L.W_DAMP] = y[off[S.O_WD]]
+            _fill_views(system.off, system.SA, system.omega, y, room)
             return room
 
         return station
+
+
+@njit(cache=True)
+def _fill_views(off, SA, omega, y, room):
+    n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
+    for b in range(off[S.O_NA]):
+        xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
+        o = ob + S.BEARING_STATE * b
+        room[b, :] = 0.0
+        room[b, L.XR], room[b, L.YR], room[b, L.VXR], room[b, L.VYR] = xr, yr, vxr, vyr
+        room[b, L.XB], room[b, L.YB] = y[o], y[o + 1]
+        room[b, L.VXB], room[b, L.VYB] = y[o + 2], y[o + 3]
+        room[b, L.SPIN] = omega
+        room[b, L.W_FRIC] = y[off[S.O_WF]]
+        room[b, L.W_DAMP] = y[off[S.O_WD]]

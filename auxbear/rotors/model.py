@@ -198,7 +198,8 @@ def _station_model(system: RotorSystem) -> StationModel:
 
 
 def kernel_arrays(model: StationModel) -> dict:
-    """The arrays ``kernel.station_rk4.integrate_stations_rk4`` takes, by name."""
+    """The kernel's arrays by name (``rotors.integration.station_system`` makes the
+    ``kernel.systems.StationSystem`` of them), and each bearing's point-layout parameters."""
     Minv = np.linalg.inv(model.M)
     w = model.speed
     aux = np.empty((len(model.aux_out), SL.N_AUX))
