@@ -201,3 +201,20 @@ def test_early_exit_is_off_where_its_rule_does_not_hold():
     assert plain.metrics["early_exit_time"] < 0.2
     assert math.isnan(g.metrics["early_exit_time"]) and g.t[-1] == pytest.approx(0.2)
     assert math.isnan(act.metrics["early_exit_time"]) and act.t[-1] == pytest.approx(0.2)
+
+
+def test_detector_reference_orbit_is_the_paper_rotors_closed_form():
+    """The early exit's reference at each bearing (the forward steady orbit of the
+    linearised multi-station rotor) against the paper rotor's closed-form unbalance
+    response (``model.linear``, what its own detector uses), for the one-station
+    description."""
+    from auxbear.kernel import layout as L
+    from auxbear.kernel.pack import pack_parameters
+    from auxbear.model.system import System
+    from auxbear.rotors.description import RotorSystem
+    from auxbear.rotors.linearised import forward_orbits
+    from auxbear.rotors.model import station_model
+
+    (x,) = forward_orbits(station_model(RotorSystem.model_validate(POINT)))
+    P = pack_parameters(System())
+    assert x == pytest.approx(complex(P[L.P_XSS_RE], P[L.P_XSS_IM]), rel=1e-6)

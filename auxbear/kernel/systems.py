@@ -148,13 +148,18 @@ def _state_status(system, y):
 # --- the station system's work (plain functions: the overloads above only dispatch) --------
 
 
+@njit(cache=True, inline="always")
+def _gap_at(off, SA, AUX, y, b):
+    """Bearing ``b``'s contact gap |z_r - z_b| - c_r at ``y``: positive in contact."""
+    xr, yr, _, _ = station_motion(SA, b, y, off[S.O_Q], off[S.O_V], off[S.O_N])
+    o = off[S.O_B] + S.BEARING_STATE * b
+    return math.hypot(xr - y[o], yr - y[o + 1]) - AUX[b, S.AX_C_R]
+
+
 @njit(cache=True)
 def _station_forces(off, SA, AUX, y, fcv):
-    n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
     for b in range(off[S.O_NA]):
-        xr, yr, _, _ = station_motion(SA, b, y, oq, ov, n)
-        o = ob + S.BEARING_STATE * b
-        delta = math.hypot(xr - y[o], yr - y[o + 1]) - AUX[b, S.AX_C_R]
+        delta = _gap_at(off, SA, AUX, y, b)
         if delta <= 0.0:
             fcv[b] = 0.0
         elif delta >= AUX[b, S.AX_DELTA_STAR]:
@@ -165,12 +170,9 @@ def _station_forces(off, SA, AUX, y, fcv):
 
 @njit(cache=True)
 def _station_gap_mask(off, SA, AUX, y):
-    n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
     m = 0
     for b in range(off[S.O_NA]):
-        xr, yr, _, _ = station_motion(SA, b, y, oq, ov, n)
-        o = ob + S.BEARING_STATE * b
-        if math.hypot(xr - y[o], yr - y[o + 1]) > AUX[b, S.AX_C_R]:
+        if _gap_at(off, SA, AUX, y, b) > 0.0:
             m |= 1 << b
     return m
 

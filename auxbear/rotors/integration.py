@@ -15,7 +15,7 @@ import numpy as np
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
 from auxbear.kernel.systems import StationSystem
-from auxbear.rotors.linearised import state_matrix
+from auxbear.rotors.linearised import forward_orbits
 from auxbear.rotors.model import StationModel
 
 
@@ -29,27 +29,12 @@ def station_system(arrays: dict, stations) -> StationSystem:
     )  # fmt: skip
 
 
-def steady_orbits(model: StationModel) -> np.ndarray:
-    """The forward (synchronous) amplitude X of the contact-free unbalance orbit at each
-    auxiliary bearing, ``z = X exp(i Omega t)`` (complex, (na,)): the steady-state
-    detector's reference. On an isotropic rotor the orbit is forward and circular; any
-    backward part is left in the detector's transient term (a conservative bound)."""
-    w = model.speed
-    A = state_matrix(model, w)
-    n = model.size
-    b = np.zeros(A.shape[0], dtype=complex)
-    U = model.unbalance_acceleration()
-    b[n : 2 * n] = U[0] - 1j * U[1]
-    X = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b)[:n]
-    return np.array([0.5 * ((S[0] @ X) + 1j * (S[1] @ X)) for S in model.aux_out])
-
-
 def bearing_parameters(arrays: dict, model: StationModel, early_after: float) -> np.ndarray:
     """``Pst`` (na, N_PARAMS) with each bearing's steady orbit and the early exit: from
     ``early_after`` [s] (inf: never) for recoveries only. A rub is never a candidate: its
     check, the periodic orbit (``attractors``), is the point rotor's alone so far."""
     P = arrays["Pst"].copy()
-    X = steady_orbits(model)
+    X = forward_orbits(model)
     P[:, L.P_XSS_RE], P[:, L.P_XSS_IM] = X.real, X.imag
     P[:, L.P_EARLY_AFTER] = early_after
     P[:, L.P_EARLY_RUB] = -math.inf

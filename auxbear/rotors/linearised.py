@@ -144,23 +144,38 @@ def modes(model: StationModel, speed: float, free_free: bool = False, count: int
     return out[:count] if count is not None else out
 
 
-def unbalance_orbits(model: StationModel) -> np.ndarray:
-    """Largest radius [m] of the steady contact-free unbalance orbit at each auxiliary
-    bearing, from the linearised levitated rotor: the q'' forcing ``U[0] cos + U[1] sin`` is
-    ``Re((U[0] - i U[1]) exp(i Omega t))``. An orbit wider than the clearance cannot
-    levitate contact-free."""
+def unbalance_response(model: StationModel) -> np.ndarray:
+    """The complex amplitudes X (n,) of the rotor coordinates on the steady contact-free
+    unbalance orbit ``q = Re(X exp(i Omega t))``, from the linearised levitated rotor: the
+    q'' forcing ``U[0] cos + U[1] sin`` is ``Re((U[0] - i U[1]) exp(i Omega t))``."""
     w = model.speed
     A = state_matrix(model, w)
     n = model.size
     b = np.zeros(A.shape[0], dtype=complex)
     U = model.unbalance_acceleration()
     b[n : 2 * n] = U[0] - 1j * U[1]
-    X = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b)[:n]
+    return np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b)[:n]
+
+
+def unbalance_orbits(model: StationModel) -> np.ndarray:
+    """Largest radius [m] of the steady contact-free unbalance orbit at each auxiliary
+    bearing (``unbalance_response``). An orbit wider than the clearance cannot levitate
+    contact-free."""
+    X = unbalance_response(model)
     out = []
     for S in model.aux_out:
         x, y = S @ X
         out.append(0.5 * (abs(x + 1j * y) + abs(x - 1j * y)))
     return np.array(out)
+
+
+def forward_orbits(model: StationModel) -> np.ndarray:
+    """The forward (synchronous) amplitude of that orbit at each auxiliary bearing, ``z = X
+    exp(i Omega t)`` (complex, (na,)): the steady-state detector's reference. On an
+    isotropic rotor the orbit is forward and circular; any backward part is left in the
+    detector's transient term (a conservative bound)."""
+    X = unbalance_response(model)
+    return np.array([0.5 * ((S[0] @ X) + 1j * (S[1] @ X)) for S in model.aux_out])
 
 
 def levitated_state(model: StationModel) -> np.ndarray:
