@@ -173,6 +173,7 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
     from auxbear.execution.mapping import base_study
+    from auxbear.rotors.integration import note_horizon
     from auxbear.store.samplefile import write_samples
 
     if not 0.5 <= confidence < 1:
@@ -205,6 +206,7 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
     for line in sink.notes:
         progress.note(line)
     ensure_compiled(first, progress)
+    note_horizon(loaded, first, progress)
     progress.start(loaded.study.name, 0)
     runner = make_runner(workers, cluster, warm_case=first, parent_fds=(sink.lock_file.fileno(),))
     with sink, runner:

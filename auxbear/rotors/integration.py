@@ -97,3 +97,12 @@ def early_exit_after(case) -> float:
         return math.inf
     changes = [t for t in breakpoints(st, math.inf).tolist()]
     return max(changes) if changes else 0.0
+
+
+def note_horizon(loaded, case, progress) -> None:
+    """Say so when a rotor description is asked for the asymptotic horizon, which it does
+    not have yet (README, Rotor systems): its classes are at t_end."""
+    if case.stations is not None and loaded.study.integration.horizon == "asymptotic":
+        progress.note("a rotor description is classed at t_end (horizon: t_end is recorded): "
+                      "the asymptotic horizon's periodic-orbit check is the point rotor's only "
+                      "so far")  # fmt: skip
