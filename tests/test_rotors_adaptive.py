@@ -14,6 +14,7 @@ import pytest
 import yaml
 
 from auxbear.execution.simulate import simulate
+from auxbear.kernel.accumulate import FREE_REVS
 from auxbear.study import load_study_text
 from tests.test_rotors import POINT
 
@@ -144,7 +145,81 @@ def test_supervisors_decide_at_the_same_revolution_under_auto():
     assert got.metrics["outcome"] == ref.metrics["outcome"] == "recovered"
     for key in ("supervisor_detect_time", "supervisor_stop_time"):
         assert got.metrics[key] == pytest.approx(ref.metrics[key], abs=0.5 * period), key
-    assert got.metrics["supervisor_starts"] == ref.metrics["supervisor_starts"]
+    # each bearing's supervisor on its own contact: A's acts, B's never sees persistent contact
+    assert ref.metrics["A.supervisor_starts"] >= 1 and ref.metrics["B.supervisor_starts"] == 0
+    for b in ("A", "B"):
+        assert got.metrics[f"{b}.supervisor_starts"] == ref.metrics[f"{b}.supervisor_starts"]
+    assert got.metrics["A.supervisor_detect_time"] == pytest.approx(
+        ref.metrics["A.supervisor_detect_time"], abs=0.5 * period
+    )
+
+
+def one_sided() -> dict:
+    """The rigid rotor with its unbalance near bearing B only, started on its levitated
+    orbit: B's orbit grows into a rub from 6.8 ms on while A never touches."""
+    system = described("rigid-two-bearing.yaml")
+    system["unbalances"] = [{"position": 0.35, "magnitude": 9e-4}]
+    return system
+
+
+@pytest.fixture(scope="module")
+def one_sided_rk4():
+    cases = [{"name": "c", "initial": {"levitated": True}}]
+    (res,) = results(text(one_sided(), cases, "rk4", t_end=0.2))
+    return res.metrics
+
+
+@pytest.mark.parametrize("method", ADAPTIVE)
+def test_a_contact_at_one_bearing_alone_is_located_there(one_sided_rk4, method):
+    """Bearing B's onset while A is apart (the methods' longest steps): it is found at B,
+    to RK4's resolution of 2 us, and the rub that follows is RK4's."""
+    cases = [{"name": "c", "initial": {"levitated": True}}]
+    (res,) = results(text(one_sided(), cases, method, t_end=0.2))
+    ref, got = one_sided_rk4, res.metrics
+    assert ref["A.outcome"] == got["A.outcome"] == "no_contact"
+    assert got["B.outcome"] == ref["B.outcome"] == "persistent_rub"
+    assert got["B.first_contact_time"] == pytest.approx(ref["B.first_contact_time"], abs=2e-6)
+    assert ref["B.first_contact_time"] > 1e-3  # after a stretch with neither in contact
+    assert got["B.contact_events"] == ref["B.contact_events"]
+    assert got["B.peak_contact_force"] == pytest.approx(ref["B.peak_contact_force"], rel=1e-3)
+    assert got["B.final_mean_contact_force"] == pytest.approx(
+        ref["B.final_mean_contact_force"], rel=1e-4
+    )
+
+
+def test_early_exit_waits_for_every_bearing():
+    """Bearing A never touches while B rubs: the run goes on to t_end, with B's rub (the
+    combination rule itself: ``test_detector_settles_only_when_every_bearing_has``)."""
+    cases = [{"name": "c", "initial": {"levitated": True}}]
+    (res,) = results(text(one_sided(), cases, "auto", t_end=0.2, early_exit=True))
+    assert math.isnan(res.metrics["early_exit_time"]) and res.t[-1] == pytest.approx(0.2)
+    assert res.metrics["B.outcome"] == "persistent_rub"
+    assert res.metrics["A.outcome"] == "no_contact"
+
+
+def test_station_breakpoints_and_early_exit_rule():
+    """Breakpoints are every station's schedule changes, actuation switching and law
+    starts; the early exit waits for the last of them, and is off under actuation or with a
+    failed magnetic bearing."""
+    from auxbear.rotors.integration import breakpoints, early_exit_after
+
+    def case(**extra):
+        doc = text(described("rigid-two-bearing.yaml"),
+                   [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135}, **extra}], "auto",
+                   t_end=0.1, early_exit=True)  # fmt: skip
+        (c,) = load_study_text(doc, "t").cases()
+        return c
+
+    mount = {"t": 0.01, "set": {"auxiliary_bearings.A.mount.damping": 17500}}
+    failure = {"t": 0.02, "set": {"magnetic_bearings.B.enabled": False}}
+    orbit = {"bearing": "B", "kind": "circular", "amplitude": 5e-5, "start": 0.03, "stop": 0.05}
+    both = case(events=[mount, failure], actuation=[orbit])
+    np.testing.assert_allclose(breakpoints(both.stations, 0.1), [0.01, 0.02, 0.03, 0.05])
+    assert math.isinf(early_exit_after(both))
+    assert math.isinf(early_exit_after(case(events=[failure])))
+    assert math.isinf(early_exit_after(case(actuation=[orbit])))
+    assert early_exit_after(case(events=[mount])) == pytest.approx(0.01)
+    assert early_exit_after(case()) == 0.0
 
 
 # --- the early exit ------------------------------------------------------------------------
@@ -159,6 +234,12 @@ MAPS = {
 
 
 FREE = ("recovered", "no_contact")
+PERIOD = 2 * math.pi / 1000.0  # both rotors run at 1000 rad/s
+
+
+def _last_contact(m: dict, bearing: str) -> float:
+    t = m[f"{bearing}.last_contact_time"]
+    return 0.0 if math.isnan(t) else t
 
 
 @pytest.mark.slow
@@ -184,6 +265,9 @@ def test_early_exit_keeps_every_class_of_rotor_maps(name):
             exits += 1
             assert b.metrics["outcome"] in FREE  # rubs are never a candidate here
             assert b.t[-1] < 0.3
+            # decided only once every bearing has been free for FREE_REVS revolutions
+            last = max(_last_contact(b.metrics, k) for k in bearings(a.metrics))
+            assert b.metrics["early_exit_time"] >= last + (FREE_REVS - 1) * PERIOD, a.name
     recovered = sum(r.metrics["outcome"] in FREE for r in full)
     assert recovered > 0 and exits == recovered  # it acts on every recovery
 
@@ -218,3 +302,24 @@ def test_detector_reference_orbit_is_the_paper_rotors_closed_form():
     (x,) = forward_orbits(station_model(RotorSystem.model_validate(POINT)))
     P = pack_parameters(System())
     assert x == pytest.approx(complex(P[L.P_XSS_RE], P[L.P_XSS_IM]), rel=1e-6)
+
+
+def test_detector_settles_only_when_every_bearing_has():
+    """``steady_all`` on two bearings' revolution statistics: bearing 0 contact-free inside
+    its bound, bearing 1 still in contact, is not settled however long it lasts; once
+    bearing 1 is free too, recovery is final after FREE_REVS revolutions of both."""
+    from auxbear.kernel import layout as L
+    from auxbear.kernel.accumulate import N_REV, N_STEADY, R_CONTACT, R_COUNT, R_FORCE, steady_all
+    from auxbear.kernel.pack import pack_parameters
+    from auxbear.model.system import System
+
+    Pb = np.tile(pack_parameters(System()), (2, 1))
+    memory = np.zeros((2, N_STEADY))
+    free = np.zeros(N_REV)
+    free[R_COUNT] = 100.0
+    touching = free.copy()
+    touching[R_CONTACT], touching[R_FORCE] = 30.0, 3.0e4
+    codes = [steady_all(Pb, np.stack([free, touching]), memory) for _ in range(3 * FREE_REVS)]
+    assert set(codes) == {L.EARLY_NONE}
+    codes = [steady_all(Pb, np.stack([free, free]), memory) for _ in range(FREE_REVS)]
+    assert codes[:-1] == [L.EARLY_NONE] * (FREE_REVS - 1) and codes[-1] == L.EARLY_RECOVERED

@@ -37,14 +37,13 @@ N_FLOW_STATS = 8
 
 
 @njit(cache=True)
-def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, K, tmp, diag):
+def propagate(y, t0, dt, n_steps, P, mount, act, ctrl, stats, K, tmp, diag, fc_stage):
     """Advance ``y`` (N_STATE,) in place by ``n_steps`` RK4 steps of ``dt`` [s] from ``t0``
     (``runge_kutta.rk_stages`` over ``tableaux.RK4_*``), adding to ``stats``
-    (N_FLOW_STATS,). ``K`` (4, N_STATE), ``tmp`` (N_STATE,) and ``diag`` (N_DIAG,) are
-    workspace. Returns a ``layout.STATUS_*`` code."""
+    (N_FLOW_STATS,). ``K`` (4, N_STATE), ``tmp`` (N_STATE,), ``diag`` (N_DIAG,) and
+    ``fc_stage`` (1,) are workspace. Returns a ``layout.STATUS_*`` code."""
     omega = P[L.P_OMEGA]
     system = PointSystem(P, mount, act)
-    fc_stage = np.empty(1)
     for i in range(n_steps):
         t = t0 + i * dt
         fc = rhs(t, y, P, mount, act, ctrl, K[0], diag)
@@ -88,9 +87,11 @@ def propagate_columns(Y, t0, dt, n_steps, P, mount, act, ctrl, stats):
     K = np.empty((len(RK4_WEIGHTS), n))
     tmp = np.empty(n)
     diag = np.empty(L.N_DIAG)
+    fc_stage = np.empty(1)
     worst = L.STATUS_OK
     for j in range(Y.shape[0]):
-        status = propagate(Y[j], t0, dt, n_steps, P, mount, act, ctrl, stats[j], K, tmp, diag)
+        status = propagate(Y[j], t0, dt, n_steps, P, mount, act, ctrl, stats[j], K, tmp, diag,
+                           fc_stage)  # fmt: skip
         if status != L.STATUS_OK:
             worst = status
     return worst

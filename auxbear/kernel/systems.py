@@ -153,7 +153,8 @@ def _gap_at(off, SA, AUX, y, b):
     """Bearing ``b``'s contact gap |z_r - z_b| - c_r at ``y``: positive in contact."""
     xr, yr, _, _ = station_motion(SA, b, y, off[S.O_Q], off[S.O_V], off[S.O_N])
     o = off[S.O_B] + S.BEARING_STATE * b
-    return math.hypot(xr - y[o], yr - y[o + 1]) - AUX[b, S.AX_C_R]
+    dx, dy = xr - y[o], yr - y[o + 1]
+    return math.sqrt(dx * dx + dy * dy) - AUX[b, S.AX_C_R]  # as station_rhs has it
 
 
 @njit(cache=True)

@@ -41,6 +41,7 @@ PER_BEARING = (
     "outcome", "whirl", "peak_contact_force", "final_mean_contact_force",
     "final_contact_fraction", "first_contact_time", "last_contact_time", "contact_events",
     "friction_energy", "max_bearing_deflection_cr", "max_orbit_cr", "whirl_onset_time",
+    "supervisor_starts", "supervisor_detect_time",
 )  # fmt: skip
 
 
