@@ -1,6 +1,8 @@
 """The adaptive driver: Dormand-Prince 5(4) (``dopri5``), variable-order Adams-Moulton
 (``adams``), or both, switching at contact onset and separation (``auto``), in one loop that
-shares the contact-onset handling, breakpoints, sampling and accumulators.
+shares the contact-onset handling, breakpoints, sampling and accumulators. It runs either
+model (``systems``: the paper's rotor, or a rotor on several bearings); "contact" below is
+any bearing's, and a crossing is a change at any bearing (``per_bearing.contact_mask``).
 
 Why switch: an Adams step costs about one right-hand-side call where a Dormand-Prince step
 costs six. In contact, where both methods need small steps, that wins (about four times

@@ -215,8 +215,9 @@ def _station_status(off, SM, MAG, y):
 def bearing_views(system, y, room):
     """Each bearing's view of ``y`` in the point layout (``layout.STATE``), for the
     accumulators: ``y`` itself for the point rotor, else ``room`` (na, N_STATE) filled.
-    Inlined, and called only from functions without reference counting (``_nrt=False``):
-    it returns an array it was given."""
+    Inlined: it hands back an array it was given, which must not cross the boundary of a
+    function compiled without reference counting. The per-step callers are such functions
+    (``adaptive._track``, ``sampling.take_sample``), where inlining costs nothing either."""
     raise NotImplementedError
 
 
