@@ -172,7 +172,7 @@ def run_map(
         progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
-    from auxbear.rotors.integration import note_horizon
+    from auxbear.study.resolve import note_horizon
 
     ensure_compiled(first, progress)
     note_horizon(loaded, first, progress)

@@ -173,8 +173,8 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
     from auxbear.execution.mapping import base_study
-    from auxbear.rotors.integration import note_horizon
     from auxbear.store.samplefile import write_samples
+    from auxbear.study.resolve import note_horizon
 
     if not 0.5 <= confidence < 1:
         raise StudyError(f"--confidence {confidence:g}: give a level in [0.5, 1), e.g. 0.95")

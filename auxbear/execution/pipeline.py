@@ -87,7 +87,7 @@ def run_study(
         progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
-    from auxbear.rotors.integration import note_horizon
+    from auxbear.study.resolve import note_horizon
 
     if cases:
         ensure_compiled(cases[0], progress)

@@ -34,7 +34,7 @@ def bearing_parameters(arrays: dict, model: StationModel, early_after: float) ->
     ``early_after`` [s] (inf: never) for recoveries only. A rub is never a candidate: its
     check, the periodic orbit (``attractors``), is the point rotor's alone so far."""
     P = arrays["Pst"].copy()
-    X = forward_orbits(model)
+    X = model.once("forward_orbits", forward_orbits)
     P[:, L.P_XSS_RE], P[:, L.P_XSS_IM] = X.real, X.imag
     P[:, L.P_EARLY_AFTER] = early_after
     P[:, L.P_EARLY_RUB] = -math.inf
@@ -95,14 +95,5 @@ def early_exit_after(case) -> float:
     held = st.magnetic[:, :, L.M_T_FROM] < math.inf
     if not st.magnetic[:, :, L.M_MB_ON][held].all():
         return math.inf
-    changes = [t for t in breakpoints(st, math.inf).tolist()]
-    return max(changes) if changes else 0.0
-
-
-def note_horizon(loaded, case, progress) -> None:
-    """Say so when a rotor description is asked for the asymptotic horizon, which it does
-    not have yet (README, Rotor systems): its classes are at t_end."""
-    if case.stations is not None and loaded.study.integration.horizon == "asymptotic":
-        progress.note("a rotor description is classed at t_end (horizon: t_end is recorded): "
-                      "the asymptotic horizon's periodic-orbit check is the point rotor's only "
-                      "so far")  # fmt: skip
+    changes = breakpoints(st, math.inf)
+    return float(changes.max()) if changes.size else 0.0

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -46,6 +46,16 @@ class StationModel:
     bearing_systems: tuple[System, ...]  # each auxiliary bearing as the paper's one-station system
     magnet_systems: tuple[System, ...]  # each magnetic bearing as the paper's (its gains, schedule)
     mass_shares: tuple[float, ...]  # [kg] carried by each magnetic bearing
+    # what is derived from the model for every trajectory (kernel arrays, state scales,
+    # steady orbits), kept once it is: a map's cells share one model (``station_model``)
+    derived: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def once(self, key: str, compute):
+        """``compute(self)``, kept under ``key`` after the first call. The values are read
+        only: the kernel never writes its inputs."""
+        if key not in self.derived:
+            self.derived[key] = compute(self)
+        return self.derived[key]
 
     @property
     def size(self) -> int:

@@ -97,7 +97,7 @@ def integrate_stations(case) -> StationResult:
     from auxbear.rotors import integration as I
 
     st = case.stations
-    arrays = kernel_arrays(st.model)
+    arrays = st.model.once("kernel_arrays", kernel_arrays)
     off = arrays["off"]
     na = int(off[SL.O_NA])
     n_save = case.n_steps // case.save_every + 1
@@ -120,7 +120,8 @@ def integrate_stations(case) -> StationResult:
         from auxbear.kernel.dopri5 import N_STATS
         from auxbear.kernel.tableaux import ADAMS_MAX_ORDER
 
-        atol = (case.atol if case.atol is not None else case.rtol) * I.state_scales(st.model)
+        scales = st.model.once("state_scales", I.state_scales)
+        atol = (case.atol if case.atol is not None else case.rtol) * scales
         status, n_saved = adaptive_run(
             system, case.y0, st.ctrl, Pst, case.dt, *window, case.rtol, atol,
             I.breakpoints(st, case.t_end), out_t, out_y, out_fc, acc, np.empty(N_STATS), final,

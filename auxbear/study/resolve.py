@@ -288,6 +288,16 @@ def final_window(system: System, integ: Integration, length: float) -> dict:
 _STEP_CHECKED: dict = {}  # (system JSON, dt) already checked against the RK4 limit
 
 
+def note_horizon(loaded, case, progress) -> None:
+    """Say so when a rotor description is asked for the asymptotic horizon, which it does
+    not have yet (``resolve_station_case``; README, Rotor systems): its classes are at
+    t_end."""
+    if case.stations is not None and loaded.study.integration.horizon == "asymptotic":
+        progress.note("a rotor description is classed at t_end (horizon: t_end is recorded): "
+                      "the asymptotic horizon's periodic-orbit check is the point rotor's only "
+                      "so far")  # fmt: skip
+
+
 def resolve_station_case(study: Study, case: Case, source: str, where: str, swept: dict):
     """A case on a rotor description (``rotors``): the multi-station kernel with the study's
     method and early exit (recoveries only), classed at horizon t_end."""
