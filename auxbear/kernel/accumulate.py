@@ -264,7 +264,7 @@ N_STEADY = 5 + RUB_REVS + 3
 
 @njit(cache=True)
 def steady_all(Pb, revs, memory):
-    """``steady`` at every bearing (per-bearing arrays as in ``systems``): the class is
+    """``steady`` at every bearing (per-bearing arrays as in ``per_bearing``): the class is
     settled only when it is at each, a rub where it is one at any."""
     none = rub = False
     for b in range(bearing_count(revs)):

@@ -25,7 +25,7 @@ from auxbear.kernel.systems import bearing_views, contact_forces
     S_WIN_START,  # final window [s] (moves with an early exit)
     S_WIN_MID,
     S_REV,  # revolution of the last sample (early exit)
-    S_CONTACT,  # the last sample's contact mask (systems.contact_mask)
+    S_CONTACT,  # the last sample's contact mask (per_bearing.contact_mask)
     S_SAVED,  # rows of history written
     S_SAVE_IN,  # samples until the next saved row (a countdown: cheaper than k % save_every)
     # The run's constants, read only off the per-sample fast path (early-exit decisions,
