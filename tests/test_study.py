@@ -128,10 +128,6 @@ BAD = {
         bad("initial.V: [0.2, 0.3]", "initial.speed: [0.2, 0.3]"),
         "initial.speed: unknown key",
     ),
-    "missing integration": (
-        EXAMPLE.replace("integration: {method: rk4, dt: 2.0e-6, t_end: 0.2, save_every: 5}\n", ""),
-        "integration: required field is missing",
-    ),
     "V without beta": (
         bad(
             "initial: {V: 0.3, beta_deg: 135}\n  - name: beta+135-damped",

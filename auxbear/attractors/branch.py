@@ -25,6 +25,7 @@ Branch files (``file_kind = "branch"``)::
 from __future__ import annotations
 
 import copy
+import math
 import json
 from pathlib import Path
 
@@ -118,6 +119,24 @@ class RotorBranch(MapProblem):
         return ""
 
 
+MAX_POINTS = 10_000  # a branch of the paper's system is traced in under 400
+
+
+def check_steps(kw: dict, start: float, stop: float) -> None:
+    """The continuation's arclength steps and point count, in one line each if unusable."""
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise StudyError(f"--param: start and stop must be finite (got {start:g}:{stop:g})")
+    step, max_step = kw.get("step", 0.02), kw.get("max_step", 0.1)
+    for name, value in (("--step", step), ("--max-step", max_step)):
+        if not (math.isfinite(value) and 0 < value <= 1):
+            raise StudyError(f"{name} {value:g}: an arclength in scales, 0 < step <= 1")
+    if step > max_step:
+        raise StudyError(f"--step {step:g} is above --max-step {max_step:g}; lower it")
+    points = kw.get("max_points", 400)
+    if not 2 <= points <= MAX_POINTS:
+        raise StudyError(f"--max-points {points}: give 2 to {MAX_POINTS}")
+
+
 def continue_case(loaded, case_name: str | None, path: str, start: float, stop: float, **kw):
     """Run the case at ``path = start``, shoot for its orbit, continue it to ``stop``.
     Returns ``(problem, branch)``."""
@@ -130,6 +149,7 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
 
     require_paper_system(loaded, "auxbear continue")
     check_path(path)
+    check_steps(kw, start, stop)
     names = [c["name"] for c in loaded.raw["cases"]]
     k = 0 if case_name is None else (names.index(case_name) if case_name in names else -1)
     if k < 0:

@@ -9,6 +9,8 @@ from typing import Optional
 
 import typer
 
+from auxbear.paths import output_file
+
 app = typer.Typer(
     add_completion=False,
     pretty_exceptions_show_locals=False,
@@ -291,6 +293,8 @@ def orbit(
         from auxbear.store.provenance import provenance
         from auxbear.study import load_study
 
+        if output is not None:
+            output_file(output, "-o")  # before the solve, so nothing computed is lost
         loaded = load_study(study)
         if every:
             from auxbear.cli.show import print_orbit_table
@@ -330,6 +334,8 @@ def continue_(
         from auxbear.store.provenance import provenance
         from auxbear.study import load_study
 
+        if output is not None:
+            output_file(output, "-o")  # before the branch is traced, so nothing is lost
         path, sep, rng = param.partition("=")
         parts = rng.split(":")
         if not sep or len(parts) != 2:

@@ -23,6 +23,7 @@ from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import check_axes, level_points, levels_for, refine
 from auxbear.execution.pipeline import as_loaded, default_workers, identity, stopped_error
 from auxbear.execution.progress import SILENT, Progress
+from auxbear.paths import output_file
 from auxbear.store.mapfile import pack_label
 from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, integration_record
@@ -147,7 +148,7 @@ def run_map(
         )
     first = grid.validate()  # a bad value fails in the first second
     levels = levels_for(grid.shape) if refine_levels is None else refine_levels
-    out = Path(output)
+    out = output_file(output, "output")
     axes_json = [{"path": a.path, "values": list(a.values)} for a in axes]
     ident = identity(
         "map",

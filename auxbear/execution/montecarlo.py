@@ -12,6 +12,7 @@ numbers), so a fraction's change along the parameter is not sampling noise betwe
 from __future__ import annotations
 
 import csv
+import io
 import dataclasses
 import json
 import math
@@ -28,6 +29,9 @@ from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import Axis
 from auxbear.execution.pipeline import default_workers, identity, stopped_error
 from auxbear.execution.progress import SILENT, Progress
+from auxbear.paths import output_file, read_text
+
+SAMPLES_MAX_BYTES = 256 * 2**20  # about 10^7 samples of a few paths
 from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, integration_record
 
@@ -101,11 +105,11 @@ class Draws:
     @classmethod
     def from_file(cls, path: Path, n: int | None) -> Draws:
         """A CSV file: a header of study paths, then one sample per row."""
+        text = read_text(path, "--samples-file", max_bytes=SAMPLES_MAX_BYTES)
         try:
-            with open(path, newline="") as f:
-                rows = list(csv.reader(f))
-        except OSError as e:
-            raise StudyError(f"--samples-file {path}: cannot read it ({e.strerror})") from None
+            rows = list(csv.reader(io.StringIO(text, newline="")))
+        except csv.Error as e:
+            raise StudyError(f"--samples-file {path}: not a CSV file ({e})") from None
         if len(rows) < 2:
             raise StudyError(
                 f"--samples-file {path}: give a header of study paths and a row per sample"
@@ -191,7 +195,7 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
     loaded = base_study(base, integration)
     samples = SampleSet(loaded, case_name, draws, over)
     first = samples.validate()
-    out = Path(output)
+    out = output_file(output, "output")
     source = {"draws": draws.source, "seed": draws.seed, "count": draws.count,
               "over": None if over is None else {"path": over.path, "values": list(over.values)},
               "case": samples.base_raw["name"], "precision": precision,

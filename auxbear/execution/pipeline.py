@@ -11,6 +11,7 @@ from auxbear.errors import StudyError
 from auxbear.execution import interrupt
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.progress import SILENT, Progress
+from auxbear.paths import output_file
 from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, copy_cases
 from auxbear.study import LoadedStudy, load_study
@@ -76,6 +77,7 @@ def run_study(
     # the default output is in the working folder whatever the name holds (names are
     # checked to hold no path separators, and .name keeps only the last part regardless)
     out = Path(output) if output is not None else Path.cwd() / Path(f"{loaded.study.name}.h5").name
+    output_file(out, "output")
     root = file_root("run", loaded, study_file=loaded.source)
     from auxbear.execution import budget
 

@@ -169,6 +169,43 @@ def from_ross(rotor, *, include_bearings: bool = False, bearing_speed: float | N
     return ShaftModel(positions, M, K, G, C if np.any(C) else None)
 
 
+ROSS_MAX_BYTES = 64 * 2**20  # a saved ROSS rotor of thousands of elements is a few MiB
+ROSS_MAX_DEPTH = 32  # a saved rotor nests tables about four deep
+
+
+def check_ross_file(data: bytes, path: Path) -> None:
+    """Refuse, in one ``StudyError`` line, a ROSS file that is not TOML or JSON, does not
+    parse, or nests deeper than a saved rotor does, before ROSS reads it (TOML and JSON have
+    no aliases, so the byte limit bounds the document)."""
+    import json
+    import tomllib
+
+    from auxbear.errors import StudyError
+
+    what = f"system: rotor.file {path}"
+    kind = path.suffix.lower()
+    if kind not in (".toml", ".json"):
+        raise StudyError(f"{what}: ROSS saves rotors as .toml or .json; name such a file")
+    try:
+        text = data.decode("utf-8")
+        doc = tomllib.loads(text) if kind == ".toml" else json.loads(text)
+    except (UnicodeDecodeError, ValueError) as e:  # TOMLDecodeError, JSONDecodeError
+        why = " ".join(str(e).split())[:200]
+        raise StudyError(f"{what}: not a readable {kind[1:].upper()} file ({why})") from None
+    except RecursionError:
+        raise StudyError(f"{what}: nested too deeply to be a saved ROSS rotor") from None
+    stack = [(doc, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > ROSS_MAX_DEPTH:
+            raise StudyError(
+                f"{what}: nested more than {ROSS_MAX_DEPTH} levels, not a saved ROSS rotor"
+            )
+        children = node.values() if isinstance(node, dict) else node
+        if isinstance(node, (dict, list)):
+            stack.extend((c, depth + 1) for c in children if isinstance(c, (dict, list)))
+
+
 def load_ross(path, **options) -> ShaftModel:
     """``from_ross`` of a rotor saved by ROSS's ``Rotor.save`` (a ``.toml`` or ``.json``
     file; ROSS warns when it was saved by another ROSS version). ``options`` go to

@@ -25,7 +25,7 @@ class Rotor(BaseModel):
     radius: float = Field(15.0e-3, gt=0, description="R_r [m]")
     eccentricity: float = Field(1.0e-4, ge=0, description="unbalance eccentricity e [m]")
     unbalance_phase_deg: float = Field(0.0, description="phi [deg]")
-    speed: float = Field(1000.0, gt=0, description="Omega [rad/s]")
+    speed: float = Field(1000.0, ge=0, description="Omega [rad/s]; 0 at rest")
     youngs_modulus: float = Field(2.1e11, gt=0, description="E_r [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="nu_r [-]")
     spin: Literal["constant", "free", "driven"] = Field(

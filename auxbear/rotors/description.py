@@ -27,7 +27,7 @@ _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 class _Spinning(BaseModel):
     model_config = _STRICT
-    speed: float = Field(1000.0, gt=0, description="Omega [rad/s], constant")
+    speed: float = Field(1000.0, ge=0, description="Omega [rad/s], constant; 0 at rest")
     youngs_modulus: float = Field(2.1e11, gt=0, description="journal E_r for the Hertz law [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="journal nu_r [-]")
 

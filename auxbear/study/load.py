@@ -14,7 +14,9 @@ import yaml
 from pydantic import ValidationError
 
 from auxbear.errors import StudyError, from_validation_error
+from auxbear.model.ross_import import ROSS_MAX_BYTES, check_ross_file
 from auxbear.model.system import SYSTEMS
+from auxbear.paths import input_file, read_bytes
 from auxbear.study.resolve import ResolvedCase, build_system, label, resolve_case, set_path
 from auxbear.study.schema import MAX_CASES, Study, SweepRange
 from auxbear.study.yamlio import parse_yaml, read_yaml
@@ -80,11 +82,15 @@ def system_file(name: str, source: str):
     """A rotor description from the YAML file ``name`` (relative to the study's folder); a
     ROSS file it names is relative to the system file's own folder."""
     path = Path(name) if Path(name).is_absolute() else _base_dir(source) / name
-    if not path.exists():
+    try:
+        input_file(path, "system file")
+    except StudyError as e:
+        if "no such file" not in str(e):
+            raise StudyError(f"{source}: system: {e}") from None
         raise StudyError(
             f"{source}: system: '{name}' is neither paper-table1 nor a file ({path} does not "
             "exist); give paper-table1, a rotor description mapping, or its YAML file"
-        )
+        ) from None
     text, _ = read_yaml(path)
     return _with_files(_description(parse_yaml(text, str(path)), str(path), ""), path.parent)
 
@@ -106,11 +112,11 @@ def _with_files(system, folder: Path):
     rotor = system.rotor
     if rotor.kind != "ross":
         return system
-    path = Path(rotor.file) if Path(rotor.file).is_absolute() else (folder / rotor.file).resolve()
-    try:
-        digest = hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError as e:
-        raise StudyError(f"system: rotor.file {path}: {e.strerror or e}; check the path") from None
+    path = Path(rotor.file) if Path(rotor.file).is_absolute() else folder / rotor.file
+    data = read_bytes(path, "system: rotor.file", max_bytes=ROSS_MAX_BYTES)
+    path = path.resolve()
+    check_ross_file(data, path)
+    digest = hashlib.sha256(data).hexdigest()
     if rotor.sha256 is not None and rotor.sha256 != digest:
         raise StudyError(
             f"system: rotor.file {path} has changed since this study was recorded (SHA-256 "

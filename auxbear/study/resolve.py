@@ -186,8 +186,17 @@ def check_step(integ: Integration, system: System, mounts: list, source: str) ->
     return check_step_count(integ, source)
 
 
+MAX_STEPS = 10**13  # RK4 steps or adaptive samples: at 1 us a step, four months of work
+
+
 def check_step_count(integ: Integration, source: str) -> int:
-    n_steps = round(integ.t_end / integ.dt)
+    ratio = integ.t_end / integ.dt
+    if not ratio <= MAX_STEPS:  # also inf, where t_end / dt overflows
+        raise StudyError(
+            f"{source}: integration.t_end / dt = {ratio:.3g} steps, more than {MAX_STEPS:.0e} "
+            "any run could finish; shorten t_end or raise dt"
+        )
+    n_steps = round(ratio)
     if abs(n_steps * integ.dt - integ.t_end) > 1e-9 * integ.t_end:
         raise StudyError(
             f"{source}: integration.t_end ({integ.t_end:g} s) is not a whole number of "
@@ -218,6 +227,7 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
     system = build_system(
         overrides, source, f"{where}.parameters" if case.parameters else "parameters"
     )
+    check_turning(system.rotor.speed, source, where)
     changes = mount_changes(system, case.events)
     schedule = mount_schedule(system, changes)
     mounts = [(row[L.M_C_B], row[L.M_K_B]) for row in schedule]
@@ -249,6 +259,18 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         shock=case.disturbance,
         levitated=case.initial.levitated,
     )
+
+
+def check_turning(speed: float, source: str, where: str) -> None:
+    """A time run needs the rotor turning: its revolution sets the final window, the early
+    exit's statistics, the supervisor's decisions and the orbit check. At rest the model is
+    still whole for ``auxbear modes``; a start from rest is refused here in one line."""
+    if speed <= 0:
+        raise StudyError(
+            f"{source}: {where}: rotor.speed is 0; a run needs a turning rotor (revolutions "
+            "set its final window, early exit and orbit check), so give a speed > 0 "
+            "(auxbear modes takes 0, the rotor at rest)"
+        )
 
 
 def common_fields(study: Study, case: Case, system: System, n_steps: int, swept: dict) -> dict:
@@ -310,6 +332,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         study.system.model_dump(mode="json"), overrides, source,
         f"{where}.parameters: " if case.parameters else "",
     )  # fmt: skip
+    check_turning(described.rotor.speed, source, where)
     model = station_model(described)
     integ = study.integration
     mounts, magnetic = R.schedules(case, model, source, where)

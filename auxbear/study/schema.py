@@ -30,6 +30,7 @@ MAX_CASES = 1_000_000  # beyond this, expansion alone would exhaust a laptop's m
 # sampling interval of the validated fast path (README, Performance).
 DEFAULT_DT = {"rk4": 2.0e-6, "auto": 2.0e-5}
 DEFAULT_SAVE_EVERY = {"rk4": 5, "auto": 1}
+DEFAULT_T_END = 0.2  # the paper's Figures 3 to 8 and the built-in map base
 
 
 class Integration(BaseModel):
@@ -61,7 +62,9 @@ class Integration(BaseModel):
     asymptotic_limit: float = Field(
         30.0, gt=0, description="longest time an unstable rub is followed to its end [s]"
     )
-    t_end: float = Field(gt=0, description="[s]")
+    t_end: float = Field(
+        DEFAULT_T_END, gt=0, description=f"[s], default {DEFAULT_T_END:g} (the paper's figures)"
+    )
     save_every: Optional[int] = Field(
         None,
         ge=1,
@@ -243,7 +246,7 @@ class SweepRange(BaseModel):
     model_config = _STRICT
     start: float
     stop: float
-    num: int = Field(ge=1)
+    num: int = Field(ge=1, le=MAX_CASES)
 
     def values(self) -> list[float]:
         return [float(v) for v in np.linspace(self.start, self.stop, self.num)]
@@ -259,7 +262,10 @@ class Study(BaseModel):
         "holding one (relative to the study)",
     )
     parameters: dict[str, dict[str, Any]] = {}
-    integration: Integration
+    integration: Integration = Field(
+        default_factory=Integration,
+        description="defaults: method auto, dt 2e-5 s (sampling), rtol 1e-6, t_end 0.2 s",
+    )
     metrics: MetricsSettings = MetricsSettings()
     cases: list[Case] = Field(min_length=1)
     sweep: dict[str, Union[SweepRange, list[float]]] = {}
