@@ -105,8 +105,11 @@ def test_modes_json_has_one_object_per_mode_and_speed():
     assert res.exit_code == 0, res.output
     rows = json.loads(res.output)
     assert {tuple(sorted(r)) for r in rows} == {
-        ("damping_ratio", "frequency_hz", "mode", "speed", "whirl")
-    }
+        ("damping_ratio", "frequency_hz", "kept_share", "mode", "speed", "static_correction",
+         "whirl")
+    }  # fmt: skip
+    # a rigid rotor has no static correction: every root is a mode
+    assert all(r["kept_share"] == 1.0 and r["static_correction"] is False for r in rows)
     assert sorted({r["speed"] for r in rows}) == [0.0, 1000.0, 2000.0]
     at_speed = [r for r in rows if r["speed"] == 2000.0]
     # the conical pair splits: forward above backward, both between the rigid-body bounds
@@ -124,8 +127,10 @@ def test_modes_of_the_paper_study_and_free_free():
     free = invoke("modes", ROOT / "studies/systems/flexible-shaft.yaml", "--free-free",
                   "--speed-range", "0:0:1", "--json")  # fmt: skip
     # at rest the rigid-body modes are left out: the first is bending (spinning, the free
-    # rotor's nutation comes first)
-    assert json.loads(free.output)[0]["frequency_hz"] > 100
+    # rotor's nutation comes first); the note on the static-correction roots left out goes
+    # to stderr, beside the JSON
+    assert json.loads(free.stdout)[0]["frequency_hz"] > 100
+    assert "static correction" in free.stderr
 
 
 @pytest.mark.parametrize("bad", ["0:100", "a:b:c", "-5:10:3"])

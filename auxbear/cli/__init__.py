@@ -157,7 +157,7 @@ def map_(
         None,
         "--horizon",
         help="asymptotic (the default: rubs checked against their orbit's stability and "
-        "followed to where they end) or t_end (the class of the final window before t_end)",
+        "followed to where they end) or t_end (rubs checked against their orbit, not followed)",
     ),
     sample: Optional[int] = typer.Option(
         None,
@@ -531,7 +531,11 @@ def basin(
 def structure(
     results: Path = typer.Argument(..., help="HDF5 map file"),
     box: int = typer.Option(5, "--box", help="basin entropy box side [cells]"),
-    layer: str = typer.Option("class", "--layer", help="class (at t_end) or destination"),
+    layer: str = typer.Option(
+        "class",
+        "--layer",
+        help="class (the class at the map's horizon, after the orbit check) or destination",
+    ),
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ):
     """A map's basin structure: basin entropy and boundary basin entropy (the ln 2 test
@@ -561,15 +565,23 @@ def modes(
     plot: Optional[Path] = typer.Option(
         None, "--plot", help="also draw the Campbell diagram (PNG)"
     ),
+    static_correction: bool = typer.Option(
+        False,
+        "--static-correction",
+        help="also list a reduced shaft's static-correction roots, marked (they are not modes)",
+    ),
 ):
     """Natural frequencies, damping ratios and whirl directions of the linearised levitated
-    rotor (magnetic bearings linearised at the centre, auxiliary bearings out of contact)."""
+    rotor (magnetic bearings linearised at the centre, auxiliary bearings out of contact).
+    A reduced shaft's static correction adds roots that are not modes of the shaft: they are
+    left out, and a note says how many."""
 
     def go():
         import json
 
         from auxbear.errors import StudyError
-        from auxbear.rotors.campbell import load_description, mode_table
+        from auxbear.rotors.campbell import load_description, root_table, static_correction_note
+        from auxbear.rotors.model import station_model
 
         system = load_description(file)
         if speed_range is None:
@@ -586,14 +598,23 @@ def modes(
                 )
             if int(num) < 1 or float(start) < 0:
                 raise StudyError("--speed-range: num >= 1 and speeds >= 0 [rad/s]")
-        rows = mode_table(system, speeds, free_free)
+        every = root_table(system, speeds, free_free)
+        rows = every if static_correction else [r for r in every if not r["static_correction"]]
+        shapes = station_model(system).basis.static_shapes
+        note = static_correction_note(every, shapes, static_correction)
         if as_json:
             typer.echo(json.dumps(rows, indent=1))
         else:
             typer.echo(f"{'speed [rad/s]':>14} {'mode':>5} {'f [Hz]':>10} {'zeta':>8}  whirl")
             for r in rows:
-                typer.echo(f"{r['speed']:14.1f} {r['mode']:5d} {r['frequency_hz']:10.2f} "
-                           f"{r['damping_ratio']:8.4f}  {r['whirl']}")  # fmt: skip
+                mode = "-" if r["mode"] is None else str(r["mode"])
+                whirl = (
+                    f"{r['whirl']:<8}  static correction" if r["static_correction"] else r["whirl"]
+                )
+                typer.echo(f"{r['speed']:14.1f} {mode:>5} {r['frequency_hz']:10.2f} "
+                           f"{r['damping_ratio']:8.4f}  {whirl}")  # fmt: skip
+        if note is not None:
+            typer.echo(note, err=as_json)  # beside the JSON, not in it
         if plot is not None:
             from auxbear.report.campbell import campbell_figure
 

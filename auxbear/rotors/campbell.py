@@ -49,15 +49,46 @@ def load_description(path: str | Path) -> RotorSystem:
     return build_rotor_system(study.system.model_dump(mode="json"), study.parameters, str(path), "")
 
 
-def mode_table(system: RotorSystem, speeds, free_free: bool = False) -> list[dict]:
-    """One dict per mode and speed: ``speed`` [rad/s], ``frequency_hz``, ``damping_ratio``,
-    ``whirl``, and ``mode`` (its rank by frequency at that speed, from 1)."""
+def root_table(system: RotorSystem, speeds, free_free: bool = False) -> list[dict]:
+    """One dict per oscillatory root and speed: ``speed`` [rad/s], ``frequency_hz``,
+    ``damping_ratio``, ``whirl``, ``kept_share`` (the share of its shape in the kept modes),
+    ``static_correction`` (a root of a reduced shaft's static correction: no mode of the
+    shaft) and ``mode`` (the rank by frequency at that speed among the modes, from 1; None
+    for a static-correction root)."""
     from auxbear.rotors.linearised import modes
     from auxbear.rotors.model import station_model
 
     model = station_model(system)
     out = []
     for w in speeds:
-        for k, m in enumerate(modes(model, float(w), free_free)):
-            out.append({"mode": k + 1, **m.as_dict()})
+        rank = 0
+        for m in modes(model, float(w), free_free, static_correction=True):
+            rank += not m.static_correction
+            out.append({"mode": None if m.static_correction else rank, **m.as_dict()})
     return out
+
+
+def mode_table(system: RotorSystem, speeds, free_free: bool = False,
+               static_correction: bool = False) -> list[dict]:  # fmt: skip
+    """``root_table``'s modes, with ``static_correction`` its static-correction roots too."""
+    rows = root_table(system, speeds, free_free)
+    return rows if static_correction else [r for r in rows if not r["static_correction"]]
+
+
+def static_correction_note(rows: list[dict], shapes: int, listed: bool) -> str | None:
+    """The line that says how many of ``rows`` (``root_table``'s) came from the static
+    correction's ``shapes`` vectors, and that they are no modes; None where none did."""
+    per = {}
+    for r in rows:
+        per[r["speed"]] = per.get(r["speed"], 0) + bool(r["static_correction"])
+    counts = sorted(set(per.values()))
+    if not counts or counts[-1] == 0:
+        return None
+    n = str(counts[0]) if len(counts) == 1 else f"{counts[0]} to {counts[-1]}"
+    n += " roots" + (" at each speed" if len(per) > 1 else "")
+    what = "marked 'static correction'" if listed else "left out (--static-correction lists them)"
+    return (
+        f"note: {n} come from the reduction's static correction (its {shapes} "
+        f"residual-flexibility shapes at the stations): they are not modes of the shaft, "
+        f"and are {what}; keep more rotor.reduction modes to see higher ones"
+    )

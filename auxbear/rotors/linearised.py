@@ -6,6 +6,11 @@ Each magnetic bearing is linearised at the centre: ``f = k_s z_a - k_i (K_p z_s 
 ``[q, q', int z_s per bearing]``; for the step limit every auxiliary bearing is added with its
 mount and, in contact, the Hertz law's tangent stiffness at a reference force
 (``model.stability``).
+
+A reduced shaft's coordinates are its kept free-free modes and the static correction's
+residual-flexibility shapes (``rotors.reduction``). The latter add roots of their own, in the
+kHz, that are no modes of the shaft: ``modes`` tells them apart by the share of each root's
+shape in the kept modes (``Mode.kept_share``) and leaves them out unless asked.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import eigh
 
 from auxbear.model.stability import (
     REFERENCE_CONTACT_FORCE,
@@ -72,6 +78,13 @@ def rk4_limit(model: StationModel) -> StepLimit:
 
 
 OVERDAMPED = 0.99  # damping ratio
+# A root with less than this share of its shape (M-weighted) in the kept modes comes from the
+# static correction. Measured on 16-element stepped shafts with 6 modes kept, up to 5000 rad/s
+# and with bearings from the gain rule's w_n 440 to 6000 rad/s: the modes hold 0.96 or more,
+# the static-correction roots 0.093 or less. Only where a kept forward whirl, stiffened by the
+# spin, veers through a static-correction root (far above the running speed) do the two hold
+# 0.5 to 0.8 each (``_static_correction``).
+KEPT_SHARE = 0.5
 
 
 @dataclass(frozen=True)
@@ -80,10 +93,54 @@ class Mode:
     frequency_hz: float
     damping_ratio: float
     whirl: str  # "forward" or "backward"
+    kept_share: float = 1.0  # share of the root's shape in the kept modes (M-weighted)
+    static_correction: bool = False  # a root of the reduction's static correction, no mode
 
     def as_dict(self) -> dict:
         return {"speed": self.speed, "frequency_hz": self.frequency_hz,
-                "damping_ratio": self.damping_ratio, "whirl": self.whirl}  # fmt: skip
+                "damping_ratio": self.damping_ratio, "whirl": self.whirl,
+                "kept_share": self.kept_share,
+                "static_correction": self.static_correction}  # fmt: skip
+
+
+def kept_projection(model: StationModel) -> np.ndarray | None:
+    """``P`` (kept, n) with ``|P q|^2 / q^H M q`` the share of ``q`` in the kept modes (rigid
+    and bending), or None when every coordinate is kept (no static correction). The kept
+    modes are the lowest ``size - static_shapes`` Ritz modes of the reduced (K, M): the basis
+    holds them exactly and the rest of it is M-orthogonal to them, with Ritz frequencies above
+    theirs (Rayleigh-Ritz), whatever coordinates the basis is written in."""
+    extra = model.basis.static_shapes
+    if extra <= 0:
+        return None
+
+    def compute(m: StationModel) -> np.ndarray:
+        _, v = eigh(m.K, m.M)  # M-orthonormal, ascending
+        kept = v[:, : m.size - extra]
+        return kept.T @ m.M
+
+    return model.once("kept_projection", compute)
+
+
+def kept_share(model: StationModel, q: np.ndarray) -> float:
+    P = kept_projection(model)
+    if P is None:
+        return 1.0
+    total = float(np.vdot(q, model.M @ q).real)
+    a = P @ q
+    return float(np.vdot(a, a).real / total) if total > 0 else 1.0
+
+
+def _static_correction(model: StationModel, shares: list[float]) -> list[bool]:
+    """Which roots (their ``kept_share``) are the static correction's: those with less than
+    ``KEPT_SHARE`` in the kept modes, and, where more roots than the kept coordinates pass
+    (a kept forward whirl, stiffened by the spin, veering through a static-correction root:
+    the two mix), the ones with the smaller shares beyond that count."""
+    if model.basis.static_shapes <= 0:
+        return [False] * len(shares)
+    kept = model.size - model.basis.static_shapes
+    order = sorted(range(len(shares)), key=lambda i: -shares[i])
+    chosen = {i for i in order[:kept] if shares[i] >= KEPT_SHARE}
+    return [i not in chosen for i in range(len(shares))]
 
 
 def _station_xy(model: StationModel, q: np.ndarray) -> np.ndarray:
@@ -115,12 +172,20 @@ def _split_pair(model, v1, v2):
     return fwd, bwd
 
 
-def modes(model: StationModel, speed: float, free_free: bool = False, count: int | None = None):
+def modes(
+    model: StationModel,
+    speed: float,
+    free_free: bool = False,
+    count: int | None = None,
+    static_correction: bool = False,
+):
     """Oscillatory modes at ``speed`` [rad/s], ascending in frequency: of the levitated system,
     or with ``free_free`` of the bare rotor (no bearings; the rigid-body modes left out).
     Non-oscillatory roots are not modes and are left out: real ones, and those damped at or
     above ``OVERDAMPED`` (the PID integrals' slow roots, which the gyroscopic coupling turns
-    slightly complex)."""
+    slightly complex). So are the roots of a reduced shaft's static correction (less than
+    ``KEPT_SHARE`` of the shape in the kept modes), unless ``static_correction``: then they
+    are listed too, each ``Mode.static_correction``."""
     n = model.size
     if free_free:
         Minv = np.linalg.inv(model.M)
@@ -136,11 +201,14 @@ def modes(model: StationModel, speed: float, free_free: bool = False, count: int
     for a, b in zip(idx[:-1], idx[1:], strict=True):  # repeated roots: forward and backward
         if abs(lam[a] - lam[b]) <= 1e-9 * abs(lam[a]):
             vectors[a], vectors[b] = _split_pair(model, vectors[a], vectors[b])
+    shares = [kept_share(model, vectors[k]) for k in idx]
     out = []
-    for k in idx:
+    for k, share, sc in zip(idx, shares, _static_correction(model, shares), strict=True):
+        if sc and not static_correction:
+            continue
         lk = lam[k]
         out.append(Mode(float(speed), float(lk.imag / (2 * math.pi)), float(-lk.real / abs(lk)),
-                        _whirl(_station_xy(model, vectors[k]))))  # fmt: skip
+                        _whirl(_station_xy(model, vectors[k])), share, sc))  # fmt: skip
     return out[:count] if count is not None else out
 
 
