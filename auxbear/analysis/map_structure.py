@@ -20,8 +20,8 @@ DEFAULT_TIMES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 30.0)
 
 
 def structure_summary(h5, box: int = 5, times=DEFAULT_TIMES, layer: str = "class") -> dict:
-    """Basin structure of the map file ``h5``'s ``layer`` (``class`` at t_end, or
-    ``destination`` where the map has one)."""
+    """Basin structure of the map file ``h5``'s ``layer`` (``class``, the class at the
+    map's horizon, or ``destination`` where the map has one)."""
     if h5.attrs.get("file_kind") != "map":
         raise StudyError(f"{h5.filename}: not a map file (auxbear map writes them)")
     g = h5["map"]
@@ -39,12 +39,14 @@ def structure_summary(h5, box: int = 5, times=DEFAULT_TIMES, layer: str = "class
     # Refinement simulates boundary cells preferentially, so the simulated cells are not a
     # fair sample of the map; its coarse lattice (every 2**levels points, all simulated) is.
     from auxbear.execution.maps import level_points
+    from auxbear.store.mapfile import class_layers
 
     stride = 2 ** int(h5.attrs["refine_levels"])
     lattice = np.ix_(*(level_points(n, stride) for n in cls.shape))
     frac, err, n = recovered_within(t[lattice], times)
     return {
         "layer": layer,
+        "layer_label": class_layers(h5)[layer]["label"],  # what the grid is, in words
         "grid": list(classes.shape),
         "basin_entropy": {
             "box": box,
@@ -84,7 +86,9 @@ def resolved(unc) -> bool:
 
 def print_structure(path, s: dict) -> None:
     e, u, r = s["basin_entropy"], s["uncertainty_exponent"], s["recovered_within"]
-    print(f"{path}: basin structure of the {s['layer']} grid {' x '.join(map(str, s['grid']))}")
+    what = s.get("layer_label", s["layer"])
+    print(f"{path}: basin structure of the {what} (grid /map/{s['layer']}, "
+          f"{' x '.join(map(str, s['grid']))} cells)")  # fmt: skip
     verdict = (
         "fractal (S_bb > ln 2)" if e["fractal_by_ln2_test"] else "not shown fractal (S_bb <= ln 2)"
     )

@@ -12,7 +12,7 @@ from auxbear.analysis.classify import CLASS_CODES
 from auxbear.store.runfile import case_records, file_info, open_results, plain
 
 _COLUMNS = (
-    ("outcome", "outcome", "{}"),
+    ("outcome", "class at horizon", "{}"),
     ("whirl", "whirl", "{}"),
     ("peak_contact_force", "peak f_c [N]", "{:.0f}"),
     ("final_mean_contact_force", "mean f_c [N]", "{:.0f}"),
@@ -24,7 +24,7 @@ _COLUMNS = (
 )
 # shown only where some case has them: the orbit check of a rub (attractors.asymptotic)
 _RUB_COLUMNS = (
-    ("outcome_at_t_end", "at t_end", "{}"),
+    ("outcome_at_t_end", "class at t_end", "{}"),
     ("orbit_growth_rate", "orbit growth [1/s]", "{:.3g}"),
     ("rub_end_time", "rub ends [s]", "{:.4f}"),
 )
@@ -42,6 +42,41 @@ def _fractions(h5, name: str = "class_fraction") -> dict:
     g = h5["map"]
     names = [n.decode() for n in g["class_name"][()]]
     return dict(zip(names, zip(g[name][()], g[f"{name}_stderr"][()], strict=True), strict=True))
+
+
+def _fraction_sets(h5) -> list[tuple[str, str, dict]]:
+    """A map's fractions, each with what it is a fraction of: ``(key, heading, fractions)``
+    for the class at the map's horizon, the class at t_end before the orbit check and the
+    destination, where the file holds them (``mapfile.class_layers``)."""
+    from auxbear.store.mapfile import class_layers
+
+    out = []
+    for name, words in class_layers(h5).items():
+        key = "class_fraction" if name == "class" else f"{name}_fraction"
+        if key in h5["map"]:
+            out.append((key, f"the {words['label']}, over {words['over']}", _fractions(h5, key)))
+    return out
+
+
+def _print_fractions(console, sets) -> None:
+    for key, heading, fractions in sets:
+        # "class fractions:" first, as before: what scripts read for the class at the horizon
+        console.print(f"class fractions: {heading}" if key == "class_fraction"
+                      else f"fractions of {heading}:")  # fmt: skip
+        for name, (p, err) in fractions.items():
+            console.print(f"  {name:15s} {p:7.3f} +- {err:.3f}")
+
+
+def _horizon_caption(records, integration: dict | None) -> str:
+    """What the table's class columns are: at which horizon, and the class at t_end."""
+    if integration and integration.get("horizon"):
+        horizons = {integration["horizon"]}
+    else:
+        horizons = {r.get("horizon") for r in records} - {None, ""}
+    where = (f"the {horizons.pop()} horizon" if len(horizons) == 1
+             else "each case's horizon (its horizon in --json)")  # fmt: skip
+    return (f"class at horizon: the class at {where}, after the orbit check of a rub; "
+            "class at t_end: the final window's class, before it")  # fmt: skip
 
 
 def map_summary(h5) -> dict:
@@ -66,13 +101,13 @@ def map_summary(h5) -> dict:
         "simulated_count": info.get("simulated_count"),
         "refine_levels": info.get("refine_levels"),
         "integration": json.loads(info["integration"]) if "integration" in info else None,
-        "class_fraction": {k: {"fraction": p, "stderr": e} for k, (p, e) in _fractions(h5).items()},
     }
-    if "destination" in g:
-        summary["destination_fraction"] = {
-            k: {"fraction": p, "stderr": e}
-            for k, (p, e) in _fractions(h5, "destination_fraction").items()
-        }
+    integration = summary["integration"] or {}
+    summary["horizon"] = integration.get("horizon")  # the horizon class_fraction is at
+    sets = _fraction_sets(h5)
+    for key, _, fractions in sets:  # class_fraction, outcome_at_t_end_fraction, destination_
+        summary[key] = {k: {"fraction": p, "stderr": e} for k, (p, e) in fractions.items()}
+    summary["fraction_of"] = {key: heading for key, heading, _ in sets}
     diverged = int(np.sum(g["class"][()] == CLASS_CODES["diverged"]))
     summary["diverged_count"] = diverged
     for key in ("auxbear_version", "git_commit", "created_utc", "format_version"):
@@ -100,13 +135,10 @@ def _print_map_summary(path, s: dict) -> None:
             f"t_end {i['t_end']:g} s, early exit {'on' if i['early_exit'] else 'off'}, "
             f"horizon {i['horizon']}"
         )
-    console.print("class fractions:")
-    for name, f in s["class_fraction"].items():
-        console.print(f"  {name:15s} {f['fraction']:7.3f} +- {f['stderr']:.3f}")
-    if "destination_fraction" in s:
-        console.print("where trajectories end up (asymptotic horizon):")
-        for name, f in s["destination_fraction"].items():
-            console.print(f"  {name:15s} {f['fraction']:7.3f} +- {f['stderr']:.3f}")
+    _print_fractions(console, [
+        (key, heading, {k: (f["fraction"], f["stderr"]) for k, f in s[key].items()})
+        for key, heading in s["fraction_of"].items()
+    ])  # fmt: skip
     if s["diverged_count"]:
         console.print(f"{s['diverged_count']} cells diverged; auxbear show --cells lists them")
     console.print(
@@ -249,13 +281,10 @@ def show_results(path, as_json: bool = False, cells: bool = False) -> None:
                 _stream_tsv(map_records(h5))
                 return
             records = list(map_records(h5))
-            fractions = _fractions(h5)
-            destinations = (
-                _fractions(h5, "destination_fraction") if "destination" in h5["map"] else None
-            )
+            fractions = _fraction_sets(h5)
         else:
             records = case_records(h5)
-            fractions = destinations = None
+            fractions = None
     if is_map and not cells:
         if as_json:
             print(json.dumps(summary, indent=2))
@@ -269,7 +298,9 @@ def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title=escape(f"{path}: study '{info.get('study_name')}'"))
+    integration = json.loads(info["integration"]) if is_map and "integration" in info else None
+    table = Table(title=escape(f"{path}: study '{info.get('study_name')}'"),
+                  caption=escape(_horizon_caption(records, integration)))  # fmt: skip
     table.add_column("case")
     rubs = any(r.get("outcome") in ("persistent_rub", "transient_rub") for r in records)
     columns = _COLUMNS + (_RUB_COLUMNS if rubs else ())
@@ -292,12 +323,7 @@ def show_results(path, as_json: bool = False, cells: bool = False) -> None:
             f"{info.get('simulated_count')} of {info.get('grid_count')} grid points simulated "
             f"(refinement levels {info.get('refine_levels')})"
         )
-        for name, (p, err) in fractions.items():
-            console.print(f"  {name:15s} {p:7.3f} +- {err:.3f}")
-        if destinations:
-            console.print("where trajectories end up (asymptotic horizon):")
-            for name, (p, err) in destinations.items():
-                console.print(f"  {name:15s} {p:7.3f} +- {err:.3f}")
+        _print_fractions(console, fractions)
     for r in diverged:
         console.print(
             escape(

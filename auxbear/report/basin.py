@@ -78,6 +78,9 @@ def basin_figure(path, output, title: str | None = None) -> Path:
         whirl = g["whirl"][()]
         sim = g["simulated"][()].astype(bool)
         info = dict(h5.attrs)
+        from auxbear.store.mapfile import class_layers
+
+        drawn = class_layers(h5)["class"]["label"]  # the class at the map's horizon
     fig, grid = plt.subplots(
         len(rows),
         2,
@@ -88,7 +91,7 @@ def basin_figure(path, output, title: str | None = None) -> Path:
     )
     counts = f"{info.get('simulated_count')} of {info.get('grid_count')} simulated, dots"
     titles = [
-        title or f"{info.get('study_name')}: contact modes ({counts})",
+        title or f"{info.get('study_name')}: {drawn} ({counts})",
         f"{info.get('study_name')}: where each trajectory ends up (asymptotic horizon)",
     ]
     if len(rows) == 2 and (rows[1][0] < 0).any():

@@ -161,12 +161,15 @@ function cellParameters(data, index) {
 
 const WHIRLS = ["", "forward", "backward"];
 
+const CLASS_LAYERS = ["class", "outcome_at_t_end", "destination"]; // explore.map_part
+
 function cellSummary(data, index) {
-  const cls = data.classes[data.layers.class.values[index]];
-  const out = { class: cls };
-  if (data.layers.destination) {
-    const d = data.layers.destination.values[index];
-    out.destination = d === null ? "none" : data.classes[d];
+  const out = {};
+  for (const name of CLASS_LAYERS) { // each under the name of what it is (mapfile.class_layers)
+    const layer = data.layers[name];
+    if (!layer) continue;
+    const c = layer.values[index];
+    out[layer.label] = c === null ? (name === "outcome_at_t_end" ? "not simulated" : "none") : data.classes[c];
   }
   out.whirl = WHIRLS[data.whirl[index]] || "none";
   out.simulated = data.simulated[index] ? "yes" : "no (filled by refinement from its neighbours)";
@@ -216,7 +219,7 @@ function heatmap(data, layerName, text) {
     Object.assign(trace, { colorscale: "Viridis", colorbar: { title: { text: layer.units } } });
   }
   const layout = {
-    title: { text: layerName === "class" ? "class at t_end" : layerName, font: { size: 14 } },
+    title: { text: layer.label, font: { size: 14 } },
     xaxis: { title: { text: data.axes[0].label } },
     yaxis: data.axes.length === 2 ? { title: { text: data.axes[1].label } } : { visible: false },
     margin: { l: 70, r: 20, t: 40, b: 50 },
@@ -230,13 +233,13 @@ function fractionsTable(data) {
   const head = el("tr");
   head.append(el("th", {}, "class"));
   const kinds = Object.keys(data.fractions);
-  for (const k of kinds) head.append(el("th", {}, k === "class" ? "fraction at t_end" : "destination fraction"));
+  for (const k of kinds) head.append(el("th", { "data-layer": k }, data.fractions[k].label));
   table.append(head);
   data.classes.forEach((c, i) => {
     const tr = el("tr");
     tr.append(el("td", {}, c));
     for (const k of kinds) {
-      const [f, e] = data.fractions[k];
+      const { fraction: f, stderr: e } = data.fractions[k];
       tr.append(el("td", {}, `${(100 * f[i]).toFixed(1)} ± ${(100 * e[i]).toFixed(1)} %`));
     }
     table.append(tr);
@@ -256,7 +259,8 @@ function showCell(data, index) {
   if (traj) {
     if (traj.matches_map === false) {
       sec.append(el("p", { class: "warn" },
-        `The rerun of this cell ended as ${traj.outcome}, not as the map's class.`));
+        `The rerun of this cell ended as ${traj.outcome}, not as the map's ` +
+        `${data.layers.class.label} (${data.classes[data.layers.class.values[index]]}).`));
     }
     sec.append(panels);
     drawPanels(traj, panels);
@@ -275,18 +279,25 @@ function showCell(data, index) {
 function renderMap(data) {
   const sec = document.getElementById("overview");
   const select = el("select", { id: "layer" });
-  for (const name of Object.keys(data.layers)) select.append(el("option", { value: name }, name));
+  for (const [name, layer] of Object.entries(data.layers)) {
+    select.append(el("option", { value: name }, layer.label));
+  }
   const label = el("label", {}, "Layer: ");
   label.append(select);
-  const sim = data.simulated.filter((s) => s).length;
+  const about = el("p", { class: "note", id: "layer-note" });
+  const describe = (name) => {
+    const layer = data.layers[name];
+    about.textContent = `Drawn: ${layer.label}: ${layer.about}.`;
+  };
+  describe("class");
   sec.append(
-    el("h2", {}, `Map of ${data.base_case} over ${data.axes.map((a) => a.path).join(" x ")}`),
+    el("h2", { id: "map-heading" }, data.heading),
     el("p", { class: "note" },
-      `${data.simulated.length} cells, ${sim} simulated (refinement depth ${data.refine_levels}). ` +
-      "Hover for a cell's parameters and metrics; click it for its trajectory."),
+      `${data.summary} Hover for a cell's parameters and metrics; click it for its trajectory.`),
     label,
+    about,
     el("div", { id: "map-plot" }),
-    el("h2", {}, "Class fractions (± binomial standard error over the cells)"),
+    el("h2", {}, "Fractions of each class (± binomial standard error over the cells)"),
     fractionsTable(data),
     el("p", { class: "note", id: "trajectory-note" }, `Trajectories: ${data.trajectory_note}.`),
   );
@@ -300,6 +311,7 @@ function renderMap(data) {
   });
   select.addEventListener("change", () => {
     const [t, l] = heatmap(data, select.value, text);
+    describe(select.value);
     Plotly.react("map-plot", [t], l, CONFIG);
   });
   const first = Object.keys(data.trajectories)[0];

@@ -19,7 +19,7 @@ import numpy as np
 from auxbear.analysis.classify import CLASSES
 from auxbear.errors import StudyError
 from auxbear.execution.progress import SILENT, Progress
-from auxbear.report.basin import AXIS_LABELS, COLOURS
+from auxbear.report.basin import AXIS_LABELS, COLOURS, METRIC_TITLES
 from auxbear.store.runfile import case_records, open_results, plain
 
 QUANT = 2000  # quantisation steps of a series' largest magnitude
@@ -162,7 +162,7 @@ def run_part(h5, points: int) -> dict:
 
 def map_part(h5, path) -> dict:
     from auxbear.execution.cells import map_axes, rerun_command
-    from auxbear.store.mapfile import GRID_METRICS
+    from auxbear.store.mapfile import GRID_METRICS, class_layers
 
     axes = map_axes(h5)
     shape = tuple(len(a.values) for a in axes)
@@ -180,26 +180,41 @@ def map_part(h5, path) -> dict:
         data = np.asarray(g[name][()], dtype=float).reshape(-1)
         return [None if not math.isfinite(v) else v for v in data.tolist()]
 
-    layers = {"class": {"values": grid("class"), "units": "", "discrete": True}}
-    if "destination" in g:
-        dest = np.asarray(g["destination"][()]).reshape(-1)
-        layers["destination"] = {"values": [None if d < 0 else int(d) for d in dest],
-                                 "units": "", "discrete": True}  # fmt: skip
+    # each class grid the file holds, named for what it is: the class at the map's horizon,
+    # the class at t_end before the orbit check, the destination
+    named = class_layers(h5)
+    layers, fractions = {}, {}
+    for name, words in named.items():
+        codes = np.asarray(g[name][()]).reshape(-1)
+        layers[name] = {"values": [None if c < 0 else int(c) for c in codes.tolist()],
+                        "units": "", "discrete": True, "label": words["label"],
+                        "about": words["about"]}  # fmt: skip
+        frac = "class_fraction" if name == "class" else f"{name}_fraction"
+        if frac in g:
+            fractions[name] = {"fraction": g[frac][()].tolist(),
+                               "stderr": g[f"{frac}_stderr"][()].tolist(),
+                               "label": f"{words['label']}: fraction of {words['over']}"}  # fmt: skip
     for m in GRID_METRICS:
-        layers[m] = {"values": metric(m), "units": plain(g[m].attrs.get("units", "")),
-                     "discrete": False}  # fmt: skip
-    fractions = {
-        "class": [g["class_fraction"][()].tolist(), g["class_fraction_stderr"][()].tolist()]
-    }
-    if "destination_fraction" in g:
-        fractions["destination"] = [g["destination_fraction"][()].tolist(),
-                                    g["destination_fraction_stderr"][()].tolist()]  # fmt: skip
+        units = plain(g[m].attrs.get("units", ""))
+        bare = not units or units == "1" or units.startswith("1 ")  # a ratio: no unit shown
+        label = METRIC_TITLES.get(m, m if bare else f"{m} [{units}]")
+        layers[m] = {"values": metric(m), "units": units, "discrete": False, "label": label,
+                     "about": f"grid metric {m}, in simulated cells only"}  # fmt: skip
+    paths = [a.path for a in axes]
+    simulated = int(np.sum(g["simulated"][()]))
+    base_case = plain(h5.attrs["base_case"])
     return {
+        "heading": f"Basin map over {' × '.join(paths)}",
+        "summary": (
+            f"Each cell is case '{base_case}' at its {' and '.join(paths)}: "
+            f"{math.prod(shape)} cells, {simulated} simulated "
+            f"(refinement depth {int(h5.attrs['refine_levels'])})."
+        ),
         "axes": [
             {"path": a.path, "label": plain_label(a.path), "values": list(a.values)} for a in axes
         ],  # fmt: skip
         "shape": list(shape),
-        "base_case": plain(h5.attrs["base_case"]),
+        "base_case": base_case,
         "simulated": grid("simulated"),
         "whirl": grid("whirl"),
         "layers": layers,

@@ -73,6 +73,18 @@ def plotly_bundle() -> str:
     return get_plotlyjs()
 
 
+KIND_WORDS = {"map": "a basin map", "run": "the cases", "orbit": "a periodic orbit",
+              "branch": "a periodic orbit branch"}  # fmt: skip
+
+
+def page_title(data: dict) -> str:
+    """The page's title and heading, a sentence: what the file holds, of which study."""
+    what = KIND_WORDS.get(data["kind"], f"a {data['kind']} file")
+    study = data["provenance"].get("study_name")
+    of = f" of study '{study}'" if study else ""
+    return f"auxbear report: {what}{of} ({data['file']})"
+
+
 def write_page(data: dict, output) -> Path:
     """Write ``data`` (an ``explore.payload``) as a standalone page; returns its path. The
     page is written beside ``output`` and renamed onto it, so a failure leaves no half page."""
@@ -81,7 +93,7 @@ def write_page(data: dict, output) -> Path:
         raise StudyError(f"{out.parent}: output directory does not exist; create it")
     if out.is_dir():
         raise StudyError(f"{out}: is a folder; give -o the HTML file to write")
-    title = f"auxbear {data['kind']} report: {data['provenance'].get('study_name', data['file'])}"
+    title = page_title(data)
     script = resources.files("auxbear.report").joinpath("explore.js").read_text()
     text = TEMPLATE.format(
         title=html.escape(title),

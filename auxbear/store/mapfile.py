@@ -10,6 +10,8 @@ Layout::
     /map/whirl                int8: 0 none, 1 forward, 2 backward
     /map/simulated            uint8: 1 where simulated, 0 where filled by refinement
     /map/<metric>             float64 per-trajectory metrics (NaN where not simulated)
+    /map/outcome_at_t_end     int8 class code of the final window at t_end, before the orbit
+                              check, in simulated cells (-1, its missing_value, elsewhere)
     /map/class_name           (n_classes,) labels (dimension scale)
     /map/class_fraction       (n_classes,) fraction of grid cells per class
     /map/class_fraction_stderr
@@ -138,9 +140,14 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     if np.any(dest >= 0):  # asymptotic horizon: where each trajectory ends up; -1 where
         # a cell has none (a supervised rub, a rub that stays unresolved)
         grid_dataset("destination", dest, missing_value=np.int8(-1), **class_flags)
+    flat = np.array(sorted(records), dtype=np.int64)
+    at_t_end = [records[f].get("outcome_at_t_end") or "" for f in flat]
+    if any(at_t_end):  # the class before the orbit check, which refinement does not fill
+        grid = np.full(shape, -1, dtype=np.int8)
+        grid.reshape(-1)[flat] = [CLASS_CODES[c] if c else -1 for c in at_t_end]
+        grid_dataset("outcome_at_t_end", grid, missing_value=np.int8(-1), **class_flags)
     from auxbear.analysis.metrics import METRIC_UNITS
 
-    flat = np.array(sorted(records), dtype=np.int64)
     metrics = GRID_METRICS + station_metrics(records)
     values = {m: np.array([records[f][m] for f in flat], dtype=float) for m in metrics}
     first_axis = np.unravel_index(flat, shape)[0] if len(flat) else flat
@@ -163,6 +170,11 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     if "destination" in g:
         dfrac, derr = class_fractions(dest[dest >= 0], len(CLASSES))  # over known cells
         fractions += [("destination_fraction", dfrac), ("destination_fraction_stderr", derr)]
+    if "outcome_at_t_end" in g:
+        codes = g["outcome_at_t_end"][()]
+        tfrac, terr = class_fractions(codes[codes >= 0], len(CLASSES))  # over simulated cells
+        fractions += [("outcome_at_t_end_fraction", tfrac),
+                      ("outcome_at_t_end_fraction_stderr", terr)]  # fmt: skip
     for name, data in fractions:
         ds = g.create_dataset(name, data=data)
         ds.dims[0].attach_scale(names)
@@ -181,6 +193,50 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
                 write_record(cases, rec)
 
 
+def class_layers(h5: h5py.File) -> dict[str, dict]:
+    """What each class grid of the map file ``h5`` shows, in words: ``{grid: {"label",
+    "about", "over"}}`` for ``class`` (the class at the horizon the map's integration attribute
+    records), and ``outcome_at_t_end`` and ``destination`` where the file holds them. ``over``
+    names the cells the grid's fractions are over."""
+    integration = json.loads(h5.attrs.get("integration", "{}"))
+    horizon, t_end = integration.get("horizon"), integration.get("t_end")
+    at = f"t_end = {t_end:g} s" if isinstance(t_end, (int, float)) else "t_end"
+    g = h5["map"]
+    cells = int(np.prod(g["class"].shape))
+    if horizon == "asymptotic":
+        about = ("after the orbit check: a rub at t_end stays persistent_rub only if its "
+                 "periodic orbit is stable and the trajectory near it; a rub whose orbit is "
+                 "unstable is transient_rub, followed to its destination")  # fmt: skip
+        label = "class at the asymptotic horizon"
+    elif horizon == "t_end":
+        about = ("after the orbit check, where the model has one: a rub at t_end whose periodic "
+                 "orbit is unstable is transient_rub, not followed on")  # fmt: skip
+        label = f"class at the t_end horizon ({at})"
+    else:  # a file from before the horizon was recorded
+        about, label = "the class the map recorded", "class at the map's horizon"
+    layers = {"class": {"label": label, "about": about, "over": f"the {cells} grid cells"}}
+    if "outcome_at_t_end" in g:
+        n = int(np.sum(g["outcome_at_t_end"][()] >= 0))
+        fair = "" if n == cells else " (not a fair sample: refinement simulates boundary cells)"
+        layers["outcome_at_t_end"] = {
+            "label": f"class at {at}, before the orbit check",
+            "about": "the final window's class alone (what the paper's 0.2 s figures show), "
+                     "in simulated cells only: refinement fills in the class at the horizon, "
+                     "not this one",
+            "over": f"the {n} simulated cells{fair}",
+        }  # fmt: skip
+    if "destination" in g:
+        known = int(np.sum(g["destination"][()] >= 0))
+        layers["destination"] = {
+            "label": "destination at the asymptotic horizon",
+            "about": "where each trajectory ends up: a transient rub followed to its end "
+                     "(blank where a cell has none: a supervised rub, a rub that stays "
+                     "unresolved)",
+            "over": f"the {known} cells with one" if known < cells else f"the {cells} grid cells",
+        }  # fmt: skip
+    return layers
+
+
 def cell_name(base: str, axes: list[Axis], idx) -> str:
     from auxbear.study import label
 
@@ -195,9 +251,11 @@ def map_records(h5: h5py.File):
     shape = tuple(len(a.values) for a in axes)
     base = h5.attrs["base_case"]
     has_dest = "destination" in g
+    has_t_end = "outcome_at_t_end" in g
     for rows in _slabs(shape):
         cls, whirl, sim = g["class"][rows], g["whirl"][rows], g["simulated"][rows]
         dest = g["destination"][rows] if has_dest else None
+        t_end = g["outcome_at_t_end"][rows] if has_t_end else None
         grids = {m: g[m][rows] for m in GRID_METRICS}
         for local in np.ndindex(*cls.shape):
             idx = (local[0] + rows.start, *local[1:])
@@ -206,6 +264,8 @@ def map_records(h5: h5py.File):
             attrs["whirl"] = WHIRLS[whirl[local]]
             if has_dest:
                 attrs["destination"] = CLASSES[dest[local]] if dest[local] >= 0 else ""
+            if has_t_end:
+                attrs["outcome_at_t_end"] = CLASSES[t_end[local]] if t_end[local] >= 0 else ""
             rec = record_dict(cell_name(base, axes, idx), attrs, {"simulated": bool(sim[local])})
             rec["parameters"] = {a.path: a.values[i] for a, i in zip(axes, idx, strict=True)}
             rec["index"] = flat_index(idx, shape)
