@@ -1,5 +1,6 @@
 # make figures: environment (if needed), the paper studies, the figures.
 # make test:    environment (if needed), the test suite.
+# make fuzz:    the fuzzers' long profile.
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -8,7 +9,7 @@ RUNS   := results/runs
 FIGS   := results/figures
 AUXBEAR := $(BIN)/auxbear
 
-.PHONY: env figures test test-fast lint bench clean
+.PHONY: env figures test test-fast fuzz lint bench clean
 
 env: $(STAMP)
 
@@ -236,6 +237,11 @@ test: $(STAMP)
 
 test-fast: $(STAMP)
 	$(BIN)/pytest -q -m "not slow"
+
+# The fuzzers' long profile (make test runs the fast one): hostile studies and arguments at
+# the front door, damaged results files at the back.
+fuzz: $(STAMP)
+	HYPOTHESIS_PROFILE=long $(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz_front_door.py $(wildcard tests/test_fuzz_results.py)
 
 lint: $(STAMP)
 	$(BIN)/ruff check auxbear tests

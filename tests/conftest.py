@@ -1,8 +1,16 @@
-"""Session fixtures."""
+"""Session fixtures, and the fuzzers' Hypothesis profiles."""
+
+import os
 
 import pytest
+from hypothesis import settings
 
 from auxbear.execution.simulate import simulate
+
+# The fuzzers (test_fuzz_*.py): ``fast`` in ``make test``, ``long`` in ``make fuzz``.
+settings.register_profile("fast", max_examples=40, deadline=None, derandomize=True)
+settings.register_profile("long", max_examples=1500, deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "fast"))
 
 
 @pytest.fixture(scope="session")

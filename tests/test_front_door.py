@@ -19,7 +19,11 @@ STUDY = "name: s\nintegration: {method: rk4, dt: 2.0e-6, t_end: 0.2}\ncases: [{n
 
 def alias_bomb(levels: int = 9, fan: int = 9) -> str:
     """The issue's short file: ``levels`` of ``fan``-fold aliases, ``fan**levels`` values."""
-    lines = ["name: bomb", "integration: {t_end: 0.2}", "x0: &a0 [" + ", ".join(["0.1"] * fan) + "]"]
+    lines = [
+        "name: bomb",
+        "integration: {t_end: 0.2}",
+        "x0: &a0 [" + ", ".join(["0.1"] * fan) + "]",
+    ]
     for i in range(1, levels):
         lines.append(f"x{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * fan) + "]")
     lines += ["cases: [{name: c}]", f"sweep: {{initial.V: *a{levels - 1}}}"]

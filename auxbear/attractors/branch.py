@@ -25,8 +25,8 @@ Branch files (``file_kind = "branch"``)::
 from __future__ import annotations
 
 import copy
-import math
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -148,7 +148,10 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     from auxbear.study.load import require_paper_system
 
     require_paper_system(loaded, "auxbear continue")
-    check_path(path)
+    try:
+        check_path(path)
+    except ValueError as e:
+        raise StudyError(f"--param: {str(e).replace('sweep path', 'path')}") from None
     check_steps(kw, start, stop)
     names = [c["name"] for c in loaded.raw["cases"]]
     k = 0 if case_name is None else (names.index(case_name) if case_name in names else -1)

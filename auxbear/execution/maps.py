@@ -35,12 +35,18 @@ class Axis:
         return self.path.rsplit(".", 1)[-1]
 
 
+MAX_AXIS_POINTS = 10**7  # a map holds at most mapping.MAX_CELLS points in all
+
+
 def parse_values(text: str, what: str) -> tuple[float, ...]:
     """``start:stop:num`` (both ends included) or ``v1,v2,...``."""
     try:
         if ":" in text:
             start, stop, num = text.split(":")
             n = int(num)
+            if n > MAX_AXIS_POINTS:
+                raise StudyError(f"{what}: {n:,} points, more than an axis takes "
+                                 f"({MAX_AXIS_POINTS:,}); coarsen it")  # fmt: skip
             if n < 1:
                 raise ValueError
             return tuple(float(v) for v in np.linspace(float(start), float(stop), n))

@@ -12,8 +12,8 @@ numbers), so a fraction's change along the parameter is not sampling noise betwe
 from __future__ import annotations
 
 import csv
-import io
 import dataclasses
+import io
 import json
 import math
 from dataclasses import dataclass
@@ -30,10 +30,11 @@ from auxbear.execution.maps import Axis
 from auxbear.execution.pipeline import default_workers, identity, stopped_error
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.paths import output_file, read_text
-
-SAMPLES_MAX_BYTES = 256 * 2**20  # about 10^7 samples of a few paths
 from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, integration_record
+
+SAMPLES_MAX_BYTES = 256 * 2**20  # about 10^7 samples of a few paths
+MAX_SAMPLES = 10**7  # drawn up front: 80 MB a path
 
 KINDS = {"uniform": ("low", "high"), "normal": ("mean", "std")}
 MAX_SAMPLES = 10**6
@@ -96,6 +97,9 @@ class Draws:
     def from_distributions(cls, dists: list[Distribution], n: int, seed: int) -> Draws:
         if not dists:
             raise StudyError("--sample needs at least one --dist PATH=... (or --samples-file)")
+        if n > MAX_SAMPLES:
+            raise StudyError(f"--sample {n:,}: at most {MAX_SAMPLES:,} samples (a 1 % interval "
+                             "needs about 10^4); lower it, or set --precision")  # fmt: skip
         paths = [d.path for d in dists]
         if len(set(paths)) != len(paths):
             raise StudyError(f"--dist repeats a path: {paths}")

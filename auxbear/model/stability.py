@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auxbear.errors import StudyError
 from auxbear.model.system import System
 
 # The paper's contact peaks are about 6 kN and the hydraulic coupling is designed for about
@@ -61,14 +62,14 @@ class StepLimit:
 def rk4_step_limit(system: System, mounts: list[tuple[float, float]]) -> StepLimit:
     """Largest stable RK4 dt over all mount settings ``[(c_b, k_b), ...]``, with and without contact."""
     k_c = contact_stiffness(system, REFERENCE_CONTACT_FORCE)
-    eigs = np.concatenate(
-        [
-            np.linalg.eigvals(axis_matrix(system, c_b, k_b, kc))
-            for c_b, k_b in mounts
-            for kc in (0.0, k_c)
-        ]
-    )
-    return step_limit(eigs)
+    matrices = [axis_matrix(system, c_b, k_b, kc) for c_b, k_b in mounts for kc in (0.0, k_c)]
+    if not all(np.all(np.isfinite(A)) for A in matrices):
+        raise StudyError(
+            "the parameters overflow the linearised system (a ratio of them is beyond the "
+            "float range: a mount damping or stiffness of 1e308 on a 0.18 kg ring, say); "
+            "check their magnitudes and units (SI)"
+        )
+    return step_limit(np.concatenate([np.linalg.eigvals(A) for A in matrices]))
 
 
 def step_limit(eigs: np.ndarray) -> StepLimit:
@@ -76,6 +77,8 @@ def step_limit(eigs: np.ndarray) -> StepLimit:
     # A growing mode (an unstable controller, say) is physics, not a step-size question:
     # the limit is set by the decaying modes, and the trajectory shows what the growth does.
     eigs = eigs[eigs.real <= 0]
+    if eigs.size == 0 or not np.any(eigs):  # nothing decays: no stiff mode to resolve
+        return StepLimit(math.inf, 0.0)
     rate = float(np.max(np.abs(eigs)))
 
     def stable(dt):
