@@ -86,9 +86,11 @@ def test_t_end_at_the_edge_of_the_float_range_is_one_line():
 
 
 def test_a_sweep_of_a_trillion_points_is_refused_before_it_is_built():
-    with pytest.raises(StudyError, match="sweep"):
-        load_study_text(STUDY + "sweep: {initial.V: {start: 0, stop: 1, num: 1000000000000}}\n",
-                        "huge.yaml")  # fmt: skip
+    text = STUDY + "sweep: {initial.V: {start: 0, stop: 1, num: 1000000000000}}\n"
+    t0 = time.perf_counter()
+    with pytest.raises(StudyError, match="1000000000000 cases, more than 1000000"):
+        load_study_text(text, "huge.yaml").cases()
+    assert time.perf_counter() - t0 < 2.0
 
 
 @pytest.mark.parametrize("where", ["system", "output", "orbit"])

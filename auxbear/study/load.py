@@ -134,17 +134,19 @@ def load_study(path: str | Path) -> LoadedStudy:
 def expand(loaded: LoadedStudy, extra_axes: dict[str, list[float]] | None = None):
     """All cases of the study: each case crossed with the sweep (and any ``extra_axes``)."""
     study, source = loaded.study, loaded.source
+    sizes = [v.num if isinstance(v, SweepRange) else len(v) for v in study.sweep.values()]
+    sizes += [len(v) for v in (extra_axes or {}).values()]
+    count = len(loaded.raw["cases"]) * math.prod(sizes)
+    if count > MAX_CASES:  # counted before any range is built (num may be 10^12)
+        raise StudyError(
+            f"{source}: the study expands to {count} cases, more than {MAX_CASES}; split it, "
+            "or use auxbear map with refinement"
+        )
     axes = {
         p: (v.values() if isinstance(v, SweepRange) else list(v)) for p, v in study.sweep.items()
     }
     axes.update(extra_axes or {})
     paths = list(axes)
-    count = len(loaded.raw["cases"]) * math.prod(len(v) for v in axes.values())
-    if count > MAX_CASES:
-        raise StudyError(
-            f"{source}: the study expands to {count} cases, more than {MAX_CASES}; split it, "
-            "or use auxbear map with refinement"
-        )
     out = []
     for i, raw_case in enumerate(loaded.raw["cases"]):
         for values in itertools.product(*(axes[p] for p in paths)):

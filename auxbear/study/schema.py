@@ -246,7 +246,7 @@ class SweepRange(BaseModel):
     model_config = _STRICT
     start: float
     stop: float
-    num: int = Field(ge=1, le=MAX_CASES)
+    num: int = Field(ge=1)
 
     def values(self) -> list[float]:
         return [float(v) for v in np.linspace(self.start, self.stop, self.num)]
