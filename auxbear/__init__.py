@@ -5,7 +5,7 @@ The Python interface (``auxbear.api``): ``load_study``, ``run``, ``run_map``,
 --help``) stays instant.
 """
 
-__version__ = "0.1.0"
+from auxbear.version import __version__
 
 _API = (
     "load_study",

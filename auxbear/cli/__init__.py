@@ -424,7 +424,7 @@ def report(
             path = write_page(data, out)
             typer.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB)", err=True)
             return
-        from auxbear.report.figures import report_run
+        from auxbear.report.results_figures import report_run
 
         for path in report_run(results, output or Path("results/figures")):
             typer.echo(f"wrote {path}", err=True)

@@ -6,7 +6,6 @@ import hashlib
 import json
 from pathlib import Path
 
-import auxbear
 from auxbear.errors import StudyError
 from auxbear.execution import interrupt
 from auxbear.execution.checkpoint import ResultSink
@@ -15,6 +14,7 @@ from auxbear.paths import output_file
 from auxbear.store.provenance import file_root
 from auxbear.store.runfile import CaseRecord, copy_cases
 from auxbear.study import LoadedStudy, load_study
+from auxbear.version import __version__
 
 
 def default_workers() -> int:
@@ -38,7 +38,7 @@ class Interrupted(StudyError):
 def identity(kind: str, raw_study: dict, extra=None) -> str:
     """Hash of what defines the results: a resumed run must have the same one."""
     blob = json.dumps(
-        {"kind": kind, "study": raw_study, "extra": extra, "version": auxbear.__version__},
+        {"kind": kind, "study": raw_study, "extra": extra, "version": __version__},
         sort_keys=True,
     )
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

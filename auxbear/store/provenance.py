@@ -7,12 +7,12 @@ import platform
 import subprocess
 from pathlib import Path
 
-import auxbear
+from auxbear.version import __version__
 
 
 def git_commit() -> str:
     """Commit of the auxbear checkout (``+dirty`` if modified), or ``unknown`` outside git."""
-    here = Path(auxbear.__file__).resolve().parent
+    here = Path(__file__).resolve().parent.parent  # the package folder
     try:
         sha = subprocess.run(
             ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=5
@@ -47,7 +47,7 @@ def provenance() -> dict:
 
     return {
         "format_version": FORMAT_VERSION,
-        "auxbear_version": auxbear.__version__,
+        "auxbear_version": __version__,
         "git_commit": git_commit(),
         "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "python_version": platform.python_version(),
