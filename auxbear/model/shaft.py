@@ -197,3 +197,60 @@ def whirl_frequencies(model: ShaftModel, speed: float, count: int):
         forward = (np.conj(xs[i]) * ys[i]).imag < 0
         out.append((float(lam[k].imag), "forward" if forward else "backward"))
     return out
+
+
+def timoshenko_elements(lengths, outer, inner, E, nu, rho):
+    """``(M, K, G)`` (each (ne, 8, 8)) of elements of one section: ``timoshenko_element`` for
+    every length in ``lengths`` at once, the same arithmetic in the same order (so the same
+    numbers), for assembling long shafts without a Python loop over elements."""
+    L = np.asarray(lengths, dtype=float)[:, None, None]
+    area = math.pi / 4 * (outer**2 - inner**2)
+    inertia = math.pi / 64 * (outer**4 - inner**4)
+    kappa = hutchinson_shear_coefficient(nu, inner, outer)
+    G_shear = E / (2 * (1 + nu))
+    phi = 12 * E * inertia / (kappa * G_shear * area * L * L)
+    d = 1 + phi
+    one = np.ones_like(L)
+
+    def mat(rows):
+        return np.concatenate([np.concatenate([one * v for v in r], axis=2) for r in rows], axis=1)
+
+    k = E * inertia / (d * L**3) * mat([
+        [12, 6 * L, -12, 6 * L],
+        [6 * L, (4 + phi) * L * L, -6 * L, (2 - phi) * L * L],
+        [-12, -6 * L, 12, -6 * L],
+        [6 * L, (2 - phi) * L * L, -6 * L, (4 + phi) * L * L],
+    ])  # fmt: skip
+    m1 = 13 / 35 + 7 * phi / 10 + phi * phi / 3
+    m2 = (11 / 210 + 11 * phi / 120 + phi * phi / 24) * L
+    m3 = 9 / 70 + 3 * phi / 10 + phi * phi / 6
+    m4 = (13 / 420 + 3 * phi / 40 + phi * phi / 24) * L
+    m5 = (1 / 105 + phi / 60 + phi * phi / 120) * L * L
+    m6 = (1 / 140 + phi / 60 + phi * phi / 120) * L * L
+    mt = rho * area * L / d**2 * mat([
+        [m1, m2, m3, -m4],
+        [m2, m5, m4, -m6],
+        [m3, m4, m1, -m2],
+        [-m4, -m6, -m2, m5],
+    ])  # fmt: skip
+    r1 = 6 / 5
+    r2 = (1 / 10 - phi / 2) * L
+    r3 = (2 / 15 + phi / 6 + phi * phi / 3) * L * L
+    r4 = (-1 / 30 - phi / 6 + phi * phi / 6) * L * L
+    mr_unit = 1 / (L * d**2) * mat([
+        [r1, r2, -r1, r2],
+        [r2, r3, -r2, r4],
+        [-r1, -r2, r1, -r2],
+        [r2, r4, -r2, r3],
+    ])  # fmt: skip
+    ne = L.shape[0]
+    M, K, G = (np.zeros((ne, 2 * DOF, 2 * DOF)) for _ in range(3))
+    mp = mt + rho * inertia * mr_unit
+    gp = rho * 2 * inertia * mr_unit
+    for dst, src, rows, cols in ((K, k, _X_PLANE, _X_PLANE), (K, k, _Y_PLANE, _Y_PLANE),
+                                 (M, mp, _X_PLANE, _X_PLANE), (M, mp, _Y_PLANE, _Y_PLANE),
+                                 (G, gp, _X_PLANE, _Y_PLANE), (G, -gp, _Y_PLANE, _X_PLANE)):  # fmt: skip
+        for i, gi, si in rows:
+            for j, gj, sj in cols:
+                dst[:, gi, gj] += si * sj * src[:, i, j]
+    return M, K, G

@@ -23,6 +23,11 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from auxbear.model.system import AuxiliaryBearing, Contact, Environment, MagneticBearing, Mount
 
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+# Counts are bounded here so that an absurd one (1e18) is a validation error, not an integer
+# or an allocation; the model's real limit depends on the machine and is checked from the
+# description before anything is assembled (``execution.budget.check_model_size``).
+MAX_COUNT = 10**9
+MAX_ITEMS = 10_000  # sections, disks, unbalances and bearings of one description
 
 
 class _Spinning(BaseModel):
@@ -63,7 +68,9 @@ class ShaftSection(BaseModel):
     length: float = Field(gt=0, description="[m]")
     outer_diameter: float = Field(gt=0, description="[m]")
     inner_diameter: float = Field(0.0, ge=0, description="[m]")
-    elements: int = Field(1, ge=1, description="elements of equal length (stations add nodes)")
+    elements: int = Field(
+        1, ge=1, le=MAX_COUNT, description="elements of equal length (stations add nodes)"
+    )
 
     @model_validator(mode="after")
     def _bore(self) -> ShaftSection:
@@ -93,7 +100,7 @@ class Reduction(BaseModel):
         "flexibility) at every station; none: every node's DOF",
     )
     modes: Optional[int] = Field(
-        None, ge=0, description="flexible modes kept (both planes count once)"
+        None, ge=0, le=MAX_COUNT, description="flexible modes kept (both planes count once)"
     )
     max_frequency: Optional[float] = Field(None, gt=0, description="keep modes up to [Hz]")
     modal_damping: float = Field(
@@ -112,8 +119,8 @@ class ShaftRotor(_Spinning):
 
     kind: Literal["shaft"]
     material: Material = Material()
-    sections: list[ShaftSection] = Field(min_length=1)
-    disks: list[DiskSpec] = []
+    sections: list[ShaftSection] = Field(min_length=1, max_length=MAX_ITEMS)
+    disks: list[DiskSpec] = Field([], max_length=MAX_ITEMS)
     reduction: Reduction = Reduction(modes=6)
 
 
@@ -187,9 +194,9 @@ class AuxiliaryBearingStation(BaseModel):
 class RotorSystem(BaseModel):
     model_config = _STRICT
     rotor: RotorSpec
-    unbalances: list[Unbalance] = []
-    magnetic_bearings: list[MagneticBearingStation] = Field(min_length=1)
-    auxiliary_bearings: list[AuxiliaryBearingStation] = Field(min_length=1)
+    unbalances: list[Unbalance] = Field([], max_length=MAX_ITEMS)
+    magnetic_bearings: list[MagneticBearingStation] = Field(min_length=1, max_length=MAX_ITEMS)
+    auxiliary_bearings: list[AuxiliaryBearingStation] = Field(min_length=1, max_length=MAX_ITEMS)
     environment: Environment = Environment()
 
     @model_validator(mode="after")

@@ -51,6 +51,9 @@ def state_scales(model: StationModel) -> np.ndarray:
     c = min(a.bearing.clearance for a in system.auxiliary_bearings)
     positions = sorted(set(system.positions()) | set(np.asarray(phys.nodes).tolist()))
     gain = np.zeros(model.size)
+    if phys.kind == "shaft":  # every station is a node: the nodes' rows of the basis
+        gain = np.abs(phys.node_xy(model.basis.T)).max(axis=(0, 1))
+        positions = []
     for p in positions:
         gain = np.maximum(gain, np.abs(phys.station(p) @ model.basis.T).max(axis=0))
     off = model.offsets()

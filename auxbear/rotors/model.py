@@ -9,7 +9,9 @@ replace the rule.
 
 from __future__ import annotations
 
+import collections
 import functools
+import json
 import math
 from dataclasses import dataclass, field
 
@@ -169,27 +171,64 @@ def _cached(text: str) -> StationModel:
 
 
 def station_model(system: RotorSystem) -> StationModel:
-    """The kernel-ready model of ``system`` (cached: maps reuse one model for every cell)."""
+    """The kernel-ready model of ``system`` (cached: maps reuse one model for every cell).
+    A description whose model cannot be built here is refused first, in one line
+    (``execution.budget.check_model_size``): so for ``auxbear modes`` on a system file."""
+    from auxbear.execution.budget import check_model_size
+
+    check_model_size(system, None)
     return _cached(system.model_dump_json())
 
 
+SHARED_MODELS = 4  # physical rotors and their reductions kept for descriptions that share them
+_SHARED: collections.OrderedDict = collections.OrderedDict()
+
+
+def _shared(key: str, compute):
+    """``compute()``, kept under ``key`` for the last ``SHARED_MODELS`` keys: descriptions
+    that differ only where the shaft and its reduction do not depend (an auxiliary bearing's
+    mount, the speed, a magnetic bearing's saturation, the unbalance's size) share one
+    assembly and reduction, the costly part of a long shaft, and its memory."""
+    if key in _SHARED:
+        _SHARED.move_to_end(key)
+        return _SHARED[key]
+    value = compute()
+    _SHARED[key] = value
+    while len(_SHARED) > SHARED_MODELS:
+        _SHARED.popitem(last=False)
+    return value
+
+
 def _station_model(system: RotorSystem) -> StationModel:
-    phys = build(system)
+    rotor = system.rotor.model_dump(
+        mode="json", exclude={"speed", "youngs_modulus", "poisson_ratio"}
+    )
+    where = sorted(set(system.positions()))
+    shape = json.dumps({"rotor": rotor, "positions": where}, sort_keys=True)
+    phys = _shared(shape, lambda: build(system))
+    if system.rotor.kind == "ross":  # its size is known once ROSS has built it
+        from auxbear.execution.budget import check_model_size
+
+        check_model_size(system, None, dof=phys.size)
     mass, center = phys.mass_and_center()
     shares = _mass_shares(system, mass, center)
     magnets = tuple(
         _magnet_system(mb, s) for mb, s in zip(system.magnetic_bearings, shares, strict=True)
     )
     gains = tuple(_gains(mb, m) for mb, m in zip(system.magnetic_bearings, magnets, strict=True))
-    stations = [phys.station(p) for p in sorted(set(system.positions()))]
-    support = []
-    for mb, g in zip(system.magnetic_bearings, gains, strict=True):
-        k_eq = mb.k_i * g.K_p - g.k_s  # the levitated bearing's net stiffness
-        support.append((phys.station(mb.position), max(k_eq, 0.0)))
+    held = [(mb.position, max(mb.k_i * g.K_p - g.k_s, 0.0))  # the levitated bearing's net stiffness
+            for mb, g in zip(system.magnetic_bearings, gains, strict=True)]  # fmt: skip
     red = getattr(system.rotor, "reduction", None)
-    basis = reduce(phys, red.method if red else "none", red.modes if red else None,
-                   red.max_frequency if red else None, stations, support)  # fmt: skip
-    M, K, C, G = project(phys, basis, red.modal_damping if red else 0.0)
+
+    def reduced():
+        stations = [phys.station(p) for p in where]
+        support = [(phys.station(p), k) for p, k in held]
+        basis = reduce(phys, red.method if red else "none", red.modes if red else None,
+                       red.max_frequency if red else None, stations, support)  # fmt: skip
+        _check_reduced(basis, red)
+        return basis, project(phys, basis, red.modal_damping if red else 0.0)
+
+    basis, (M, K, C, G) = _shared(json.dumps({"shape": shape, "held": held}), reduced)
 
     def outs(positions):
         return np.array([phys.station(p) @ basis.T for p in positions]).reshape(-1, 2, basis.size)
@@ -205,6 +244,21 @@ def _station_model(system: RotorSystem) -> StationModel:
         magnet_systems=magnets,
         mass_shares=tuple(shares),
     )  # fmt: skip
+
+
+def _check_reduced(basis: Basis, red) -> None:
+    """A ``max_frequency`` keeps as many modes as lie below it, known once they are found:
+    the reduced model's coordinates are held to ``budget.MAX_REDUCED_STATES`` here."""
+    from auxbear.execution.budget import MAX_REDUCED_STATES
+
+    if basis.size > MAX_REDUCED_STATES and red is not None and red.method != "none":
+        field = "modes" if red.modes is not None else "max_frequency"
+        raise StudyError(
+            f"system: rotor.reduction.{field}: the reduced rotor has {basis.size:,} coordinates "
+            f"({basis.kept_modes:,} mode shapes, {basis.static_shapes:,} static shapes), more "
+            f"than the {MAX_REDUCED_STATES} auxbear integrates and analyses in reasonable time; "
+            "keep fewer modes"
+        )
 
 
 def kernel_arrays(model: StationModel) -> dict:

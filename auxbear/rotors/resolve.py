@@ -99,12 +99,18 @@ def _set(node, tokens, value, source, path):
 
 
 def build_rotor_system(description: dict, overrides: dict, source: str, where: str) -> RotorSystem:
+    """The description with the overrides, validated, and its model's size checked against
+    this machine (``execution.budget.check_model_size``) before anything is assembled."""
+    from auxbear.execution.budget import check_model_size
+
     try:
-        return RotorSystem.model_validate(apply_overrides(description, overrides, source))
+        system = RotorSystem.model_validate(apply_overrides(description, overrides, source))
     except ValidationError as e:
         raise from_validation_error(
             e, RotorSystem, source, f"{where}system" if where else "system"
         ) from None
+    check_model_size(system, source, where)
+    return system
 
 
 def initial_state(case, model: StationModel, source: str, where: str) -> np.ndarray:
