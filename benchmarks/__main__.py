@@ -7,7 +7,7 @@ from benchmarks import bench
 
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
-    "rotors", "rotors-adaptive", "all",
+    "rotors", "rotors-adaptive", "worker-memory", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -15,7 +15,10 @@ parser.add_argument(
     "--what",
     choices=PARTS,
     default="all",
-    help="one part; 'all' runs every part but runners (pool vs Dask) and scale (10^6 maps)",
+    help=(
+        "one part; 'all' runs every part but runners (pool vs Dask), scale (10^6 maps) and "
+        "worker-memory (10^5 to 10^7 maps)"
+    ),
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
 args = parser.parse_args()
@@ -33,6 +36,10 @@ elif args.what == "rotors-adaptive":
     from benchmarks.rotors_adaptive import rotors_adaptive
 
     rotors_adaptive()
+elif args.what == "worker-memory":
+    from benchmarks.worker_memory import worker_memory
+
+    worker_memory()
 elif args.what == "all":
     bench.main(args.t_end)
 else:

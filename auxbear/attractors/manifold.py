@@ -15,12 +15,24 @@ t0 + k T + the samples' time after their start, interpolated in phase. It is use
 where both neighbouring samples agree, neither is unresolved, |c| is below ESCAPE_RADIUS
 and mu is not real and negative; otherwise the trajectory is integrated on by itself.
 
-Workers compute the manifold of each orbit they meet once (a per-process cache keyed by the
-system). For the same numbers with any worker count, the cached orbit does not depend on
-which trajectory met it first: it is solved again in the frame where t0 is t = 0, from its
-state rounded to ROUNDING state scales. Two trajectories' orbits agree to about 1e-12
-state scales, so they round to the same start unless within that of a rounding boundary.
-``tests/test_manifold.py`` checks predictions against integrating each trajectory on.
+Workers compute the manifold of each orbit they meet once (a per-process cache). For the
+same numbers with any worker count, the cached orbit does not depend on which trajectory met
+it first: it is solved again in the frame where t0 is t = 0, from its state rounded to
+ROUNDING state scales (``canonical_start``), and the cache is keyed by the system and that
+rounded start (the states fed back). Two trajectories' orbits agree to about 1e-12 state
+scales, so they round to the same start unless within that of a rounding boundary; there
+each gets the manifold of its own rounded start. ``tests/test_manifold.py`` checks
+predictions against integrating each trajectory on.
+
+The cache is bounded: it keeps the MAX_MANIFOLDS orbits used last (the least recently used
+goes first; about 2 kB each). A map over a system parameter meets one orbit per system, so
+an unbounded cache grew with the map. A manifold is a function of its key, so one evicted
+and met again is built again to the same bits: the numbers do not depend on the cache's
+size or history (``tests/test_bounded_caches.py``). (Only the states that feed back nowhere
+and are not zeroed, such as the PID integral at w_I = 0, come from the trajectory that
+builds it, as they always did.) A miss costs a build (its 12 samples
+followed to where they end: seconds), hence a bound that a map rarely reaches: a map's
+cells run level by level, and each level meets each of its systems again.
 """
 
 from __future__ import annotations
@@ -28,6 +40,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import math
+from collections import OrderedDict
 
 import numpy as np
 
@@ -37,7 +50,9 @@ from auxbear.kernel import layout as L
 EPSILON = 0.01  # [state scales]: where the samples start, well inside the linear region
 N_PHASES = 12  # samples around a complex pair's phase circle
 ROUNDING = 1e-6  # [state scales]: the canonical orbit's start grid
-_CACHE: dict = {}  # system key -> [(orbit state, Manifold or None), ...]
+MAX_MANIFOLDS = 1024  # orbits a process keeps (LRU); about 2 kB each, so about 2 MB at most
+# (system key, periods, rounded fed-back states) -> Manifold or None, least recently used first
+_CACHE: OrderedDict = OrderedDict()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -58,6 +73,23 @@ def _key(case) -> str:
     return h.hexdigest()
 
 
+def canonical_start(orbit) -> np.ndarray:
+    """Where the canonical orbit is solved from: ``orbit``'s state on the ROUNDING grid (in
+    its state scales), the angle and the work sums (fed back nowhere) at zero."""
+    scales = orbit.system.scales
+    start = np.round(orbit.state / scales / ROUNDING) * ROUNDING * scales
+    start[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0
+    return start
+
+
+def _orbit_key(case, orbit) -> tuple:
+    """The cache key of ``orbit``: the system, the map's periods and the grid point of
+    ``canonical_start`` in the states fed back (integers, so -0.0 is 0)."""
+    act, scales = orbit.system.active, orbit.system.scales
+    grid = np.round(orbit.state[act] / scales[act] / ROUNDING).astype(np.int64)
+    return _key(case), int(orbit.system.periods), grid.tobytes()
+
+
 def _build(case, orbit) -> Manifold | None:
     from auxbear.attractors.asymptotic import follow, shifted
     from auxbear.attractors.periodic import periodic_system
@@ -65,9 +97,7 @@ def _build(case, orbit) -> Manifold | None:
 
     frame = shifted(case, orbit.t0)
     ps = periodic_system(frame, periods=orbit.system.periods, t_from=0.0)
-    start = np.round(orbit.state / ps.scales / ROUNDING) * ROUNDING * ps.scales
-    start[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0  # not fed back: the angle and the work sums
-    canon = find_orbit(ps, start, 0.0)
+    canon = find_orbit(ps, canonical_start(orbit), 0.0)
     if not canon.converged or canon.floquet is None or canon.floquet.stable:
         return None
     fl = canon.floquet
@@ -95,15 +125,17 @@ def _build(case, orbit) -> Manifold | None:
 
 
 def manifold_for(case, orbit) -> Manifold | None:
-    """The cached manifold of the orbit ``orbit`` of ``case``, built on first use; None
-    (cached too, so not tried again) where it does not apply."""
-    entries = _CACHE.setdefault(_key(case), [])  # (orbit state, Manifold or None)
-    scales, act = orbit.system.scales, orbit.system.active  # the states fed back
-    for state, m in entries:
-        if np.max(np.abs((orbit.state - state)[act] / scales[act])) < 1e-6:
-            return m
+    """The manifold of the orbit ``orbit`` of ``case``, built on first use and cached; None
+    (cached too, so not tried again) where it does not apply. The cache keeps the
+    MAX_MANIFOLDS orbits used last (module docstring)."""
+    key = _orbit_key(case, orbit)
+    if key in _CACHE:
+        _CACHE.move_to_end(key)
+        return _CACHE[key]
     m = _build(case, orbit)
-    entries.append((orbit.state.copy(), m))
+    _CACHE[key] = m
+    while len(_CACHE) > max(MAX_MANIFOLDS, 1):
+        _CACHE.popitem(last=False)  # the least recently used
     return m
 
 

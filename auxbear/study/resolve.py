@@ -308,6 +308,7 @@ def final_window(system: System, integ: Integration, length: float) -> dict:
 
 
 _STEP_CHECKED: dict = {}  # (system JSON, dt) already checked against the RK4 limit
+STEP_CHECKS_KEPT = 256  # the oldest forgotten first (a map over a system axis has a key a value)
 
 
 def note_horizon(loaded, case, progress) -> None:
@@ -342,6 +343,8 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         if integ.method == "rk4" and (text, integ.dt) not in _STEP_CHECKED:
             R.check_rk4_step(station_model(checked), integ.dt, source)
             _STEP_CHECKED[text, integ.dt] = True
+            if len(_STEP_CHECKED) > STEP_CHECKS_KEPT:  # dicts keep insertion order
+                del _STEP_CHECKED[next(iter(_STEP_CHECKED))]
     n_steps = check_step_count(integ, source)
     system = model.bearing_systems[0]
     return ResolvedCase(
