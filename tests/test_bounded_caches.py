@@ -67,27 +67,27 @@ def test_manifold_cache_keeps_its_bound_least_recently_used_first(monkeypatch):
     case = cell(0.3, 135.0)
     built = []
 
-    def build(case, orbit):
+    def build(case, orbit, follow):
         built.append(orbit.state[0])
         return ("manifold of", float(orbit.state[0]))
 
     monkeypatch.setattr(manifold, "_build", build)
     monkeypatch.setattr(manifold, "MAX_MANIFOLDS", 3)
-    first = [manifold.manifold_for(case, fake_orbit(x)) for x in (0.1, 0.2, 0.3)]
-    assert manifold.manifold_for(case, fake_orbit(0.1)) == first[0]  # a hit, now the newest
-    assert manifold.manifold_for(case, fake_orbit(0.1 + 1e-8)) == first[0]  # same grid point
+    first = [manifold.manifold_for(case, fake_orbit(x), None) for x in (0.1, 0.2, 0.3)]
+    assert manifold.manifold_for(case, fake_orbit(0.1), None) == first[0]  # a hit, now the newest
+    assert manifold.manifold_for(case, fake_orbit(0.1 + 1e-8), None) == first[0]  # same grid point
     assert len(built) == 3
     for x in (0.4, 0.5, 0.6, 0.7):  # more than the bound
-        manifold.manifold_for(case, fake_orbit(x))
+        manifold.manifold_for(case, fake_orbit(x), None)
         assert len(manifold._CACHE) == 3
     assert built == [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7]
     # 0.2 and 0.3 went first, then 0.1 (used last before them), then 0.4: asked for again,
     # each is built again, to the same value
-    assert manifold.manifold_for(case, fake_orbit(0.2)) == first[1]
+    assert manifold.manifold_for(case, fake_orbit(0.2), None) == first[1]
     assert built[-1] == 0.2 and len(manifold._CACHE) == 3
-    assert manifold.manifold_for(case, fake_orbit(0.7)) is not None and built[-1] == 0.2
+    assert manifold.manifold_for(case, fake_orbit(0.7), None) is not None and built[-1] == 0.2
     # another period count is another orbit
-    manifold.manifold_for(case, fake_orbit(0.7, periods=2))
+    manifold.manifold_for(case, fake_orbit(0.7, periods=2), None)
     assert built[-1] == 0.7
 
 
@@ -112,8 +112,8 @@ def test_a_cache_of_one_gives_the_results_of_the_default_cache(monkeypatch):
     built = []
     real = manifold._build
 
-    def build(case, orbit):
-        built.append((manifold._key(case), real(case, orbit)))
+    def build(case, orbit, follow):
+        built.append((manifold._key(case), real(case, orbit, follow)))
         return built[-1][1]
 
     monkeypatch.setattr(manifold, "_build", build)

@@ -247,7 +247,7 @@ def test_the_rub_orbit_is_stable_only_without_integral_action():
         )
     )
     (case,) = load_study_text(text, "s").cases()
-    from auxbear.attractors.asymptotic import shifted
+    from auxbear.attractors.periodic import shifted
 
     ps = periodic_system(shifted(case, problem.t0), t_from=0.0)
     orbit = find_orbit(ps, problem.full(branch.x[-1]), 0.0)

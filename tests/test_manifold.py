@@ -34,7 +34,7 @@ def checks():
 @pytest.mark.parametrize("k", range(len(RUBS)))
 def test_prediction_agrees_with_integrating_on(checks, k):
     case, check = checks[k]
-    predicted = manifold.predict(case, check)
+    predicted = manifold.predict(case, check, follow)
     assert predicted is not None
     destination, after = predicted
     brute_destination, brute_after, _ = follow(case, check.start, check.orbit.t0)
@@ -47,9 +47,9 @@ def test_the_canonical_orbit_does_not_depend_on_the_trajectory(checks):
     (case_a, a), (case_b, b) = checks[0], checks[1]
     assert not np.array_equal(a.orbit.state, b.orbit.state)  # met at different t0, bits differ
     manifold._CACHE.clear()
-    ma = manifold.manifold_for(case_a, a.orbit)
+    ma = manifold.manifold_for(case_a, a.orbit, follow)
     manifold._CACHE.clear()
-    mb = manifold.manifold_for(case_b, b.orbit)
+    mb = manifold.manifold_for(case_b, b.orbit, follow)
     np.testing.assert_array_equal(ma.state, mb.state)
     np.testing.assert_array_equal(ma.times, mb.times)
     assert ma.destinations == mb.destinations

@@ -33,9 +33,10 @@ import math
 import numpy as np
 
 from auxbear.attractors.floquet import ESCAPE_RADIUS
-from auxbear.attractors.periodic import periodic_system
+from auxbear.attractors.periodic import periodic_system, shifted
 from auxbear.attractors.shooting import PeriodicOrbit, find_orbit
 from auxbear.errors import StudyError
+from auxbear.execution.trajectory import run
 from auxbear.kernel import layout as L
 
 RUB = "persistent_rub"
@@ -123,22 +124,6 @@ def check_orbit(case, result, periods: int = 1) -> OrbitCheck:
     return OrbitCheck(orbit, start, reason)
 
 
-def shifted(case, t0: float):
-    """``case`` with its schedules (mount changes, actuation switching, law start) moved by
-    ``-t0``: the same system seen from a period boundary ``t0`` as t = 0. The forcing repeats
-    every period, so nothing else changes. ``t0`` is past every breakpoint, so a base shock
-    is over, and the run starts from the state it is given, not a levitated one."""
-    mount = case.mount.copy()
-    mount[1:, 0] -= t0
-    act = case.actuation.copy()
-    act[:, 3:5] -= t0
-    ctrl = case.ctrl.copy()
-    ctrl[L.C_LAW_START] -= t0
-    return dataclasses.replace(
-        case, mount=mount, actuation=act, ctrl=ctrl, shock=None, levitated=False
-    )
-
-
 def continued(case, y: np.ndarray, t0: float, t_end: float):
     """``case`` from state ``y`` at ``t0`` (a period boundary, past every breakpoint) to
     ``t_end``, as a case starting at t = 0 (``shifted``). Early exit on, the same
@@ -164,8 +149,6 @@ def follow(case, y: np.ndarray, t0: float) -> tuple[str, float, str]:
     """Where the trajectory through ``y`` at period boundary ``t0`` goes: integrate on
     (the early exit ends a recovery) up to ``asymptotic_limit``. Returns ``(destination,
     time of its last contact after t0 [s] (nan unless recovered), reason or "")``."""
-    from auxbear.execution.simulate import integrate
-
     if case.asymptotic_limit <= t0:
         return (
             "unresolved",
@@ -177,7 +160,7 @@ def follow(case, y: np.ndarray, t0: float) -> tuple[str, float, str]:
         )
     # the rub exit would stop at once on the unstable orbit's steady look: off
     more = dataclasses.replace(continued(case, y, t0, case.asymptotic_limit), early_exit_rub=False)
-    res = settle(more, integrate(more))
+    res = settle(more, run(more))
     end = res.metrics["outcome_at_t_end"]
     if end == "recovered":
         return "recovered", res.metrics["last_contact_time"], ""
@@ -208,7 +191,7 @@ def _follow(case, check: OrbitCheck) -> dict:
     from auxbear.attractors.manifold import predict
 
     t0 = check.orbit.t0
-    guess = predict(case, check) if case.manifold_reuse else None
+    guess = predict(case, check, follow) if case.manifold_reuse else None
     if guess is not None:
         destination, after = guess
         how = "from the unstable manifold of its orbit"
@@ -225,8 +208,8 @@ def _follow(case, check: OrbitCheck) -> dict:
 
 
 def settle(case, result):
-    """``result`` with its class at the case's horizon (module docstring); in place."""
-    from auxbear.execution.simulate import integrate
+    """``result`` with its class at the case's horizon (module docstring); in place.
+    ``case`` is the case as it ran (started: ``execution.simulate.with_levitated_start``)."""
 
     m = result.metrics
     m.setdefault("outcome_at_t_end", m["outcome"])
@@ -248,7 +231,7 @@ def settle(case, result):
     if rub_exit and not (check is not None and check.attractor):
         # the steady look was not enough: run to t_end without the rub exit
         again = dataclasses.replace(case, early_exit_rub=False)
-        return settle(again, integrate(again))
+        return settle(again, run(again))
     m.update(check.metrics())
     if check.attractor:
         mu = check.orbit.floquet.max_multiplier

@@ -61,7 +61,7 @@ class RotorBranch(MapProblem):
 
     def system_at(self, p: float):
         if p not in self._systems:
-            from auxbear.attractors.asymptotic import shifted
+            from auxbear.attractors.periodic import shifted
             from auxbear.study import resolve_case, set_path
 
             raw = copy.deepcopy(self.raw)

@@ -90,9 +90,8 @@ def _orbit_key(case, orbit) -> tuple:
     return _key(case), int(orbit.system.periods), grid.tobytes()
 
 
-def _build(case, orbit) -> Manifold | None:
-    from auxbear.attractors.asymptotic import follow, shifted
-    from auxbear.attractors.periodic import periodic_system
+def _build(case, orbit, follow) -> Manifold | None:
+    from auxbear.attractors.periodic import periodic_system, shifted
     from auxbear.attractors.shooting import find_orbit
 
     frame = shifted(case, orbit.t0)
@@ -124,7 +123,7 @@ def _build(case, orbit) -> Manifold | None:
     return Manifold(canon.state, ps.scales, mu, ps.period, phases, tuple(dests), np.array(times))
 
 
-def manifold_for(case, orbit) -> Manifold | None:
+def manifold_for(case, orbit, follow) -> Manifold | None:
     """The manifold of the orbit ``orbit`` of ``case``, built on first use and cached; None
     (cached too, so not tried again) where it does not apply. The cache keeps the
     MAX_MANIFOLDS orbits used last (module docstring)."""
@@ -132,22 +131,24 @@ def manifold_for(case, orbit) -> Manifold | None:
     if key in _CACHE:
         _CACHE.move_to_end(key)
         return _CACHE[key]
-    m = _build(case, orbit)
+    m = _build(case, orbit, follow)
     _CACHE[key] = m
     while len(_CACHE) > max(MAX_MANIFOLDS, 1):
         _CACHE.popitem(last=False)  # the least recently used
     return m
 
 
-def predict(case, check) -> tuple[str, float] | None:
+def predict(case, check, follow) -> tuple[str, float] | None:
     """``(destination, last contact after the check's t0 [s])`` of the trajectory in
-    ``check`` from its orbit's manifold, or None where the prediction does not apply."""
+    ``check`` from its orbit's manifold, or None where the prediction does not apply.
+    ``follow(case, y, t0)`` (``asymptotic.follow``) takes a sample to where it ends: passed
+    in, so that this module does not import the one that imports it."""
     orbit = check.orbit
     fl = orbit.floquet
     c = fl.deviation(orbit.scaled_deviation(check.start))
     if not 0.0 < abs(c) < ESCAPE_RADIUS:
         return None
-    m = manifold_for(case, orbit)
+    m = manifold_for(case, orbit, follow)
     if m is None:
         return None
     k = math.log(EPSILON / abs(c)) / math.log(abs(m.mu))  # periods until |c| = EPSILON

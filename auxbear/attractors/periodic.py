@@ -12,13 +12,14 @@ method differentiates it) and lands exactly on period boundaries.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from auxbear.errors import StudyError
-from auxbear.execution.simulate import breakpoints, state_scales
+from auxbear.execution.trajectory import breakpoints, state_scales
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import pack_parameters
 from auxbear.study import ResolvedCase, cached_step_limit
@@ -161,3 +162,19 @@ def orbit_scales(system) -> np.ndarray:
     if w_i > 0.0:
         s[[L.IX, L.IY]] = system.bearing.clearance / w_i
     return s
+
+
+def shifted(case, t0: float):
+    """``case`` with its schedules (mount changes, actuation switching, law start) moved by
+    ``-t0``: the same system seen from a period boundary ``t0`` as t = 0. The forcing repeats
+    every period, so nothing else changes. ``t0`` is past every breakpoint, so a base shock
+    is over, and the run starts from the state it is given, not a levitated one."""
+    mount = case.mount.copy()
+    mount[1:, 0] -= t0
+    act = case.actuation.copy()
+    act[:, 3:5] -= t0
+    ctrl = case.ctrl.copy()
+    ctrl[L.C_LAW_START] -= t0
+    return dataclasses.replace(
+        case, mount=mount, actuation=act, ctrl=ctrl, shock=None, levitated=False
+    )

@@ -21,7 +21,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from auxbear.analysis.metrics import metrics_from_accumulators
-from auxbear.execution.simulate import CaseResult
+from auxbear.execution.result import CaseResult
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
 from auxbear.rotors.model import kernel_arrays
