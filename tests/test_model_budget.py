@@ -19,7 +19,6 @@ from typer.testing import CliRunner
 from auxbear.cli import app
 from auxbear.errors import StudyError
 from auxbear.execution import budget
-from auxbear.model import shaft as S
 from auxbear.rotors import assembly, model
 from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.linearised import modes
@@ -66,16 +65,6 @@ def both_paths(monkeypatch, system: RotorSystem):
 
 def ritz(m):
     return np.sqrt(np.clip(eigh(m.K, m.M, eigvals_only=True), 0.0, None))
-
-
-def test_vectorised_elements_are_the_element_bit_for_bit():
-    lengths = np.array([1e-4, 0.0123, 0.05, 0.1 / 3, 0.2])
-    for outer, inner in ((0.03, 0.0), (0.05, 0.02)):
-        Ms, Ks, Gs = S.timoshenko_elements(lengths, outer, inner, 2.1e11, 0.3, 7850.0)
-        for e, length in enumerate(lengths):
-            m, k, g = S.timoshenko_element(float(length), outer, inner, 2.1e11, 0.3, 7850.0)
-            assert np.array_equal(m, Ms[e]) and np.array_equal(k, Ks[e])
-            assert np.array_equal(g, Gs[e])
 
 
 def test_sparse_assembly_is_the_dense_one():

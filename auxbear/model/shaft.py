@@ -36,69 +36,16 @@ def hutchinson_shear_coefficient(nu: float, inner: float, outer: float) -> float
     )
 
 
-def _planar(L, E, G_shear, rho, area, inertia, kappa):
-    """Matrices of one plane in ``(w1, w1', w2, w2')``: stiffness, translational and rotary
-    inertia (the rotary one per unit of ``rho I``: the gyroscopic matrix reuses it)."""
-    phi = 12 * E * inertia / (kappa * G_shear * area * L * L)
-    d = 1 + phi
-    k = E * inertia / (d * L**3) * np.array([
-        [12, 6 * L, -12, 6 * L],
-        [6 * L, (4 + phi) * L * L, -6 * L, (2 - phi) * L * L],
-        [-12, -6 * L, 12, -6 * L],
-        [6 * L, (2 - phi) * L * L, -6 * L, (4 + phi) * L * L],
-    ])  # fmt: skip
-    m1 = 13 / 35 + 7 * phi / 10 + phi * phi / 3
-    m2 = (11 / 210 + 11 * phi / 120 + phi * phi / 24) * L
-    m3 = 9 / 70 + 3 * phi / 10 + phi * phi / 6
-    m4 = (13 / 420 + 3 * phi / 40 + phi * phi / 24) * L
-    m5 = (1 / 105 + phi / 60 + phi * phi / 120) * L * L
-    m6 = (1 / 140 + phi / 60 + phi * phi / 120) * L * L
-    mt = rho * area * L / d**2 * np.array([
-        [m1, m2, m3, -m4],
-        [m2, m5, m4, -m6],
-        [m3, m4, m1, -m2],
-        [-m4, -m6, -m2, m5],
-    ])  # fmt: skip
-    r1 = 6 / 5
-    r2 = (1 / 10 - phi / 2) * L
-    r3 = (2 / 15 + phi / 6 + phi * phi / 3) * L * L
-    r4 = (-1 / 30 - phi / 6 + phi * phi / 6) * L * L
-    mr_unit = 1 / (L * d**2) * np.array([
-        [r1, r2, -r1, r2],
-        [r2, r3, -r2, r4],
-        [-r1, -r2, r1, -r2],
-        [r2, r4, -r2, r3],
-    ])  # fmt: skip
-    return k, mt, mr_unit
-
-
 # The x plane's (w, w') are (x, theta_y); the y plane's are (y, -theta_x).
 _X_PLANE = ((0, X, 1.0), (1, TY, 1.0), (2, DOF + X, 1.0), (3, DOF + TY, 1.0))
 _Y_PLANE = ((0, Y, 1.0), (1, TX, -1.0), (2, DOF + Y, 1.0), (3, DOF + TX, -1.0))
 
 
-def _place(dst, src, rows, cols):
-    for i, gi, si in rows:
-        for j, gj, sj in cols:
-            dst[gi, gj] += si * sj * src[i, j]
-
-
 def timoshenko_element(length, outer, inner, E, nu, rho):
-    """``(M, K, G)`` (8 x 8) of one shaft element, DOF per node ``(x, y, theta_x, theta_y)``."""
-    area = math.pi / 4 * (outer**2 - inner**2)
-    inertia = math.pi / 64 * (outer**4 - inner**4)
-    kappa = hutchinson_shear_coefficient(nu, inner, outer)
-    k, mt, mr_unit = _planar(length, E, E / (2 * (1 + nu)), rho, area, inertia, kappa)
-    M, K, G = (np.zeros((2 * DOF, 2 * DOF)) for _ in range(3))
-    for plane in (_X_PLANE, _Y_PLANE):
-        _place(K, k, plane, plane)
-        _place(M, mt + rho * inertia * mr_unit, plane, plane)
-    # gyroscopic: x' equations get +rho I_p Omega y'_dot, y' equations -rho I_p Omega x'_dot
-    # (the disk's I_d x''' + I_p Omega y'' form; I_p = 2 I for a circular section)
-    gp = rho * 2 * inertia * mr_unit
-    _place(G, gp, _X_PLANE, _Y_PLANE)
-    _place(G, -gp, _Y_PLANE, _X_PLANE)
-    return M, K, G
+    """``(M, K, G)`` (8 x 8) of one shaft element, DOF per node ``(x, y, theta_x, theta_y)``:
+    the one-element case of ``timoshenko_elements``."""
+    M, K, G = timoshenko_elements([length], outer, inner, E, nu, rho)
+    return M[0], K[0], G[0]
 
 
 @dataclass(frozen=True)
@@ -200,9 +147,13 @@ def whirl_frequencies(model: ShaftModel, speed: float, count: int):
 
 
 def timoshenko_elements(lengths, outer, inner, E, nu, rho):
-    """``(M, K, G)`` (each (ne, 8, 8)) of elements of one section: ``timoshenko_element`` for
-    every length in ``lengths`` at once, the same arithmetic in the same order (so the same
-    numbers), for assembling long shafts without a Python loop over elements."""
+    """``(M, K, G)`` (each (ne, 8, 8)) of the elements of one section, one per length in
+    ``lengths`` (no Python loop over elements, for long shafts). Per plane in ``(w1, w1', w2,
+    w2')``: the Timoshenko stiffness, translational and rotary inertia (the rotary one per
+    unit of ``rho I``, which the gyroscopic matrix reuses); the x plane's (w, w') are
+    (x, theta_y), the y plane's (y, -theta_x). Gyroscopic: the x plane's equations get
+    +rho I_p Omega times the y plane's rotation rates and the y plane's -rho I_p Omega times
+    the x plane's (a disk's I_p Omega coupling; I_p = 2 I for a circular section)."""
     L = np.asarray(lengths, dtype=float)[:, None, None]
     area = math.pi / 4 * (outer**2 - inner**2)
     inertia = math.pi / 64 * (outer**4 - inner**4)
