@@ -326,10 +326,11 @@ class SampleResults:
 
 def _read_samples(h5, where, attrs) -> SampleResults:
     from auxbear.analysis.classify import CLASSES
+    from auxbear.store.mapfile import checked_codes
 
     s, b = h5["samples"], h5["basin_stability"]
     samples = {k: s[k][()] for k in s}
-    samples["class"] = np.array(CLASSES)[samples["class"]]
+    samples["class"] = np.array(CLASSES)[checked_codes(samples["class"], "class")]
     names = [x.decode() for x in b["class_name"][()]]
     over = json.loads(h5.attrs["sampling"]).get("over")
     arrays = {
@@ -403,6 +404,10 @@ def _read_case(name: str, g) -> CaseData:
     metrics = {k: plain(a[k]) for k in METRIC_UNITS if k in a}
     metrics = {k: (np.nan if v is None else v) for k, v in metrics.items()}
     arrays = {k: g[k][()] for k in HISTORY_UNITS if k in g}
+    rows = len(arrays.get("t", ()))
+    for k, v in arrays.items():  # a damaged file: one line (open_h5), not to_xarray's error
+        if v.shape != ((rows, 2) if k in ("rotor", "bearing") else (rows,)):
+            raise ValueError(f"{g.name}/{k} has shape {v.shape}, beside {rows} times")
     return CaseData(
         name,
         metrics,
@@ -606,7 +611,7 @@ def open_results(path, in_memory: bool = False) -> Results | MapResults | Sample
     """
     from auxbear.analysis.classify import CLASSES
     from auxbear.analysis.metrics import METRIC_UNITS
-    from auxbear.store.mapfile import GRID_METRICS
+    from auxbear.store.mapfile import GRID_METRICS, checked_codes
     from auxbear.store.runfile import file_info
     from auxbear.store.runfile import open_results as open_h5
 
@@ -631,10 +636,10 @@ def open_results(path, in_memory: bool = False) -> Results | MapResults | Sample
         g = h5["map"]
         axes = {a["path"]: np.array(a["values"]) for a in json.loads(h5.attrs["axes"])}
         labels = np.array(CLASSES)
-        classes = labels[g["class"][()]]
+        classes = labels[checked_codes(g["class"][()], "class")]
         destination = None
         if "destination" in g:  # -1: no destination (a supervised or unresolved rub)
-            codes = g["destination"][()]
+            codes = checked_codes(g["destination"][()], "destination", missing=True)
             destination = np.where(codes >= 0, labels[np.maximum(codes, 0)], "")
         names = [n.decode() for n in g["class_name"][()]]
         fractions = {
@@ -652,6 +657,10 @@ def open_results(path, in_memory: bool = False) -> Results | MapResults | Sample
             fractions_at_end = None
         grids = {m: g[m][()] for m in GRID_METRICS if m in g}
         units = {m: METRIC_UNITS.get(m, "") for m in grids}
+        shape = tuple(len(v) for v in axes.values())
+        for name, grid in {"class": classes, "simulated": g["simulated"], **grids}.items():
+            if grid.shape != shape:  # a damaged file: one line (open_h5), not to_xarray's error
+                raise ValueError(f"map/{name} has shape {grid.shape}, its axes {shape}")
         return MapResults(
             where, attrs, axes, classes, destination, g["simulated"][()].astype(bool), grids,
             units, fractions, fractions_at_end, cases,

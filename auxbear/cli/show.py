@@ -259,6 +259,13 @@ def _station_table(records, escape, Table):
 def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     with open_results(path) as h5:
         info = file_info(h5)
+        if info.get("file_kind") in ("orbit", "branch"):  # not a damaged run file: say so
+            from auxbear.errors import StudyError
+
+            raise StudyError(
+                f"{path}: a file of kind {info['file_kind']!r}; auxbear show reads run, map "
+                "and sample files (auxbear report draws this one)"
+            )
         if info.get("file_kind") == "sample":
             summary = sample_summary(h5)
             if as_json:

@@ -37,8 +37,15 @@ import h5py
 import numpy as np
 
 from auxbear.errors import StudyError
-from auxbear.store.guarded import WRITE_ERRORS, WriteError, reason_of, write_guarded
-from auxbear.store.runfile import CaseRecord
+from auxbear.store.guarded import (
+    WRITE_ERRORS,
+    ReadError,
+    WriteError,
+    check_readable,
+    reason_of,
+    write_guarded,
+)
+from auxbear.store.runfile import LIBVER, CaseRecord
 
 # A batch holds at most FLUSH_CASES cases, or what completed within FLUSH_SECONDS: the most
 # a kill can lose. AUXBEAR_BATCH_CASES overrides the first (the crash tests use 1).
@@ -124,7 +131,7 @@ class ResultSink:
             shutil.rmtree(self.parts, ignore_errors=True)
             self.partial.unlink(missing_ok=True)
         elif self.out.exists() and not self.parts.exists():
-            if resume and self._output_identity() == self.identity:
+            if resume and self._output_identity(self.out) == self.identity:
                 raise AlreadyComplete(self.out)
             if resume:
                 raise StudyError(
@@ -172,18 +179,34 @@ class ResultSink:
 
     @staticmethod
     def _batch_identity(path: Path) -> str | None:
+        """The study a batch belongs to; None where it does not say, or cannot: a batch
+        whose bytes changed (its identity too may have), or that does not read."""
+        parts = path.stem.split("-")
+        if len(parts) == 3 and _digest(path) != parts[2]:
+            return None
         try:
+            check_readable(path)
             with h5py.File(path, "r") as h5:
-                return h5.attrs.get("identity")
-        except WRITE_ERRORS:
+                identity = h5.attrs.get("identity")
+        except (ReadError, *READ_ERRORS):
             return None
+        return identity if isinstance(identity, str) else None
 
-    def _output_identity(self) -> str | None:
+    def _output_identity(self, out: Path) -> str | None:
+        """The study an existing output was written by. A file that does not read in full
+        (each chunk's checksum is checked) is refused in one line: --resume can neither
+        tell whose it is nor call it complete."""
         try:
-            with h5py.File(self.out, "r") as h5:
-                return h5.attrs.get("identity")
-        except OSError:
-            return None
+            check_readable(out, full=True)
+            with h5py.File(out, "r") as h5:
+                identity = h5.attrs.get("identity")
+        except (ReadError, *READ_ERRORS) as e:
+            why = e.reason if isinstance(e, ReadError) else reason_of(e)
+            raise StudyError(
+                f"{out}: exists but does not read as a results file ({why}); it cannot be "
+                "resumed (use another -o, or --force to overwrite it)"
+            ) from None
+        return identity if isinstance(identity, str) else None
 
     # --- batches --------------------------------------------------------------------------
     def batch_files(self) -> list[Path]:
@@ -195,18 +218,23 @@ class ResultSink:
 
     def check_batches(self) -> list[str]:
         """Remove batches whose bytes no longer match the hash in their name, or that do not
-        read; their cases run again. Returns one line per batch removed."""
+        read; their cases run again. Returns one line per batch removed. A batch named
+        without a hash (written before names carried one) is read in full, in a child
+        process first (``guarded.check_readable``): its contents are all that can show
+        damage."""
         removed = []
         for path in self.batch_files():
             parts = path.stem.split("-")  # batch-NNNNNN-<hash>; before hashes: batch-NNNNNN
             problem = None
             if len(parts) == 3 and _digest(path) != parts[2]:
                 problem = "its bytes changed since it was written"
-            else:
+            elif len(parts) != 3:
                 try:
-                    with h5py.File(path, "r") as h5:
-                        [json.loads(row) for row in h5["records"].asstr()[()]]
-                except (*WRITE_ERRORS, KeyError, ValueError) as e:
+                    check_readable(path)
+                    _read_batch(path)
+                except ReadError as e:
+                    problem = f"it does not read ({e.reason})"
+                except READ_ERRORS as e:
                     problem = f"it does not read ({reason_of(e)})"
             if problem:
                 path.unlink()
@@ -281,7 +309,7 @@ class ResultSink:
                     for path, rec in self._records()
                 ]
                 records.sort(key=lambda r: r.index)
-                with h5py.File(self.partial, "w") as h5:
+                with h5py.File(self.partial, "w", libver=LIBVER) as h5:
                     for key, value in root_attrs.items():
                         h5.attrs[key] = value
                     h5.attrs["identity"] = self.identity
@@ -323,6 +351,28 @@ class ResultSink:
     def __exit__(self, exc_type, exc, tb):
         self.close()
         return False
+
+
+# what reading a damaged batch or output raises: h5py's errors, JSON or text that does not
+# decode (ValueError), records of the wrong shape (KeyError, TypeError), ...
+READ_ERRORS = (*WRITE_ERRORS, KeyError, ValueError, TypeError, AttributeError, IndexError,
+               MemoryError)  # fmt: skip
+
+
+def _read_batch(path: Path) -> None:
+    """Read all of a batch, raising what a damaged one raises: every record (a JSON object
+    with a name and attributes) and every history."""
+    with h5py.File(path, "r") as h5:
+        for row in h5["records"].asstr()[()]:
+            rec = json.loads(row)
+            if not isinstance(rec.get("name"), str) or not isinstance(rec.get("attrs"), dict):
+                raise ValueError("a record without a name and attributes")
+            int(rec["attrs"]["index"])
+        histories = h5.get("histories")
+        if histories is not None:
+            for group in histories.values():
+                for dataset in group.values():
+                    dataset[()]
 
 
 def _plain(value):

@@ -133,11 +133,11 @@ def payload(path, points: int = DEFAULT_POINTS, max_trajectories: int = DEFAULT_
         common = {"kind": kind, "file": Path(path).name, "provenance": provenance_of(h5),
                   "points": points, "colours": COLOURS, "classes": list(CLASSES)}  # fmt: skip
         if kind == "run":
-            return {**common, **run_part(h5, points)}
+            return json_ready({**common, **run_part(h5, points)})
         if kind == "orbit":
-            return {**common, **orbit_part(h5, points)}
+            return json_ready({**common, **orbit_part(h5, points)})
         if kind == "branch":
-            return {**common, **branch_part(h5)}
+            return json_ready({**common, **branch_part(h5)})
         if kind != "map":
             raise StudyError(
                 f"{path}: a {kind} file; --html draws run, map, orbit and branch files "
@@ -145,7 +145,28 @@ def payload(path, points: int = DEFAULT_POINTS, max_trajectories: int = DEFAULT_
             )
         part = map_part(h5, path)
     traj, note = map_trajectories(path, part, points, max_trajectories, workers, progress)
-    return {**common, **part, "trajectories": traj, "trajectory_note": note}
+    return json_ready({**common, **part, "trajectories": traj, "trajectory_note": note})
+
+
+# parts of a payload built finite already (metric() and quantise()): large, left as they are
+BUILT_FINITE = ("layers", "trajectories", "orbit", "simulated", "whirl")
+
+
+def json_ready(data: dict) -> dict:
+    """``data`` with every NaN or infinity outside ``BUILT_FINITE`` as None: JSON has
+    neither, and a damaged file (or a JSON attribute holding NaN) would otherwise fail the
+    page's encoding with a traceback."""
+
+    def finite(value):
+        if isinstance(value, float):
+            return value if math.isfinite(value) else None
+        if isinstance(value, dict):
+            return {k: finite(v) for k, v in value.items()}
+        if isinstance(value, (list, tuple)):
+            return [finite(v) for v in value]
+        return value
+
+    return {k: v if k in BUILT_FINITE else finite(v) for k, v in data.items()}
 
 
 def run_part(h5, points: int) -> dict:
@@ -162,7 +183,7 @@ def run_part(h5, points: int) -> dict:
 
 def map_part(h5, path) -> dict:
     from auxbear.execution.cells import map_axes, rerun_command
-    from auxbear.store.mapfile import GRID_METRICS, class_layers
+    from auxbear.store.mapfile import GRID_METRICS, checked_codes, class_layers
 
     axes = map_axes(h5)
     shape = tuple(len(a.values) for a in axes)
@@ -185,7 +206,7 @@ def map_part(h5, path) -> dict:
     named = class_layers(h5)
     layers, fractions = {}, {}
     for name, words in named.items():
-        codes = np.asarray(g[name][()]).reshape(-1)
+        codes = checked_codes(g[name][()], name, missing=name != "class").reshape(-1)
         layers[name] = {"values": [None if c < 0 else int(c) for c in codes.tolist()],
                         "units": "", "discrete": True, "label": words["label"],
                         "about": words["about"]}  # fmt: skip

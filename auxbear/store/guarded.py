@@ -170,3 +170,212 @@ def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
         elif shutil.disk_usage(path.parent).free < 2**20:
             message = f"no space left on the device ({message} on it)"
     raise WriteError(message or "unknown write failure")
+
+
+# --- reads -----------------------------------------------------------------------------------
+# A results file damaged after it was written (a bad disk, a cut copy) can do more than fail
+# to read: some damage sends the HDF5 library into an endless loop (seen here, by the fuzzer
+# of tests/test_fuzz_results.py: a zeroed object header in the global heap, which holds the
+# variable-length strings) and some could crash it. Before a file is read, a forked child
+# therefore walks its structure: it opens the file, visits every object, opens every
+# attribute and reads the variable-length ones (strings must be UTF-8), follows every object
+# reference, reads the variable-length datasets and lists every chunk of the chunked ones.
+# What it leaves unread is fixed-size data: reading that cannot loop, and fails cleanly where
+# a checksum (runfile.CHECKSUMS) no longer matches. ``full`` reads that too (``--resume``
+# before it calls a file complete). A child that crashes, or makes no progress for
+# READ_STALL_SECONDS, ends there; the parent reports it in one line.
+READ_STALL_SECONDS = 20.0
+MAX_DATASET_BYTES = 2**40  # a dataset larger than this is damage (a flipped dimension)
+_checked: set = set()  # files (by identity) walked without a problem in this process
+
+
+class ReadError(Exception):
+    """A file that cannot be read safely; ``opens`` is False when it does not even open as
+    HDF5 (truncated, damaged in its superblock, or not HDF5)."""
+
+    def __init__(self, reason: str, opens: bool = True):
+        super().__init__(reason)
+        self.reason, self.opens = reason, opens
+
+
+def _walk(path: Path, tick: Callable[[], None], full: bool = False) -> None:
+    """Visit everything in ``path`` that the HDF5 library parses (see above), and with
+    ``full`` read every dataset too, chunk by chunk (which checks each chunk's checksum);
+    raise what it raises."""
+    import h5py
+    import numpy as np
+
+    size = path.stat().st_size
+
+    def deref(f, value) -> None:
+        """Open every object an attribute's or dataset's references point to (dimension
+        scales: DIMENSION_LIST, REFERENCE_LIST), as a reader following them would."""
+        if isinstance(value, h5py.Reference):
+            if value:
+                f[value]
+        elif isinstance(value, (np.ndarray, np.void)) and value.dtype.names:
+            for name in value.dtype.names:
+                deref(f, value[name])
+        elif isinstance(value, np.ndarray) and value.dtype == object:
+            for item in value.reshape(-1):
+                deref(f, item)
+
+    def text(value, name: bool = False) -> None:
+        """auxbear writes UTF-8: a string that does not decode (h5py keeps the bad bytes as
+        lone surrogates, and gives a name that does not decode as bytes) is damage:
+        UnicodeEncodeError."""
+        if isinstance(value, str):
+            value.encode()
+        elif name:  # attribute and object names are text
+            raise UnicodeEncodeError("utf-8", "", 0, 1, "a name that is not UTF-8")
+        elif isinstance(value, np.ndarray) and value.dtype == object:
+            for item in value.reshape(-1):
+                text(item)
+
+    def attributes(f, obj) -> None:
+        attrs = obj.attrs
+        for name in list(attrs):
+            try:
+                text(name, name=True)
+                # opening an attribute parses its header message; a fixed-size value lies
+                # in it, and only a variable-length one (the global heap) or a reference
+                # (another object) needs reading to be parsed
+                if attrs.get_id(name).dtype.hasobject:
+                    value = attrs[name]
+                    text(value)
+                    deref(f, value)
+            except UnicodeEncodeError:
+                raise ValueError(
+                    f"attribute {name!r} of {obj.name}: text that is not UTF-8"
+                ) from None
+            tick()
+
+    with h5py.File(path, "r") as f:
+        attributes(f, f)
+
+        def visit(name, obj) -> None:
+            try:
+                text(name, name=True)
+            except UnicodeEncodeError:
+                raise ValueError(f"{name!r}: a name that is not UTF-8") from None
+            attributes(f, obj)
+            if not isinstance(obj, h5py.Dataset):
+                return
+            dtype = obj.dtype
+            if obj.size * dtype.itemsize > MAX_DATASET_BYTES:
+                raise OSError(f"dataset {obj.name} claims {obj.shape} elements")
+            dsid = obj.id
+            layout = dsid.get_create_plist().get_layout()
+            if dtype.hasobject:  # variable-length: the elements live in the global heap
+                value = obj[()]
+                if h5py.check_string_dtype(dtype) is not None:
+                    obj.asstr()[()]  # bytes that do not decode as UTF-8: UnicodeDecodeError
+                deref(f, value)
+            elif layout == h5py.h5d.CHUNKED:
+                try:
+                    dsid.chunk_iter(lambda info: tick())  # the chunk index, in one pass
+                except (AttributeError, NotImplementedError):  # HDF5 before 1.12.3
+                    for i in range(dsid.get_num_chunks()):
+                        dsid.get_chunk_info(i)
+                if full and obj.size:
+                    for chunk in obj.iter_chunks():
+                        obj[chunk]
+                        tick()
+            elif layout == h5py.h5d.CONTIGUOUS:
+                offset = dsid.get_offset()
+                if offset is not None and offset + dsid.get_storage_size() > size:
+                    raise OSError(f"dataset {obj.name} lies past the end of the file")
+                if full:
+                    obj[()]
+            tick()
+
+        f.visititems(visit)
+
+
+def _walk_and_report(path: Path, fd: int, full: bool) -> None:
+    """The child's part: walk ``path``, writing a dot to ``fd`` every 0.2 s of progress,
+    then ``ok`` or ``<stage>:<why>`` (stage ``open`` when the file does not open)."""
+    last = [0.0]
+
+    def tick():
+        now = time.monotonic()
+        if now - last[0] > 0.2:
+            os.write(fd, b".")
+            last[0] = now
+
+    stage = "open"
+    try:
+        import h5py
+
+        with h5py.File(path, "r"):
+            pass
+        stage = "walk"
+        _walk(path, tick, full)
+        os.write(fd, b"ok")
+    except BaseException as e:  # noqa: BLE001 - everything goes back to the parent
+        why = reason_of(e).strip(" '\"") or type(e).__name__
+        if not isinstance(e, (OSError, RuntimeError, KeyError)):  # not HDF5's own words
+            why = f"{type(e).__name__}: {why}"
+        os.write(fd, f"{stage}:{why}"[:2000].encode(errors="replace"))
+
+
+def check_readable(path: Path, full: bool = False) -> None:
+    """Raise ``ReadError`` if walking ``path``'s structure (``_walk``; with ``full``, and
+    reading all its data) fails, crashes or stalls, in a forked child on Linux. A file
+    walked once in this process, unchanged since, is not walked again."""
+    path = Path(path)
+    st = path.stat()
+    key = (str(path.resolve()), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, full)
+    if key in _checked or not sys.platform.startswith("linux"):
+        return
+    read_end, write_end = os.pipe()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid, noted = _fork_noting_signals()
+    if pid == 0:  # the child: walk, report, leave without running the parent's exits
+        try:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            os.close(read_end)
+            _walk_and_report(path, write_end, full)
+        finally:
+            os._exit(0)
+    os.close(write_end)
+    if noted:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        os.close(read_end)
+        raise KeyboardInterrupt
+    chunks, status, stalled = [], None, False
+    try:
+        with os.fdopen(read_end, "rb") as pipe:
+            while True:
+                ready, _, _ = select.select([pipe], [], [], READ_STALL_SECONDS)
+                if not ready:
+                    stalled = True
+                    break
+                chunk = os.read(pipe.fileno(), 65536)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+        if not stalled:
+            _, status = os.waitpid(pid, 0)
+    finally:
+        if status is None:  # stalled or interrupted: the child must not outlive us
+            try:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+            except (ProcessLookupError, ChildProcessError):
+                pass
+    message = b"".join(chunks).decode(errors="replace").lstrip(".")
+    if stalled:
+        raise ReadError(
+            f"the HDF5 library made no progress reading it for {READ_STALL_SECONDS:g} s"
+        )
+    if os.WIFSIGNALED(status):
+        raise ReadError(f"reading it crashed the HDF5 library (signal {os.WTERMSIG(status)})")
+    if message == "ok":
+        _checked.update({key, key[:-1] + (False,)})  # a full walk is a structural one too
+        return
+    stage, _, why = message.partition(":")
+    raise ReadError(why.strip() or "unknown read failure", opens=stage != "open")

@@ -32,7 +32,7 @@ import numpy as np
 
 from auxbear.analysis.classify import CLASS_CODES, CLASSES, TRAPPED
 from auxbear.execution.maps import Axis, class_fractions, flat_index
-from auxbear.store.runfile import plain, record_dict, write_record
+from auxbear.store.runfile import create_dataset, plain, record_dict, write_record
 
 WHIRLS = ("", "forward", "backward")
 GRID_METRICS = (
@@ -110,7 +110,7 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
     g = h5.create_group("map")
     scales = []
     for a in axes:
-        ds = g.create_dataset(a.path, data=np.array(a.values))
+        ds = create_dataset(g, a.path, data=np.array(a.values))
         ds.make_scale(a.path)
         scales.append(ds)
     cls, whirl, dest = unpack_labels(labels)
@@ -119,9 +119,9 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
         big = int(np.prod(shape)) > 2**16  # chunked and compressed: mostly NaN compresses away
         opts = {"chunks": True, "compression": "gzip", "shuffle": True} if big else {}
         if data is None:
-            ds = g.create_dataset(name, shape=shape, dtype=dtype, fillvalue=np.nan, **opts)
+            ds = create_dataset(g, name, shape=shape, dtype=dtype, fillvalue=np.nan, **opts)
         else:
-            ds = g.create_dataset(name, data=data, **opts)
+            ds = create_dataset(g, name, data=data, **opts)
         for k, v in attrs.items():
             ds.attrs[k] = v
         for dim, scale in enumerate(scales):
@@ -164,7 +164,7 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
             ds[rows] = slab
 
     frac, err = class_fractions(cls, len(CLASSES))
-    names = g.create_dataset("class_name", data=np.array([c.encode() for c in CLASSES]))
+    names = create_dataset(g, "class_name", data=np.array([c.encode() for c in CLASSES]))
     names.make_scale("class_name")
     fractions = [("class_fraction", frac), ("class_fraction_stderr", err)]
     if "destination" in g:
@@ -176,12 +176,13 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
         fractions += [("outcome_at_t_end_fraction", tfrac),
                       ("outcome_at_t_end_fraction_stderr", terr)]  # fmt: skip
     for name, data in fractions:
-        ds = g.create_dataset(name, data=data)
+        ds = create_dataset(g, name, data=data)
         ds.dims[0].attach_scale(names)
     trapped = np.isin(cls, [CLASS_CODES[c] for c in TRAPPED])
     for k, a in enumerate(axes):
         other = tuple(d for d in range(len(axes)) if d != k)
-        ds = g.create_dataset(
+        ds = create_dataset(
+            g,
             f"trapped_fraction_along_{a.path}",
             data=trapped.mean(axis=other) if other else trapped.astype(float),
         )
@@ -243,6 +244,21 @@ def cell_name(base: str, axes: list[Axis], idx) -> str:
     return f"{base}[{label([a.path for a in axes], tuple(a.values[i] for a, i in zip(axes, idx, strict=True)))}]"
 
 
+def checked_codes(codes, name: str, missing: bool = False, count: int = len(CLASSES)):
+    """``codes`` (a class-code grid as read: ``class``, ``destination``, ``outcome_at_t_end``;
+    ``whirl`` with ``count`` 3) as an integer array, checked: each indexes the class list,
+    or is -1 where the grid may have no class (``missing``). Any other is damage, a
+    ``ValueError`` (in an ``open_results`` block, one line naming the file); unchecked, a
+    negative code would silently read as a class counted from the end of the list."""
+    codes = np.asarray(codes)
+    low = -1 if missing else 0
+    if codes.dtype.kind not in "iu" or (
+        codes.size and (int(codes.min()) < low or int(codes.max()) >= count)
+    ):
+        raise ValueError(f"{name}: class codes outside {low} to {count - 1}")
+    return codes
+
+
 def map_records(h5: h5py.File):
     """One dict per grid cell, as ``show --cells --json`` prints it: a generator, read slab
     by slab, so any map streams in bounded memory."""
@@ -253,9 +269,15 @@ def map_records(h5: h5py.File):
     has_dest = "destination" in g
     has_t_end = "outcome_at_t_end" in g
     for rows in _slabs(shape):
-        cls, whirl, sim = g["class"][rows], g["whirl"][rows], g["simulated"][rows]
-        dest = g["destination"][rows] if has_dest else None
-        t_end = g["outcome_at_t_end"][rows] if has_t_end else None
+        cls = checked_codes(g["class"][rows], "class")
+        whirl = checked_codes(g["whirl"][rows], "whirl", count=len(WHIRLS))
+        sim = g["simulated"][rows]
+        dest = checked_codes(g["destination"][rows], "destination", True) if has_dest else None
+        t_end = (
+            checked_codes(g["outcome_at_t_end"][rows], "outcome_at_t_end", True)
+            if has_t_end
+            else None
+        )
         grids = {m: g[m][rows] for m in GRID_METRICS}
         for local in np.ndindex(*cls.shape):
             idx = (local[0] + rows.start, *local[1:])

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+import yaml
 
 from auxbear.analysis.metrics import METRIC_UNITS, STATION_METRIC_UNITS
 from auxbear.errors import StudyError
@@ -167,26 +168,52 @@ class CaseRecord:
         return cls(result.name, attrs, arrays)
 
 
+# Results files are written in HDF5 1.10's format (read by HDF5 1.10, of 2016, and later;
+# h5py, h5netcdf and xarray read it): its superblock, object headers (which hold the
+# attributes) and chunk indexes carry checksums, so damaged metadata fails to read instead
+# of being misread, and a dataset of one chunk needs no B-tree. (Variable-length strings,
+# the JSON and text attributes among them, live in the global heap, which has no checksum
+# in any format version: a flip there can still read as other valid text.)
+LIBVER = ("v110", "v110")
+
+# Every dataset of a results file carries a Fletcher-32 checksum of each chunk (a dataset
+# without chunks becomes one): raw data damaged after it was written then fails to read,
+# one line naming the file, instead of reading as other numbers. HDF5 checks it on every
+# read, at the cost of a sum over the bytes read (measured: see README, Results files).
+CHECKSUMS = True
+
+
+def create_dataset(parent: h5py.Group, name: str, data=None, **kw) -> h5py.Dataset:
+    """``parent.create_dataset`` with the checksum (``CHECKSUMS``) where HDF5 allows one: a
+    dataset with at least one element and no empty dimension."""
+    shape = kw.get("shape", np.shape(data) if data is not None else ())
+    if CHECKSUMS and len(shape) and all(shape):
+        kw.setdefault("chunks", True)
+        kw["fletcher32"] = True
+    return parent.create_dataset(name, data=data, **kw)
+
+
 def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
     g = parent.create_group(rec.name)
     for key, value in rec.attrs.items():
         g.attrs[key] = value
     if not rec.arrays:
         return
-    t = g.create_dataset("t", data=rec.arrays["t"])
+    t = create_dataset(g, "t", data=rec.arrays["t"])
     t.make_scale("t")
-    xy = g.create_dataset("xy", data=np.array([b"x", b"y"]))
+    xy = create_dataset(g, "xy", data=np.array([b"x", b"y"]))
     xy.make_scale("xy")
     if "station_rotor" in rec.arrays:
         names = json.loads(rec.attrs["auxiliary_bearings"])
-        stations = g.create_dataset("station", data=np.array([n.encode() for n in names]))
+        stations = create_dataset(g, "station", data=np.array([n.encode() for n in names]))
         stations.make_scale("station")
     present = {**HISTORY, **{k: v for k, v in OPTIONAL_HISTORY.items() if k in rec.arrays}}
     for name, (units, long_name) in present.items():
         ds = (
             t
             if name == "t"
-            else g.create_dataset(
+            else create_dataset(
+                g,
                 name,
                 data=np.ascontiguousarray(rec.arrays[name]),
                 compression="gzip",
@@ -214,6 +241,29 @@ def copy_cases(h5: h5py.File, records: list[CaseRecord]) -> None:
 
 
 # --- reading -------------------------------------------------------------------------------
+# What a read of a damaged file raises: h5py's errors (OSError, RuntimeError, KeyError, and
+# AttributeError where a link no longer resolves and reads as None), and what damaged
+# contents raise in the code that reads them: JSON or UTF-8 that does not decode
+# (ValueError), a class code past the end of the class list (IndexError), a value of the
+# wrong type (TypeError), a dimension that asks for too much memory (MemoryError), a study
+# (study_yaml) that no longer parses (yaml.YAMLError), ...
+DAMAGED = (OSError, RuntimeError, KeyError, AttributeError, ValueError, TypeError, IndexError,
+           MemoryError, OverflowError, ZeroDivisionError, yaml.YAMLError)  # fmt: skip
+
+
+def damaged_error(path, exc: BaseException) -> StudyError:
+    """The one-line error for a results file that is damaged: ``exc`` says how."""
+    text = str(exc).strip(" '\"")
+    why = text.splitlines()[0] if text else type(exc).__name__
+    if not isinstance(exc, (OSError, RuntimeError, KeyError)):  # not the HDF5 library's words
+        why = f"{type(exc).__name__}: {why}"
+    if len(why) > 200:
+        why = why[:200] + "..."
+    return StudyError(
+        f"{path}: damaged or incomplete results file ({why}); rerun the command that wrote it"
+    )
+
+
 class ResultsFile(h5py.File):
     """An auxbear results file opened for reading. A read that fails inside its ``with``
     block (a file truncated or damaged after it was written, or one without the layout
@@ -221,41 +271,56 @@ class ResultsFile(h5py.File):
 
     def __exit__(self, exc_type, exc, tb):
         super().__exit__(exc_type, exc, tb)
-        # (a link that no longer resolves reads as None: hence AttributeError too)
-        damaged = (OSError, RuntimeError, KeyError, AttributeError)
         if exc_type is not None and issubclass(exc_type, BrokenPipeError):
             return False  # the reader went away (show ... | head): not the file's fault
-        if exc_type is not None and issubclass(exc_type, damaged):
-            why = str(exc).splitlines()[0] if str(exc) else exc_type.__name__
-            raise StudyError(
-                f"{self.path}: damaged or incomplete results file ({why}); rerun the command "
-                "that wrote it"
-            ) from None
+        if exc_type is not None and issubclass(exc_type, DAMAGED):
+            raise damaged_error(self.path, exc) from None
         return False
 
 
 def open_results(path: str | Path) -> ResultsFile:
+    """Open an auxbear results file for reading, after checking in a child process that
+    its structure reads (``guarded.check_readable``: damage that would hang or crash the
+    HDF5 library ends there). Raises ``StudyError`` in one line for a missing, damaged or
+    foreign file."""
+    from auxbear.store.guarded import ReadError, check_readable
+
     path = Path(path)
     if not path.exists():
         raise StudyError(f"{path}: no such file; check the path")
+    if path.is_dir():
+        raise StudyError(f"{path}: a folder, not a results file; check the path")
+    not_hdf5 = f"{path}: not a readable HDF5 file (truncated, damaged, or not an auxbear result)"
+    try:
+        check_readable(path)
+    except ReadError as e:
+        if not e.opens:
+            raise StudyError(not_hdf5) from None
+        raise damaged_error(path, OSError(e.reason)) from None
+    except OSError as e:  # the file itself could not be read (permissions, I/O)
+        raise StudyError(f"{path}: cannot be read ({e.strerror or e})") from None
     try:
         h5 = ResultsFile(path, "r")
     except OSError:
-        raise StudyError(
-            f"{path}: not a readable HDF5 file (truncated, damaged, or not an auxbear result)"
-        ) from None
-    if "file_kind" not in h5.attrs:
+        raise StudyError(not_hdf5) from None
+    h5.path = path
+    try:
+        kind = h5.attrs.get("file_kind")
+    except DAMAGED as e:
+        h5.close()
+        raise damaged_error(path, e) from None
+    if kind is None:
         h5.close()
         raise StudyError(f"{path}: HDF5 file without auxbear metadata; not an auxbear result")
-    h5.path = path
     return h5
 
 
 def plain(value):
-    """An HDF5 attribute value as plain JSON-able Python (NaN -> None)."""
+    """An HDF5 attribute value as plain JSON-able Python (NaN and infinities -> None: JSON
+    has neither)."""
     if isinstance(value, (np.floating, float)):
         v = float(value)
-        return None if math.isnan(v) else v
+        return v if math.isfinite(v) else None
     if isinstance(value, (np.integer, np.bool_)):
         return value.item()
     if isinstance(value, bytes):

@@ -27,6 +27,7 @@ import numpy as np
 
 from auxbear.analysis.classify import CLASS_CODES, CLASSES
 from auxbear.store.mapfile import GRID_METRICS
+from auxbear.store.runfile import create_dataset
 
 
 def write_samples(h5, draws, over, steps, records: dict, success) -> None:
@@ -37,25 +38,25 @@ def write_samples(h5, draws, over, steps, records: dict, success) -> None:
     g = h5.create_group("samples")
     rows = [(s, i) for s, (n, _, _) in enumerate(steps) for i in range(n)]
     flat = [s * draws.count + i for s, i in rows]
-    g.create_dataset("index", data=np.array([i for _, i in rows], dtype=np.int64))
-    g.create_dataset("step", data=np.array([s for s, _ in rows], dtype=np.int64))
+    create_dataset(g, "index", data=np.array([i for _, i in rows], dtype=np.int64))
+    create_dataset(g, "step", data=np.array([s for s, _ in rows], dtype=np.int64))
     for path, values in draws.columns.items():
-        g.create_dataset(path, data=np.array([values[i] for _, i in rows]))
-    cls = g.create_dataset(
-        "class", data=np.array([CLASS_CODES[records[f]["outcome"]] for f in flat], dtype=np.int8)
+        create_dataset(g, path, data=np.array([values[i] for _, i in rows]))
+    cls = create_dataset(
+        g, "class", data=np.array([CLASS_CODES[records[f]["outcome"]] for f in flat], dtype=np.int8)
     )
     cls.attrs["flag_values"] = np.arange(len(CLASSES), dtype=np.int8)
     cls.attrs["flag_meanings"] = " ".join(CLASSES)
     for m in GRID_METRICS:
-        ds = g.create_dataset(
-            m, data=np.array([records[f].get(m, np.nan) for f in flat], dtype=float)
+        ds = create_dataset(
+            g, m, data=np.array([records[f].get(m, np.nan) for f in flat], dtype=float)
         )
         ds.attrs["units"] = METRIC_UNITS[m]
     b = h5.create_group("basin_stability")
-    names = b.create_dataset("class_name", data=np.array([c.encode() for c in CLASSES]))
+    names = create_dataset(b, "class_name", data=np.array([c.encode() for c in CLASSES]))
     names.make_scale("class_name")
     if over is not None:
-        b.create_dataset(over.path, data=np.array(over.values)).make_scale(over.path)
+        create_dataset(b, over.path, data=np.array(over.values)).make_scale(over.path)
     codes = [CLASS_CODES[c] for c in success]
     data = {
         "n": [n for n, _, _ in steps],
@@ -68,11 +69,11 @@ def write_samples(h5, draws, over, steps, records: dict, success) -> None:
         "success_ci_high": [e.group(codes)[2] for _, e, _ in steps],
     }
     for name, values in data.items():
-        ds = b.create_dataset(name, data=np.array(values))
+        ds = create_dataset(b, name, data=np.array(values))
         if over is not None:
             ds.dims[0].attach_scale(b[over.path])
         if ds.ndim == 2:
             ds.dims[1].attach_scale(names)
-    b.create_dataset("stopped", data=np.array([r.encode() for _, _, r in steps]))
+    create_dataset(b, "stopped", data=np.array([r.encode() for _, _, r in steps]))
     b.attrs["confidence"] = steps[0][1].confidence if steps else 0.95
     b.attrs["success_classes"] = json.dumps(list(success))
