@@ -241,7 +241,7 @@ test-fast: $(STAMP)
 # The fuzzers' long profile (make test runs the fast one): hostile studies and arguments at
 # the front door, damaged results files at the back.
 fuzz: $(STAMP)
-	HYPOTHESIS_PROFILE=long $(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz_front_door.py $(wildcard tests/test_fuzz_results.py)
+	HYPOTHESIS_PROFILE=long AUXBEAR_FUZZ=long $(BIN)/pytest -q -p no:cacheprovider tests/test_fuzz_front_door.py tests/test_fuzz_results.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check auxbear tests

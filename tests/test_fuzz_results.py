@@ -20,7 +20,7 @@ real subprocess gives what the forked child gives.
 
 Profiles (``AUXBEAR_FUZZ=fast|long``): ``fast`` (the default, in ``make test``, about 45 s)
 runs a few derandomized examples per target, the same each run; ``long`` (``make
-fuzz-long``) a few hundred random ones per target and file kind.
+fuzz``) a few hundred random ones per target and file kind.
 """
 
 from __future__ import annotations
