@@ -18,9 +18,10 @@ as a subprocess is (a crash ends the child, a hang is killed after TIMEOUT), wit
 interpreter's imports, so an example takes a fraction of a second. One test checks that a
 real subprocess gives what the forked child gives.
 
-Profiles (``AUXBEAR_FUZZ=fast|long``): ``fast`` (the default, in ``make test``, about 45 s)
-runs a few derandomized examples per target, the same each run; ``long`` (``make
-fuzz``) a few hundred random ones per target and file kind.
+Profiles (``AUXBEAR_FUZZ=long`` or ``HYPOTHESIS_PROFILE=long`` for the long one): ``fast``
+(the default, in ``make test``, about 45 s) runs a few derandomized examples per target, the
+same each run; ``long`` (``make fuzz``, about 45 min) a few hundred random ones per target
+and file kind, 150 to 300 each.
 """
 
 from __future__ import annotations
@@ -43,10 +44,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-PROFILE = os.environ.get("AUXBEAR_FUZZ", "fast")
-if PROFILE not in ("fast", "long"):
-    raise ValueError(f"AUXBEAR_FUZZ={PROFILE!r}: give fast or long")
-LONG = PROFILE == "long"
+if os.environ.get("AUXBEAR_FUZZ", "fast") not in ("fast", "long"):
+    raise ValueError(f"AUXBEAR_FUZZ={os.environ['AUXBEAR_FUZZ']!r}: give fast or long")
+LONG = "long" in (os.environ.get("AUXBEAR_FUZZ"), os.environ.get("HYPOTHESIS_PROFILE"))
 TIMEOUT = 60.0  # seconds per command: far above any of them on these files (a hang)
 STALL_SECONDS = 5.0  # the read check's limit on no progress (20 s in use), for these files
 
@@ -240,6 +240,9 @@ class Original:
     path: Path
     data: bytes = dataclasses.field(repr=False)
     regions: dict[str, list[tuple[int, int]]] = dataclasses.field(repr=False)
+
+    def _repr_pretty_(self, printer, cycle) -> None:  # what Hypothesis prints of a failure
+        printer.text(f"Original({self.path.name!r}, {len(self.data)} bytes)")
 
 
 def _occurrences(data: bytes, needle: bytes, limit: int = 8) -> list[tuple[int, int]]:
@@ -570,6 +573,73 @@ def assert_same_results(a_path: Path, b_path: Path) -> None:
         counted = []
         b.visit(counted.append)
         assert sorted(names) == sorted(counted)
+
+
+# --- what the long profile found, kept as fixed cases -------------------------------------------
+def unguarded(path: Path, code: str, timeout: float) -> subprocess.CompletedProcess | None:
+    """h5py reading ``path`` as ``code`` does (``f`` the open file) in a subprocess, without
+    auxbear's check; None if it does not finish in ``timeout`` s."""
+    script = f"import h5py\nf = h5py.File({str(path)!r}, 'r')\n{code}\n"
+    try:
+        return subprocess.run(
+            [sys.executable, "-c", script], capture_output=True, timeout=timeout,
+            env={k: v for k, v in os.environ.items() if k != "PYTHONFAULTHANDLER"},
+        )  # fmt: skip
+    except subprocess.TimeoutExpired:
+        return None
+
+
+def test_a_file_that_crashes_hdf5_gives_one_line(files, tmp_path):
+    """Found by the long profile: one byte of the attribute message of ``axes`` in a map
+    written in HDF5's earliest format (as auxbear wrote files before checksums, and still
+    writes orbit and branch files): a variable-length string type whose type field is 5,
+    neither sequence nor string. Reading the attribute crashes the HDF5 library (signal 11);
+    the check in a child process reports it in one line, also with Python's fault handler
+    on."""
+    data = bytearray(files["map-legacy"].data)
+    data[data.index(b"axes\x00\x00\x00\x00\x19\x01") + 9] = 0x05
+    path = tmp_path / "crashes.h5"
+    path.write_bytes(bytes(data))
+    crash = unguarded(path, "f.attrs['axes']", 60)
+    assert crash is not None and crash.returncode == -signal.SIGSEGV, crash
+    for args in (["show", path], ["report", path, "-o", tmp_path / "figs"]):
+        outcome = cli(*args)
+        assert_clean(outcome, " ".join(map(str, args)))
+        assert outcome.code == 2 and "crashed the HDF5 library (signal 11)" in outcome.stderr
+    outcome = _open_and_convert(path)
+    assert outcome.code == 2 and "crashed the HDF5 library" in outcome.stderr, outcome.describe()
+    real = subprocess.run(
+        [sys.executable, "-X", "faulthandler", "-m", "auxbear", "show", path],
+        capture_output=True, text=True, timeout=TIMEOUT,
+    )  # fmt: skip
+    assert real.returncode == 2 and len(real.stderr.strip().splitlines()) == 1, real.stderr
+
+
+def test_a_file_that_hangs_hdf5_gives_one_line(files, tmp_path):
+    """Found by the long profile: 28 zero bytes over the end of one string in the global
+    heap (a case's ``integration`` JSON) and the header of the next. Reading the
+    attribute sends the HDF5 library into an endless loop; the check in a child process
+    stops it after READ_STALL_SECONDS without progress and reports it in one line. (That
+    the unguarded read hangs is checked by the long profile only: it costs its timeout.)"""
+    data = bytearray(files["run"].data)
+    at = data.index(b'"t_end": 0.02}') + len(b'"t_end"')
+    data[at : at + 28] = bytes(28)
+    path = tmp_path / "hangs.h5"
+    path.write_bytes(bytes(data))
+    if LONG:
+        code = "[g.attrs['integration'] for g in f['cases'].values()]"
+        assert unguarded(path, code, 2 * STALL_SECONDS) is None, "the damage no longer hangs"
+    outcome = cli("show", path)
+    assert_clean(outcome, "show")
+    assert outcome.code == 2 and "made no progress reading it" in outcome.stderr, outcome.stderr
+
+
+def test_show_of_an_orbit_file_says_what_reads_it(files):
+    """Found on the way: ``show`` of a valid orbit or branch file called it damaged."""
+    for kind in ("orbit", "branch"):
+        outcome = cli("show", files[kind].path)
+        assert_clean(outcome, f"show {kind}")
+        assert outcome.code == 2 and "auxbear report draws this one" in outcome.stderr
 
 
 # --- the forked child and a real subprocess agree -----------------------------------------------

@@ -361,18 +361,24 @@ READ_ERRORS = (*WRITE_ERRORS, KeyError, ValueError, TypeError, AttributeError, I
 
 def _read_batch(path: Path) -> None:
     """Read all of a batch, raising what a damaged one raises: every record (a JSON object
-    with a name and attributes) and every history."""
+    with a name and attributes) and every history, which must belong to a record and hold
+    the four histories every case has, of one length."""
+    from auxbear.store.runfile import HISTORY
+
     with h5py.File(path, "r") as h5:
+        names = set()
         for row in h5["records"].asstr()[()]:
             rec = json.loads(row)
             if not isinstance(rec.get("name"), str) or not isinstance(rec.get("attrs"), dict):
                 raise ValueError("a record without a name and attributes")
             int(rec["attrs"]["index"])
-        histories = h5.get("histories")
-        if histories is not None:
-            for group in histories.values():
-                for dataset in group.values():
-                    dataset[()]
+            names.add(rec["name"])
+        for name, group in h5.get("histories", {}).items():
+            if name not in names or not set(HISTORY) <= set(group):
+                raise ValueError(f"histories/{name}: not a case's histories")
+            rows = {len(group[key][()]) for key in group}
+            if len(rows) != 1:
+                raise ValueError(f"histories/{name}: histories of different lengths")
 
 
 def _plain(value):

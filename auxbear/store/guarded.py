@@ -96,6 +96,14 @@ def _fork_noting_signals() -> tuple[int, bool]:
     return pid, bool(noted)
 
 
+def _quiet_crash() -> None:
+    """In a child: a crash is the parent's to report, in one line; Python's fault handler
+    (PYTHONFAULTHANDLER, -X faulthandler, pytest) would print a traceback first."""
+    import faulthandler
+
+    faulthandler.disable()
+
+
 def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
     """Run ``write()`` (which writes ``path``) if ``need`` bytes fit, in a child process on
     Linux. Raises ``WriteError``; ``path`` may then be partly written (the caller removes it)."""
@@ -114,6 +122,7 @@ def write_guarded(path: Path, need: int, write: Callable[[], None]) -> None:
     # in the parent just after.
     pid, noted = _fork_noting_signals()
     if pid == 0:  # the child: write, report, and leave without running the parent's exits
+        _quiet_crash()
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
         os.close(read_end)
@@ -334,6 +343,7 @@ def check_readable(path: Path, full: bool = False) -> None:
     pid, noted = _fork_noting_signals()
     if pid == 0:  # the child: walk, report, leave without running the parent's exits
         try:
+            _quiet_crash()
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
             os.close(read_end)
