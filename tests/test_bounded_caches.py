@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import auxbear
-from auxbear.attractors import manifold
+from auxbear.attractors import manifold, orbit_cache
 from auxbear.attractors.asymptotic import check_orbit, settle
 from auxbear.execution import levitated
 from auxbear.execution.simulate import integrate
@@ -39,8 +39,10 @@ def cell(V, beta, params=None, limit=None):
 @pytest.fixture(autouse=True)
 def empty_manifold_cache():
     manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
     yield
     manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
 
 
 def test_every_lru_cache_in_the_package_states_its_size():
@@ -56,6 +58,7 @@ def test_every_lru_cache_in_the_package_states_its_size():
                resolve.cached_step_limit, rotor_model._cached):  # fmt: skip
         assert isinstance(fn.cache_parameters()["maxsize"], int)
     assert 1 <= manifold.MAX_MANIFOLDS < math.inf
+    assert 1 <= orbit_cache.MAX_SYSTEMS < math.inf and 1 <= orbit_cache.MAX_ORBITS_PER_SYSTEM < 99
 
 
 def fake_orbit(x: float, periods: int = 1):
@@ -67,11 +70,12 @@ def test_manifold_cache_keeps_its_bound_least_recently_used_first(monkeypatch):
     case = cell(0.3, 135.0)
     built = []
 
-    def build(case, orbit, follow):
+    def plan(case, orbit):
         built.append(orbit.state[0])
-        return ("manifold of", float(orbit.state[0]))
+        return SimpleNamespace(starts=[], x=float(orbit.state[0]))
 
-    monkeypatch.setattr(manifold, "_build", build)
+    monkeypatch.setattr(manifold, "_plan", plan)
+    monkeypatch.setattr(manifold, "_assemble", lambda plan, ends: ("manifold of", plan.x))
     monkeypatch.setattr(manifold, "MAX_MANIFOLDS", 3)
     first = [manifold.manifold_for(case, fake_orbit(x), None) for x in (0.1, 0.2, 0.3)]
     assert manifold.manifold_for(case, fake_orbit(0.1), None) == first[0]  # a hit, now the newest
@@ -104,45 +108,54 @@ def same(a: dict, b: dict) -> bool:
 
 @pytest.mark.slow  # three 0.2 s trajectories and five manifolds (their samples kept short)
 def test_a_cache_of_one_gives_the_results_of_the_default_cache(monkeypatch):
-    """Two systems' rubs, in turn: with room for one manifold each system's is evicted by
-    the other's and built again, to the same bits, and every cell settles the same."""
+    """Two systems' rubs, in turn: with room for one manifold and one system's orbits, each
+    system's is evicted by the other's and built again, to the same bits, and every cell
+    settles the same."""
     cells = [cell(0.3, 135.0), cell(0.3, 135.0, "{magnetic_bearing: {w_I: 11}}"),
              cell(0.4, 150.0)]  # fmt: skip
     runs = [integrate(c) for c in cells]
     built = []
-    real = manifold._build
+    real = manifold._assemble
 
-    def build(case, orbit, follow):
-        built.append((manifold._key(case), real(case, orbit, follow)))
-        return built[-1][1]
+    def assemble(plan, ends):
+        built.append(real(plan, ends))
+        return built[-1]
 
-    monkeypatch.setattr(manifold, "_build", build)
+    monkeypatch.setattr(manifold, "_assemble", assemble)
     default = [settled(c, r) for c, r in zip(cells, runs, strict=True)]
     assert len(built) == 2  # cells 0 and 2 meet one orbit: one manifold
     assert all(m["outcome"] == "transient_rub" for m in default)
     monkeypatch.setattr(manifold, "MAX_MANIFOLDS", 1)
+    monkeypatch.setattr(orbit_cache, "MAX_SYSTEMS", 1)
     manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
     small = [settled(c, r) for c, r in zip(cells, runs, strict=True)]
-    assert len(manifold._CACHE) == 1
+    assert len(manifold._CACHE) == 1 and len(orbit_cache._CACHE) == 1
     assert len(built) == 5  # each cell built its own: the other system's evicted it
     for d, s in zip(default, small, strict=True):
         assert same(d, s)
-    (ka, a), (kb, b) = built[0], built[2]  # the first system's manifold, built twice
-    assert ka == kb and a is not b
+    a, b = built[0], built[2]  # the first system's manifold, built twice
+    assert a is not b
     for field in dataclasses.fields(a):
         np.testing.assert_array_equal(getattr(a, field.name), getattr(b, field.name))
-    assert built[1][1].mu != a.mu  # the other system's orbit is another
+    assert built[1].mu != a.mu  # the other system's orbit is another
 
 
 @pytest.mark.slow  # two 0.2 s trajectories
-def test_an_orbit_met_twice_hits_the_cache():
+def test_an_orbit_met_twice_hits_the_cache(monkeypatch):
     (ca, cb) = cell(0.3, 135.0), cell(0.5, 60.0)
-    a, b = check_orbit(ca, integrate(ca)), check_orbit(cb, integrate(cb))
-    assert not np.array_equal(a.orbit.state, b.orbit.state)  # met at other t0: bits differ
+    ra, rb = integrate(ca), integrate(cb)
+    solves = []
+    real = orbit_cache.find_orbit
+    monkeypatch.setattr(orbit_cache, "find_orbit", lambda *a: solves.append(1) or real(*a))
+    a = check_orbit(ca, ra)
+    assert len(solves) == 2  # shot from the trajectory, then from its rounded state
+    b = check_orbit(cb, rb)
+    assert len(solves) == 2  # the second rub is within the first's orbit's neighbourhood
+    assert not np.array_equal(a.start[:8], b.start[:8])  # two trajectories ...
+    act = a.orbit.system.active
+    np.testing.assert_array_equal(a.orbit.state[act], b.orbit.state[act])  # ... one orbit
     assert manifold._orbit_key(ca, a.orbit) == manifold._orbit_key(cb, b.orbit)
-    np.testing.assert_array_equal(
-        manifold.canonical_start(a.orbit), manifold.canonical_start(b.orbit)
-    )
 
 
 def test_the_levitated_orbit_cache_recomputes_the_same_bits():

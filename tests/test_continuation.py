@@ -126,6 +126,7 @@ def test_rotor_branch_points_are_the_orbits_shooting_finds_from_trajectories(w_i
     import dataclasses
 
     from auxbear.attractors.asymptotic import check_orbit
+    from auxbear.attractors.periodic import DEFAULT_MAX_DT
     from auxbear.execution.simulate import integrate
     from auxbear.study import load_study_text
 
@@ -140,7 +141,7 @@ def test_rotor_branch_points_are_the_orbits_shooting_finds_from_trajectories(w_i
         )
         (case,) = load_study_text(study, "s").cases()
         case = dataclasses.replace(case, save_every=case.n_steps)
-        check = check_orbit(case, integrate(case))
+        check = check_orbit(case, integrate(case), max_dt=DEFAULT_MAX_DT)  # the branch's step
         assert check.found
         assert branch.info[k]["mean_contact_force"] == pytest.approx(
             check.orbit.mean_contact_force, rel=1e-6

@@ -33,13 +33,18 @@ import math
 import numpy as np
 
 from auxbear.attractors.floquet import ESCAPE_RADIUS
+from auxbear.attractors.orbit_cache import orbit_near
 from auxbear.attractors.periodic import periodic_system, shifted
-from auxbear.attractors.shooting import PeriodicOrbit, find_orbit
+from auxbear.attractors.shooting import PeriodicOrbit
 from auxbear.errors import StudyError
 from auxbear.execution.trajectory import run
 from auxbear.kernel import layout as L
 
 RUB = "persistent_rub"
+# The verdict's map: its multipliers agree with those of the 2 us map (DEFAULT_MAX_DT, what
+# ``auxbear orbit`` reports) to about 2e-8 and its mean contact force to about 2e-6 on the
+# paper's rubs (tests/test_orbit_cache.py), for 0.6 of the cost.
+VERDICT_MAX_DT = 5.0e-6  # [s]
 ASYMPTOTIC_METRICS = (  # added to every case's metrics (units in metrics.METRIC_UNITS)
     "outcome_at_t_end",
     "horizon",
@@ -103,15 +108,17 @@ class OrbitCheck:
         }
 
 
-def check_orbit(case, result, periods: int = 1) -> OrbitCheck:
-    """Shoot for the orbit (of ``periods`` forcing periods) from where the trajectory
-    ended (its last saved row if the kernel did not report the end)."""
+def check_orbit(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) -> OrbitCheck:
+    """The orbit (of ``periods`` forcing periods) near where the trajectory ended (its last
+    saved row if the kernel did not report the end): a cached one of the same system within
+    its neighbourhood, or shot from there (``orbit_cache``), on a map of steps of at most
+    ``max_dt``."""
     if result.final_t >= 0:
         t, y = result.final_t, result.final_state
     else:
         t, y = float(result.t[-1]), result.state[-1]
     try:
-        ps = periodic_system(case, periods=periods, t_from=t)
+        ps = periodic_system(case, periods=periods, max_dt=max_dt, t_from=t)
     except StudyError as e:
         return OrbitCheck(None, None, str(e).split(": ", 1)[-1])
     t0 = ps.next_boundary(t)
@@ -119,7 +126,7 @@ def check_orbit(case, result, periods: int = 1) -> OrbitCheck:
         start = ps.advance_to(y, t, t0)
     except StudyError as e:
         return OrbitCheck(None, None, str(e).split(": ", 1)[-1])
-    orbit = find_orbit(ps, start, t0)
+    orbit = orbit_near(case, ps, start, t0)
     reason = "" if orbit.converged else "Newton shooting did not converge near the rub"
     return OrbitCheck(orbit, start, reason)
 
@@ -184,19 +191,25 @@ def follow(case, y: np.ndarray, t0: float) -> tuple[str, float, str]:
     return end, math.nan, ""
 
 
-def _follow(case, check: OrbitCheck) -> dict:
-    """Where an unstable rub goes: in big maps (``case.manifold_reuse``) predicted from its
-    orbit's unstable manifold where that is known and unambiguous (``manifold``), else by
-    integrating the trajectory on."""
-    from auxbear.attractors.manifold import predict
+def follow_item(item: tuple) -> tuple[str, float, str]:
+    """``follow(*item)``: one picklable function for a pool's map."""
+    return follow(*item)
 
+
+def follow_each(items: list) -> list:
+    """``follow`` of each ``(case, y, t0)`` in turn, in this process."""
+    return [follow(*item) for item in items]
+
+
+def _destination(check: OrbitCheck, guess, followed) -> dict:
+    """The metrics of where an unstable rub goes: from its manifold's ``guess``
+    ``(destination, after)``, or else as ``followed`` (``follow``'s result)."""
     t0 = check.orbit.t0
-    guess = predict(case, check, follow) if case.manifold_reuse else None
     if guess is not None:
         destination, after = guess
         how = "from the unstable manifold of its orbit"
     else:
-        destination, after, why = follow(case, check.start, t0)
+        destination, after, why = followed
         how = "by integrating on"
         if why:
             return {"destination": destination, "outcome_reason": why, "destination_found": how}
@@ -205,6 +218,37 @@ def _follow(case, check: OrbitCheck) -> dict:
         "rub_end_time": t0 + after if destination == "recovered" else math.nan,
         "destination_found": how,
     }
+
+
+def follow_on(pairs: list, follow_all=follow_each) -> None:
+    """Complete the ``(case, result)`` pairs whose unstable rub was left to the caller
+    (``case.defer_follow_on``; ``result.follow_on`` holds its check), in place: the
+    manifold of each orbit built once (``manifold.build_all``), its predictions, and the
+    rest integrated on. ``follow_all`` maps a list of ``(case, y, t0)`` to their
+    ``follow`` results in order (a map's parent spreads them over its workers)."""
+    from auxbear.attractors import manifold
+
+    checks = [result.follow_on for _, result in pairs]
+    reusing = [k for k, (case, _) in enumerate(pairs) if case.manifold_reuse]
+    near = [k for k in reusing if manifold.applies(checks[k])]
+    manifold.build_all([(pairs[k][0], checks[k].orbit) for k in near], follow_all)
+    guesses = [None] * len(pairs)
+    for k in near:
+        guesses[k] = manifold.predict(pairs[k][0], checks[k], follow_all)
+    rest = [k for k, g in enumerate(guesses) if g is None]
+    ends = follow_all([(pairs[k][0], checks[k].start, checks[k].orbit.t0) for k in rest])
+    followed = dict(zip(rest, ends, strict=True))
+    for k, (_, result) in enumerate(pairs):
+        result.metrics.update(_destination(checks[k], guesses[k], followed.get(k)))
+        result.follow_on = None
+
+
+def _follow(case, check: OrbitCheck, result) -> None:
+    """Where an unstable rub goes (``follow_on``), or left to the caller in
+    ``result.follow_on`` where the case says so (``defer_follow_on``: a map's parent)."""
+    result.follow_on = check
+    if not case.defer_follow_on:
+        follow_on([(case, result)])
 
 
 def settle(case, result):
@@ -254,5 +298,5 @@ def settle(case, result):
             f"continuous contact on an unstable periodic orbit (max |mu| = {mu:.4f})"
         )
         if case.horizon == "asymptotic":
-            m.update(_follow(case, check))
+            _follow(case, check, result)
     return result

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from auxbear.attractors.continuation import MapPoint, MapProblem, continue_branch
-from auxbear.attractors.periodic import periodic_system
+from auxbear.attractors.periodic import DEFAULT_MAX_DT, periodic_system
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 
@@ -162,7 +162,7 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     where = f"cases[{k}]"
     case = resolve_case(loaded.study, raw, loaded.source, where, {})
     case = dataclasses.replace(case, early_exit=False, save_every=case.n_steps)
-    check = check_orbit(case, integrate(case))
+    check = check_orbit(case, integrate(case), max_dt=DEFAULT_MAX_DT)  # the branch's step
     if not check.found:
         raise StudyError(
             f"case {case.name}: no periodic orbit at {path} = {start:g} "

@@ -15,22 +15,19 @@ t0 + k T + the samples' time after their start, interpolated in phase. It is use
 where both neighbouring samples agree, neither is unresolved, |c| is below ESCAPE_RADIUS
 and mu is not real and negative; otherwise the trajectory is integrated on by itself.
 
-Workers compute the manifold of each orbit they meet once (a per-process cache). For the
-same numbers with any worker count, the cached orbit does not depend on which trajectory met
-it first: it is solved again in the frame where t0 is t = 0, from its state rounded to
-ROUNDING state scales (``canonical_start``), and the cache is keyed by the system and that
-rounded start (the states fed back). Two trajectories' orbits agree to about 1e-12 state
-scales, so they round to the same start unless within that of a rounding boundary; there
-each gets the manifold of its own rounded start. ``tests/test_manifold.py`` checks
-predictions against integrating each trajectory on.
+The manifold is that of the canonical orbit (``orbit_cache``: solved in the frame where
+t0 is t = 0 from a rounded start, whichever trajectory met it first), and it is cached by
+the system and that rounded start, so it does not depend on which trajectory, worker or
+process met it. A map builds each once, in its parent, with the samples of every new orbit
+integrated over the workers together (``build_all`` with the runner's ``follow_all``;
+``execution.mapping``). ``tests/test_manifold.py`` checks predictions against integrating
+each trajectory on.
 
 The cache is bounded: it keeps the MAX_MANIFOLDS orbits used last (the least recently used
 goes first; about 2 kB each). A map over a system parameter meets one orbit per system, so
 an unbounded cache grew with the map. A manifold is a function of its key, so one evicted
 and met again is built again to the same bits: the numbers do not depend on the cache's
-size or history (``tests/test_bounded_caches.py``). (Only the states that feed back nowhere
-and are not zeroed, such as the PID integral at w_I = 0, come from the trajectory that
-builds it, as they always did.) A miss costs a build (its 12 samples
+size or history (``tests/test_bounded_caches.py``). A miss costs a build (its 12 samples
 followed to where they end: seconds), hence a bound that a map rarely reaches: a map's
 cells run level by level, and each level meets each of its systems again.
 """
@@ -38,18 +35,16 @@ cells run level by level, and each level meets each of its systems again.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import math
 from collections import OrderedDict
 
 import numpy as np
 
+from auxbear.attractors import orbit_cache
 from auxbear.attractors.floquet import ESCAPE_RADIUS
-from auxbear.kernel import layout as L
 
 EPSILON = 0.01  # [state scales]: where the samples start, well inside the linear region
 N_PHASES = 12  # samples around a complex pair's phase circle
-ROUNDING = 1e-6  # [state scales]: the canonical orbit's start grid
 MAX_MANIFOLDS = 1024  # orbits a process keeps (LRU); about 2 kB each, so about 2 MB at most
 # (system key, periods, rounded fed-back states) -> Manifold or None, least recently used first
 _CACHE: OrderedDict = OrderedDict()
@@ -66,37 +61,27 @@ class Manifold:
     times: np.ndarray  # (n,) its last contact after its start [s] (nan unless recovered)
 
 
-def _key(case) -> str:
-    h = hashlib.sha256()
-    for a in (case.system.model_dump_json().encode(), case.mount, case.actuation, case.ctrl):
-        h.update(a if isinstance(a, bytes) else np.ascontiguousarray(a).tobytes())
-    return h.hexdigest()
+@dataclasses.dataclass(frozen=True)
+class _Plan:
+    """A manifold to build: its canonical orbit and where its samples start."""
 
-
-def canonical_start(orbit) -> np.ndarray:
-    """Where the canonical orbit is solved from: ``orbit``'s state on the ROUNDING grid (in
-    its state scales), the angle and the work sums (fed back nowhere) at zero."""
-    scales = orbit.system.scales
-    start = np.round(orbit.state / scales / ROUNDING) * ROUNDING * scales
-    start[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0
-    return start
+    canon: object  # the canonical PeriodicOrbit (frame: t0 = 0)
+    frame: object  # the case seen from the orbit's t0 (``periodic.shifted``)
+    phases: np.ndarray
+    starts: list  # the samples' states at t = 0 of ``frame``
 
 
 def _orbit_key(case, orbit) -> tuple:
-    """The cache key of ``orbit``: the system, the map's periods and the grid point of
-    ``canonical_start`` in the states fed back (integers, so -0.0 is 0)."""
-    act, scales = orbit.system.active, orbit.system.scales
-    grid = np.round(orbit.state[act] / scales[act] / ROUNDING).astype(np.int64)
-    return _key(case), int(orbit.system.periods), grid.tobytes()
+    """The cache key of ``orbit``: the system, the map's periods and its canonical grid
+    point (``orbit_cache.grid_point``)."""
+    return orbit_cache.system_key(case), int(orbit.system.periods), orbit_cache.grid_point(orbit)
 
 
-def _build(case, orbit, follow) -> Manifold | None:
-    from auxbear.attractors.periodic import periodic_system, shifted
-    from auxbear.attractors.shooting import find_orbit
+def _plan(case, orbit) -> _Plan | None:
+    """The samples of ``orbit``'s manifold, or None where the manifold does not apply."""
+    from auxbear.attractors.periodic import shifted
 
-    frame = shifted(case, orbit.t0)
-    ps = periodic_system(frame, periods=orbit.system.periods, t_from=0.0)
-    canon = find_orbit(ps, canonical_start(orbit), 0.0)
+    canon = orbit_cache.canonical(case, orbit)
     if not canon.converged or canon.floquet is None or canon.floquet.stable:
         return None
     fl = canon.floquet
@@ -105,52 +90,83 @@ def _build(case, orbit, follow) -> Manifold | None:
         return None  # a flip: the deviation's sign alternates; integrate instead
     v = fl.right
     complex_pair = abs(mu.imag) > 1e-12
-    phases = (
-        np.linspace(0, 2 * np.pi, N_PHASES, endpoint=False)
-        if complex_pair
-        else np.array([0, np.pi])
-    )
-    dests, times = [], []
-    for psi in phases:
-        d = (
-            2 * EPSILON * (np.exp(1j * psi) * v).real
-            if complex_pair
-            else EPSILON * np.cos(psi) * v.real
-        )
-        dest, after, _ = follow(frame, canon.state + d * ps.scales, 0.0)
-        dests.append(dest)
-        times.append(after)
-    return Manifold(canon.state, ps.scales, mu, ps.period, phases, tuple(dests), np.array(times))
+    if complex_pair:
+        phases = np.linspace(0, 2 * np.pi, N_PHASES, endpoint=False)
+        kicks = [2 * EPSILON * (np.exp(1j * psi) * v).real for psi in phases]
+    else:
+        phases = np.array([0, np.pi])
+        kicks = [EPSILON * v.real, -EPSILON * v.real]
+    scales = canon.system.scales
+    starts = [canon.state + d * scales for d in kicks]
+    return _Plan(canon, shifted(case, orbit.t0), phases, starts)
 
 
-def manifold_for(case, orbit, follow) -> Manifold | None:
+def _assemble(plan: _Plan, ends: list) -> Manifold:
+    ps = plan.canon.system
+    dests = tuple(dest for dest, _, _ in ends)
+    times = np.array([after for _, after, _ in ends])
+    return Manifold(
+        plan.canon.state, ps.scales, plan.canon.floquet.leading, ps.period, plan.phases,
+        dests, times,
+    )  # fmt: skip
+
+
+def _store(key, m: Manifold | None) -> None:
+    _CACHE[key] = m
+    while len(_CACHE) > max(MAX_MANIFOLDS, 1):
+        _CACHE.popitem(last=False)  # the least recently used
+
+
+def build_all(pairs, follow_all) -> None:
+    """Build and cache the manifold of every ``(case, orbit)`` not cached yet, each orbit
+    once. ``follow_all(items)`` takes a list of ``(case, y, t0)`` to a list of
+    ``asymptotic.follow`` results in order: every new orbit's samples go in one call, so a
+    pool integrates them side by side."""
+    plans = {}
+    for case, orbit in pairs:
+        key = _orbit_key(case, orbit)
+        if key not in _CACHE and key not in plans:
+            plans[key] = _plan(case, orbit)
+    items = [(p.frame, y, 0.0) for p in plans.values() if p is not None for y in p.starts]
+    ends = iter(follow_all(items) if items else [])
+    for key, p in plans.items():
+        _store(key, None if p is None else _assemble(p, [next(ends) for _ in p.starts]))
+
+
+def manifold_for(case, orbit, follow_all) -> Manifold | None:
     """The manifold of the orbit ``orbit`` of ``case``, built on first use and cached; None
     (cached too, so not tried again) where it does not apply. The cache keeps the
     MAX_MANIFOLDS orbits used last (module docstring)."""
     key = _orbit_key(case, orbit)
-    if key in _CACHE:
-        _CACHE.move_to_end(key)
-        return _CACHE[key]
-    m = _build(case, orbit, follow)
-    _CACHE[key] = m
-    while len(_CACHE) > max(MAX_MANIFOLDS, 1):
-        _CACHE.popitem(last=False)  # the least recently used
-    return m
+    if key not in _CACHE:
+        build_all([(case, orbit)], follow_all)
+    _CACHE.move_to_end(key)
+    return _CACHE[key]
 
 
-def predict(case, check, follow) -> tuple[str, float] | None:
+def leading_deviation(check) -> complex:
+    """The trajectory's deviation from its orbit along the leading Floquet vector."""
+    orbit = check.orbit
+    return orbit.floquet.deviation(orbit.scaled_deviation(check.start))
+
+
+def applies(check) -> bool:
+    """Whether the trajectory is near enough its orbit for the manifold to say where it goes."""
+    return 0.0 < abs(leading_deviation(check)) < ESCAPE_RADIUS
+
+
+def predict(case, check, follow_all) -> tuple[str, float] | None:
     """``(destination, last contact after the check's t0 [s])`` of the trajectory in
     ``check`` from its orbit's manifold, or None where the prediction does not apply.
-    ``follow(case, y, t0)`` (``asymptotic.follow``) takes a sample to where it ends: passed
-    in, so that this module does not import the one that imports it."""
-    orbit = check.orbit
-    fl = orbit.floquet
-    c = fl.deviation(orbit.scaled_deviation(check.start))
-    if not 0.0 < abs(c) < ESCAPE_RADIUS:
+    ``follow_all`` (``build_all``) takes the samples to where they end: passed in, so that
+    this module does not import the one that imports it, and so that a map's parent can
+    spread them over its workers."""
+    if not applies(check):
         return None
-    m = manifold_for(case, orbit, follow)
+    m = manifold_for(case, check.orbit, follow_all)
     if m is None:
         return None
+    c = leading_deviation(check)
     k = math.log(EPSILON / abs(c)) / math.log(abs(m.mu))  # periods until |c| = EPSILON
     n = len(m.phases)
     if n == 2:  # real mu: the side is the sign of c

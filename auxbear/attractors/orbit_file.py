@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from auxbear.attractors.asymptotic import check_orbit
+from auxbear.attractors.periodic import DEFAULT_MAX_DT
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 
@@ -51,7 +52,7 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
             f"case {case.name}: the trajectory diverged ({result.metrics['status_reason']}) "
             f"at t = {result.metrics['status_time']:g} s, so it settles on no orbit"
         )
-    check = check_orbit(case, result, periods)
+    check = check_orbit(case, result, periods, max_dt=DEFAULT_MAX_DT)  # the orbit to 2 us
     if check.orbit is None:
         raise StudyError(f"case {case.name}: {check.reason}")
     summary = check.orbit.summary()

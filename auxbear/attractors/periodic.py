@@ -43,6 +43,7 @@ class PeriodicSystem:
     jacobian_steps: int  # RK4 steps per map for the monodromy's finite differences
     active: np.ndarray  # indices of the states that feed back (the rest are trivial)
     scales: np.ndarray  # a typical size of each state (simulate.state_scales)
+    max_dt: float = DEFAULT_MAX_DT  # the map's steps are the largest that divide it below this
 
     @property
     def period(self) -> float:
@@ -150,6 +151,7 @@ def periodic_system(
         jacobian_steps=max(n_steps // 8, math.ceil(periods * base / jac_dt - 1e-9)),
         active=np.array(sorted(active)),
         scales=orbit_scales(case.system),
+        max_dt=max_dt,
     )
 
 

@@ -9,6 +9,7 @@ pipeline keeps what is done for ``--resume``. Imported only when a cluster is as
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Iterator
 
@@ -112,12 +113,25 @@ class DaskRunner:
 
         chunks = chunk(list(enumerate(cases)), self.workers())
         futures = self.client.map(_simulate_chunk, chunks, pure=False)
-        try:
+        with self._connection():
             for fut in as_completed(futures):
                 results = fut.result()
                 fut.release()
                 for position, result in results:
                     yield cases[position], result
+
+    def map(self, fn, items: list) -> list:
+        """``[fn(x) for x in items]`` on the cluster, in order (``fn`` picklable)."""
+        if not items:
+            return []
+        with self._connection():
+            return self.client.gather(self.client.map(fn, items, pure=False))
+
+    @contextlib.contextmanager
+    def _connection(self):
+        """A lost scheduler as ``ClusterLost``."""
+        try:
+            yield
         except (OSError, TimeoutError) as e:
             raise ClusterLost(
                 f"lost the Dask scheduler at {self.address} ({e.__class__.__name__})"

@@ -98,6 +98,12 @@ class CaseRunner:
             self.pool.join()
         return False
 
+    def map(self, fn, items: list) -> list:
+        """``[fn(x) for x in items]``, over the pool where there is one (``fn`` picklable)."""
+        if self.pool is None or len(items) <= 1:
+            return [fn(x) for x in items]
+        return self.pool.map(fn, items, chunksize=1)
+
     def run(self, cases: list[ResolvedCase]) -> Iterator[tuple[ResolvedCase, CaseResult]]:
         """Yield ``(case, result)`` as cases finish (completion order with a pool)."""
         if self.pool is None or len(cases) <= 1:

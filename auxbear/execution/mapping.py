@@ -79,7 +79,8 @@ class MapGrid:
         swept = dict(zip(self.paths, values, strict=True))
         case = self._resolve(study, raw, self.loaded.source, f"cases[{self.k}]", swept)
         flat = int(np.ravel_multi_index(tuple(int(i) for i in idx), self.shape))
-        case = dataclasses.replace(case, index=flat, manifold_reuse=self.reuse_manifold)
+        reuse = self.reuse_manifold  # the parent follows transient rubs on (run_map)
+        case = dataclasses.replace(case, index=flat, manifold_reuse=reuse, defer_follow_on=reuse)
         if not self.keep_histories:  # two saved rows: the kernel needs somewhere to write
             case = dataclasses.replace(case, save_every=case.n_steps)
         return case
@@ -171,6 +172,7 @@ def run_map(
     sink = ResultSink(out, ident, resume=resume, force=force)  # may raise AlreadyComplete
     for line in sink.notes:
         progress.note(line)
+    from auxbear.attractors.asymptotic import follow_item, follow_on
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
     from auxbear.study.resolve import note_horizon
@@ -195,7 +197,8 @@ def run_map(
                     progress.advance()
                 else:
                     todo.append(grid.case_at(tuple(idx)))
-            for case, result in runner.run(todo):
+
+            def keep(case, result):
                 rec = CaseRecord.from_result(
                     case, result, history=keep_histories, describe=keep_histories
                 )
@@ -203,6 +206,17 @@ def run_map(
                 sink.add(rec)
                 interrupt.check()
                 progress.advance()
+
+            owed = []  # transient rubs whose follow-on is the parent's: one manifold per orbit
+            for case, result in runner.run(todo):
+                if result.follow_on is None:
+                    keep(case, result)
+                else:
+                    owed.append((case, result))
+            if owed:
+                follow_on(owed, lambda items: runner.map(follow_item, items))
+                for case, result in owed:
+                    keep(case, result)
             return np.array([pack_label(records[int(f)]) for f in flat], dtype=np.int32)
 
         try:

@@ -21,6 +21,8 @@ class CaseResult:
     metrics: dict
     final_t: float = -1.0  # where the run ended [s] (-1 if it failed) ...
     final_state: np.ndarray | None = None  # ... and its state, saved or not
+    follow_on: object = None  # an unstable rub's OrbitCheck whose follow-on the caller owes
+    # (``attractors.asymptotic.follow_on``); None once its destination is in the metrics
 
     @property
     def rotor(self) -> np.ndarray:

@@ -96,6 +96,8 @@ class ResolvedCase:
     asymptotic_limit: float = 30.0  # [s]
     early_exit_rub: bool = True  # the early exit may stop at a rub (then checked by its orbit)
     manifold_reuse: bool = False  # transient rubs' ends from their orbit's manifold (big maps)
+    defer_follow_on: bool = False  # a transient rub's follow-on left to the caller (a map's
+    # parent: attractors.asymptotic.follow_on), so each manifold is built once
     shock: Optional[BaseShock] = None  # a base shock (model.disturbance)
     levitated: bool = False  # y0 is the steady orbit's linear guess; simulate refines it
     stations: Optional[object] = None  # rotors.resolve.StationCase: a rotor description's

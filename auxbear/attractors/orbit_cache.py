@@ -1,0 +1,124 @@
+"""One solved orbit per periodic system and process: the rubs that share a system are
+checked against it, not each solved again.
+
+Every rubbing cell of a beta x V map, every Monte Carlo sample over the disturbance and
+every shock over the unbalance phase meets the same system and, mostly, the same rub orbit.
+So ``orbit_near`` first looks for a cached orbit of the trajectory's system within
+REUSE_RADIUS of the trajectory's state (its linear neighbourhood, ESCAPE_RADIUS, in the
+states that feed back): found, that orbit is the check's orbit and nothing is solved. Else
+the orbit is shot from the trajectory, and then solved once more, from its state rounded to
+ROUNDING state scales in the frame where t0 is t = 0 (``canonical_start``): the canonical
+orbit. That is what is cached and what every check reports, whichever cell met it first
+and in whichever worker, so the numbers do not depend on the worker count. (Two trajectories'
+orbits agree to about 1e-12 state scales, so they round to the same start unless within
+that of a rounding boundary.) A check sees the canonical orbit from its own period boundary
+t0, with its own values of the states that feed back nowhere (the angle, the work sums, an
+unused integral), as a solve of its own would have returned them.
+
+The cache keeps the MAX_SYSTEMS systems used last, and at most MAX_ORBITS_PER_SYSTEM orbits
+of each (least recently used first out). An orbit is a function of its key (the system and
+the rounded start), so one evicted and met again is solved again to the same bits.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+from collections import OrderedDict
+
+import numpy as np
+
+from auxbear.attractors.floquet import ESCAPE_RADIUS
+from auxbear.attractors.periodic import periodic_system, shifted
+from auxbear.attractors.shooting import PeriodicOrbit, find_orbit
+from auxbear.kernel import layout as L
+
+REUSE_RADIUS = ESCAPE_RADIUS  # [state scales]: a cached orbit this near is the trajectory's
+ROUNDING = 1e-6  # [state scales]: the canonical orbit's start grid
+MAX_SYSTEMS = 1024  # systems a process keeps orbits of (LRU)
+MAX_ORBITS_PER_SYSTEM = 16
+# system key -> OrderedDict(grid bytes -> canonical PeriodicOrbit), least recently used first
+_CACHE: OrderedDict = OrderedDict()
+
+
+def system_key(case) -> str:
+    """What makes two cases one periodic system: the system, mount, actuation and control."""
+    h = hashlib.sha256()
+    for a in (case.system.model_dump_json().encode(), case.mount, case.actuation, case.ctrl):
+        h.update(a if isinstance(a, bytes) else np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def canonical_start(orbit: PeriodicOrbit) -> np.ndarray:
+    """Where the canonical orbit is solved from: ``orbit``'s state on the ROUNDING grid (in
+    its state scales), the angle and the work sums (fed back nowhere) at zero."""
+    scales = orbit.system.scales
+    start = np.round(orbit.state / scales / ROUNDING) * ROUNDING * scales
+    start[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0
+    return start
+
+
+def grid_point(orbit: PeriodicOrbit) -> bytes:
+    """``canonical_start``'s grid point in the states fed back (integers, so -0.0 is 0)."""
+    act, scales = orbit.system.active, orbit.system.scales
+    return np.round(orbit.state[act] / scales[act] / ROUNDING).astype(np.int64).tobytes()
+
+
+def _orbits_of(case, ps) -> OrderedDict:
+    key = (system_key(case), ps.periods, ps.n_steps)
+    orbits = _CACHE.setdefault(key, OrderedDict())
+    _CACHE.move_to_end(key)
+    while len(_CACHE) > max(MAX_SYSTEMS, 1):
+        _CACHE.popitem(last=False)
+    return orbits
+
+
+def canonical(case, orbit: PeriodicOrbit) -> PeriodicOrbit:
+    """The canonical orbit of ``orbit`` (a converged orbit of ``case``), from the cache or
+    solved once and cached; in the frame where it is met at t = 0."""
+    orbits = _orbits_of(case, orbit.system)
+    grid = grid_point(orbit)
+    if grid in orbits:
+        orbits.move_to_end(grid)
+        return orbits[grid]
+    frame = shifted(case, orbit.t0)
+    ps = periodic_system(frame, periods=orbit.system.periods, max_dt=orbit.system.max_dt)
+    canon = find_orbit(ps, canonical_start(orbit), 0.0)
+    if canon.converged:
+        orbits[grid] = canon
+        while len(orbits) > max(MAX_ORBITS_PER_SYSTEM, 1):
+            orbits.popitem(last=False)
+    return canon
+
+
+def seen_from(canon: PeriodicOrbit, ps, start: np.ndarray, t0: float) -> PeriodicOrbit:
+    """The canonical orbit as a solve from ``start`` at period boundary ``t0`` returns it:
+    the states fed back from the orbit, the rest the trajectory's own."""
+    state = np.array(start, dtype=np.float64)
+    state[ps.active] = canon.state[ps.active]
+    return dataclasses.replace(canon, system=ps, t0=t0, state=state)
+
+
+def _distance(orbit: PeriodicOrbit, start: np.ndarray) -> float:
+    act = orbit.system.active
+    return float(np.max(np.abs((start[act] - orbit.state[act]) / orbit.system.scales[act])))
+
+
+def orbit_near(case, ps, start: np.ndarray, t0: float) -> PeriodicOrbit:
+    """The periodic orbit of the trajectory at ``start`` (period boundary ``t0`` of ``ps``,
+    the periodic system of ``case``): a cached canonical orbit within REUSE_RADIUS, or one
+    shot from ``start`` and made canonical (module docstring). One that does not converge
+    is returned as shot, and not cached."""
+    orbits = _orbits_of(case, ps)
+    for grid, canon in reversed(orbits.items()):  # the most recently used first
+        if _distance(canon, start) < REUSE_RADIUS:
+            orbits.move_to_end(grid)
+            return seen_from(canon, ps, start, t0)
+    own = find_orbit(ps, start, t0)
+    if not own.converged:
+        return own
+    canon = canonical(case, own)
+    if not canon.converged:
+        return own
+    solved = seen_from(canon, ps, start, t0)
+    return dataclasses.replace(solved, rk4_steps=own.rk4_steps + canon.rk4_steps)
