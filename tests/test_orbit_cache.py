@@ -1,0 +1,166 @@
+"""One orbit per periodic system (``attractors.orbit_cache``) and one manifold per orbit,
+built in the map's parent: the same classes, destinations and rub ends as solving every
+cell's orbit on its own, for any worker count; and the verdict's coarser map against the
+2 us one."""
+
+import dataclasses
+import math
+
+import h5py
+import numpy as np
+import pytest
+
+from auxbear.attractors import asymptotic, manifold, orbit_cache
+from auxbear.attractors.periodic import DEFAULT_MAX_DT
+from auxbear.attractors.shooting import find_orbit
+from auxbear.execution.mapping import run_map
+from auxbear.execution.maps import Axis
+from auxbear.execution.simulate import integrate
+from auxbear.study import load_study_text
+
+pytestmark = pytest.mark.slow
+
+BETA_V = [
+    Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
+    Axis("initial.V", tuple(np.linspace(0.05, 0.5, 10))),
+]  # the default map of the README
+DAMPING_BETA = [
+    Axis("mount.damping", tuple(np.linspace(2500, 3100, 4))),
+    Axis("initial.beta_deg", tuple(np.linspace(-180, 170, 36))),
+]  # four systems, each with its own rub orbit (at V = 0.3 m/s)
+
+
+@pytest.fixture(autouse=True)
+def empty_caches():
+    manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
+    yield
+    manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
+
+
+def own_solves(monkeypatch):
+    """Every rub shoots its own orbit from its own trajectory (no cache, no canonical
+    orbit): the check as it was before orbits were shared."""
+    solves = []
+
+    def solve(case, ps, start, t0):
+        solves.append(1)
+        return find_orbit(ps, start, t0)
+
+    monkeypatch.setattr(asymptotic, "orbit_near", solve)
+    return solves
+
+
+def read_map(path) -> dict:
+    with h5py.File(path) as h5:
+        return {k: v[()] for k, v in h5["map"].items() if isinstance(v, h5py.Dataset)}
+
+
+def assert_same_map(a: dict, b: dict, close: dict):
+    """Every map array equal, except those in ``close`` (name: absolute tolerance)."""
+    assert a.keys() == b.keys()
+    for name, x in a.items():
+        if name in close:
+            np.testing.assert_allclose(b[name], x, rtol=0, atol=close[name], err_msg=name)
+        else:
+            np.testing.assert_array_equal(b[name], x, err_msg=name)
+
+
+def shared_and_own(tmp_path, monkeypatch, axes, **kw):
+    shared = read_map(run_map(axes, tmp_path / "a.h5", workers=1, **kw))
+    manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
+    solves = own_solves(monkeypatch)
+    own = read_map(run_map(axes, tmp_path / "b.h5", workers=1, **kw))
+    return shared, own, solves
+
+
+ORBIT_METRICS = {  # an orbit solved to 1e-9 state scales from another start
+    "orbit_max_multiplier": 1e-8,
+    "orbit_growth_rate": 1e-6,  # [1/s]: ln|mu| / T, so 1e-8 / T
+    "escape_time_estimate": 1e-4,  # [s]
+}
+
+
+def test_a_map_sharing_one_orbit_equals_solving_each_cells_own(tmp_path, monkeypatch):
+    """The default beta x V map at the asymptotic horizon: one orbit solve per process
+    against one per rubbing cell; classes and destinations identical, rub ends to 1 ms
+    (the manifold predicts from the deviation from the orbit, here taken from two orbits
+    1e-9 apart)."""
+    shared, own, solves = shared_and_own(tmp_path, monkeypatch, BETA_V)
+    n_rubs = int(np.sum(~np.isnan(shared["orbit_max_multiplier"])))
+    assert n_rubs >= 50 and len(solves) >= n_rubs  # the map rubs, and each cell solved
+    assert np.sum(shared["destination"] != shared["outcome_at_t_end"]) >= 50  # rubs followed
+    assert_same_map(shared, own, {**ORBIT_METRICS, "rub_end_time": 1e-3})
+
+
+def test_a_system_axis_map_equals_solving_each_cells_own(tmp_path, monkeypatch):
+    """Mount damping x beta, every cell: each of four systems meets its own orbit."""
+    integ = {"horizon": "t_end"}
+    shared, own, _ = shared_and_own(
+        tmp_path, monkeypatch, DAMPING_BETA, integration=integ, refine_levels=0
+    )
+    multipliers = shared["orbit_max_multiplier"]
+    rubbing = ~np.isnan(multipliers)
+    assert all(rubbing[k].sum() >= 5 for k in range(4))  # every system rubs
+    per_system = [np.unique(np.round(multipliers[k][rubbing[k]], 6)) for k in range(4)]
+    assert all(len(u) == 1 for u in per_system)  # one orbit per system ...
+    assert len({float(u[0]) for u in per_system}) == 4  # ... and four systems' orbits
+    assert_same_map(shared, own, ORBIT_METRICS)
+
+
+@pytest.mark.parametrize("workers", [2, 4])
+def test_the_map_does_not_depend_on_the_worker_count(tmp_path, workers):
+    one = read_map(run_map(BETA_V, tmp_path / "1.h5", workers=1))
+    manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
+    many = read_map(run_map(BETA_V, tmp_path / f"{workers}.h5", workers=workers))
+    assert_same_map(one, many, {})
+
+
+def rub(V=0.3, beta=135.0, parameters=None):
+    text = (
+        "name: m\nintegration: {method: auto, dt: 2.0e-5, t_end: 0.2, early_exit: false}\n"
+        f"cases:\n  - name: c\n    initial: {{V: {V}, beta_deg: {beta}}}\n"
+        + (f"    parameters: {parameters}\n" if parameters else "")
+    )
+    (case,) = load_study_text(text, "m").cases()
+    return case, integrate(dataclasses.replace(case, save_every=case.n_steps))
+
+
+@pytest.mark.parametrize(
+    "parameters",
+    [None, "{magnetic_bearing: {w_I: 11}}", "{mount: {damping: 3100}}", "{rotor: {speed: 900}}"],
+)
+def test_the_verdicts_map_gives_the_2_us_maps_verdict(parameters):
+    """The map's orbit check solves on steps of at most VERDICT_MAX_DT, not 2 us: the same
+    verdict, multipliers to 1e-6 (measured: 2e-8), the mean contact force to 1e-5."""
+    case, result = rub(parameters=parameters)
+    assert result.metrics["outcome"] == "persistent_rub"
+    coarse = asymptotic.check_orbit(case, result)
+    orbit_cache._CACHE.clear()
+    fine = asymptotic.check_orbit(case, result, max_dt=DEFAULT_MAX_DT)
+    assert coarse.found and fine.found
+    assert coarse.orbit.system.n_steps < 0.5 * fine.orbit.system.n_steps
+    assert coarse.orbit.floquet.stable == fine.orbit.floquet.stable
+    assert coarse.attractor == fine.attractor
+    a, b = coarse.orbit.floquet.multipliers, fine.orbit.floquet.multipliers
+    np.testing.assert_allclose(np.abs(a), np.abs(b), atol=1e-6)
+    assert coarse.orbit.mean_contact_force == pytest.approx(fine.orbit.mean_contact_force, rel=1e-5)
+    assert coarse.distance == pytest.approx(fine.distance, abs=1e-5)
+
+
+def test_a_rub_outside_every_cached_orbits_neighbourhood_solves_its_own(monkeypatch):
+    """A cached orbit further than REUSE_RADIUS from the trajectory is not used: the cell
+    solves, and lands on the same canonical orbit (grid point) when it is the same orbit."""
+    case, result = rub()
+    first = asymptotic.check_orbit(case, result)
+    solves = []
+    real = orbit_cache.find_orbit
+    monkeypatch.setattr(orbit_cache, "find_orbit", lambda *a: solves.append(1) or real(*a))
+    monkeypatch.setattr(orbit_cache, "REUSE_RADIUS", 0.5 * first.distance)
+    again = asymptotic.check_orbit(case, result)
+    assert len(solves) == 1  # its own shot; the canonical orbit is cached already
+    np.testing.assert_array_equal(again.orbit.state, first.orbit.state)
+    assert math.isclose(again.distance, first.distance, rel_tol=0, abs_tol=0)
