@@ -7,7 +7,7 @@ from benchmarks import bench
 
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
-    "rotors", "rotors-adaptive", "worker-memory", "all",
+    "rotors", "rotors-adaptive", "worker-memory", "map-cost", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -17,7 +17,7 @@ parser.add_argument(
     default="all",
     help=(
         "one part; 'all' runs every part but runners (pool vs Dask), scale (10^6 maps) and "
-        "worker-memory (10^5 to 10^7 maps)"
+        "worker-memory (10^5 to 10^7 maps), and map-cost (maps against plain RK4)"
     ),
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
@@ -32,6 +32,10 @@ elif args.what == "rotors":
     from benchmarks.rotors import rotors
 
     rotors()
+elif args.what == "map-cost":
+    from benchmarks.map_cost import map_cost
+
+    map_cost()
 elif args.what == "rotors-adaptive":
     from benchmarks.rotors_adaptive import rotors_adaptive
 

@@ -158,9 +158,51 @@ def test_a_rub_outside_every_cached_orbits_neighbourhood_solves_its_own(monkeypa
     first = asymptotic.check_orbit(case, result)
     solves = []
     real = orbit_cache.find_orbit
-    monkeypatch.setattr(orbit_cache, "find_orbit", lambda *a: solves.append(1) or real(*a))
+    monkeypatch.setattr(
+        orbit_cache, "find_orbit", lambda *a, **k: solves.append(1) or real(*a, **k)
+    )
     monkeypatch.setattr(orbit_cache, "REUSE_RADIUS", 0.5 * first.distance)
     again = asymptotic.check_orbit(case, result)
     assert len(solves) == 1  # its own shot; the canonical orbit is cached already
     np.testing.assert_array_equal(again.orbit.state, first.orbit.state)
     assert math.isclose(again.distance, first.distance, rel_tol=0, abs_tol=0)
+
+
+@pytest.mark.parametrize(
+    "path, values, fewer_steps",
+    [("mount.damping", (2500, 2700, 2900, 3100), True),
+     ("magnetic_bearing.w_I", (4, 6, 8, 10), False)],
+)  # fmt: skip
+def test_a_neighbours_orbit_starts_the_solve_and_gives_the_cold_starts_orbits(
+    monkeypatch, path, values, fewer_steps
+):
+    """Along a system axis each new system's solve borrows the neighbour's monodromy
+    (continuation); its orbits are those of cold starts, bit for bit (the canonical solve
+    is cold). Along mount damping it takes fewer RK4 steps; along w_I about as many."""
+    section, key = path.split(".")
+    runs = [rub(parameters=f"{{{section}: {{{key}: {v}}}}}") for v in values]
+    borrowed = []
+    real = orbit_cache.find_orbit
+
+    def solve(ps, x, t0, jacobian=None, multipliers=True):
+        borrowed.append(jacobian is not None)
+        return real(ps, x, t0, jacobian=jacobian, multipliers=multipliers)
+
+    monkeypatch.setattr(orbit_cache, "find_orbit", solve)
+    cold = []
+    for case, result in runs:
+        orbit_cache._CACHE.clear()
+        cold.append(asymptotic.check_orbit(case, result).orbit)
+    assert not any(borrowed)
+    orbit_cache._CACHE.clear()
+    continued = [asymptotic.check_orbit(case, result).orbit for case, result in runs]
+    assert sum(borrowed) == len(values) - 1  # every system after the first borrowed
+    for a, b in zip(cold, continued, strict=True):
+        assert b.converged
+        np.testing.assert_array_equal(a.state, b.state)
+        np.testing.assert_array_equal(a.floquet.multipliers, b.floquet.multipliers)
+    steps = [(a.rk4_steps, b.rk4_steps) for a, b in zip(cold[1:], continued[1:], strict=True)]
+    if fewer_steps:
+        assert all(b < 0.9 * a for a, b in steps), steps
+    else:
+        assert all(b < 1.25 * a for a, b in steps), steps

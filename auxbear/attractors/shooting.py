@@ -41,6 +41,7 @@ TOLERANCE = 1e-9  # converged: the Newton step is below this many state scales i
 MAX_ITERATIONS = 12
 MAX_NEWTON_STEP = 0.2  # [state scales]: a longer Newton step is shortened to this
 CHORD_BELOW = 1e-3  # [state scales]: below this step the monodromy is reused
+BORROWED_RATE = 0.5  # a borrowed Jacobian is kept while each step is below this x the last
 
 
 @dataclass(frozen=True)
@@ -153,13 +154,23 @@ def monodromy(ps: PeriodicSystem, x: np.ndarray, t0: float):
     return ((Yc[1:, act] - Yc[0, act]) / h[:, None]).T, Yc[0]  # column j: d Phi / d x_j
 
 
-def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOrbit:
+def find_orbit(
+    ps: PeriodicSystem,
+    x_start: np.ndarray,
+    t0: float,
+    jacobian: np.ndarray | None = None,
+    multipliers: bool = True,
+) -> PeriodicOrbit:
     """Newton shooting from ``x_start`` at period boundary ``t0``.
 
     Far from the orbit each iteration takes a fresh monodromy (n_active + 1 copies in one
     kernel call). Once a step is below CHORD_BELOW the monodromy is kept (chord iterations:
-    one period of the map each) for as long as the steps keep shrinking. The multipliers are
-    always those of a monodromy taken at the returned state.
+    one period of the map each) for as long as the steps keep shrinking. A ``jacobian``
+    given (a neighbouring system's monodromy: continuation) is used from the first
+    iteration on, updated by Broyden's rule after each step, for as long as each step is
+    below BORROWED_RATE times the last; then fresh monodromies take over. The multipliers are always those of a
+    monodromy taken at the returned state; ``multipliers=False`` leaves them out of a
+    converged orbit (``floquet`` and ``monodromy`` None) where only its state is wanted.
     """
     act = ps.active
     s = ps.scales[act]
@@ -167,7 +178,9 @@ def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOr
     n_jac = (len(act) + 1) * ps.jacobian_steps
     steps = 0
     residual = step = math.inf
-    M, fresh, chord = None, False, False
+    M, fresh, chord = jacobian, False, jacobian is not None
+    borrowed = jacobian is not None
+    last = None  # (F, dx) of the last borrowed step, for Broyden's update
     for it in range(MAX_ITERATIONS + 1):
         Y, stats, status = ps.flow(x, t0)
         steps += ps.n_steps
@@ -177,7 +190,11 @@ def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOr
         F = Y[0, act] - x[act]
         residual = float(np.max(np.abs(F) / s))
         fresh = not chord or M is None
+        if borrowed and not fresh and last is not None:  # Broyden: M learns from the step
+            dF, dx0 = F - last[0], last[1]
+            M = M + np.outer(dF - (M - np.eye(len(act))) @ dx0, dx0) / (dx0 @ dx0)
         if fresh:
+            borrowed = False
             M, _ = monodromy(ps, x, t0)
             steps += n_jac
             if M is None:
@@ -189,12 +206,18 @@ def find_orbit(ps: PeriodicSystem, x_start: np.ndarray, t0: float) -> PeriodicOr
         previous, step = step, float(np.max(np.abs(dx) / s))
         if step < TOLERANCE or it == MAX_ITERATIONS:
             break
-        chord = step < CHORD_BELOW and (fresh or step < 0.5 * previous)
+        if borrowed:  # a borrowed Jacobian: kept only while it converges fast
+            chord = step < BORROWED_RATE * previous
+        else:
+            chord = step < CHORD_BELOW and (fresh or step < 0.5 * previous)
         if step > MAX_NEWTON_STEP:
             dx *= MAX_NEWTON_STEP / step
         x[act] += dx
+        last = (F, dx)
     converged = status == L.STATUS_OK and step < TOLERANCE
-    if converged and not fresh:
+    if converged and not multipliers:
+        M = None
+    elif converged and not fresh:
         M, _ = monodromy(ps, x, t0)
         steps += n_jac
     fl = floquet(M, act, L.N_STATE, ps.scales, ps.period) if M is not None else None
