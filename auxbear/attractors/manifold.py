@@ -27,7 +27,7 @@ The cache is bounded: it keeps the MAX_MANIFOLDS orbits used last (the least rec
 goes first; about 2 kB each). A map over a system parameter meets one orbit per system, so
 an unbounded cache grew with the map. A manifold is a function of its key, so one evicted
 and met again is built again to the same bits: the numbers do not depend on the cache's
-size or history (``tests/test_bounded_caches.py``). A miss costs a build (its 12 samples
+size or history (``tests/test_bounded_caches.py``). A miss costs a build (its N_PHASES samples
 followed to where they end: seconds), hence a bound that a map rarely reaches: a map's
 cells run level by level, and each level meets each of its systems again.
 """
@@ -43,8 +43,11 @@ import numpy as np
 from auxbear.attractors import orbit_cache
 from auxbear.attractors.floquet import ESCAPE_RADIUS
 
-EPSILON = 0.01  # [state scales]: where the samples start, well inside the linear region
-N_PHASES = 12  # samples around a complex pair's phase circle
+# The samples: the fewest that give every rub end within 0.2 s of brute force on the 183
+# transient rubs of the 72 x 10 map (``python -m benchmarks.manifold_samples``: 16 at 0.03
+# give 0.17 s, 95 % within 0.09 s; 12 at 0.01, as before, 0.19 s and 0.11 s at the same cost)
+EPSILON = 0.03  # [state scales]: where the samples start, inside the linear region (0.1)
+N_PHASES = 16  # samples around a complex pair's phase circle
 MAX_MANIFOLDS = 1024  # orbits a process keeps (LRU); about 2 kB each, so about 2 MB at most
 # (system key, periods, rounded fed-back states) -> Manifold or None, least recently used first
 _CACHE: OrderedDict = OrderedDict()
