@@ -206,3 +206,32 @@ def test_a_neighbours_orbit_starts_the_solve_and_gives_the_cold_starts_orbits(
         assert all(b < 0.9 * a for a, b in steps), steps
     else:
         assert all(b < 1.25 * a for a, b in steps), steps
+
+
+def test_a_monte_carlo_sample_takes_its_rubs_ends_from_one_manifold(tmp_path, monkeypatch):
+    """120 disturbances of one system at the asymptotic horizon: the transient rubs' ends
+    from the manifold the parent builds once, against following each rub on by itself."""
+    import auxbear
+    from auxbear.execution import montecarlo
+
+    draws = {"initial.beta_deg": "uniform:-180:180", "initial.V": "uniform:0.05:0.5"}
+
+    def sample(name):
+        auxbear.run_sample(draws, 120, output=tmp_path / name, workers=2, seed=7)
+        with h5py.File(tmp_path / name) as h5:
+            return h5["samples/class"][()], h5["samples/rub_end_time"][()]
+
+    built = []
+    real = manifold._assemble
+    monkeypatch.setattr(manifold, "_assemble", lambda *a: built.append(1) or real(*a))
+    classes, ends = sample("shared.h5")
+    assert len(built) == 1  # one manifold, in the parent
+    manifold._CACHE.clear()
+    monkeypatch.setattr(montecarlo, "MANIFOLD_MIN_POINTS", 10**9)  # each rub followed on
+    own_classes, own_ends = sample("own.h5")
+    assert len(built) == 1
+    np.testing.assert_array_equal(classes, own_classes)
+    rubs = ~np.isnan(own_ends)
+    assert rubs.sum() >= 10  # the sample has transient rubs that end
+    np.testing.assert_array_equal(np.isnan(ends), np.isnan(own_ends))
+    assert np.max(np.abs(ends[rubs] - own_ends[rubs])) < 0.2  # the stated tolerance

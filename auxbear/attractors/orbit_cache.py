@@ -45,8 +45,8 @@ from auxbear.kernel import layout as L
 
 REUSE_RADIUS = ESCAPE_RADIUS  # [state scales]: a cached orbit this near is the trajectory's
 ROUNDING = 1e-6  # [state scales]: the canonical orbit's start grid
-MAX_SYSTEMS = 1024  # systems a process keeps orbits of (LRU)
-MAX_ORBITS_PER_SYSTEM = 16
+MAX_SYSTEMS = 256  # systems a process keeps orbits of (LRU); an orbit is about 5 kB
+MAX_ORBITS_PER_SYSTEM = 4
 NEIGHBOURS = 8  # systems used last whose orbits may lend a new system's solve its Jacobian
 # system key -> OrderedDict(grid bytes -> canonical PeriodicOrbit), least recently used first
 _CACHE: OrderedDict = OrderedDict()

@@ -19,6 +19,7 @@ import numpy as np
 
 from auxbear.errors import StudyError
 from auxbear.execution import interrupt
+from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import check_axes, level_points, levels_for, refine
 from auxbear.execution.pipeline import as_loaded, default_workers, identity, stopped_error
@@ -37,7 +38,6 @@ cases:
   - name: map
     initial: {V: 0.3, beta_deg: 135}
 """
-MANIFOLD_MIN_POINTS = 100
 MAX_CELLS = 5 * 10**7  # the planner peaks at about 35 bytes a cell: under 2 GB
 
 
@@ -62,7 +62,7 @@ class MapGrid:
         # An orbit's manifold (12 trajectories followed to where they end) pays only where
         # many points share one system: the initial-condition axes.
         per_system = math.prod(len(a.values) for a in axes if a.path.startswith("initial."))
-        self.reuse_manifold = per_system >= MANIFOLD_MIN_POINTS
+        self.reuse_manifold = per_system >= MANIFOLD_MIN_POINTS  # built by the parent
         self._cell_name, self._resolve, self._set_path = cell_name, resolve_case, set_path
 
     @property
@@ -79,8 +79,7 @@ class MapGrid:
         swept = dict(zip(self.paths, values, strict=True))
         case = self._resolve(study, raw, self.loaded.source, f"cases[{self.k}]", swept)
         flat = int(np.ravel_multi_index(tuple(int(i) for i in idx), self.shape))
-        reuse = self.reuse_manifold  # the parent follows transient rubs on (run_map)
-        case = dataclasses.replace(case, index=flat, manifold_reuse=reuse, defer_follow_on=reuse)
+        case = sharing_manifolds(dataclasses.replace(case, index=flat), self.reuse_manifold)
         if not self.keep_histories:  # two saved rows: the kernel needs somewhere to write
             case = dataclasses.replace(case, save_every=case.n_steps)
         return case
@@ -172,7 +171,6 @@ def run_map(
     sink = ResultSink(out, ident, resume=resume, force=force)  # may raise AlreadyComplete
     for line in sink.notes:
         progress.note(line)
-    from auxbear.attractors.asymptotic import follow_item, follow_on
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
     from auxbear.study.resolve import note_horizon
@@ -207,16 +205,7 @@ def run_map(
                 interrupt.check()
                 progress.advance()
 
-            owed = []  # transient rubs whose follow-on is the parent's: one manifold per orbit
-            for case, result in runner.run(todo):
-                if result.follow_on is None:
-                    keep(case, result)
-                else:
-                    owed.append((case, result))
-            if owed:
-                follow_on(owed, lambda items: runner.map(follow_item, items))
-                for case, result in owed:
-                    keep(case, result)
+            run_batch(runner, todo, keep)
             return np.array([pack_label(records[int(f)]) for f in flat], dtype=np.int32)
 
         try:

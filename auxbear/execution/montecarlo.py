@@ -25,6 +25,7 @@ from auxbear.analysis.basin_stability import DEFAULT_BATCH, sequential
 from auxbear.analysis.classify import CLASS_CODES, CLASSES
 from auxbear.errors import StudyError
 from auxbear.execution import interrupt
+from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import Axis
 from auxbear.execution.pipeline import default_workers, identity, stopped_error
@@ -145,6 +146,10 @@ class SampleSet:
         self.loaded, self.draws, self.over = loaded, draws, over
         self.base_raw = loaded.raw["cases"][self.k]
         self.steps = len(over.values) if over is not None else 1
+        # samples over the disturbance alone share one system (at each value of ``over``)
+        self.share_manifolds = draws.count >= MANIFOLD_MIN_POINTS and all(
+            p.startswith("initial.") for p in draws.columns
+        )
 
     def case_at(self, step: int, i: int):
         from auxbear.study import resolve_case, set_path
@@ -159,6 +164,7 @@ class SampleSet:
         raw["name"] = f"{self.base_raw['name']}#{step}.{i}"
         case = resolve_case(self.loaded.study, raw, self.loaded.source, f"sample {i}", swept)
         case = dataclasses.replace(case, index=step * self.draws.count + i)
+        case = sharing_manifolds(case, self.share_manifolds)
         return dataclasses.replace(case, save_every=case.n_steps)  # no history kept
 
     def validate(self):
@@ -233,12 +239,14 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
                             if base_index + int(i) not in records]  # fmt: skip
                     for _ in range(len(idx) - len(todo)):  # resumed: already done
                         progress.advance()
-                    for case, result in runner.run(todo):
+                    def keep(case, result):
                         rec = CaseRecord.from_result(case, result, history=False, describe=False)
                         records[case.index] = rec.attrs
                         sink.add(rec)
                         interrupt.check()
                         progress.advance()
+
+                    run_batch(runner, todo, keep)
                     return [CLASS_CODES[records[base_index + int(i)]["outcome"]] for i in idx]
 
                 codes, est, reason = sequential(classify, draws.count, len(CLASSES),
