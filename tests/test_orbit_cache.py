@@ -235,3 +235,16 @@ def test_a_monte_carlo_sample_takes_its_rubs_ends_from_one_manifold(tmp_path, mo
     assert rubs.sum() >= 10  # the sample has transient rubs that end
     np.testing.assert_array_equal(np.isnan(ends), np.isnan(own_ends))
     assert np.max(np.abs(ends[rubs] - own_ends[rubs])) < 0.2  # the stated tolerance
+
+
+def test_a_dask_cluster_builds_the_manifold_as_the_pool_does(tmp_path):
+    """The parent's follow-ons over Dask (``DaskRunner.map``): the pool's map, bit for bit."""
+    pytest.importorskip("distributed")
+    axes = [Axis("initial.beta_deg", tuple(np.linspace(-180, 170, 36))),
+            Axis("initial.V", (0.2, 0.3, 0.4))]  # fmt: skip
+    pool = read_map(run_map(axes, tmp_path / "pool.h5", workers=2))
+    assert np.sum(pool["destination"] != pool["outcome_at_t_end"]) >= 5  # rubs followed on
+    manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
+    dask = read_map(run_map(axes, tmp_path / "dask.h5", cluster="local:2"))
+    assert_same_map(pool, dask, {})
