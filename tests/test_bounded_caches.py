@@ -147,7 +147,9 @@ def test_an_orbit_met_twice_hits_the_cache(monkeypatch):
     ra, rb = integrate(ca), integrate(cb)
     solves = []
     real = orbit_cache.find_orbit
-    monkeypatch.setattr(orbit_cache, "find_orbit", lambda *a, **k: solves.append(1) or real(*a, **k))
+    monkeypatch.setattr(
+        orbit_cache, "find_orbit", lambda *a, **k: solves.append(1) or real(*a, **k)
+    )
     a = check_orbit(ca, ra)
     assert len(solves) == 2  # shot from the trajectory, then from its rounded state
     b = check_orbit(cb, rb)

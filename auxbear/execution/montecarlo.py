@@ -239,6 +239,7 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
                             if base_index + int(i) not in records]  # fmt: skip
                     for _ in range(len(idx) - len(todo)):  # resumed: already done
                         progress.advance()
+
                     def keep(case, result):
                         rec = CaseRecord.from_result(case, result, history=False, describe=False)
                         records[case.index] = rec.attrs
