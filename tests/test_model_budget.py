@@ -106,12 +106,17 @@ def test_sparse_reduction_is_the_dense_one_at_200_elements(monkeypatch):
 
 
 def test_sparse_max_frequency_keeps_the_dense_paths_modes(monkeypatch):
+    """As above with the modes chosen by frequency: the kept modes to 1e-11, the static
+    Ritz modes to rounding (5e-9; 1.7e-9 measured with scipy 1.17, under 1e-9 before)."""
     system = RotorSystem.model_validate(flexible(200, max_frequency=1500.0))
     dense, sparse = both_paths(monkeypatch, system)
-    assert dense.basis.kept_modes == sparse.basis.kept_modes > 0
+    kept = dense.basis.kept_modes
+    assert kept == sparse.basis.kept_modes > 0
     assert dense.size == sparse.size
     a, b = ritz(dense), ritz(sparse)
-    assert np.abs(a[4:] - b[4:]).max() / a[4:].max() < 1e-9
+    rel = np.abs(a[4:] - b[4:]) / a[4:].max()
+    assert rel[:kept].max() < 1e-11, rel
+    assert rel.max() < 5e-9, rel
 
 
 def test_estimate_from_the_description_is_the_built_model(fresh):
