@@ -11,7 +11,10 @@ from the final state:
   estimate. Where the case's horizon is ``asymptotic`` (the default) the trajectory is then
   followed on from t_end (the early exit ends it once it has recovered) until it has gone
   somewhere, at most to ``asymptotic_limit``: ``destination`` and ``rub_end_time`` (its last
-  contact) say where and when. At horizon ``t_end`` it is not followed;
+  contact) say where and when. Where many cases share the system (``manifold_reuse``) the
+  destination comes from the orbit's unstable manifold, and the case leaves the follow-on
+  to its caller (``defer_follow_on``: ``follow_on`` in a map's or sample's parent, so that
+  each manifold is built once). At horizon ``t_end`` it is not followed;
 - no orbit found near the rub: ``unresolved``;
 - the system is not periodic (a supervisor, a detuned orbit): the rub cannot be checked and
   keeps ``persistent_rub`` with that reason (``orbit_converged`` false).
