@@ -133,6 +133,15 @@ def trajectories(t_end: float = 0.2) -> None:
         _trajectory(label, beta, t_end)
 
 
+def _forget_orbits() -> None:
+    """Empty this process's orbit and manifold caches, so that a timed run solves and builds
+    what it meets (a second map in one process would find the first's)."""
+    from auxbear.attractors import manifold, orbit_cache
+
+    orbit_cache._CACHE.clear()
+    manifold._CACHE.clear()
+
+
 def _round_robin(runs, rounds=ROUNDS):
     """Best wall time of each callable over ``rounds`` interleaved rounds (a noisy spell then
     slows one repeat of every row, not every repeat of one row), and its last result."""
@@ -298,6 +307,7 @@ def maps() -> None:
         for k, (name, integ, refine, workers) in enumerate(plan):
             out = Path(d) / f"{k}.h5"
             t0 = time.perf_counter()
+            _forget_orbits()  # every map meets its orbits and manifolds anew
             run_map(axes, out, refine_levels=refine, workers=workers, integration=integ)
             wall = time.perf_counter() - t0
             if name in results and results[name][0] <= wall:
@@ -503,10 +513,14 @@ def attractors() -> None:
     names = (
         "trajectory to 0.2 s, RK4 at 2 us",
         "trajectory to 0.2 s, auto",
-        "orbit solve with multipliers, from the 0.2 s state",
+        "first orbit check of a process (shot, then canonical), from 0.2 s",
     )
     walls, outs = _round_robin(
-        [lambda: integrate(rk4), lambda: integrate(rub), lambda: check_orbit(rub, settled)]
+        [
+            lambda: integrate(rk4),
+            lambda: integrate(rub),
+            lambda: _forget_orbits() or check_orbit(rub, settled),
+        ]  # a solve, not a cache hit
     )
     o = outs[2].orbit
     for name, wall in zip(names, walls, strict=True):
@@ -553,6 +567,7 @@ def attractors() -> None:
         ):
             path = Path(d) / f"{len(out)}.h5"
             t0 = time.perf_counter()
+            _forget_orbits()
             run_map(axes, path, refine_levels=refine, workers=2, integration=integ)
             wall = time.perf_counter() - t0
             with h5py.File(path) as h5:
