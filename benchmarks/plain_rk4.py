@@ -54,6 +54,14 @@ def _in_contact(y, c_r):
 
 
 @njit(cache=True)
+def _along(out, y, h, k):
+    """``out = y + h k``, in place."""
+    for j in range(y.shape[0]):
+        out[j] = y[j] + h * k[j]
+    return out
+
+
+@njit(cache=True)
 def _bad(y, c_m):
     for k in range(y.shape[0]):
         if not math.isfinite(y[k]):
@@ -93,22 +101,12 @@ def rk4_window(y0, t0, P, mount, act, ctrl, dt, n_steps, n_window, y_out):
         if i == n_steps:
             break
         t = t0 + i * dt
-        if rhs(t, y, P, mount, act, ctrl, k1, diag) < 0.0:
-            y_out[:] = y
-            return DIVERGED, win, touched, i
-        for k in range(n):
-            tmp[k] = y[k] + h2 * k1[k]
-        if rhs(t + h2, tmp, P, mount, act, ctrl, k2, diag) < 0.0:
-            y_out[:] = y
-            return DIVERGED, win, touched, i
-        for k in range(n):
-            tmp[k] = y[k] + h2 * k2[k]
-        if rhs(t + h2, tmp, P, mount, act, ctrl, k3, diag) < 0.0:
-            y_out[:] = y
-            return DIVERGED, win, touched, i
-        for k in range(n):
-            tmp[k] = y[k] + dt * k3[k]
-        if rhs(t + dt, tmp, P, mount, act, ctrl, k4, diag) < 0.0:
+        # the classical stages: k1 at y, k2 and k3 at half steps, k4 at a full step
+        ok = rhs(t, y, P, mount, act, ctrl, k1, diag) >= 0.0
+        ok = ok and rhs(t + h2, _along(tmp, y, h2, k1), P, mount, act, ctrl, k2, diag) >= 0.0
+        ok = ok and rhs(t + h2, _along(tmp, y, h2, k2), P, mount, act, ctrl, k3, diag) >= 0.0
+        ok = ok and rhs(t + dt, _along(tmp, y, dt, k3), P, mount, act, ctrl, k4, diag) >= 0.0
+        if not ok:  # a penetration past the contact law's limit
             y_out[:] = y
             return DIVERGED, win, touched, i
         for k in range(n):
