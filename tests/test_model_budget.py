@@ -16,10 +16,12 @@ import yaml
 from scipy.linalg import eigh
 from typer.testing import CliRunner
 
+import auxbear.machine as machine
 from auxbear.cli import app
 from auxbear.errors import StudyError
 from auxbear.execution import budget
 from auxbear.rotors import assembly, model
+from auxbear.rotors import model_size as sizing
 from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.linearised import modes
 from auxbear.rotors.resolve import build_rotor_system
@@ -41,8 +43,8 @@ def flexible(elements: int = 8, section: int = 1, **reduction) -> dict:
 
 @pytest.fixture
 def on_24gb(monkeypatch):
-    monkeypatch.setattr(budget, "available_memory", lambda: MACHINE_24GB)
-    monkeypatch.setattr(budget, "_ACCEPTED", set())
+    monkeypatch.setattr(machine, "available_memory", lambda: MACHINE_24GB)
+    monkeypatch.setattr(sizing, "_ACCEPTED", set())
 
 
 @pytest.fixture
@@ -122,7 +124,7 @@ def test_sparse_max_frequency_keeps_the_dense_paths_modes(monkeypatch):
 def test_estimate_from_the_description_is_the_built_model(fresh):
     for elements, sparse in ((8, False), (2000, True)):
         system = RotorSystem.model_validate(flexible(elements))
-        size = budget.model_size(system)
+        size = sizing.model_size(system)
         m = model.station_model(system)
         assert size.nodes == len(m.physical.nodes)
         assert size.dof == m.physical.size == 4 * size.nodes
@@ -139,7 +141,7 @@ def largest_accepted(section: int) -> int:
     while hi - lo > 1:
         mid = (lo + hi) // 2
         try:
-            budget.check_model_size(RotorSystem.model_validate(flexible(mid, section)), "s")
+            sizing.check_model_size(RotorSystem.model_validate(flexible(mid, section)), "s")
             lo = mid
         except StudyError:
             hi = mid
@@ -153,12 +155,12 @@ def test_the_largest_shaft_on_the_24gb_machine(on_24gb):
     n = largest_accepted(1)
     assert 9000 <= n <= 10000, n
     below = RotorSystem.model_validate(flexible(n))
-    size = budget.check_model_size(below, "s")
-    assert size.seconds <= budget.MODEL_SECONDS and size.memory < 1 * GIB
+    size = sizing.check_model_size(below, "s")
+    assert size.seconds <= sizing.MODEL_SECONDS and size.memory < 1 * GIB
     assert 36_000 <= size.dof <= 40_000
     above = RotorSystem.model_validate(flexible(n + 1))
     with pytest.raises(StudyError) as err:
-        budget.check_model_size(above, "s.yaml")
+        sizing.check_model_size(above, "s.yaml")
     msg = str(err.value)
     assert "\n" not in msg
     assert msg.startswith(f"s.yaml: system: rotor.sections[1].elements = {n + 1:,}: ")
@@ -168,22 +170,22 @@ def test_the_largest_shaft_on_the_24gb_machine(on_24gb):
     # the count of nodes, not of elements, is what the limit holds)
     fix = int(re.search(r"use at most ([\d,]+) elements there$", msg).group(1).replace(",", ""))
     assert n - 3 <= fix <= n
-    budget.check_model_size(RotorSystem.model_validate(flexible(fix)), "s")
+    sizing.check_model_size(RotorSystem.model_validate(flexible(fix)), "s")
 
 
 def test_refused_by_memory_on_a_small_machine(monkeypatch):
     """400 MiB available: 320 MiB may be used, 300 MiB of it by the process itself."""
-    monkeypatch.setattr(budget, "available_memory", lambda: 400 * 2**20)
-    monkeypatch.setattr(budget, "_ACCEPTED", set())
+    monkeypatch.setattr(machine, "available_memory", lambda: 400 * 2**20)
+    monkeypatch.setattr(sizing, "_ACCEPTED", set())
     system = RotorSystem.model_validate(flexible(9000))
     with pytest.raises(StudyError) as err:
-        budget.check_model_size(system, "s")
+        sizing.check_model_size(system, "s")
     msg = str(err.value)
     assert "more than the 0.3 GiB this machine can give; use at most" in msg
     assert "allowed" not in msg  # within the time
     fix = int(re.search(r"use at most ([\d,]+) elements there$", msg).group(1).replace(",", ""))
     assert 2000 < fix < 4000
-    budget.check_model_size(RotorSystem.model_validate(flexible(fix)), "s")
+    sizing.check_model_size(RotorSystem.model_validate(flexible(fix)), "s")
 
 
 @pytest.mark.parametrize("elements", [200_000, 20_000_000, 10**9])

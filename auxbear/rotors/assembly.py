@@ -10,7 +10,7 @@ coordinates, and where each station sits in them.
   from all its elements at once (``model.shaft.timoshenko_elements``).
 
 How large a description's model may be is known before it is assembled
-(``shaft_node_count``; ``execution.budget.check_model_size``).
+(``shaft_node_count``; ``rotors.model_size.check_model_size``).
 """
 
 from __future__ import annotations

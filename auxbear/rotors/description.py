@@ -25,7 +25,7 @@ from auxbear.model.system import AuxiliaryBearing, Contact, Environment, Magneti
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 # Counts are bounded here so that an absurd one (1e18) is a validation error, not an integer
 # or an allocation; the model's real limit depends on the machine and is checked from the
-# description before anything is assembled (``execution.budget.check_model_size``).
+# description before anything is assembled (``rotors.model_size.check_model_size``).
 MAX_COUNT = 10**9
 MAX_ITEMS = 10_000  # sections, disks, unbalances and bearings of one description
 

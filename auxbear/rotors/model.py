@@ -173,8 +173,8 @@ def _cached(text: str) -> StationModel:
 def station_model(system: RotorSystem) -> StationModel:
     """The kernel-ready model of ``system`` (cached: maps reuse one model for every cell).
     A description whose model cannot be built here is refused first, in one line
-    (``execution.budget.check_model_size``): so for ``auxbear modes`` on a system file."""
-    from auxbear.execution.budget import check_model_size
+    (``rotors.model_size.check_model_size``): so for ``auxbear modes`` on a system file."""
+    from auxbear.rotors.model_size import check_model_size
 
     check_model_size(system, None)
     return _cached(system.model_dump_json())
@@ -207,7 +207,7 @@ def _station_model(system: RotorSystem) -> StationModel:
     shape = json.dumps({"rotor": rotor, "positions": where}, sort_keys=True)
     phys = _shared(shape, lambda: build(system))
     if system.rotor.kind == "ross":  # its size is known once ROSS has built it
-        from auxbear.execution.budget import check_model_size
+        from auxbear.rotors.model_size import check_model_size
 
         check_model_size(system, None, dof=phys.size)
     mass, center = phys.mass_and_center()
@@ -248,8 +248,8 @@ def _station_model(system: RotorSystem) -> StationModel:
 
 def _check_reduced(basis: Basis, red) -> None:
     """A ``max_frequency`` keeps as many modes as lie below it, known once they are found:
-    the reduced model's coordinates are held to ``budget.MAX_REDUCED_STATES`` here."""
-    from auxbear.execution.budget import MAX_REDUCED_STATES
+    the reduced model's coordinates are held to ``model_size.MAX_REDUCED_STATES`` here."""
+    from auxbear.rotors.model_size import MAX_REDUCED_STATES
 
     if basis.size > MAX_REDUCED_STATES and red is not None and red.method != "none":
         field = "modes" if red.modes is not None else "max_frequency"

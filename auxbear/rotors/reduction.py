@@ -35,9 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import eigh
 
-from auxbear.execution.budget import MAX_REDUCED_STATES
 from auxbear.model import shaft as S
 from auxbear.rotors.assembly import PhysicalRotor
+from auxbear.rotors.model_size import MAX_REDUCED_STATES
 
 RIGID_MODES = 4
 

@@ -100,8 +100,8 @@ def _set(node, tokens, value, source, path):
 
 def build_rotor_system(description: dict, overrides: dict, source: str, where: str) -> RotorSystem:
     """The description with the overrides, validated, and its model's size checked against
-    this machine (``execution.budget.check_model_size``) before anything is assembled."""
-    from auxbear.execution.budget import check_model_size
+    this machine (``rotors.model_size.check_model_size``) before anything is assembled."""
+    from auxbear.rotors.model_size import check_model_size
 
     try:
         system = RotorSystem.model_validate(apply_overrides(description, overrides, source))
