@@ -63,6 +63,7 @@ def _simulated_cost(path: Path) -> tuple[float, int]:
     import h5py
     import numpy as np
 
+    from auxbear.execution.batches import run_batch
     from auxbear.execution.executors import CaseRunner
     from auxbear.execution.mapping import DEFAULT_MAP_BASE, MapGrid
     from auxbear.execution.maps import Axis
@@ -73,10 +74,13 @@ def _simulated_cost(path: Path) -> tuple[float, int]:
         cells = np.argwhere(h5["map/simulated"][()].astype(bool))
     grid = MapGrid(load_study_text(DEFAULT_MAP_BASE, "map"), None, axes, False)
     cases = [grid.case_at(tuple(c)) for c in cells]
+    done = []
     with CaseRunner(2, warm_case=cases[0]) as runner:
-        t0 = time.perf_counter()
-        n = sum(1 for _ in runner.run(cases))
-        return time.perf_counter() - t0, n
+        t0 = (
+            time.perf_counter()
+        )  # the cells, and their transient rubs' follow-ons, as the map ran them
+        run_batch(runner, cases, lambda case, result: done.append(case.index))
+        return time.perf_counter() - t0, len(done)
 
 
 def scale(n: int = 1000) -> None:
