@@ -248,3 +248,28 @@ def test_a_dask_cluster_builds_the_manifold_as_the_pool_does(tmp_path):
     orbit_cache._CACHE.clear()
     dask = read_map(run_map(axes, tmp_path / "dask.h5", cluster="local:2"))
     assert_same_map(pool, dask, {})
+
+
+def test_where_the_rub_is_an_attractor_sharing_and_the_5_us_map_keep_every_verdict(
+    tmp_path, monkeypatch
+):
+    """At 1450 rad/s, above the Neimark-Sacker point, the rub orbit is stable: a beta x V
+    map with persistent rubs gives the classes of every cell solving its own orbit, and of
+    every cell solving it at 2 us, multipliers within 1e-8."""
+    axes = [Axis("initial.beta_deg", tuple(np.linspace(-180, 165, 24))),
+            Axis("initial.V", tuple(np.linspace(0.5, 3.0, 6)))]  # fmt: skip
+    base = "studies/speed-1450-map-base.yaml"
+    shared, own, _ = shared_and_own(tmp_path, monkeypatch, axes, base=base)
+    assert np.sum(shared["class"] == 2) >= 5  # persistent_rub: attractors
+    assert_same_map(shared, own, ORBIT_METRICS)
+    check = asymptotic.check_orbit
+    monkeypatch.setattr(
+        asymptotic, "check_orbit", lambda c, r, periods=1: check(c, r, periods, DEFAULT_MAX_DT)
+    )
+    monkeypatch.setattr(asymptotic, "orbit_near", orbit_cache.orbit_near)
+    manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()
+    fine = read_map(run_map(axes, tmp_path / "fine.h5", workers=1, base=base))
+    assert_same_map(shared, fine, {**ORBIT_METRICS, "orbit_max_multiplier": 1e-8})
+    mu = "orbit_max_multiplier"
+    assert np.nanmax(np.abs(fine[mu] - shared[mu])) > 0  # the 2 us map did run
