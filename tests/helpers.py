@@ -71,3 +71,12 @@ def start_until_saved(args, env, parts_dir, timeout=60.0) -> subprocess.Popen:
     while not list(parts_dir.glob("batch-*.h5")) and time.time() < deadline:
         time.sleep(0.02)
     return proc
+
+
+def forget_orbits() -> None:
+    """Empty this process's orbit and manifold caches (``attractors.orbit_cache``,
+    ``attractors.manifold``): a test then meets its orbits anew."""
+    from auxbear.attractors import manifold, orbit_cache
+
+    manifold._CACHE.clear()
+    orbit_cache._CACHE.clear()

@@ -20,6 +20,7 @@ from auxbear.execution.simulate import integrate
 from auxbear.model import estimate
 from auxbear.rotors import model as rotor_model
 from auxbear.study import load_study_text, resolve
+from tests.helpers import forget_orbits
 
 SOURCE = Path(auxbear.__file__).parent
 
@@ -38,11 +39,9 @@ def cell(V, beta, params=None, limit=None):
 
 @pytest.fixture(autouse=True)
 def empty_manifold_cache():
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
     yield
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
 
 
 def test_every_lru_cache_in_the_package_states_its_size():
@@ -127,8 +126,7 @@ def test_a_cache_of_one_gives_the_results_of_the_default_cache(monkeypatch):
     assert all(m["outcome"] == "transient_rub" for m in default)
     monkeypatch.setattr(manifold, "MAX_MANIFOLDS", 1)
     monkeypatch.setattr(orbit_cache, "MAX_SYSTEMS", 1)
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
     small = [settled(c, r) for c, r in zip(cells, runs, strict=True)]
     assert len(manifold._CACHE) == 1 and len(orbit_cache._CACHE) == 1
     assert len(built) == 5  # each cell built its own: the other system's evicted it

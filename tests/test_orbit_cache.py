@@ -17,6 +17,7 @@ from auxbear.execution.mapping import run_map
 from auxbear.execution.maps import Axis
 from auxbear.execution.simulate import integrate
 from auxbear.study import load_study_text
+from tests.helpers import forget_orbits
 
 pytestmark = pytest.mark.slow
 
@@ -32,11 +33,9 @@ DAMPING_BETA = [
 
 @pytest.fixture(autouse=True)
 def empty_caches():
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
     yield
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
 
 
 def own_solves(monkeypatch):
@@ -69,8 +68,7 @@ def assert_same_map(a: dict, b: dict, close: dict):
 
 def shared_and_own(tmp_path, monkeypatch, axes, **kw):
     shared = read_map(run_map(axes, tmp_path / "a.h5", workers=1, **kw))
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
     solves = own_solves(monkeypatch)
     own = read_map(run_map(axes, tmp_path / "b.h5", workers=1, **kw))
     return shared, own, solves
@@ -113,8 +111,7 @@ def test_a_system_axis_map_equals_solving_each_cells_own(tmp_path, monkeypatch):
 @pytest.mark.parametrize("workers", [2, 4])
 def test_the_map_does_not_depend_on_the_worker_count(tmp_path, workers):
     one = read_map(run_map(BETA_V, tmp_path / "1.h5", workers=1))
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
     many = read_map(run_map(BETA_V, tmp_path / f"{workers}.h5", workers=workers))
     assert_same_map(one, many, {})
 
@@ -244,8 +241,7 @@ def test_a_dask_cluster_builds_the_manifold_as_the_pool_does(tmp_path):
             Axis("initial.V", (0.2, 0.3, 0.4))]  # fmt: skip
     pool = read_map(run_map(axes, tmp_path / "pool.h5", workers=2))
     assert np.sum(pool["destination"] != pool["outcome_at_t_end"]) >= 5  # rubs followed on
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
     dask = read_map(run_map(axes, tmp_path / "dask.h5", cluster="local:2"))
     assert_same_map(pool, dask, {})
 
@@ -267,8 +263,7 @@ def test_where_the_rub_is_an_attractor_sharing_and_the_5_us_map_keep_every_verdi
         asymptotic, "check_orbit", lambda c, r, periods=1: check(c, r, periods, DEFAULT_MAX_DT)
     )
     monkeypatch.setattr(asymptotic, "orbit_near", orbit_cache.orbit_near)
-    manifold._CACHE.clear()
-    orbit_cache._CACHE.clear()
+    forget_orbits()
     fine = read_map(run_map(axes, tmp_path / "fine.h5", workers=1, base=base))
     assert_same_map(shared, fine, {**ORBIT_METRICS, "orbit_max_multiplier": 1e-8})
     mu = "orbit_max_multiplier"
