@@ -281,42 +281,10 @@ def adaptive_run(
             copy_rows(z_start, z, q + 1)
             _predict(z, q)
             t_new, t_eval = step_end(t, h, t_break)
-            # corrector: functional iteration
-            copy_into(yi, z[0])
-            acor[:] = 0.0
-            union = mask  # bearings in contact at any / every point of the step
-            common = mask
-            converged = False
-            law_failed = False
-            dcor = 0.0
-            dcor_prev = 0.0
-            m = 0
-            while True:
-                fs = system_rhs(system, t_eval, yi, ctrl, tmp, fcv_new, diag_new)
-                stats[S_RHS_CALLS] += 1
-                if fs < 0.0 or not math.isfinite(fs):
-                    law_failed = True
-                    break
-                union |= contact_mask(fcv_new, nb)
-                common &= contact_mask(fcv_new, nb)
-                dcor = 0.0
-                for k in range(n):
-                    corr = h * tmp[k] - z[1, k]
-                    dcor += ((corr - acor[k]) * ewt[k]) ** 2
-                    yi[k] = z[0, k] + el[0] * corr
-                    acor[k] = corr
-                dcor = math.sqrt(dcor / n)
-                if not math.isfinite(dcor):
-                    break
-                if m > 0:
-                    crate = max(0.2 * crate, dcor / dcor_prev)
-                if dcor * min(1.0, 1.5 * crate) * (q + 2) <= 0.5 * ADAMS_TEST[q - 1, 1]:
-                    converged = True
-                    break
-                m += 1
-                if m == MAX_CORRECTOR or (m >= 2 and dcor > 2.0 * dcor_prev):
-                    break
-                dcor_prev = dcor
+            converged, law_failed, dcor, m, union, common, crate, fs = _adams_correct(
+                system, t_eval, ctrl, z, el, h, q, ewt, mask, nb, crate, yi, acor, tmp, fcv_new,
+                diag_new, stats,
+            )  # fmt: skip
             if not converged:  # past the contact law's limit, or no convergence: shrink
                 copy_rows(z, z_start, q + 1)
                 stats[S_REJECTED] += 1
@@ -345,39 +313,22 @@ def adaptive_run(
                     _restart(z, y, K[0], h)
                     q, el, wait = 1, ADAMS_L[0], 5
                     continue
-                rh = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
-                if q > 1:
-                    rhdn = 1.0 / (
-                        1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6
-                    )
-                    if rhdn > rh:
-                        q, el, rh = q - 1, ADAMS_L[q - 2], min(rhdn, 1.0)
-                if failures >= 2:
-                    rh = min(rh, 0.2)
+                q, h = _retry_after_error(z, q, h, dsm, ewt, failures)
+                el = ADAMS_L[q - 1]
+                wait = q + 1
+                continue
+            # contact onset or separation inside the step?
+            crossing, union, common, end_mask = _crossing_inside(
+                system, z, el, acor, q, ys, union, common, full, h
+            )
+            if crossing:
+                copy_rows(z, z_start, q + 1)
+                stats[S_CONTACT_REJECTED] += 1
+                rh = max(0.25, EVENT_STEP / h)
                 _rescale(z, q, rh)
                 h *= rh
                 wait = q + 1
                 continue
-            # contact onset or separation inside the step?
-            end_mask = corrected_gap_mask(system, z, el, acor, q, 0.0, ys)
-            union |= end_mask
-            common &= end_mask
-            if common != full and h > EVENT_STEP:
-                crossing = union != common  # a bearing's contact changed at a point
-                if not crossing:  # or between them, at a bearing apart at every point
-                    for i in range(1, GAP_CHECKS + 1):
-                        s = -i / (GAP_CHECKS + 1)
-                        if corrected_gap_mask(system, z, el, acor, q, s, ys) & ~union != 0:
-                            crossing = True
-                            break
-                if crossing:
-                    copy_rows(z, z_start, q + 1)
-                    stats[S_CONTACT_REJECTED] += 1
-                    rh = max(0.25, EVENT_STEP / h)
-                    _rescale(z, q, rh)
-                    h *= rh
-                    wait = q + 1
-                    continue
             for j in range(q + 1):
                 for k in range(n):
                     z[j, k] += el[j] * acor[k]
@@ -421,16 +372,7 @@ def adaptive_run(
         if at_breakpoint:
             bp += 1
         if t >= rev_end * (1 - 1e-15):  # a revolution boundary (supervised only)
-            switched = False
-            for b in range(nb):
-                cb = row(ctrl, b)
-                if cb[L.C_SUP] == 0.0:
-                    continue
-                was_on = cb[L.C_SUP_ON]
-                persist[b], free[b] = supervise(cb, row(acc, b), t, rev_contact[b] / rev_period,
-                                                persist[b], free[b])  # fmt: skip
-                switched = switched or cb[L.C_SUP_ON] != was_on
-                rev_contact[b] = 0.0
+            switched = _supervise_all(ctrl, acc, t, rev_contact, rev_period, persist, free, nb)
             rev += 1
             rev_end = (rev + 1) * rev_period
             # a switched orbit is a jump in the right-hand side, handled as a breakpoint's
@@ -459,43 +401,150 @@ def adaptive_run(
                 q, el, wait, growth = 1, ADAMS_L[0], 2, FIRST_GROWTH
             continue
         # --- next Adams step size and order (STODE) -------------------------------------------
-        wait -= 1
-        if wait == 1 and q < maxq:
-            copy_into(z[maxq], acor)  # for the order q+1 estimate at the next decision
-        if wait > 0:
-            continue
-        rhup = 0.0
-        if q < maxq:
-            for k in range(n):
-                tmp[k] = acor[k] - z[maxq, k]
-            rhup = 1.0 / (
-                1.4 * (_norm(tmp, ewt) / ADAMS_TEST[q - 1, 2]) ** (1.0 / (q + 2)) + 1.4e-6
-            )
-        rhsm = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
-        rhdn = 0.0
-        if q > 1:
-            rhdn = 1.0 / (1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6)
-        new_q, rh = q, rhsm
-        if rhup > rhsm and rhup > rhdn:
-            new_q, rh = q + 1, rhup
-        elif rhdn > rhsm:
-            new_q, rh = q - 1, rhdn
-        if rh < 1.1:
-            wait = 3
-            continue
-        if new_q == q + 1:
-            for k in range(n):
-                z[q + 1, k] = acor[k] * el[q] / (q + 1)
-        q = new_q
+        q, wait, h, growth = _adams_next(z, q, maxq, acor, ewt, tmp, dsm, wait, growth, h)
         el = ADAMS_L[q - 1]
-        rh = min(rh, growth)
-        _rescale(z, q, rh)
-        h *= rh
-        wait = q + 1
-        growth = GROWTH
     _track(system, acc, Pb, room, t, y, fcv, tracked, diag, 0.0)
     _keep_final(system, acc, t, y, room, final)
     return L.STATUS_OK, int(smp[S_SAVED])
+
+
+@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
+def _adams_correct(
+    system, t_eval, ctrl, z, el, h, q, ewt, mask, nb, crate, yi, acor, tmp, fcv_new, diag_new,
+    stats,
+):  # fmt: skip
+    """The Adams corrector by functional iteration from the prediction ``z[0]`` at
+    ``t_eval``: ``yi`` the iterate, ``acor`` the accumulated correction. Returns
+    ``(converged, law_failed, dcor, iterations, union, common, crate, fs)``: whether it
+    converged or met the contact law's limit, the last correction's norm, the bearings in
+    contact at any / every iterate (from ``mask`` at the step's start), the convergence
+    rate estimate, and the force sum of the last right-hand side call."""
+    n = yi.shape[0]
+    copy_into(yi, z[0])
+    acor[:] = 0.0
+    union = mask
+    common = mask
+    converged = False
+    law_failed = False
+    dcor = 0.0
+    dcor_prev = 0.0
+    fs = 0.0
+    m = 0
+    while True:
+        fs = system_rhs(system, t_eval, yi, ctrl, tmp, fcv_new, diag_new)
+        stats[S_RHS_CALLS] += 1
+        if fs < 0.0 or not math.isfinite(fs):
+            law_failed = True
+            break
+        union |= contact_mask(fcv_new, nb)
+        common &= contact_mask(fcv_new, nb)
+        dcor = 0.0
+        for k in range(n):
+            corr = h * tmp[k] - z[1, k]
+            dcor += ((corr - acor[k]) * ewt[k]) ** 2
+            yi[k] = z[0, k] + el[0] * corr
+            acor[k] = corr
+        dcor = math.sqrt(dcor / n)
+        if not math.isfinite(dcor):
+            break
+        if m > 0:
+            crate = max(0.2 * crate, dcor / dcor_prev)
+        if dcor * min(1.0, 1.5 * crate) * (q + 2) <= 0.5 * ADAMS_TEST[q - 1, 1]:
+            converged = True
+            break
+        m += 1
+        if m == MAX_CORRECTOR or (m >= 2 and dcor > 2.0 * dcor_prev):
+            break
+        dcor_prev = dcor
+    return converged, law_failed, dcor, m, union, common, crate, fs
+
+
+@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
+def _retry_after_error(z, q, h, dsm, ewt, failures):
+    """After a failed error test (``dsm`` > 1): the smaller step and perhaps lower order to
+    retry at (LSODE's rules); ``z`` rescaled to it. Returns ``(q, h)``."""
+    rh = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
+    if q > 1:
+        rhdn = 1.0 / (1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6)
+        if rhdn > rh:
+            q, rh = q - 1, min(rhdn, 1.0)
+    if failures >= 2:
+        rh = min(rh, 0.2)
+    _rescale(z, q, rh)
+    return q, h * rh
+
+
+@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
+def _crossing_inside(system, z, el, acor, q, ys, union, common, full, h):
+    """Whether a contact onset or separation lies inside the corrected step: a bearing's
+    contact differs between its points, or a bearing apart at every point touches between
+    them (GAP_CHECKS interpolated gaps). Steps at EVENT_STEP, or in contact at every bearing,
+    are accepted. Returns ``(crossing, union, common, end_mask)`` with the step's end."""
+    end_mask = corrected_gap_mask(system, z, el, acor, q, 0.0, ys)
+    union |= end_mask
+    common &= end_mask
+    if common == full or h <= EVENT_STEP:
+        return False, union, common, end_mask
+    if union != common:  # a bearing's contact changed at a point
+        return True, union, common, end_mask
+    for i in range(1, GAP_CHECKS + 1):  # or between them, at a bearing apart at every point
+        s = -i / (GAP_CHECKS + 1)
+        if corrected_gap_mask(system, z, el, acor, q, s, ys) & ~union != 0:
+            return True, union, common, end_mask
+    return False, union, common, end_mask
+
+
+@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
+def _supervise_all(ctrl, acc, t, rev_contact, rev_period, persist, free, nb):
+    """Each supervised bearing's decision at a revolution boundary (``accumulate.supervise``)
+    from its contact fraction over the revolution; returns whether any orbit switched."""
+    switched = False
+    for b in range(nb):
+        cb = row(ctrl, b)
+        if cb[L.C_SUP] == 0.0:
+            continue
+        was_on = cb[L.C_SUP_ON]
+        persist[b], free[b] = supervise(cb, row(acc, b), t, rev_contact[b] / rev_period,
+                                        persist[b], free[b])  # fmt: skip
+        switched = switched or cb[L.C_SUP_ON] != was_on
+        rev_contact[b] = 0.0
+    return switched
+
+
+@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
+def _adams_next(z, q, maxq, acor, ewt, tmp, dsm, wait, growth, h):
+    """After an accepted Adams step: count down to the next step-size and order decision,
+    and there choose among orders q - 1, q, q + 1 the one that allows the longest step
+    (LSODE's STODE). Returns ``(q, wait, h, growth)``; ``z`` rescaled to the new step."""
+    n = acor.shape[0]
+    wait -= 1
+    if wait == 1 and q < maxq:
+        copy_into(z[maxq], acor)  # for the order q+1 estimate at the next decision
+    if wait > 0:
+        return q, wait, h, growth
+    rhup = 0.0
+    if q < maxq:
+        for k in range(n):
+            tmp[k] = acor[k] - z[maxq, k]
+        rhup = 1.0 / (1.4 * (_norm(tmp, ewt) / ADAMS_TEST[q - 1, 2]) ** (1.0 / (q + 2)) + 1.4e-6)
+    rhsm = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
+    rhdn = 0.0
+    if q > 1:
+        rhdn = 1.0 / (1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6)
+    new_q, rh = q, rhsm
+    if rhup > rhsm and rhup > rhdn:
+        new_q, rh = q + 1, rhup
+    elif rhdn > rhsm:
+        new_q, rh = q - 1, rhdn
+    if rh < 1.1:
+        return q, 3, h, growth
+    if new_q == q + 1:
+        for k in range(n):
+            z[q + 1, k] = acor[k] * ADAMS_L[q - 1][q] / (q + 1)
+    q = new_q
+    rh = min(rh, growth)
+    _rescale(z, q, rh)
+    return q, q + 1, h * rh, GROWTH
 
 
 @njit(cache=True, _nrt=False)
