@@ -18,9 +18,9 @@ and mu is not real and negative; otherwise the trajectory is integrated on by it
 The manifold is that of the canonical orbit (``orbit_cache``: solved in the frame where
 t0 is t = 0 from a rounded start, whichever trajectory met it first), and it is cached by
 the system and that rounded start, so it does not depend on which trajectory, worker or
-process met it. A map builds each once, in its parent, with the samples of every new orbit
-integrated over the workers together (``build_all`` with the runner's ``follow_all``;
-``execution.mapping``). ``tests/test_manifold.py`` checks predictions against integrating
+process met it. A map or a sample builds each once, in its parent, with the samples of
+every new orbit integrated over the workers together (``build_all`` with the runner's
+``follow_all``; ``execution.batches.run_batch``). ``tests/test_manifold.py`` checks predictions against integrating
 each trajectory on.
 
 The cache is bounded: it keeps the MAX_MANIFOLDS orbits used last (the least recently used
