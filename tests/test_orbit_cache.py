@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from auxbear.attractors import asymptotic, manifold, orbit_cache
-from auxbear.attractors.periodic import DEFAULT_MAX_DT
+from auxbear.attractors.periodic import DEFAULT_MAX_DT, periodic_system
 from auxbear.attractors.shooting import find_orbit
 from auxbear.execution.mapping import run_map
 from auxbear.execution.maps import Axis
@@ -268,3 +268,27 @@ def test_where_the_rub_is_an_attractor_sharing_and_the_5_us_map_keep_every_verdi
     assert_same_map(shared, fine, {**ORBIT_METRICS, "orbit_max_multiplier": 1e-8})
     mu = "orbit_max_multiplier"
     assert np.nanmax(np.abs(fine[mu] - shared[mu])) > 0  # the 2 us map did run
+
+
+def test_a_neighbour_in_another_state_space_lends_nothing():
+    """An orbit under a closed-loop law has the actuator's states too (12 active against
+    10): a cached orbit of the plain system lies within REUSE_RADIUS of its rub in the
+    plain states, and still lends it no Jacobian (its monodromy has the wrong shape)."""
+    case, result = rub()
+    asymptotic.check_orbit(case, result)
+    (cached,) = next(iter(orbit_cache._CACHE.values())).values()
+    text = (
+        "name: m\nintegration: {method: auto, dt: 2.0e-5, t_end: 0.2, early_exit: false}\n"
+        "cases:\n  - name: law\n    initial: {V: 0.3, beta_deg: 135}\n"
+        "    control: {law: bearing, delta_damping: 15000, start: 0.05}\n"
+        "    actuator: {stroke: 1.5e-4, force_limit: 1.0e4}\n"
+    )
+    (law,) = load_study_text(text, "m").cases()
+    r = integrate(dataclasses.replace(law, save_every=law.n_steps))
+    ps = periodic_system(law, max_dt=asymptotic.VERDICT_MAX_DT, t_from=r.final_t)
+    t0 = ps.next_boundary(r.final_t)
+    start = ps.advance_to(r.final_state, r.final_t, t0)
+    assert len(ps.active) == len(cached.system.active) + 2
+    assert orbit_cache._distance(cached, start) < orbit_cache.REUSE_RADIUS
+    assert orbit_cache._neighbour(ps, start) is None
+    assert asymptotic.check_orbit(law, r).found
