@@ -29,7 +29,6 @@ Rows:
 
 from __future__ import annotations
 
-import inspect
 import math
 import os
 import resource
@@ -307,24 +306,16 @@ def _rounds(walls: list[float]) -> str:
 def orbit_against_trajectory() -> None:
     """An orbit solve from the 0.2 s state of the Figure 4 rub, against that trajectory."""
     from auxbear.attractors import asymptotic
-    from auxbear.attractors.periodic import periodic_system
     from auxbear.attractors.shooting import find_orbit
     from auxbear.execution.simulate import integrate
     from auxbear.study import load_study_text
 
     (case,) = load_study_text(FIG4, "fig4").cases()
     settled = integrate(case)
-    kw, step_from = _check_orbit_step()
 
     def solve():
-        # check_orbit's own construction (asymptotic.check_orbit), find_orbit called directly
-        if settled.final_t >= 0:
-            t, y = settled.final_t, settled.final_state
-        else:
-            t, y = float(settled.t[-1]), settled.state[-1]
-        ps = periodic_system(case, periods=1, t_from=t, **kw)
-        t0 = ps.next_boundary(t)
-        start = ps.advance_to(y, t, t0)
+        # check_orbit's start, its map's step (VERDICT_MAX_DT), find_orbit called directly
+        ps, t0, start = asymptotic.orbit_start(case, settled)
         return find_orbit(ps, start, t0)
 
     solve()  # the flow compiled or loaded outside the timing
@@ -364,7 +355,7 @@ def orbit_against_trajectory() -> None:
         ratio,
         "trajectory",
         f"<= 1.00 {'met' if ratio <= 1.0 else 'NOT met'}",
-        f"find_orbit direct, map step {orbit.system.dt * 1e6:.3g} us ({step_from}); "
+        f"find_orbit direct, map step {orbit.system.dt * 1e6:.3g} us (check_orbit's); "
         f"{orbit.iterations} Newton iterations, {orbit.rk4_steps} RK4 steps, max |mu| "
         f"{orbit.floquet.max_multiplier:.6f}; {same}; best of "
         f"{ORBIT_ROUNDS}",
@@ -376,22 +367,8 @@ def orbit_against_trajectory() -> None:
         as_called / traj,
         "trajectory",
         "",
-        "whatever per-process cache check_orbit has, warm",
+        "answered from the orbit cache (attractors.orbit_cache)",
     )
-
-
-def _check_orbit_step() -> tuple[dict, str]:
-    """The map step check_orbit uses: its own ``max_dt`` default or a module constant if it
-    has one, else periodic_system's default."""
-    from auxbear.attractors import asymptotic
-
-    p = inspect.signature(asymptotic.check_orbit).parameters.get("max_dt")
-    if p is not None and p.default is not inspect.Parameter.empty and p.default is not None:
-        return {"max_dt": p.default}, "check_orbit's max_dt default"
-    for name in ("VERDICT_MAX_DT", "CHECK_MAX_DT", "ORBIT_MAX_DT"):
-        if hasattr(asymptotic, name):
-            return {"max_dt": getattr(asymptotic, name)}, f"asymptotic.{name}"
-    return {}, "periodic_system's default, as check_orbit has it"
 
 
 def _cold_load() -> dict:

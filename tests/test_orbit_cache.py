@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from auxbear.attractors import asymptotic, manifold, orbit_cache
-from auxbear.attractors.periodic import DEFAULT_MAX_DT, periodic_system
+from auxbear.attractors.periodic import DEFAULT_MAX_DT
 from auxbear.attractors.shooting import find_orbit
 from auxbear.execution.mapping import run_map
 from auxbear.execution.maps import Axis
@@ -285,9 +285,7 @@ def test_a_neighbour_in_another_state_space_lends_nothing():
     )
     (law,) = load_study_text(text, "m").cases()
     r = integrate(dataclasses.replace(law, save_every=law.n_steps))
-    ps = periodic_system(law, max_dt=asymptotic.VERDICT_MAX_DT, t_from=r.final_t)
-    t0 = ps.next_boundary(r.final_t)
-    start = ps.advance_to(r.final_state, r.final_t, t0)
+    ps, _, start = asymptotic.orbit_start(law, r)
     assert len(ps.active) == len(cached.system.active) + 2
     assert orbit_cache._distance(cached, start) < orbit_cache.REUSE_RADIUS
     assert orbit_cache._neighbour(ps, start) is None

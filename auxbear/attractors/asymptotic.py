@@ -111,22 +111,26 @@ class OrbitCheck:
         }
 
 
-def check_orbit(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) -> OrbitCheck:
-    """The orbit (of ``periods`` forcing periods) near where the trajectory ended (its last
-    saved row if the kernel did not report the end): a cached one of the same system within
-    its neighbourhood, or shot from there (``orbit_cache``), on a map of steps of at most
-    ``max_dt``."""
+def orbit_start(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT):
+    """``(ps, t0, start)``: ``case`` as a periodic system of ``periods`` forcing periods on
+    steps of at most ``max_dt``, and the trajectory's state at the first period boundary t0
+    after it ended (its last saved row if the kernel did not report the end). A StudyError
+    says why there is none."""
     if result.final_t >= 0:
         t, y = result.final_t, result.final_state
     else:
         t, y = float(result.t[-1]), result.state[-1]
-    try:
-        ps = periodic_system(case, periods=periods, max_dt=max_dt, t_from=t)
-    except StudyError as e:
-        return OrbitCheck(None, None, str(e).split(": ", 1)[-1])
+    ps = periodic_system(case, periods=periods, max_dt=max_dt, t_from=t)
     t0 = ps.next_boundary(t)
+    return ps, t0, ps.advance_to(y, t, t0)
+
+
+def check_orbit(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) -> OrbitCheck:
+    """The orbit (of ``periods`` forcing periods) near where the trajectory ended
+    (``orbit_start``): a cached one of the same system within its neighbourhood, or shot
+    from there (``orbit_cache``), on a map of steps of at most ``max_dt``."""
     try:
-        start = ps.advance_to(y, t, t0)
+        ps, t0, start = orbit_start(case, result, periods, max_dt)
     except StudyError as e:
         return OrbitCheck(None, None, str(e).split(": ", 1)[-1])
     orbit = orbit_near(case, ps, start, t0)

@@ -20,15 +20,15 @@ t0 is t = 0 from a rounded start, whichever trajectory met it first), and it is 
 the system and that rounded start, so it does not depend on which trajectory, worker or
 process met it. A map or a sample builds each once, in its parent, with the samples of
 every new orbit integrated over the workers together (``build_all`` with the runner's
-``follow_all``; ``execution.batches.run_batch``). ``tests/test_manifold.py`` checks predictions against integrating
-each trajectory on.
+``follow_all``; ``execution.batches.run_batch``). ``tests/test_manifold.py`` checks
+predictions against integrating each trajectory on.
 
 The cache is bounded: it keeps the MAX_MANIFOLDS orbits used last (the least recently used
 goes first; about 2 kB each). A map over a system parameter meets one orbit per system, so
 an unbounded cache grew with the map. A manifold is a function of its key, so one evicted
 and met again is built again to the same bits: the numbers do not depend on the cache's
-size or history (``tests/test_bounded_caches.py``). A miss costs a build (its N_PHASES samples
-followed to where they end: seconds), hence a bound that a map rarely reaches: a map's
+size or history (``tests/test_bounded_caches.py``). A miss costs a build (its N_PHASES
+samples followed to where they end: seconds), hence a bound that a map rarely reaches: a map's
 cells run level by level, and each level meets each of its systems again.
 """
 

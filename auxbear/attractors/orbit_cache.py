@@ -1,8 +1,8 @@
 """One solved orbit per periodic system and process: the rubs that share a system are
 checked against it, not each solved again.
 
-Every rubbing cell of a beta x V map, every Monte Carlo sample over the disturbance and
-every shock over the unbalance phase meets the same system and, mostly, the same rub orbit.
+Every rubbing cell of a beta x V map and every Monte Carlo sample over the disturbance
+meets the same system and, mostly, the same rub orbit.
 So ``orbit_near`` first looks for a cached orbit of the trajectory's system within
 REUSE_RADIUS of the trajectory's state (its linear neighbourhood, ESCAPE_RADIUS, in the
 states that feed back): found, that orbit is the check's orbit and nothing is solved. Else
@@ -19,8 +19,8 @@ A system met for the first time borrows, for its first solve, the monodromy of t
 cached orbit (within REUSE_RADIUS) of the NEIGHBOURS systems used last: on a map over a
 system parameter, a neighbouring cell's solved orbit (natural-parameter continuation).
 Newton starts from the trajectory's own state, which is as near its orbit as the
-neighbour's orbit is (measured on mount damping, w_I and speed axes), and updates the borrowed
-Jacobian by Broyden's rule for as long as the steps halve (``shooting.find_orbit``); the
+neighbour's orbit is (measured on mount damping, w_I and speed axes), and updates the
+borrowed Jacobian by Broyden's rule for as long as the steps halve (``shooting.find_orbit``); the
 canonical solve is cold, so the orbit is the same bits either way
 (``tests/test_orbit_cache.py``). Measured per new system: 21 % fewer RK4 steps along mount
 damping, about as many along w_I, where the integral's rows of the monodromy change most.
@@ -117,8 +117,8 @@ def _distance(orbit: PeriodicOrbit, start: np.ndarray) -> float:
 
 def _neighbour(ps, start: np.ndarray) -> PeriodicOrbit | None:
     """The nearest orbit to ``start`` within REUSE_RADIUS among those of the NEIGHBOURS
-    systems used last (with the same periods and steps): on a map over a system parameter,
-    a neighbouring cell's."""
+    systems used last (with the same periods, steps and active states): on a map over a
+    system parameter, a neighbouring cell's."""
     best, best_d = None, REUSE_RADIUS
     for (_, periods, n_steps), orbits in list(reversed(_CACHE.items()))[:NEIGHBOURS]:
         if (periods, n_steps) != (ps.periods, ps.n_steps):

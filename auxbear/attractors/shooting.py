@@ -168,9 +168,10 @@ def find_orbit(
     one period of the map each) for as long as the steps keep shrinking. A ``jacobian``
     given (a neighbouring system's monodromy: continuation) is used from the first
     iteration on, updated by Broyden's rule after each step, for as long as each step is
-    below BORROWED_RATE times the last; then fresh monodromies take over. The multipliers are always those of a
-    monodromy taken at the returned state; ``multipliers=False`` leaves them out of a
-    converged orbit (``floquet`` and ``monodromy`` None) where only its state is wanted.
+    below BORROWED_RATE times the last; then fresh monodromies take over. The multipliers
+    are always those of a monodromy taken at the returned state; ``multipliers=False``
+    leaves them out of a converged orbit (``floquet`` and ``monodromy`` None) where only its
+    state is wanted.
     """
     act = ps.active
     s = ps.scales[act]

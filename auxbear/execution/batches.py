@@ -22,6 +22,23 @@ def sharing_manifolds(case, shared: bool):
     return dataclasses.replace(case, manifold_reuse=shared, defer_follow_on=shared)
 
 
+def storing(sink, records: dict, progress, history: bool = False):
+    """A ``keep`` for ``run_batch``: each finished case's record into ``sink`` (with its
+    history and description where ``history``), its attributes into ``records`` (by case
+    index), then the interrupt check and a step of ``progress``."""
+    from auxbear.execution import interrupt
+    from auxbear.store.runfile import CaseRecord
+
+    def keep(case, result) -> None:
+        rec = CaseRecord.from_result(case, result, history=history, describe=history)
+        records[case.index] = rec.attrs
+        sink.add(rec)
+        interrupt.check()
+        progress.advance()
+
+    return keep
+
+
 def run_batch(runner, cases: list, keep) -> None:
     """Run ``cases`` on ``runner``; ``keep(case, result)`` each as it is complete, the
     transient rubs owed a follow-on after it (``attractors.asymptotic.follow_on``)."""

@@ -18,8 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from auxbear.errors import StudyError
-from auxbear.execution import interrupt
-from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds
+from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds, storing
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import check_axes, level_points, levels_for, refine
 from auxbear.execution.pipeline import as_loaded, default_workers, identity, stopped_error
@@ -27,7 +26,7 @@ from auxbear.execution.progress import SILENT, Progress
 from auxbear.paths import output_file
 from auxbear.store.mapfile import pack_label
 from auxbear.store.provenance import file_root
-from auxbear.store.runfile import CaseRecord, integration_record
+from auxbear.store.runfile import integration_record
 
 DEFAULT_MAP_BASE = """\
 name: map
@@ -59,8 +58,8 @@ class MapGrid:
         self.base_raw = loaded.raw["cases"][self.k]
         self.shape = tuple(len(a.values) for a in axes)
         self.paths = [a.path for a in axes]
-        # An orbit's manifold (12 trajectories followed to where they end) pays only where
-        # many points share one system: the initial-condition axes.
+        # An orbit's manifold (manifold.N_PHASES trajectories followed to where they end)
+        # pays only where many points share one system: the initial-condition axes.
         per_system = math.prod(len(a.values) for a in axes if a.path.startswith("initial."))
         self.reuse_manifold = per_system >= MANIFOLD_MIN_POINTS  # built by the parent
         self._cell_name, self._resolve, self._set_path = cell_name, resolve_case, set_path
@@ -195,16 +194,7 @@ def run_map(
                     progress.advance()
                 else:
                     todo.append(grid.case_at(tuple(idx)))
-
-            def keep(case, result):
-                rec = CaseRecord.from_result(
-                    case, result, history=keep_histories, describe=keep_histories
-                )
-                records[case.index] = rec.attrs
-                sink.add(rec)
-                interrupt.check()
-                progress.advance()
-
+            keep = storing(sink, records, progress, history=keep_histories)
             run_batch(runner, todo, keep)
             return np.array([pack_label(records[int(f)]) for f in flat], dtype=np.int32)
 

@@ -24,15 +24,14 @@ import numpy as np
 from auxbear.analysis.basin_stability import DEFAULT_BATCH, sequential
 from auxbear.analysis.classify import CLASS_CODES, CLASSES
 from auxbear.errors import StudyError
-from auxbear.execution import interrupt
-from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds
+from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds, storing
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import Axis
 from auxbear.execution.pipeline import default_workers, identity, stopped_error
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.paths import output_file, read_text
 from auxbear.store.provenance import file_root
-from auxbear.store.runfile import CaseRecord, integration_record
+from auxbear.store.runfile import integration_record
 
 SAMPLES_MAX_BYTES = 256 * 2**20  # about 10^7 samples of a few paths
 MAX_SAMPLES = 10**7  # drawn up front: 80 MB a path
@@ -239,15 +238,7 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
                             if base_index + int(i) not in records]  # fmt: skip
                     for _ in range(len(idx) - len(todo)):  # resumed: already done
                         progress.advance()
-
-                    def keep(case, result):
-                        rec = CaseRecord.from_result(case, result, history=False, describe=False)
-                        records[case.index] = rec.attrs
-                        sink.add(rec)
-                        interrupt.check()
-                        progress.advance()
-
-                    run_batch(runner, todo, keep)
+                    run_batch(runner, todo, storing(sink, records, progress))
                     return [CLASS_CODES[records[base_index + int(i)]["outcome"]] for i in idx]
 
                 codes, est, reason = sequential(classify, draws.count, len(CLASSES),
