@@ -264,14 +264,9 @@ def test_small_clearances_and_gains_by_path():
     assert gains[1].K_p != 2.0e4  # B keeps the rule
 
 
-def test_orbit_and_continuation_refuse_rotor_descriptions():
-    res = invoke("orbit", ROOT / "studies/rigid-conical.yaml")
-    assert res.exit_code != 0 and "paper-table1 only" in res.output
-
-
-def test_a_description_at_the_asymptotic_horizon_says_it_is_classed_at_t_end(tmp_path):
-    """The asymptotic horizon (the default) is the point rotor's only: a description's run
-    says so, records horizon t_end, and a study asking for t_end hears nothing."""
+def test_a_description_is_classed_at_the_horizon_its_study_asks_for():
+    """The asymptotic horizon (the default) is every rotor's: a description's run records
+    the horizon asked for, and says nothing about it."""
     from auxbear.api import run
     from auxbear.execution.progress import Progress
 
@@ -283,13 +278,11 @@ def test_a_description_at_the_asymptotic_horizon_says_it_is_classed_at_t_end(tmp
             self.lines.append(message)
 
     system = yaml.safe_load((ROOT / "studies/systems/rigid-two-bearing.yaml").read_text())
-    said = {}
     for horizon in ("asymptotic", "t_end"):
         doc = {"name": "h", "system": system, "cases": [{"name": "c", "initial": {"V": 0.1, "beta_deg": 0}}],
                "integration": {"method": "auto", "t_end": 0.02, "horizon": horizon},
                "metrics": {"final_window": 0.01}}  # fmt: skip
         notes = Notes()
         res = run(doc, workers=1, progress=notes)
-        said[horizon] = [x for x in notes.lines if "classed at t_end" in x]
-        assert res["c"].metrics["horizon"] == "t_end"
-    assert len(said["asymptotic"]) == 1 and said["t_end"] == []
+        assert not [x for x in notes.lines if "horizon" in x]
+        assert res["c"].metrics["horizon"] == horizon

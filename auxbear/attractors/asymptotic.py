@@ -269,9 +269,8 @@ def settle(case, result):
     m["horizon"] = case.horizon
     from auxbear.study.resolve import speeds_fixed
 
-    if not speeds_fixed(case.system) or case.stations is not None:  # a rotor or race whose
-        return result  # speed changes has no periodic orbit to check, and the multi-station
-    # model has no orbit solver yet: the class is that of the final window (t_end)
+    if not speeds_fixed(case.system):  # a rotor or race whose speed changes has no periodic
+        return result  # orbit to check: the class is that of the final window (t_end)
     rub_exit = m["early_exit_reason"] == L.EARLY_NAMES[L.EARLY_RUB]
     is_rub = m["outcome_at_t_end"] == RUB
     if case.horizon == "asymptotic" and not is_rub:

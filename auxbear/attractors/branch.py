@@ -56,7 +56,7 @@ class RotorBranch(MapProblem):
         self._failure = ""
         ps = self.system_at(p0)
         self.active = ps.active
-        self.template = np.zeros(L.N_STATE)
+        self.template = np.zeros(ps.model.size)
         self.scales = ps.scales[ps.active]
 
     def system_at(self, p: float):
@@ -145,9 +145,6 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     from auxbear.attractors.asymptotic import check_orbit
     from auxbear.execution.simulate import integrate
     from auxbear.study import check_path, resolve_case, set_path
-    from auxbear.study.load import require_paper_system
-
-    require_paper_system(loaded, "auxbear continue")
     try:
         check_path(path)
     except ValueError as e:

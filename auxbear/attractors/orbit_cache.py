@@ -41,7 +41,6 @@ import numpy as np
 from auxbear.attractors.floquet import ESCAPE_RADIUS
 from auxbear.attractors.periodic import periodic_system, shifted
 from auxbear.attractors.shooting import PeriodicOrbit, find_orbit
-from auxbear.kernel import layout as L
 
 REUSE_RADIUS = ESCAPE_RADIUS  # [state scales]: a cached orbit this near is the trajectory's
 ROUNDING = 1e-6  # [state scales]: the canonical orbit's start grid
@@ -53,9 +52,15 @@ _CACHE: OrderedDict = OrderedDict()
 
 
 def system_key(case) -> str:
-    """What makes two cases one periodic system: the system, mount, actuation and control."""
+    """What makes two cases one periodic system: the system, mount, actuation and control
+    (a rotor description's, and each station's schedules, where it is one)."""
     h = hashlib.sha256()
-    for a in (case.system.model_dump_json().encode(), case.mount, case.actuation, case.ctrl):
+    parts = [case.system.model_dump_json().encode(), case.mount, case.actuation, case.ctrl]
+    st = case.stations
+    if st is not None:
+        parts += [st.model.system.model_dump_json().encode(), st.mounts, st.magnetic,
+                  st.actuation, st.ctrl]  # fmt: skip
+    for a in parts:
         h.update(a if isinstance(a, bytes) else np.ascontiguousarray(a).tobytes())
     return h.hexdigest()
 
@@ -65,7 +70,7 @@ def canonical_start(orbit: PeriodicOrbit) -> np.ndarray:
     its state scales), the angle and the work sums (fed back nowhere) at zero."""
     scales = orbit.system.scales
     start = np.round(orbit.state / scales / ROUNDING) * ROUNDING * scales
-    start[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0
+    start[orbit.system.model.unfed] = 0.0
     return start
 
 

@@ -3,14 +3,17 @@
 Orbit files (``file_kind = "orbit"``)::
 
     /                 attrs: the summary (JSON keys of ``auxbear orbit --json``) and provenance
-    /orbit/state      (N_STATE,)     the orbit's state at t0 (layout order: x_r, y_r, x_r', ...)
+    /orbit/state      (N,)           the orbit's state at t0, in the case's layout (the paper's
+                                     rotor: x_r, y_r, x_r', ...; a description:
+                                     kernel.station_layout)
     /orbit/t          (n,)    [s]    one period from t0, every RK4 step of the shooting map
-    /orbit/rotor      (n, 2)  [m]    rotor centre over that period
-    /orbit/bearing    (n, 2)  [m]    auxiliary bearing centre
-    /orbit/contact_force (n,) [N]
+    /orbit/rotor      (n, 2)  [m]    rotor centre over that period; a description: (n, na, 2),
+                                     at each auxiliary bearing (attrs ``bearings``: names)
+    /orbit/bearing    (n, 2)  [m]    auxiliary bearing centre; a description: (n, na, 2)
+    /orbit/contact_force (n,) [N]    a description: (n, na)
     /orbit/monodromy  (k, k)         Jacobian of the map over the active states (SI)
     /orbit/active_states (k,)        their indices in the state vector
-    /orbit/floquet_multipliers (N_STATE, 2)  [re, im], largest modulus first; trivial last
+    /orbit/floquet_multipliers (N, 2)  [re, im], largest modulus first; trivial last
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from auxbear.attractors.asymptotic import check_orbit
+from auxbear.attractors.kernel_model import bearing_tracks
 from auxbear.attractors.periodic import DEFAULT_MAX_DT
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
@@ -32,9 +36,6 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
     import dataclasses
 
     from auxbear.execution.simulate import integrate
-    from auxbear.study.load import require_paper_system
-
-    require_paper_system(loaded, "auxbear orbit")
     if case is None:
         cases = loaded.cases()
         names = [c.name for c in cases]
@@ -89,22 +90,22 @@ def orbit_table(loaded, periods: int = 1) -> list[dict]:
 
 
 def one_period(orbit):
-    """The orbit sampled at every RK4 step over one period: ``(t, states, contact_force)``."""
-    from auxbear.kernel.rhs import contact_force
+    """The orbit sampled at every RK4 step over one period: ``(t, states, contact_force)``,
+    the force (k,) at the one bearing of the paper's rotor, else (k, bearings)."""
+    from auxbear.kernel.flow import F_FORCE_SUM
 
     ps = orbit.system
     n = ps.n_steps
     t = orbit.t0 + ps.dt * np.arange(n + 1)
-    states = np.empty((n + 1, L.N_STATE))
-    states[0] = orbit.state
+    states = np.empty((n + 1, ps.model.size))
+    fc = np.empty((n + 1, len(ps.model.bearings)))
     y = orbit.state.copy()
-    for i in range(n):
-        Y, _, _ = ps.flow(y, t[i], n_steps=1)
+    for i in range(n + 1):  # one step's left-point force sum is the force where it starts
+        states[i] = y
+        Y, stats, _ = ps.flow(y, t[i], n_steps=1)
+        fc[i] = stats[0, :, F_FORCE_SUM]
         y = Y[0]
-        states[i + 1] = y
-    P = ps.P
-    fc = np.array([contact_force(s, P) for s in states])
-    return t, states, fc
+    return t, states, fc[:, 0] if orbit.system.case.stations is None else fc
 
 
 def write_orbit(path: Path, summary: dict, check, root: dict) -> Path:
@@ -114,6 +115,7 @@ def write_orbit(path: Path, summary: dict, check, root: dict) -> Path:
     path = Path(path)
     partial = path.with_name(path.name + ".partial")
     t, states, fc = one_period(orbit)
+    rotor, bearing = bearing_tracks(orbit.system.case, states)
     with h5py.File(partial, "w") as h5:
         for k, v in root.items():
             h5.attrs[k] = v
@@ -126,8 +128,8 @@ def write_orbit(path: Path, summary: dict, check, root: dict) -> Path:
         g.create_dataset("state", data=orbit.state)
         for name, data, unit in (
             ("t", t, "s"),
-            ("rotor", states[:, [L.XR, L.YR]], "m"),
-            ("bearing", states[:, [L.XB, L.YB]], "m"),
+            ("rotor", rotor, "m"),
+            ("bearing", bearing, "m"),
             ("contact_force", fc, "N"),
         ):
             g.create_dataset(name, data=data).attrs["units"] = unit
@@ -137,5 +139,7 @@ def write_orbit(path: Path, summary: dict, check, root: dict) -> Path:
             g.create_dataset("floquet_multipliers", data=np.c_[mult.real, mult.imag])
             g.create_dataset("trivial_multipliers", data=orbit.floquet.trivial.astype(np.uint8))
         g.create_dataset("active_states", data=orbit.system.active)
+        if orbit.system.case.stations is not None:
+            g.attrs["bearings"] = list(orbit.system.model.bearings)
     partial.replace(path)
     return path

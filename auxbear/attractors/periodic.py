@@ -18,11 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auxbear.attractors.kernel_model import KernelModel, kernel_model
 from auxbear.errors import StudyError
-from auxbear.execution.trajectory import breakpoints, state_scales
 from auxbear.kernel import layout as L
-from auxbear.kernel.pack import pack_parameters
-from auxbear.study import ResolvedCase, cached_step_limit
+from auxbear.study import ResolvedCase
 
 DEFAULT_MAX_DT = 2.0e-6  # [s]: RK4's converged step for this model (MODEL.md)
 # The monodromy needs less: on the Figure 4 rub orbit its multipliers agree with those at
@@ -36,14 +35,20 @@ class PeriodicSystem:
     """What the stroboscopic map of ``case`` needs, from period boundary ``t0`` on."""
 
     case: ResolvedCase
-    P: np.ndarray
+    model: KernelModel  # the kernel's system and what the solver needs of it, either rotor
     periods: int  # the map spans this many forcing periods (subharmonic orbits: > 1)
     base_period: float  # 2 pi / Omega [s]
     n_steps: int  # RK4 steps per map
     jacobian_steps: int  # RK4 steps per map for the monodromy's finite differences
-    active: np.ndarray  # indices of the states that feed back (the rest are trivial)
-    scales: np.ndarray  # a typical size of each state (simulate.state_scales)
     max_dt: float = DEFAULT_MAX_DT  # the map's steps are the largest that divide it below this
+
+    @property
+    def active(self) -> np.ndarray:
+        return self.model.active
+
+    @property
+    def scales(self) -> np.ndarray:
+        return self.model.scales
 
     @property
     def period(self) -> float:
@@ -61,25 +66,23 @@ class PeriodicSystem:
         dt: float | None = None,
         coarse: bool = False,
     ):
-        """Advance every row of ``Y`` (m, N_STATE), a copy, from ``t0`` over one map (the
-        coarse map of ``jacobian_steps`` with ``coarse``, or ``n_steps`` steps of ``dt``).
-        Returns ``(Y_end, stats (m, N_FLOW_STATS), status)``."""
+        """Advance every row of ``Y`` (m, n), a copy, from ``t0`` over one map (the coarse
+        map of ``jacobian_steps`` with ``coarse``, or ``n_steps`` steps of ``dt``). Returns
+        ``(Y_end, stats (m, bearings, N_FLOW_STATS), status)``."""
         from auxbear.kernel.flow import N_FLOW_STATS, propagate_columns
 
         if coarse:
             n_steps, dt = self.jacobian_steps, self.period / self.jacobian_steps
         Y = np.array(Y, dtype=np.float64, ndmin=2)
-        stats = np.zeros((Y.shape[0], N_FLOW_STATS))
-        c = self.case
+        m = self.model
+        stats = np.zeros((Y.shape[0], len(m.bearings), N_FLOW_STATS))
         status = propagate_columns(
+            m.kernel,
             Y,
             t0,
             self.dt if dt is None else dt,
             self.n_steps if n_steps is None else n_steps,
-            self.P,
-            c.mount,
-            c.actuation,
-            c.ctrl,
+            m.ctrl,
             stats,
         )
         return Y, stats, status
@@ -112,21 +115,22 @@ def periodic_system(
     where = f"case {case.name}"
     if periods < 1:
         raise StudyError(f"{where}: --periods must be a whole number >= 1")
-    if case.ctrl[L.C_SUP]:
+    model = kernel_model(case)
+    if model.supervised:
         raise StudyError(
             f"{where}: a supervisor switches its orbit on and off, so the system has no fixed "
             "periodic orbit; give the orbit as an open-loop actuation instead"
         )
     omega = case.system.rotor.speed
-    for row in case.actuation:
-        ratio = row[2] / omega
+    for w in model.frequencies:
+        ratio = w / omega
         if abs(ratio - round(ratio)) > 1e-9:
             raise StudyError(
-                f"{where}: an actuation component turns at {row[2]:g} rad/s, not a whole "
+                f"{where}: an actuation component turns at {w:g} rad/s, not a whole "
                 f"multiple of Omega = {omega:g} rad/s, so the motion is quasi-periodic and has "
                 "no periodic orbit; set detuning: 0"
             )
-    late = [t for t in breakpoints(case) if t > t_from]
+    late = [t for t in model.changes if t > t_from]
     if late:
         raise StudyError(
             f"{where}: the system still changes at t = {late[-1]:g} s (an event, actuation "
@@ -134,36 +138,16 @@ def periodic_system(
         )
     base = 2 * math.pi / omega
     n_steps = math.ceil(periods * base / max_dt - 1e-9)
-    mounts = tuple((row[1], row[2]) for row in case.mount)
-    jac_dt = min(JACOBIAN_MAX_DT, 0.5 * cached_step_limit(case.system, mounts).dt_max)
-    active = [L.XR, L.YR, L.VXR, L.VYR, L.XB, L.YB, L.VXB, L.VYB]
-    bearing_on = case.mount[-1, L.M_MB_ON] != 0.0  # a failed bearing reads no integral
-    if case.system.gains().K_i != 0.0 and bearing_on:  # with w_I = 0 the PID integral
-        active += [L.IX, L.IY]  # feeds nothing back
-    if case.ctrl[L.C_LAW] != L.LAW_NONE:  # the actuator lag is a state only under a law
-        active += [L.XP, L.YP]
+    jac_dt = min(JACOBIAN_MAX_DT, 0.5 * model.step_limit)
     return PeriodicSystem(
         case=case,
-        P=pack_parameters(case.system),
+        model=model,
         periods=periods,
         base_period=base,
         n_steps=n_steps,
         jacobian_steps=max(n_steps // 8, math.ceil(periods * base / jac_dt - 1e-9)),
-        active=np.array(sorted(active)),
-        scales=orbit_scales(case.system),
         max_dt=max_dt,
     )
-
-
-def orbit_scales(system) -> np.ndarray:
-    """``simulate.state_scales``, but the PID integral in units of c_r / w_I: the control
-    sees it as K_i I = K_p (w_I I), a displacement of w_I I, so a deviation of one scale in
-    any state is one clearance's worth of effect."""
-    s = state_scales(system)
-    w_i = system.magnetic_bearing.w_I
-    if w_i > 0.0:
-        s[[L.IX, L.IY]] = system.bearing.clearance / w_i
-    return s
 
 
 def shifted(case, t0: float):
@@ -177,6 +161,19 @@ def shifted(case, t0: float):
     act[:, 3:5] -= t0
     ctrl = case.ctrl.copy()
     ctrl[L.C_LAW_START] -= t0
+    stations = case.stations
+    if stations is not None:  # a description's schedules, per station (inf: padding, stays)
+        mounts, magnetic = stations.mounts.copy(), stations.magnetic.copy()
+        mounts[:, 1:, L.M_T_FROM] -= t0
+        magnetic[:, 1:, L.M_T_FROM] -= t0
+        rows = stations.actuation.copy()
+        rows[:, :, [L.ACT_ON, L.ACT_OFF]] -= t0
+        rows_ctrl = stations.ctrl.copy()
+        rows_ctrl[:, L.C_LAW_START] -= t0
+        stations = dataclasses.replace(
+            stations, mounts=mounts, magnetic=magnetic, actuation=rows, ctrl=rows_ctrl
+        )
     return dataclasses.replace(
-        case, mount=mount, actuation=act, ctrl=ctrl, shock=None, levitated=False
-    )
+        case, mount=mount, actuation=act, ctrl=ctrl, shock=None, levitated=False,
+        stations=stations,
+    )  # fmt: skip

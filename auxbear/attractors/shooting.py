@@ -50,14 +50,14 @@ class PeriodicOrbit:
 
     system: PeriodicSystem
     t0: float  # the period boundary where ``state`` lies [s]
-    state: np.ndarray  # (N_STATE,)
+    state: np.ndarray  # (n,): the case's state layout
     converged: bool
     residual: float  # max |Phi(x) - x| in state scales at ``state``
     distance: float  # the last Newton step, max over states [state scales]: the error
     iterations: int
     monodromy: np.ndarray | None  # (n_active, n_active), physical units
     floquet: Floquet | None  # None where the map failed (``status``)
-    stats: np.ndarray  # kernel.flow statistics over one period of the orbit
+    stats: np.ndarray  # (bearings, N_FLOW_STATS): kernel.flow statistics over one period
     rk4_steps: int  # cost: RK4 steps taken by the solve, perturbed copies included
     status: int  # layout.STATUS_* of the last map evaluation
 
@@ -79,7 +79,9 @@ class PeriodicOrbit:
 
     @property
     def sync_vector(self) -> complex:
-        return complex(self.stats[F_SYNC_RE], self.stats[F_SYNC_IM]) / self.stats[F_STEPS]
+        """The synchronous vector (eq. 8) at the governing bearing."""
+        st = self.stats[governing(self.stats)]
+        return complex(st[F_SYNC_RE], st[F_SYNC_IM]) / st[F_STEPS]
 
     @property
     def sync_phase_lag_deg(self) -> float:
@@ -122,11 +124,17 @@ class PeriodicOrbit:
         return out
 
 
-def orbit_statistics(stats: np.ndarray, ps: PeriodicSystem) -> dict:
-    """One period's ``kernel.flow`` sums as the orbit's statistics (MODEL.md conventions)."""
+def governing(stats: np.ndarray) -> int:
+    """The bearing whose statistics are the orbit's: the one of largest mean contact force
+    (the first where none touches), as a description's trajectory metrics have it."""
+    return int(np.argmax(stats[:, F_FORCE_SUM]))
+
+
+def bearing_statistics(stats: np.ndarray, phase_deg: float) -> dict:
+    """One bearing's period of ``kernel.flow`` sums as statistics (MODEL.md conventions)."""
     n = stats[F_STEPS]
     sync = complex(stats[F_SYNC_RE], stats[F_SYNC_IM]) / n
-    phi = math.radians(ps.case.system.rotor.unbalance_phase_deg)
+    phi = math.radians(phase_deg)
     contact = stats[F_CONTACT_STEPS] / n
     return {
         "mean_contact_force": float(stats[F_FORCE_SUM] / n),
@@ -137,6 +145,20 @@ def orbit_statistics(stats: np.ndarray, ps: PeriodicSystem) -> dict:
         "sync_amplitude": abs(sync),
         "sync_phase_lag_deg": wrap_deg(math.degrees(phi - math.atan2(sync.imag, sync.real))),
     }
+
+
+def orbit_statistics(stats: np.ndarray, ps: PeriodicSystem) -> dict:
+    """The orbit's statistics: the governing bearing's (``governing``), and on a rotor
+    description every bearing's as ``<name>.<statistic>`` with ``governing_bearing``."""
+    m = ps.model
+    per = [bearing_statistics(stats[b], m.phases_deg[b]) for b in range(len(m.bearings))]
+    g = governing(stats)
+    out = dict(per[g])
+    if ps.case.stations is not None:
+        out["governing_bearing"] = m.bearings[g]
+        for name, values in zip(m.bearings, per, strict=True):
+            out |= {f"{name}.{k}": v for k, v in values.items()}
+    return out
 
 
 def monodromy(ps: PeriodicSystem, x: np.ndarray, t0: float):
@@ -221,5 +243,5 @@ def find_orbit(
     elif converged and not fresh:
         M, _ = monodromy(ps, x, t0)
         steps += n_jac
-    fl = floquet(M, act, L.N_STATE, ps.scales, ps.period) if M is not None else None
+    fl = floquet(M, act, ps.model.size, ps.scales, ps.period) if M is not None else None
     return PeriodicOrbit(ps, t0, x, converged, residual, step, it, M, fl, stats, steps, status)

@@ -5,8 +5,8 @@ Numba compiles the integrators on their first call and caches the machine code
 pays once (README: Set-up). Before a run's first trajectory, ``ensure_compiled`` compiles
 every integrator and the orbit check's flow at once if the cache does not have them yet,
 saying so while it happens, and leaves a marker in the cache directory with the measured
-time; a rotor description's multi-station kernels are compiled (and marked) the first time
-one runs. Later runs, in any process, find the marker and go
+time; a rotor description's multi-station kernels and flow are compiled (and marked) the
+first time one runs. Later runs, in any process, find the marker and go
 straight on (they load the cache: well under a second).
 """
 
@@ -24,7 +24,7 @@ STATION_MARKER = "compiled-stations.json"  # a rotor description's kernels, comp
 # Numba's cache index of each kernel ensure_compiled compiles: module.function
 KERNELS = {
     MARKER: ("rk4.integrate_rk4", "adaptive.integrate_adaptive", "flow.propagate_columns"),
-    STATION_MARKER: ("station_rk4.integrate_stations_rk4",),
+    STATION_MARKER: ("station_rk4.integrate_stations_rk4", "flow.propagate_columns"),
 }
 
 
@@ -45,13 +45,13 @@ def compiled_info(marker: str = MARKER) -> dict | None:
 def _orbit_flow(case) -> None:
     import numpy as np
 
+    from auxbear.attractors.kernel_model import kernel_model
     from auxbear.kernel.flow import N_FLOW_STATS, propagate_columns
-    from auxbear.kernel.pack import pack_parameters
 
+    model = kernel_model(case)
     Y = case.y0[None, :].copy()
-    P = pack_parameters(case.system)
-    stats = np.zeros((1, N_FLOW_STATS))
-    propagate_columns(Y, 0.0, 1e-7, 2, P, case.mount, case.actuation, case.ctrl, stats)
+    stats = np.zeros((1, len(model.bearings), N_FLOW_STATS))
+    propagate_columns(model.kernel, Y, 0.0, 1e-7, 2, model.ctrl, stats)
 
 
 def ensure_compiled(case, progress: Progress = SILENT) -> float:
@@ -76,9 +76,8 @@ def ensure_compiled(case, progress: Progress = SILENT) -> float:
     for method in ("rk4", "auto"):
         integrate(short_case(case, method=method))
         seconds[method] = time.perf_counter() - t0 - sum(seconds.values())
-    if not stations:
-        _orbit_flow(case)  # the periodic-orbit map that checks every rub (attractors)
-        seconds["orbit flow"] = time.perf_counter() - t0 - sum(seconds.values())
+    _orbit_flow(case)  # the periodic-orbit map that checks every rub (attractors)
+    seconds["orbit flow"] = time.perf_counter() - t0 - sum(seconds.values())
     total = time.perf_counter() - t0
     announce.note(f"compiled in {total:.1f} s; later runs load them from {cache_dir()}")
     try:

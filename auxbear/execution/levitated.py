@@ -45,7 +45,7 @@ def _phase_zero_orbit(system):
             "initial: levitated: the levitated orbit was not found (the contact-free rotor "
             "has no steady orbit for these parameters)"
         )
-    if orbit.stats[F_CONTACT_STEPS] > 0:
+    if orbit.stats[:, F_CONTACT_STEPS].any():
         raise StudyError(
             "initial: levitated: the levitated orbit touches the auxiliary bearing; there is "
             "no contact-free state to start from (less unbalance or more clearance)"

@@ -172,10 +172,8 @@ def run_map(
         progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
-    from auxbear.study.resolve import note_horizon
 
     ensure_compiled(first, progress)
-    note_horizon(loaded, first, progress)
     budget.announce_if_long(need, workers, progress)
     progress.start(loaded.study.name, 0)
     runner = make_runner(workers, cluster, warm_case=first, parent_fds=(sink.lock_file.fileno(),))

@@ -187,7 +187,6 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
     from auxbear.execution.compile import ensure_compiled
     from auxbear.execution.mapping import base_study
     from auxbear.store.samplefile import write_samples
-    from auxbear.study.resolve import note_horizon
 
     if not 0.5 <= confidence < 1:
         raise StudyError(f"--confidence {confidence:g}: give a level in [0.5, 1), e.g. 0.95")
@@ -219,7 +218,6 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
     for line in sink.notes:
         progress.note(line)
     ensure_compiled(first, progress)
-    note_horizon(loaded, first, progress)
     progress.start(loaded.study.name, 0)
     runner = make_runner(workers, cluster, warm_case=first, parent_fds=(sink.lock_file.fileno(),))
     with sink, runner:

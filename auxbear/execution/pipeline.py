@@ -89,11 +89,9 @@ def run_study(
         progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
-    from auxbear.study.resolve import note_horizon
 
     if cases:
         ensure_compiled(cases[0], progress)
-        note_horizon(loaded, cases[0], progress)
     budget.announce_if_long(need, workers, progress)
     warm = {"warm_case": cases[0], "parent_fds": (sink.lock_file.fileno(),)} if cases else {}
     with sink, make_runner(workers, cluster, **warm) as runner:

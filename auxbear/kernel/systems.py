@@ -80,6 +80,19 @@ def _system_rhs(system, t, y, ctrl, dydt, fcv, diag):
         return station
 
 
+def forcing_speed(system):
+    """The constant speed Omega [rad/s] the unbalance forces at."""
+    raise NotImplementedError
+
+
+@overload(forcing_speed, jit_options=NO_REFCOUNT)
+def _forcing_speed(system):
+    if _is(system, PointSystem):
+        return lambda system: system.P[L.P_OMEGA]
+    if _is(system, StationSystem):
+        return lambda system: system.omega
+
+
 def contact_forces(system, y, fcv):
     """Each bearing's contact force at ``y`` into ``fcv`` (0 apart, -1.0 past the law's
     limit), without the rest of the right-hand side: for interpolated states."""

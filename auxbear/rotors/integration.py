@@ -29,15 +29,18 @@ def station_system(arrays: dict, stations) -> StationSystem:
     )  # fmt: skip
 
 
-def bearing_parameters(arrays: dict, model: StationModel, early_after: float) -> np.ndarray:
+def bearing_parameters(
+    arrays: dict, model: StationModel, early_after: float, early_rub: float = -math.inf
+) -> np.ndarray:
     """``Pst`` (na, N_PARAMS) with each bearing's steady orbit and the early exit: from
-    ``early_after`` [s] (inf: never) for recoveries only. A rub is never a candidate: its
-    check, the periodic orbit (``attractors``), is the point rotor's alone so far."""
+    ``early_after`` [s] (inf: never); a steady rub is a candidate until ``early_rub`` [s]
+    (its orbit check, ``attractors.asymptotic``, accepts or rejects it), as the point
+    rotor's ``P_EARLY_RUB``."""
     P = arrays["Pst"].copy()
     X = model.once("forward_orbits", forward_orbits)
     P[:, L.P_XSS_RE], P[:, L.P_XSS_IM] = X.real, X.imag
     P[:, L.P_EARLY_AFTER] = early_after
-    P[:, L.P_EARLY_RUB] = -math.inf
+    P[:, L.P_EARLY_RUB] = early_rub
     return P
 
 

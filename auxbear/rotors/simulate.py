@@ -107,7 +107,9 @@ def integrate_stations(case) -> StationResult:
     acc = np.empty((na, L.N_ACCUM))
     final = np.full(int(off[SL.O_SIZE]), np.nan)
     system = I.station_system(arrays, st)
-    Pst = I.bearing_parameters(arrays, st.model, I.early_exit_after(case))
+    # as the point rotor's (execution.trajectory.run): rub candidates in the first half only
+    early_rub = 0.5 * case.t_end if case.early_exit_rub else -math.inf
+    Pst = I.bearing_parameters(arrays, st.model, I.early_exit_after(case), early_rub)
     window = (case.n_steps, case.save_every, case.window_start, case.window_mid)
     if case.method == "rk4":
         from auxbear.kernel.station_rk4 import integrate_stations_rk4

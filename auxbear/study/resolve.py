@@ -313,19 +313,9 @@ _STEP_CHECKED: dict = {}  # (system JSON, dt) already checked against the RK4 li
 STEP_CHECKS_KEPT = 256  # the oldest forgotten first (a map over a system axis has a key a value)
 
 
-def note_horizon(loaded, case, progress) -> None:
-    """Say so when a rotor description is asked for the asymptotic horizon, which it does
-    not have yet (``resolve_station_case``; README, Rotor systems): its classes are at
-    t_end."""
-    if case.stations is not None and loaded.study.integration.horizon == "asymptotic":
-        progress.note("a rotor description is classed at t_end (horizon: t_end is recorded): "
-                      "the asymptotic horizon's periodic-orbit check is the point rotor's only "
-                      "so far")  # fmt: skip
-
-
 def resolve_station_case(study: Study, case: Case, source: str, where: str, swept: dict):
     """A case on a rotor description (``rotors``): the multi-station kernel with the study's
-    method and early exit (recoveries only), classed at horizon t_end."""
+    method, early exit and horizon."""
     from auxbear.rotors import resolve as R
     from auxbear.rotors.model import station_model
 
@@ -357,7 +347,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         mount=mount_schedule(system),
         ctrl=control_array(None, None, None),
         early_exit=integ.early_exit,
-        horizon="t_end",
+        horizon=integ.horizon,
         **common_fields(study, case, system, n_steps, swept),
         supervisor=case.supervisor,
         stations=R.StationCase(
