@@ -205,16 +205,26 @@ def test_a_neighbours_orbit_starts_the_solve_and_gives_the_cold_starts_orbits(
         assert all(b < 1.25 * a for a, b in steps), steps
 
 
-def test_a_monte_carlo_sample_takes_its_rubs_ends_from_one_manifold(tmp_path, monkeypatch):
-    """120 disturbances of one system at the asymptotic horizon: the transient rubs' ends
-    from the manifold the parent builds once, against following each rub on by itself."""
+@pytest.mark.parametrize(
+    "draws, n, base",
+    [
+        ({"initial.beta_deg": "uniform:-180:180", "initial.V": "uniform:0.05:0.5"}, 120, None),
+        # base shocks from levitation: the system after the pulse is one for every sample
+        ({"disturbance.direction_deg": "uniform:-180:180",
+          "disturbance.peak_g": "uniform:5:40"}, 100, "studies/shock.yaml"),
+    ],
+    ids=["eq15-knocks", "base-shocks"],
+)  # fmt: skip
+def test_a_monte_carlo_sample_takes_its_rubs_ends_from_one_manifold(
+    tmp_path, monkeypatch, draws, n, base
+):
+    """Disturbances of one system at the asymptotic horizon: the transient rubs' ends from
+    the manifold the parent builds once, against following each rub on by itself."""
     import auxbear
     from auxbear.execution import montecarlo
 
-    draws = {"initial.beta_deg": "uniform:-180:180", "initial.V": "uniform:0.05:0.5"}
-
     def sample(name):
-        auxbear.run_sample(draws, 120, output=tmp_path / name, workers=2, seed=7)
+        auxbear.run_sample(draws, n, base=base, output=tmp_path / name, workers=2, seed=7)
         with h5py.File(tmp_path / name) as h5:
             return h5["samples/class"][()], h5["samples/rub_end_time"][()]
 

@@ -402,15 +402,65 @@ def test_station_events_on_the_paper_system_are_one_line_errors():
         load_study_text(study(None, [case], t_end=0.02)).cases()
 
 
-def test_levitated_start_is_the_paper_rotors_levitated_orbit():
-    """The linearised levitated start of the one-station description against the paper
-    rotor's Newton-refined one: the same orbit, to the linearisation's share of it."""
+@pytest.mark.parametrize("gravity", [0.0, 9.81])
+def test_levitated_start_is_the_paper_rotors_levitated_orbit(gravity):
+    """The one-station description's levitated start is Newton-refined on the nonlinear
+    model, as the paper rotor's is: the same orbit, to 1e-12 c_r (measured 1e-14), under
+    gravity too (the integral carrying the weight). The linearised guess it starts from is
+    1.5e-3 c_r off."""
+    from auxbear.execution.levitated import with_levitated_start
+    from auxbear.kernel import layout as L
+
     cases = [{"name": "c", "initial": {"levitated": True}}]
+    (paper,) = load_study_text(study(None, cases, parameters={
+        "environment": {"gravity": gravity}})).cases()  # fmt: skip
+    (point,) = load_study_text(study({**POINT, "environment": {"gravity": gravity}},
+                                     cases)).cases()  # fmt: skip
+    c_r = paper.system.bearing.clearance
+    a, guess = with_levitated_start(paper).y0, point.y0
+    b = with_levitated_start(point).y0
+    off = point.stations.model.offsets()
+    q, ob, oi = int(off[SL.O_Q]), int(off[SL.O_B]), int(off[SL.O_I])
+    assert np.abs(b[q : q + 2] - a[[L.XR, L.YR]]).max() < 1e-12 * c_r
+    assert np.abs(b[ob : ob + 2] - a[[L.XB, L.YB]]).max() < 1e-12 * c_r
+    w_i = paper.system.magnetic_bearing.w_I
+    assert np.abs(b[oi : oi + 2] - a[[L.IX, L.IY]]).max() < 1e-12 * c_r / w_i
+    assert np.abs(guess[q : q + 2] - a[[L.XR, L.YR]]).max() > 1e-4 * c_r  # refined, not given
+    ((_, run_point),) = run(study(POINT, cases, t_end=0.05))
+    assert run_point.metrics["outcome"] == "no_contact"
+
+
+SHOCK = {"kind": "base_shock", "peak_g": 20, "duration": 0.005, "direction_deg": 45,
+         "start": 0.001}
+
+
+def test_point_description_takes_a_base_shock_as_the_paper_kernel():
+    """A base shock from levitation (studies/shock.yaml's pulse): the one-station
+    description's housing acceleration on rotor and ring is the paper kernel's."""
+    cases = [{"name": "c", "initial": {"levitated": True}, "disturbance": SHOCK}]
+    ((_, paper),) = run(study(None, cases, t_end=0.1))
+    ((_, point),) = run(study(POINT, cases, t_end=0.1))
+    assert paper.metrics["contact_events"] > 0  # the shock knocks it into the bearing
+    assert point.metrics["outcome_at_t_end"] == paper.metrics["outcome_at_t_end"]
+    assert point.metrics["contact_events"] == paper.metrics["contact_events"]
+    close(paper.metrics, point.metrics, 1e-7)
+    assert np.abs(point.rotor - paper.rotor).max() < 1e-11
+
+
+def test_base_shock_on_a_symmetric_rigid_rotor_is_two_paper_rotors():
+    """The housing's acceleration acts on every mass: the symmetric rigid rotor, shocked
+    from levitation, stays in translation and each bearing sees the paper rotor's shock."""
+    cases = [{"name": "c", "initial": {"levitated": True}, "disturbance": SHOCK}]
     ((_, paper),) = run(study(None, cases, t_end=0.05))
-    ((_, point),) = run(study(POINT, cases, t_end=0.05))
-    radius = np.abs(complex_xy(paper.rotor)).max()
-    assert point.metrics["outcome"] == paper.metrics["outcome"] == "no_contact"
-    assert np.abs(complex_xy(point.rotor) - complex_xy(paper.rotor)).max() < 0.02 * radius
+    ((case, res),) = run(study(rigid(), cases, t_end=0.05))
+    assert paper.metrics["contact_events"] > 0
+    for b, name in enumerate(("A", "B")):
+        assert res.metrics[f"{name}.peak_contact_force"] == pytest.approx(
+            paper.metrics["peak_contact_force"], rel=1e-6
+        )
+        assert np.abs(res.station_rotor[:, b] - paper.rotor).max() < 1e-9
+    off = case.stations.model.offsets()
+    assert np.abs(res.state[:, off[SL.O_Q] + 2 : off[SL.O_Q] + 4]).max() < 1e-12  # no tilt
 
 
 def test_levitated_rigid_rotor_carries_its_weight():

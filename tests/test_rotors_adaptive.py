@@ -154,9 +154,18 @@ def test_supervisors_decide_at_the_same_revolution_under_auto():
     )
 
 
+# Started on its levitated orbit, the rotor of ``one_sided`` stays there: a 1 g base shock
+# from 1 ms on knocks bearing B's larger orbit into a rub at 4.9 ms while A never touches.
+# (Before the levitated start was Newton-refined on descriptions, the linearised start's
+# own transient did that.)
+KNOCKED = [{"name": "c", "initial": {"levitated": True},
+            "disturbance": {"kind": "base_shock", "peak_g": 1.0, "duration": 0.005,
+                            "direction_deg": 0.0, "start": 0.001}}]  # fmt: skip
+
+
 def one_sided() -> dict:
-    """The rigid rotor with its unbalance near bearing B only, started on its levitated
-    orbit: B's orbit grows into a rub from 6.8 ms on while A never touches."""
+    """The rigid rotor with its unbalance near bearing B only (``KNOCKED``: B rubs, A never
+    touches)."""
     system = described("rigid-two-bearing.yaml")
     system["unbalances"] = [{"position": 0.35, "magnitude": 9e-4}]
     return system
@@ -164,8 +173,7 @@ def one_sided() -> dict:
 
 @pytest.fixture(scope="module")
 def one_sided_rk4():
-    cases = [{"name": "c", "initial": {"levitated": True}}]
-    (res,) = results(text(one_sided(), cases, "rk4", t_end=0.2))
+    (res,) = results(text(one_sided(), KNOCKED, "rk4", t_end=0.2))
     return res.metrics
 
 
@@ -173,8 +181,7 @@ def one_sided_rk4():
 def test_a_contact_at_one_bearing_alone_is_located_there(one_sided_rk4, method):
     """Bearing B's onset while A is apart (the methods' longest steps): it is found at B,
     to RK4's resolution of 2 us, and the rub that follows is RK4's."""
-    cases = [{"name": "c", "initial": {"levitated": True}}]
-    (res,) = results(text(one_sided(), cases, method, t_end=0.2))
+    (res,) = results(text(one_sided(), KNOCKED, method, t_end=0.2))
     ref, got = one_sided_rk4, res.metrics
     assert ref["A.outcome"] == got["A.outcome"] == "no_contact"
     assert got["B.outcome"] == ref["B.outcome"] == "persistent_rub"
@@ -190,8 +197,7 @@ def test_a_contact_at_one_bearing_alone_is_located_there(one_sided_rk4, method):
 def test_early_exit_waits_for_every_bearing():
     """Bearing A never touches while B rubs: the run goes on to t_end, with B's rub (the
     combination rule itself: ``test_detector_settles_only_when_every_bearing_has``)."""
-    cases = [{"name": "c", "initial": {"levitated": True}}]
-    (res,) = results(text(one_sided(), cases, "auto", t_end=0.2, early_exit=True))
+    (res,) = results(text(one_sided(), KNOCKED, "auto", t_end=0.2, early_exit=True))
     assert math.isnan(res.metrics["early_exit_time"]) and res.t[-1] == pytest.approx(0.2)
     assert res.metrics["B.outcome"] == "persistent_rub"
     assert res.metrics["A.outcome"] == "no_contact"

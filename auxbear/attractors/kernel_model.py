@@ -104,14 +104,14 @@ def _stations(case) -> KernelModel:
             active += [o, o + 1]
     acts = st.actuation.reshape(-1, st.actuation.shape[-1])
     return KernelModel(
-        kernel=I.station_system(arrays, st),
+        kernel=I.station_system(arrays, st, case.shock),
         ctrl=st.ctrl,
         active=np.array(sorted(active)),
         scales=scales,
         unfed=np.array([off[SL.O_WF], off[SL.O_WD]]),
         bearings=tuple(a.name for a in model.system.auxiliary_bearings),
         phases_deg=tuple(s.rotor.unbalance_phase_deg for s in model.bearing_systems),
-        changes=I.breakpoints(st, case.t_end),
+        changes=I.breakpoints(st, case.t_end, case.shock),
         supervised=bool(st.ctrl[:, L.C_SUP].any()),
         frequencies=acts[np.isfinite(acts[:, L.ACT_ON]), L.ACT_W],
         step_limit=_station_step_limit(st),

@@ -14,6 +14,15 @@ from __future__ import annotations
 import dataclasses
 
 MANIFOLD_MIN_POINTS = 100  # a manifold's samples pay only where this many cases share a system
+# Paths that change where a case starts or how it is knocked, not the system it then runs
+# as: every case along them meets the same periodic system once its disturbance is over
+# (a base shock is over before the orbit check: ``attractors.periodic.shifted``).
+SAME_SYSTEM_PATHS = ("initial.", "disturbance.")
+
+
+def keeps_the_system(path: str) -> bool:
+    """Whether cases along study path ``path`` share their system (SAME_SYSTEM_PATHS)."""
+    return path.startswith(SAME_SYSTEM_PATHS)
 
 
 def sharing_manifolds(case, shared: bool):

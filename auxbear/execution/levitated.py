@@ -104,7 +104,11 @@ def levitated_state(case) -> np.ndarray:
     """The steady contact-free orbit's state at t = 0 for ``case``'s system. The unbalance
     phase only shifts the orbit in time (the forcing is exp(i (Omega t + phi))), so the
     orbit is solved once at phase 0 and followed for phi / Omega: any number of phases
-    (a Monte Carlo sample over them) costs one Newton solve."""
+    (a Monte Carlo sample over them) costs one Newton solve. A rotor description's orbit
+    (its unbalances have phases of their own) is solved at the case's own phases, from
+    its linearised orbit (``rotors.linearised.levitated_state``)."""
+    if case.stations is not None:
+        return _description_orbit(case)
     system = case.system
     rotor = system.rotor
     zero = system.model_copy(
@@ -121,6 +125,59 @@ def levitated_state(case) -> np.ndarray:
     # the rotation angle counts from the case's own t = 0, and the work sums start there
     y[[L.TH, L.W_FRIC, L.W_DAMP]] = 0.0
     return y
+
+
+_DESCRIBED: dict = {}  # a description's system and initial schedules -> its levitated state
+DESCRIBED_KEPT = 64
+
+
+def _description_orbit(case) -> np.ndarray:
+    """A rotor description's levitated orbit at t = 0: the system as it starts (each
+    schedule's first row, no actuation, control or supervisor), Newton-refined from the
+    linearised orbit in ``case.y0``; once per system."""
+    from auxbear.attractors.orbit_cache import system_key
+    from auxbear.attractors.periodic import periodic_system
+    from auxbear.attractors.shooting import find_orbit
+    from auxbear.kernel.flow import F_CONTACT_STEPS
+
+    bare = _bare_description(case)
+    key = system_key(bare)
+    if key not in _DESCRIBED:
+        orbit = find_orbit(periodic_system(bare), bare.y0, 0.0, multipliers=False)
+        if not orbit.converged:
+            raise StudyError(
+                f"case {case.name}: initial: levitated: the levitated orbit was not found (the "
+                "contact-free rotor has no steady orbit for these parameters)"
+            )
+        if orbit.stats[:, F_CONTACT_STEPS].any():
+            raise StudyError(
+                f"case {case.name}: initial: levitated: the levitated orbit touches an "
+                "auxiliary bearing; there is no contact-free state to start from (less "
+                "unbalance or more clearance)"
+            )
+        if len(_DESCRIBED) >= DESCRIBED_KEPT:  # dicts keep insertion order: oldest out
+            del _DESCRIBED[next(iter(_DESCRIBED))]
+        y = orbit.state.copy()
+        y[orbit.system.model.unfed] = 0.0  # the work sums start at the case's t = 0
+        _DESCRIBED[key] = y
+    return _DESCRIBED[key].copy()
+
+
+def _bare_description(case):
+    """``case`` as its system starts: every station's schedule cut to its first row (the
+    rest padding, never in force), no actuation, no law, no supervisor."""
+    st = case.stations
+    mounts, magnetic = st.mounts.copy(), st.magnetic.copy()
+    mounts[:, 1:, :] = np.inf
+    magnetic[:, 1:, :] = np.inf
+    actuation = np.full_like(st.actuation[:, :1, :], np.inf)
+    ctrl = np.array([control_array(None, None, None)] * len(st.ctrl))
+    stations = dataclasses.replace(
+        st, mounts=mounts, magnetic=magnetic, actuation=actuation, ctrl=ctrl
+    )
+    return dataclasses.replace(
+        case, stations=stations, supervisor=None, shock=None, levitated=False, t_end=1.0
+    )
 
 
 def with_levitated_start(case):

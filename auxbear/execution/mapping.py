@@ -18,7 +18,13 @@ from pathlib import Path
 import numpy as np
 
 from auxbear.errors import StudyError
-from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds, storing
+from auxbear.execution.batches import (
+    MANIFOLD_MIN_POINTS,
+    keeps_the_system,
+    run_batch,
+    sharing_manifolds,
+    storing,
+)
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import check_axes, level_points, levels_for, refine
 from auxbear.execution.pipeline import as_loaded, default_workers, identity, stopped_error
@@ -59,8 +65,8 @@ class MapGrid:
         self.shape = tuple(len(a.values) for a in axes)
         self.paths = [a.path for a in axes]
         # An orbit's manifold (manifold.N_PHASES trajectories followed to where they end)
-        # pays only where many points share one system: the initial-condition axes.
-        per_system = math.prod(len(a.values) for a in axes if a.path.startswith("initial."))
+        # pays only where many points share one system: the start and disturbance axes.
+        per_system = math.prod(len(a.values) for a in axes if keeps_the_system(a.path))
         self.reuse_manifold = per_system >= MANIFOLD_MIN_POINTS  # built by the parent
         self._cell_name, self._resolve, self._set_path = cell_name, resolve_case, set_path
 

@@ -24,7 +24,13 @@ import numpy as np
 from auxbear.analysis.basin_stability import DEFAULT_BATCH, sequential
 from auxbear.analysis.classify import CLASS_CODES, CLASSES
 from auxbear.errors import StudyError
-from auxbear.execution.batches import MANIFOLD_MIN_POINTS, run_batch, sharing_manifolds, storing
+from auxbear.execution.batches import (
+    MANIFOLD_MIN_POINTS,
+    keeps_the_system,
+    run_batch,
+    sharing_manifolds,
+    storing,
+)
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import Axis
 from auxbear.execution.pipeline import default_workers, identity, stopped_error
@@ -147,7 +153,7 @@ class SampleSet:
         self.steps = len(over.values) if over is not None else 1
         # samples over the disturbance alone share one system (at each value of ``over``)
         self.share_manifolds = draws.count >= MANIFOLD_MIN_POINTS and all(
-            p.startswith("initial.") for p in draws.columns
+            keeps_the_system(p) for p in draws.columns
         )
 
     def case_at(self, step: int, i: int):

@@ -54,7 +54,14 @@ MAG = (  # one row per magnetic bearing
     ("MG_KI", 1, "[V/(m s)]"),
 )
 
-for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG}.items():
+SHOCK = (  # the case's base shock (model.disturbance.BaseShock); duration 0: none
+    ("SH_AX", 1, "peak housing acceleration, x [m/s^2]"),
+    ("SH_AY", 1, "... y [m/s^2]"),
+    ("SH_START", 1, "pulse start [s]"),
+    ("SH_DURATION", 1, "pulse duration [s]; 0: no shock"),
+)
+
+for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG, "N_SHOCK": SHOCK}.items():
     define_slots(_spec, globals(), _count)
 del _count, _spec
 

@@ -10,7 +10,11 @@ actuator (``rhs.actuator``: orbits, closed-loop law, limits, supervisor). Events
 schedules in the point kernel's ``layout.MOUNT`` rows: ``MNT[b]`` each auxiliary bearing's
 mount (``M_C_B``, ``M_K_B``), ``MBS[k]`` each magnetic bearing's state (``M_MB_ON``,
 ``M_F_MAX``, ``M_K_F``). Gravity is ``GQ`` in q'' and ``GXY`` on every ring. The
-unbalance is ``UNB[0] cos(Omega t) + UNB[1] sin(Omega t)`` in q''.
+unbalance is ``UNB[0] cos(Omega t) + UNB[1] sin(Omega t)`` in q''. A base shock, the
+housing's half-sine acceleration ``a_h(t)`` (``SHK``: ``station_layout.SHOCK``; as the
+point kernel's, ``model.disturbance``), is the inertial force ``-m a_h`` on every mass:
+``-(a_hx TQ[0] + a_hy TQ[1])`` in q'' (``TQ``: q'' of a unit housing acceleration in x and
+in y, the whole rotor's mass translated) and ``-a_h`` on every ring.
 
 Layouts: ``station_layout``. Like ``rhs.rhs``, it allocates nothing (``_nrt=False``), writes
 ``dy/dt`` into ``dydt``, each bearing's contact force into ``fc`` (na,) and its diagnostics
@@ -41,15 +45,29 @@ def station_motion(out, k, y, oq, ov, n):
     return x, z, vx, vz
 
 
+@njit(cache=True, _nrt=False, inline="always")
+def housing_acceleration(t, SHK):
+    """The base shock's housing acceleration ``(a_hx, a_hy)`` [m/s^2] at ``t``: a half-sine
+    pulse (``model.disturbance.BaseShock.acceleration``); zero outside it or without one."""
+    tau = SHK[S.SH_DURATION]
+    if tau > 0.0:
+        u = t - SHK[S.SH_START]
+        if 0.0 <= u <= tau:
+            pulse = math.sin(math.pi * u / tau)
+            return SHK[S.SH_AX] * pulse, SHK[S.SH_AY] * pulse
+    return 0.0, 0.0
+
+
 @njit(cache=True, _nrt=False)
-def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, MNT, MBS, act,
-                ctrl, omega, dydt, fc, diag):  # fmt: skip
+def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, TQ, SHK, AUX, MAG, MNT,
+                MBS, act, ctrl, omega, dydt, fc, diag):  # fmt: skip
     n, na, nm = off[S.O_N], off[S.O_NA], off[S.O_NM]
     oq, ov, ob, oi = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_I]
     c = math.cos(omega * t)
     s = math.sin(omega * t)
+    ahx, ahy = housing_acceleration(t, SHK)
     for i in range(n):
-        a = UNB[0, i] * c + UNB[1, i] * s + GQ[i]
+        a = UNB[0, i] * c + UNB[1, i] * s + GQ[i] - ahx * TQ[0, i] - ahy * TQ[1, i]
         for j in range(n):
             a -= AK[i, j] * y[oq + j] + AC[i, j] * y[ov + j]
         dydt[oq + i] = y[ov + i]
@@ -122,8 +140,8 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, AUX, MAG, M
         dydt[op + 1] = law_rate.imag
         dydt[o] = vxb
         dydt[o + 1] = vyb
-        dydt[o + 2] = (cx + fcx) / m_b + GXY[0]
-        dydt[o + 3] = (cy + fcy) / m_b + GXY[1]
+        dydt[o + 2] = (cx + fcx) / m_b + GXY[0] - ahx
+        dydt[o + 3] = (cy + fcy) / m_b + GXY[1] - ahy
         for i in range(n):
             dydt[ov + i] -= BA[b, i, 0] * fcx + BA[b, i, 1] * fcy
         sx, sy = vp.real - vxb, vp.imag - vyb

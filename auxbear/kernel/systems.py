@@ -27,7 +27,7 @@ from auxbear.kernel.station_rhs import station_motion, station_rhs
 
 PointSystem = namedtuple("PointSystem", "P mount act")
 StationSystem = namedtuple(
-    "StationSystem", "off AK AC SA BA SS SM BM UNB GQ GXY AUX MAG MNT MBS act omega"
+    "StationSystem", "off AK AC SA BA SS SM BM UNB GQ GXY TQ SHK AUX MAG MNT MBS act omega"
 )
 
 
@@ -74,8 +74,8 @@ def _system_rhs(system, t, y, ctrl, dydt, fcv, diag):
         def station(system, t, y, ctrl, dydt, fcv, diag):
             s = system
             return station_rhs(t, y, s.off, s.AK, s.AC, s.SA, s.BA, s.SS, s.SM, s.BM, s.UNB, s.GQ,
-                               s.GXY, s.AUX, s.MAG, s.MNT, s.MBS, s.act, ctrl, s.omega, dydt, fcv,
-                               diag)  # fmt: skip
+                               s.GXY, s.TQ, s.SHK, s.AUX, s.MAG, s.MNT, s.MBS, s.act, ctrl,
+                               s.omega, dydt, fcv, diag)  # fmt: skip
 
         return station
 

@@ -19,14 +19,24 @@ from auxbear.rotors.linearised import forward_orbits
 from auxbear.rotors.model import StationModel
 
 
-def station_system(arrays: dict, stations) -> StationSystem:
-    """The kernel's tuple from ``model.kernel_arrays`` and a case's ``StationCase``."""
+def station_system(arrays: dict, stations, shock=None) -> StationSystem:
+    """The kernel's tuple from ``model.kernel_arrays``, a case's ``StationCase`` and its
+    base shock (``model.disturbance.BaseShock`` or None)."""
     a = arrays
     return StationSystem(
         a["off"], a["AK"], a["AC"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"], a["UNB"], a["GQ"],
-        a["GXY"], a["AUX"], a["MAG"], stations.mounts, stations.magnetic, stations.actuation,
-        a["omega"],
+        a["GXY"], a["TQ"], shock_row(shock), a["AUX"], a["MAG"], stations.mounts,
+        stations.magnetic, stations.actuation, a["omega"],
     )  # fmt: skip
+
+
+def shock_row(shock) -> np.ndarray:
+    """``station_layout.SHOCK`` of a base shock (zeros: none)."""
+    row = np.zeros(SL.N_SHOCK)
+    if shock is not None:
+        row[[SL.SH_AX, SL.SH_AY]] = shock.peak.real, shock.peak.imag
+        row[[SL.SH_START, SL.SH_DURATION]] = shock.start, shock.duration
+    return row
 
 
 def bearing_parameters(
@@ -76,15 +86,17 @@ def state_scales(model: StationModel) -> np.ndarray:
     return s
 
 
-def breakpoints(stations, t_end: float) -> np.ndarray:
+def breakpoints(stations, t_end: float, shock=None) -> np.ndarray:
     """Times where the right-hand side jumps: every station's schedule changes, actuation
-    switching and law starts (the supervisors' revolutions the kernel ends steps at
-    itself)."""
+    switching, law starts and a base shock's start and end (the supervisors' revolutions
+    the kernel ends steps at itself)."""
     times = set(stations.mounts[:, 1:, L.M_T_FROM].ravel().tolist())
     times.update(stations.magnetic[:, 1:, L.M_T_FROM].ravel().tolist())
     times.update(stations.actuation[:, :, L.ACT_ON].ravel().tolist())
     times.update(stations.actuation[:, :, L.ACT_OFF].ravel().tolist())
     times.update(stations.ctrl[:, L.C_LAW_START].tolist())
+    if shock is not None:  # the pulse's derivative jumps where it starts and ends
+        times.update((shock.start, shock.end))
     return np.array(sorted(t for t in times if math.isfinite(t) and 0.0 < t < t_end))
 
 
@@ -101,5 +113,5 @@ def early_exit_after(case) -> float:
     held = st.magnetic[:, :, L.M_T_FROM] < math.inf
     if not st.magnetic[:, :, L.M_MB_ON][held].all():
         return math.inf
-    changes = breakpoints(st, math.inf)
+    changes = breakpoints(st, math.inf, case.shock)
     return float(changes.max()) if changes.size else 0.0

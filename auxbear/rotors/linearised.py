@@ -249,10 +249,8 @@ def forward_orbits(model: StationModel) -> np.ndarray:
 def levitated_state(model: StationModel) -> np.ndarray:
     """The multi-station kernel's state at t = 0 on the linearised levitated orbit: the
     static equilibrium under gravity (the integrals carrying the weight) plus the steady
-    unbalance response ``Re(X exp(i Omega t))`` at t = 0; the rings centred at rest. Not
-    refined on the nonlinear model as the paper rotor's levitated start is
-    (``execution.levitated``): what remains is the small transient between eq. 3 and its
-    linearisation."""
+    unbalance response ``Re(X exp(i Omega t))`` at t = 0; the rings centred at rest: the
+    guess that ``execution.levitated`` refines on the nonlinear model by Newton shooting."""
     from auxbear.kernel import station_layout as SL
 
     w = model.speed

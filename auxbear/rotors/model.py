@@ -107,6 +107,15 @@ class StationModel:
         T = self.basis.T
         return np.linalg.solve(self.M, T.T @ self.physical.M @ u) * norm
 
+    def housing_response(self) -> np.ndarray:
+        """(2, n): q'' of a unit housing acceleration [1 m/s^2] in x and in y, the inertial
+        force on every mass of the rotor, ``M^-1 T^T M_phys u`` for the unit translations u
+        (a base shock, ``model.disturbance``)."""
+        T = self.basis.T
+        rows = [np.linalg.solve(self.M, T.T @ self.physical.M @ self.physical.translation(a))
+                for a in (0.0, math.pi / 2)]  # fmt: skip
+        return np.ascontiguousarray(rows)
+
     def magnetic_linear(self, k: int) -> tuple[float, float, float, float]:
         """``(k_i K_p, k_i K_d, k_i K_i, k_s)`` of magnetic bearing ``k`` linearised at the centre:
         force = -k_i (K_p z_s + K_d z_s' + K_i int z_s) + k_s z_a."""
@@ -293,6 +302,7 @@ def kernel_arrays(model: StationModel) -> dict:
         "UNB": np.ascontiguousarray(model.unbalance_acceleration()),
         "GQ": model.gravity_acceleration(),
         "GXY": model.gravity_vector(),
+        "TQ": model.housing_response(),
         "AUX": aux,
         "MAG": mag,
         "omega": float(w),

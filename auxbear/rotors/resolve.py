@@ -29,7 +29,6 @@ from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.model import StationModel
 
 SECTIONS = ("rotor", "unbalances", "magnetic_bearings", "auxiliary_bearings", "environment")
-UNSUPPORTED = ("disturbance",)
 
 
 @dataclass(frozen=True)
@@ -266,16 +265,6 @@ def stiffest_mounts(system: RotorSystem, mounts: np.ndarray) -> RotorSystem:
         }
         bearings.append(a.model_copy(update={"mount": a.mount.model_copy(update=mount)}))
     return system.model_copy(update={"auxiliary_bearings": bearings})
-
-
-def check_supported(case, study, source: str, where: str) -> None:
-    given = [k for k in UNSUPPORTED if getattr(case, k)]
-    if given:
-        raise StudyError(
-            f"{source}: {where}: {', '.join(given)} run on the point rotor (system: "
-            "paper-table1) only for now; a rotor description takes actuation, actuator, "
-            "control and supervisor"
-        )
 
 
 def check_rk4_step(model: StationModel, dt: float, source: str) -> None:

@@ -106,7 +106,7 @@ def integrate_stations(case) -> StationResult:
     out_fc = np.empty((n_save, na))
     acc = np.empty((na, L.N_ACCUM))
     final = np.full(int(off[SL.O_SIZE]), np.nan)
-    system = I.station_system(arrays, st)
+    system = I.station_system(arrays, st, case.shock)
     # as the point rotor's (execution.trajectory.run): rub candidates in the first half only
     early_rub = 0.5 * case.t_end if case.early_exit_rub else -math.inf
     Pst = I.bearing_parameters(arrays, st.model, I.early_exit_after(case), early_rub)
@@ -126,7 +126,7 @@ def integrate_stations(case) -> StationResult:
         atol = (case.atol if case.atol is not None else case.rtol) * scales
         status, n_saved = adaptive_run(
             system, case.y0, st.ctrl, Pst, case.dt, *window, case.rtol, atol,
-            I.breakpoints(st, case.t_end), out_t, out_y, out_fc, acc, np.empty(N_STATS), final,
+            I.breakpoints(st, case.t_end, case.shock), out_t, out_y, out_fc, acc, np.empty(N_STATS), final,
             MODES[case.method], ADAMS_MAX_ORDER,
         )  # fmt: skip
     names = [b.name for b in st.model.system.auxiliary_bearings]

@@ -319,7 +319,6 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
     from auxbear.rotors import resolve as R
     from auxbear.rotors.model import station_model
 
-    R.check_supported(case, study, source, where)
     overrides = merge(study.parameters, case.parameters)
     described = R.build_rotor_system(
         study.system.model_dump(mode="json"), overrides, source,
@@ -350,6 +349,8 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         horizon=integ.horizon,
         **common_fields(study, case, system, n_steps, swept),
         supervisor=case.supervisor,
+        levitated=case.initial.levitated,  # y0: the linearised orbit, refined before the run
+        shock=case.disturbance,
         stations=R.StationCase(
             model,
             R.actuation_rows(case, model, source, where),
