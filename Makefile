@@ -154,10 +154,21 @@ $(RUNS)/map-flexible-beta-v-cylindrical.h5: studies/flexible-shaft.yaml studies/
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) map --base $< --case cylindrical --beta-range -180:165:24 --v-range 0.1:1.0:10 -o $@ --force -j 2
 
+RIGID_SHOCK_DISTS := --dist disturbance.direction_deg=uniform:-180:180 --dist disturbance.peak_g=uniform:5:40
+
+$(RUNS)/mc-rigid-shock.h5: studies/rigid-shock.yaml studies/systems/rigid-two-bearing.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --sample 3000 $(RIGID_SHOCK_DISTS) --precision 0.03 -o $@ --force -j 2
+
+$(RUNS)/mc-rigid-shock-supervisor.h5: studies/rigid-shock-supervisor.yaml studies/systems/rigid-two-bearing.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --sample 3000 $(RIGID_SHOCK_DISTS) --precision 0.03 -o $@ --force -j 2
+
 ROTORS := $(RUNS)/rigid-conical.h5 $(RUNS)/rigid-supervised.h5 $(RUNS)/rigid-drop.h5 \
           $(RUNS)/map-rigid-beta-v.h5 $(RUNS)/map-rigid-recovery.h5 \
           $(RUNS)/map-rigid-recovery-both.h5 $(RUNS)/flexible-shaft.h5 $(RUNS)/map-flexible-beta-v.h5 \
-          $(RUNS)/map-flexible-beta-v-cylindrical.h5
+          $(RUNS)/map-flexible-beta-v-cylindrical.h5 $(RUNS)/mc-rigid-shock.h5 \
+          $(RUNS)/mc-rigid-shock-supervisor.h5
 
 STATISTICS := $(RUNS)/mc-beta-v.h5 $(RUNS)/mc-shock.h5 $(RUNS)/mc-shock-supervisor.h5 \
               $(RUNS)/mc-damping.h5 $(RUNS)/map-shock.h5 $(RUNS)/map-beta-v-200.h5
@@ -225,6 +236,8 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-rigid-recovery-both.h5 -o $(FIGS)/map-rigid-recovery-both.png
 	$(AUXBEAR) basin $(RUNS)/map-flexible-beta-v.h5 -o $(FIGS)/map-flexible-beta-v.png
 	$(AUXBEAR) basin $(RUNS)/map-flexible-beta-v-cylindrical.h5 -o $(FIGS)/map-flexible-beta-v-cylindrical.png
+	$(AUXBEAR) basin $(RUNS)/mc-rigid-shock.h5 -o $(FIGS)/mc-rigid-shock.png
+	$(AUXBEAR) basin $(RUNS)/mc-rigid-shock-supervisor.h5 -o $(FIGS)/mc-rigid-shock-supervisor.png
 	$(AUXBEAR) show $(RUNS)/rigid-conical.h5
 	$(AUXBEAR) show $(RUNS)/rigid-supervised.h5
 	$(AUXBEAR) show $(RUNS)/rigid-drop.h5
