@@ -7,7 +7,7 @@ from benchmarks import bench
 
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
-    "rotors", "rotors-adaptive", "worker-memory", "map-cost", "all",
+    "rotors", "rotors-adaptive", "worker-memory", "map-cost", "rotor-orbits", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -17,7 +17,8 @@ parser.add_argument(
     default="all",
     help=(
         "one part; 'all' runs every part but runners (pool vs Dask), scale (10^6 maps) and "
-        "worker-memory (10^5 to 10^7 maps), and map-cost (maps against plain RK4)"
+        "worker-memory (10^5 to 10^7 maps), map-cost (maps against plain RK4) and "
+        "rotor-orbits (orbit checks against trajectories on each rotor)"
     ),
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
@@ -36,6 +37,10 @@ elif args.what == "map-cost":
     from benchmarks.map_cost import map_cost
 
     map_cost()
+elif args.what == "rotor-orbits":
+    from benchmarks.rotor_orbits import rotor_orbits
+
+    rotor_orbits()
 elif args.what == "rotors-adaptive":
     from benchmarks.rotors_adaptive import rotors_adaptive
 
