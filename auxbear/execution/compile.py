@@ -24,7 +24,7 @@ STATION_MARKER = "compiled-stations.json"  # a rotor description's kernels, comp
 # Numba's cache index of each kernel ensure_compiled compiles: module.function
 KERNELS = {
     MARKER: ("rk4.integrate_rk4", "adaptive.integrate_adaptive", "flow.propagate_columns"),
-    STATION_MARKER: ("station_rk4.integrate_stations_rk4", "flow.propagate_columns"),
+    STATION_MARKER: ("rk4.rk4_run", "adaptive.adaptive_run", "flow.propagate_columns"),
 }
 
 

@@ -44,7 +44,6 @@ from auxbear.kernel.accumulate import (
     N_REV,
     N_STEADY,
     init_accumulators,
-    keep_final,
     supervise,
     track,
 )
@@ -100,6 +99,7 @@ from auxbear.kernel.systems import (
     bearing_views,
     contact_forces,
     corrected_gap_mask,
+    keep_finals,
     state_status,
     system_rhs,
 )
@@ -366,7 +366,7 @@ def adaptive_run(
         status = state_status(system, y)
         if status != L.STATUS_OK:
             set_slot(acc, L.A_STATUS_TIME, t)
-            _keep_final(system, acc, t, y, room, final)  # where it failed: the work done until then
+            keep_finals(system, acc, t, y, room, final)  # where it failed: the work done until then
             return status, int(smp[S_SAVED])
         at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
         if at_breakpoint:
@@ -404,7 +404,7 @@ def adaptive_run(
         q, wait, h, growth = _adams_next(z, q, maxq, acor, ewt, tmp, dsm, wait, growth, h)
         el = ADAMS_L[q - 1]
     _track(system, acc, Pb, room, t, y, fcv, tracked, diag, 0.0)
-    _keep_final(system, acc, t, y, room, final)
+    keep_finals(system, acc, t, y, room, final)
     return L.STATUS_OK, int(smp[S_SAVED])
 
 
@@ -559,13 +559,3 @@ def _track(system, acc, Pb, room, t, y, fcv, tracked, diag, h):
         if track(row(acc, b), t, row(views, b), fcv[b], before, row(diag, b), h, row(Pb, b)):
             seen |= 1 << b
     return seen
-
-
-@njit(cache=True, _nrt=False)
-def _keep_final(system, acc, t, y, room, final):
-    """The state where the run ended, into each bearing's accumulators (its view) and
-    ``final``."""
-    views = bearing_views(system, y, room)
-    for b in range(bearing_count(acc)):
-        keep_final(row(acc, b), t, row(views, b))
-    copy_into(final, y)

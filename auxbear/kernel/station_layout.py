@@ -1,4 +1,5 @@
-"""Array layouts of the multi-station kernel (``station_rhs``, ``station_rk4``): rotors with
+"""Array layouts of the multi-station kernel (``station_rhs``, run by ``rk4.rk4_run`` and
+``adaptive.adaptive_run``): rotors with
 several magnetic and auxiliary bearings (``auxbear.rotors``).
 
 Like ``layout``, each table is one specification of named slots turned into offsets by

@@ -20,10 +20,12 @@ from numba.extending import overload
 
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
-from auxbear.kernel.accumulate import check_state
+from auxbear.kernel.accumulate import check_state, keep_final
 from auxbear.kernel.forces import hertz_force
 from auxbear.kernel.rhs import contact_force, rhs
+from auxbear.kernel.per_bearing import bearing_count, row
 from auxbear.kernel.station_rhs import station_motion, station_rhs
+from auxbear.kernel.vec import copy_into
 
 PointSystem = namedtuple("PointSystem", "P mount act")
 StationSystem = namedtuple(
@@ -260,3 +262,13 @@ def _fill_views(off, SA, omega, y, room):
         room[b, L.SPIN] = omega
         room[b, L.W_FRIC] = y[off[S.O_WF]]
         room[b, L.W_DAMP] = y[off[S.O_WD]]
+
+
+@njit(cache=True, _nrt=False)
+def keep_finals(system, acc, t, y, room, final):
+    """The state where the run ended, into each bearing's accumulators (its view) and
+    ``final``."""
+    views = bearing_views(system, y, room)
+    for b in range(bearing_count(acc)):
+        keep_final(row(acc, b), t, row(views, b))
+    copy_into(final, y)

@@ -1,5 +1,5 @@
-"""One trajectory of a multi-station rotor: the kernel (``kernel.station_rk4`` or the
-adaptive driver), each auxiliary bearing's metrics and class (the paper's classifier on its
+"""One trajectory of a multi-station rotor: the kernel (``kernel.rk4.rk4_run`` or the
+adaptive driver, each for either model), each auxiliary bearing's metrics and class (the paper's classifier on its
 station view), and the overall outcome.
 
 Overall outcome: the most severe of the bearings' classes, in ``SEVERITY`` order (a rub at
@@ -112,9 +112,9 @@ def integrate_stations(case) -> StationResult:
     Pst = I.bearing_parameters(arrays, st.model, I.early_exit_after(case), early_rub)
     window = (case.n_steps, case.save_every, case.window_start, case.window_mid)
     if case.method == "rk4":
-        from auxbear.kernel.station_rk4 import integrate_stations_rk4
+        from auxbear.kernel.rk4 import rk4_run
 
-        status, n_saved = integrate_stations_rk4(
+        status, n_saved = rk4_run(
             system, case.y0, st.ctrl, Pst, case.dt, *window, out_t, out_y, out_fc, acc, final
         )
     else:
