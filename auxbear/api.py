@@ -331,6 +331,9 @@ def _read_samples(h5, where, attrs) -> SampleResults:
     s, b = h5["samples"], h5["basin_stability"]
     samples = {k: s[k][()] for k in s}
     samples["class"] = np.array(CLASSES)[checked_codes(samples["class"], "class")]
+    if "destination" in samples:  # -1 (none) reads as "", the last entry
+        codes = checked_codes(samples["destination"], "destination", missing=True)
+        samples["destination"] = np.array((*CLASSES, ""))[codes]
     names = [x.decode() for x in b["class_name"][()]]
     over = json.loads(h5.attrs["sampling"]).get("over")
     arrays = {

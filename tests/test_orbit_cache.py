@@ -226,7 +226,10 @@ def test_a_monte_carlo_sample_takes_its_rubs_ends_from_one_manifold(
     def sample(name):
         auxbear.run_sample(draws, n, base=base, output=tmp_path / name, workers=2, seed=7)
         with h5py.File(tmp_path / name) as h5:
+            destinations.append(h5["samples/destination"][()])
             return h5["samples/class"][()], h5["samples/rub_end_time"][()]
+
+    destinations = []
 
     built = []
     real = manifold._assemble
@@ -238,6 +241,8 @@ def test_a_monte_carlo_sample_takes_its_rubs_ends_from_one_manifold(
     own_classes, own_ends = sample("own.h5")
     assert len(built) == 1
     np.testing.assert_array_equal(classes, own_classes)
+    np.testing.assert_array_equal(*destinations)  # where each went, as the file records it
+    assert (destinations[0] >= 0).all()  # every sample has one at this horizon
     rubs = ~np.isnan(own_ends)
     assert rubs.sum() >= 10  # the sample has transient rubs that end
     np.testing.assert_array_equal(np.isnan(ends), np.isnan(own_ends))

@@ -9,6 +9,8 @@ Layout::
     /samples/step          (n,) index into the over values (0 without --over)
     /samples/<path>        (n,) the drawn value of each sampled study path
     /samples/class         (n,) int8 class code; attrs flag_values, flag_meanings
+    /samples/destination   (n,) int8 class code of where each ends at the asymptotic
+                                  horizon (a transient rub: where it went); -1 where none
     /samples/<metric>      (n,) per-trajectory metrics
     /basin_stability/class_name          (n_classes,)
     /basin_stability/<over path>         (n_steps,) the parameter values (with --over)
@@ -45,8 +47,13 @@ def write_samples(h5, draws, over, steps, records: dict, success) -> None:
     cls = create_dataset(
         g, "class", data=np.array([CLASS_CODES[records[f]["outcome"]] for f in flat], dtype=np.int8)
     )
-    cls.attrs["flag_values"] = np.arange(len(CLASSES), dtype=np.int8)
-    cls.attrs["flag_meanings"] = " ".join(CLASSES)
+    dest = create_dataset(g, "destination", data=np.array(
+        [CLASS_CODES[records[f]["destination"]] if records[f].get("destination") else -1
+         for f in flat], dtype=np.int8))  # fmt: skip
+    for ds in (cls, dest):
+        ds.attrs["flag_values"] = np.arange(len(CLASSES), dtype=np.int8)
+        ds.attrs["flag_meanings"] = " ".join(CLASSES)
+    dest.attrs["missing_value"] = np.int8(-1)
     for m in GRID_METRICS:
         ds = create_dataset(
             g, m, data=np.array([records[f].get(m, np.nan) for f in flat], dtype=float)
