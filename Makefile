@@ -132,7 +132,7 @@ DROPS := $(RUNS)/drop.h5 $(RUNS)/map-drop-speed-friction.h5 $(RUNS)/map-drop-dam
 # flexible shaft above its first bending critical. (rigid-conical.h5 and flexible-shaft.h5
 # come from the pattern rule; their system files are prerequisites here.)
 $(RUNS)/rigid-conical.h5 $(RUNS)/rigid-supervised.h5 $(RUNS)/rigid-drop.h5: studies/systems/rigid-two-bearing.yaml
-$(RUNS)/flexible-shaft.h5: studies/systems/flexible-shaft.yaml
+$(RUNS)/flexible-shaft.h5 $(RUNS)/flexible-drop.h5: studies/systems/flexible-shaft.yaml
 
 $(RUNS)/map-rigid-beta-v.h5: studies/rigid-conical.yaml studies/systems/rigid-two-bearing.yaml $(MAPS_DEPS)
 	@mkdir -p $(RUNS)
@@ -168,7 +168,7 @@ ROTORS := $(RUNS)/rigid-conical.h5 $(RUNS)/rigid-supervised.h5 $(RUNS)/rigid-dro
           $(RUNS)/map-rigid-beta-v.h5 $(RUNS)/map-rigid-recovery.h5 \
           $(RUNS)/map-rigid-recovery-both.h5 $(RUNS)/flexible-shaft.h5 $(RUNS)/map-flexible-beta-v.h5 \
           $(RUNS)/map-flexible-beta-v-cylindrical.h5 $(RUNS)/mc-rigid-shock.h5 \
-          $(RUNS)/mc-rigid-shock-supervisor.h5
+          $(RUNS)/mc-rigid-shock-supervisor.h5 $(RUNS)/flexible-drop.h5
 
 STATISTICS := $(RUNS)/mc-beta-v.h5 $(RUNS)/mc-shock.h5 $(RUNS)/mc-shock-supervisor.h5 \
               $(RUNS)/mc-damping.h5 $(RUNS)/map-shock.h5 $(RUNS)/map-beta-v-200.h5
@@ -237,6 +237,7 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-flexible-beta-v.h5 -o $(FIGS)/map-flexible-beta-v.png
 	$(AUXBEAR) basin $(RUNS)/map-flexible-beta-v-cylindrical.h5 -o $(FIGS)/map-flexible-beta-v-cylindrical.png
 	$(AUXBEAR) basin $(RUNS)/mc-rigid-shock.h5 -o $(FIGS)/mc-rigid-shock.png
+	$(AUXBEAR) figure forces $(RUNS)/flexible-drop.h5 -o $(FIGS)/flexible-drop.png
 	$(AUXBEAR) basin $(RUNS)/mc-rigid-shock-supervisor.h5 -o $(FIGS)/mc-rigid-shock-supervisor.png
 	$(AUXBEAR) show $(RUNS)/rigid-conical.h5
 	$(AUXBEAR) show $(RUNS)/rigid-supervised.h5

@@ -463,6 +463,46 @@ def test_base_shock_on_a_symmetric_rigid_rotor_is_two_paper_rotors():
     assert np.abs(res.state[:, off[SL.O_Q] + 2 : off[SL.O_Q] + 4]).max() < 1e-12  # no tilt
 
 
+@pytest.mark.parametrize("drop", [False, True], ids=["rub", "drop"])
+def test_point_description_spins_down_with_its_races_as_the_paper_kernel(drop):
+    """Spin free and a race with inertia and drag under the regularised friction law
+    (tests/test_drop.py's rub and drop): the one-station description's spin, race and
+    friction are the paper kernel's."""
+    rotor = {"spin": "free", "rundown_speed": 999.5}
+    contact = {"friction": 0.15, "friction_law": "regularized", "slip_velocity": 0.05}
+    bearing = {"race_inertia": 1.2e-5, "race_drag": 1e-5}
+    paper_parameters = {"rotor": {**rotor, "polar_inertia": 2e-3}, "contact": contact,
+                        "bearing": bearing}  # fmt: skip
+    point = {**POINT, "rotor": {"kind": "point", **rotor, "spin_inertia": 2e-3},
+             "auxiliary_bearings": [{"name": "AB", "contact": contact, "bearing": bearing}]}  # fmt: skip
+    cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135}}]
+    if drop:
+        paper_parameters["environment"] = point["environment"] = {"gravity": 9.81}
+        cases = [{"name": "c", "initial": {"levitated": True},
+                  "events": [{"t": 0.01, "set": {"magnetic_bearing.enabled": False}}]}]  # fmt: skip
+        station_cases = [{**cases[0], "events": [
+            {"t": 0.01, "set": {"magnetic_bearings.MB.enabled": False}}]}]  # fmt: skip
+    else:
+        station_cases = cases
+    ((_, paper),) = run(study(None, cases, t_end=0.1, parameters=paper_parameters))
+    ((case, got),) = run(study(point, station_cases, t_end=0.1))
+    from auxbear.kernel import layout as L
+
+    assert paper.metrics["contact_events"] > 0
+    assert got.metrics["outcome_at_t_end"] == paper.metrics["outcome_at_t_end"]
+    close(paper.metrics, got.metrics, 1e-7)
+    # the two kernels' arithmetic differs in its order (the description's matrix products):
+    # 4e-19 m at the start, grown by the drop's impacts to 6e-11 m (2e-7 c_r) at 0.1 s
+    assert np.abs(got.rotor - paper.rotor).max() < (1e-9 if drop else 1e-11)
+    off = case.stations.model.offsets()
+    spin = got.state[:, off[SL.O_TH] + 1]
+    race = got.state[:, off[SL.O_RACE]]
+    tol = (1e-7 if drop else 1e-8) * spin[0]  # the light race amplifies them most (1.6e-8)
+    assert np.abs(spin - paper.state[:, L.SPIN]).max() < tol
+    assert np.abs(race - paper.state[:, L.RACE]).max() < tol
+    assert spin[-1] < spin[0] and race.max() > 0.0  # the rotor brakes, the race spins up
+
+
 def test_levitated_rigid_rotor_carries_its_weight():
     """Under gravity the levitated start holds the rigid rotor on its unbalance orbit about
     the centre (the integrals carry the weight): after 0.1 s its orbit at each bearing is

@@ -269,7 +269,8 @@ def settle(case, result):
     m["horizon"] = case.horizon
     from auxbear.study.resolve import speeds_fixed
 
-    if not speeds_fixed(case.system):  # a rotor or race whose speed changes has no periodic
+    described = case.system if case.stations is None else case.stations.model.system
+    if not speeds_fixed(described):  # a rotor or race whose speed changes has no periodic
         return result  # orbit to check: the class is that of the final window (t_end)
     rub_exit = m["early_exit_reason"] == L.EARLY_NAMES[L.EARLY_RUB]
     is_rub = m["outcome_at_t_end"] == RUB

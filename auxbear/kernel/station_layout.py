@@ -9,8 +9,11 @@ whose slots are ``OFFSETS``. Nothing here imports Numba.
 
 State ``y``, in blocks: rotor coordinates q (n), their rates (n), per auxiliary bearing
 ``(x_b, y_b, x_b', y_b')``, per magnetic bearing the sensor's ``(int x, int y)``, per
-auxiliary bearing its closed-loop actuator state ``(x_p, y_p)``, then the work against
-friction and the work dissipated in the mounts [J].
+auxiliary bearing its closed-loop actuator state ``(x_p, y_p)``, the work against friction
+and the work dissipated in the mounts and races [J]; then, only where the case has them,
+the rotation angle and spin speed (a spin state: ``rotor.spin`` free or driven) and each
+auxiliary bearing's race speed (a race with inertia at any bearing). Their offsets are -1
+where the case has none.
 
 Each auxiliary bearing's actuator takes the point kernel's arrays (``layout``): its
 prescribed orbit's rows ``act[b]`` (``(rows, 5)``, padded with rows never on) and its
@@ -29,7 +32,9 @@ OFFSETS = (
     ("O_I", 1, "... of the first magnetic bearing's integrals"),
     ("O_P", 1, "... of the first auxiliary bearing's closed-loop actuator state (x_p, y_p)"),
     ("O_WF", 1, "... of the friction work [J]"),
-    ("O_WD", 1, "... of the mount damping work [J]"),
+    ("O_WD", 1, "... of the mount damping and race drag work [J]"),
+    ("O_TH", 1, "... of the rotation angle [rad], then the spin speed [rad/s]; -1: none"),
+    ("O_RACE", 1, "... of the first auxiliary bearing's race speed [rad/s]; -1: none"),
     ("O_SIZE", 1, "length of y"),
 )
 BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
@@ -44,6 +49,16 @@ AUX = (  # one row per auxiliary bearing; its mount is its schedule's (MNT)
     ("AX_HZ_C", 1, "Hertz C [N]"),
     ("AX_DELTA_STAR", 1, "contact law limit [m]"),
     ("AX_R_R", 1, "journal radius [m]"),
+    ("AX_R_B", 1, "bore radius R_b [m] (the race's contact radius)"),
+    ("AX_FRICTION_LAW", 1, "layout.FRICTION_* code"),
+    ("AX_V_EPS", 1, "slip velocity scale of the regularised law [m/s]"),
+    ("AX_RACE_INERTIA", 1, "race polar inertia [kg m^2]; 0: the race does not turn"),
+    ("AX_RACE_DRAG", 1, "race viscous drag torque per speed [N m s]"),
+)
+SPIN = (  # the rotor's spin (a state where SP_MODE is not layout.SPIN_CONSTANT)
+    ("SP_MODE", 1, "layout.SPIN_* code"),
+    ("SP_I_P", 1, "the whole rotor's polar inertia [kg m^2]"),
+    ("SP_DRIVE", 1, "drive torque [N m] (spin driven)"),
 )
 MAG = (  # one row per magnetic bearing
     ("MG_C_M", 1, "clearance [m]"),
@@ -62,13 +77,15 @@ SHOCK = (  # the case's base shock (model.disturbance.BaseShock); duration 0: no
     ("SH_DURATION", 1, "pulse duration [s]; 0: no shock"),
 )
 
-for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG, "N_SHOCK": SHOCK}.items():
+for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG, "N_SHOCK": SHOCK,
+                      "N_SPIN": SPIN}.items():  # fmt: skip
     define_slots(_spec, globals(), _count)
 del _count, _spec
 
 
-def state_blocks(n: int, n_aux: int, n_mag: int):
-    """``(name, width)`` of the state's blocks, in order."""
+def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool = False):
+    """``(name, width)`` of the state's blocks, in order; the spin and race blocks only
+    where the case has them (width 0 otherwise)."""
     return (
         ("q", n),
         ("q_rate", n),
@@ -77,17 +94,21 @@ def state_blocks(n: int, n_aux: int, n_mag: int):
         ("actuators", ACTUATOR_STATE * n_aux),
         ("friction_work", 1),
         ("damper_work", 1),
+        ("spin", 2 if spin else 0),
+        ("races", n_aux if races else 0),
     )
 
 
-def state_offsets(n: int, n_aux: int, n_mag: int) -> list[int]:
+def state_offsets(n: int, n_aux: int, n_mag: int, spin: bool = False,
+                  races: bool = False) -> list[int]:  # fmt: skip
     """The ``OFFSETS`` slots of a case (an int array for the kernel)."""
     starts, at = [], 0
-    for _, width in state_blocks(n, n_aux, n_mag):
-        starts.append(at)
+    for _, width in state_blocks(n, n_aux, n_mag, spin, races):
+        starts.append(at if width else -1)
         at += width
     out = [0] * N_OFFSETS  # noqa: F821 (defined by define_slots)
     out[O_N], out[O_NA], out[O_NM] = n, n_aux, n_mag  # noqa: F821
-    out[O_Q], out[O_V], out[O_B], out[O_I], out[O_P], out[O_WF], out[O_WD] = starts  # noqa: F821
+    (out[O_Q], out[O_V], out[O_B], out[O_I], out[O_P], out[O_WF], out[O_WD], out[O_TH],  # noqa: F821
+     out[O_RACE]) = starts  # noqa: F821
     out[O_SIZE] = at  # noqa: F821
     return out

@@ -16,10 +16,17 @@ point kernel's, ``model.disturbance``), is the inertial force ``-m a_h`` on ever
 ``-(a_hx TQ[0] + a_hy TQ[1])`` in q'' (``TQ``: q'' of a unit housing acceleration in x and
 in y, the whole rotor's mass translated) and ``-a_h`` on every ring.
 
-Layouts: ``station_layout``. Like ``rhs.rhs``, it allocates nothing (``_nrt=False``), writes
-``dy/dt`` into ``dydt``, each bearing's contact force into ``fc`` (na,) and its diagnostics
-into ``diag`` (na, N_DIAG), and returns the total contact force, or -1.0 past a contact
-law's limit.
+A spin state (``SPN``, where the layout has one) is the point kernel's, for the whole rotor:
+``I_p Omega' = T_drive + sum_b T_b``, each bearing's friction torque ``-mu_eff f_c R_r``;
+the gyroscopic term is ``AC0 + Omega AG`` at the spin of the moment, and the unbalance
+``UNB1 Re/Im((th'^2 - i th'') exp(i th))``. A race with inertia at a bearing turns under its
+friction torque ``mu_eff f_c R_b`` and drag, and the slip is the journal's surface speed
+less the race's, as in ``rhs`` (friction law ``rhs.friction_coefficient`` per bearing).
+
+Layouts: ``station_layout``. ``s`` is the ``systems.StationSystem``. Like ``rhs.rhs``, it
+allocates nothing (``_nrt=False``), writes ``dy/dt`` into ``dydt``, each bearing's contact
+force into ``fc`` (na,) and its diagnostics into ``diag`` (na, N_DIAG), and returns the
+total contact force, or -1.0 past a contact law's limit.
 """
 
 import math
@@ -29,7 +36,7 @@ from numba import njit
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.forces import hertz_force, magnetic_force_gap
-from auxbear.kernel.rhs import actuator, mount_at
+from auxbear.kernel.rhs import actuator, friction_coefficient, mount_at
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -59,28 +66,66 @@ def housing_acceleration(t, SHK):
 
 
 @njit(cache=True, _nrt=False)
-def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, TQ, SHK, AUX, MAG, MNT,
-                MBS, act, ctrl, omega, dydt, fc, diag):  # fmt: skip
-    n, na, nm = off[S.O_N], off[S.O_NA], off[S.O_NM]
-    oq, ov, ob, oi = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_I]
+def station_rhs(s, t, y, ctrl, dydt, fc, diag):
+    off = s.off
+    n, na = off[S.O_N], off[S.O_NA]
+    oq, ov, ot = off[S.O_Q], off[S.O_V], off[S.O_TH]
+    spin_state = ot >= 0
+    omega = y[ot + 1] if spin_state else s.omega
+    _rotor(s, t, y, omega, spin_state, dydt)
+    _magnetic(s, t, y, dydt)
+    total, torque = _contacts(s, t, y, omega, ctrl, dydt, fc, diag)
+    if total < 0.0:
+        return -1.0
+    if spin_state:  # the spin's rate, then the unbalance it drives (rhs: Spin)
+        spin_rate = (s.SPN[S.SP_DRIVE] + torque) / s.SPN[S.SP_I_P]
+        dydt[ot] = omega
+        dydt[ot + 1] = spin_rate
+        th = y[ot]
+        re = omega * omega * math.cos(th) + spin_rate * math.sin(th)
+        im = omega * omega * math.sin(th) - spin_rate * math.cos(th)
+        for i in range(n):
+            dydt[ov + i] += s.UNB1[0, i] * re + s.UNB1[1, i] * im
+    return total
+
+
+@njit(cache=True, _nrt=False)
+def _rotor(s, t, y, omega, spin_state, dydt):
+    """q' and the rotor's own q'': stiffness, damping and gyroscopics, gravity, the housing's
+    acceleration, and the unbalance at constant speed."""
+    n, oq, ov = s.off[S.O_N], s.off[S.O_Q], s.off[S.O_V]
     c = math.cos(omega * t)
-    s = math.sin(omega * t)
-    ahx, ahy = housing_acceleration(t, SHK)
+    sn = math.sin(omega * t)
+    ahx, ahy = housing_acceleration(t, s.SHK)
     for i in range(n):
-        a = UNB[0, i] * c + UNB[1, i] * s + GQ[i] - ahx * TQ[0, i] - ahy * TQ[1, i]
-        for j in range(n):
-            a -= AK[i, j] * y[oq + j] + AC[i, j] * y[ov + j]
+        a = s.GQ[i] - ahx * s.TQ[0, i] - ahy * s.TQ[1, i]
+        if spin_state:
+            for j in range(n):
+                a -= (s.AK[i, j] * y[oq + j]
+                      + (s.AC0[i, j] + omega * s.AG[i, j]) * y[ov + j])  # fmt: skip
+        else:
+            a += s.UNB[0, i] * c + s.UNB[1, i] * sn
+            for j in range(n):
+                a -= s.AK[i, j] * y[oq + j] + s.AC[i, j] * y[ov + j]
         dydt[oq + i] = y[ov + i]
         dydt[ov + i] = a
 
+
+@njit(cache=True, _nrt=False)
+def _magnetic(s, t, y, dydt):
+    """Eq. 3 per magnetic bearing (its sensor's displacement sets the voltage, its
+    actuator's the gap) and the rates of its integrals."""
+    n, nm = s.off[S.O_N], s.off[S.O_NM]
+    oq, ov, oi = s.off[S.O_Q], s.off[S.O_V], s.off[S.O_I]
+    MAG, MBS = s.MAG, s.MBS
     for k in range(nm):
         mb = mount_at(t, MBS[k])
         if MBS[k, mb, L.M_MB_ON] == 0.0:  # failed: no force, and nothing to integrate
             dydt[oi + S.INTEGRAL_STATE * k] = 0.0
             dydt[oi + S.INTEGRAL_STATE * k + 1] = 0.0
             continue
-        zsx, zsy, vsx, vsy = station_motion(SS, k, y, oq, ov, n)
-        zax, zay, _, _ = station_motion(SM, k, y, oq, ov, n)
+        zsx, zsy, vsx, vsy = station_motion(s.SS, k, y, oq, ov, n)
+        zax, zay, _, _ = station_motion(s.SM, k, y, oq, ov, n)
         ix, iy = y[oi + S.INTEGRAL_STATE * k], y[oi + S.INTEGRAL_STATE * k + 1]
         kp, kd, ki = MAG[k, S.MG_KP], MAG[k, S.MG_KD], MAG[k, S.MG_KI]
         c_m, v0 = MAG[k, S.MG_C_M], MAG[k, S.MG_V0]
@@ -88,17 +133,29 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, TQ, SHK, AU
         fx = magnetic_force_gap(zax, kp * zsx + kd * vsx + ki * ix, c_m, f_max, k_f, v0)
         fy = magnetic_force_gap(zay, kp * zsy + kd * vsy + ki * iy, c_m, f_max, k_f, v0)
         for i in range(n):
-            dydt[ov + i] += BM[k, i, 0] * fx + BM[k, i, 1] * fy
+            dydt[ov + i] += s.BM[k, i, 0] * fx + s.BM[k, i, 1] * fy
         dydt[oi + S.INTEGRAL_STATE * k] = zsx
         dydt[oi + S.INTEGRAL_STATE * k + 1] = zsy
 
+
+@njit(cache=True, _nrt=False)
+def _contacts(s, t, y, omega, ctrl, dydt, fc, diag):
+    """Eqs. 4-7 at every auxiliary bearing, with its ring, mount, actuator and race, and
+    the work sums. Returns ``(total contact force, friction torque on the rotor [N m])``,
+    the force -1.0 past a contact law's limit."""
+    off, AUX = s.off, s.AUX
+    n, na = off[S.O_N], off[S.O_NA]
+    oq, ov, ob, orace = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_RACE]
+    ahx, ahy = housing_acceleration(t, s.SHK)
     total = 0.0
+    torque = 0.0
     friction_work = 0.0
     damper_work = 0.0
     for b in range(na):
-        xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
+        xr, yr, vxr, vyr = station_motion(s.SA, b, y, oq, ov, n)
         o = ob + S.BEARING_STATE * b
         xb, yb, vxb, vyb = y[o], y[o + 1], y[o + 2], y[o + 3]
+        race = y[orace + b] if orace >= 0 else 0.0
         dx = xr - xb
         dy = yr - yb
         dr = math.sqrt(dx * dx + dy * dy)
@@ -107,25 +164,37 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, TQ, SHK, AU
         fcx = fcy = 0.0
         power = 0.0
         work = 0.0
+        race_torque = 0.0
         if delta > 0.0:
             if delta >= AUX[b, S.AX_DELTA_STAR]:
-                return -1.0
+                return -1.0, 0.0
             f = hertz_force(delta, AUX[b, S.AX_HZ_K], AUX[b, S.AX_HZ_C])
             nx = dx / dr
             ny = dy / dr
             mu = AUX[b, S.AX_MU]
-            slip = omega * AUX[b, S.AX_R_R] + (-ny * (vxr - vxb) + nx * (vyr - vyb))
-            fcx = f * (nx - mu * ny)
-            fcy = f * (ny + mu * nx)
-            power = mu * f * abs(slip)
-            work = mu * f * slip  # rhs.py: the work state integrates the signed rate
+            slip = (omega * AUX[b, S.AX_R_R] - race * AUX[b, S.AX_R_B]
+                    + (-ny * (vxr - vxb) + nx * (vyr - vyb)))  # fmt: skip
+            law = AUX[b, S.AX_FRICTION_LAW]
+            mu_eff = friction_coefficient(mu, slip, law, AUX[b, S.AX_V_EPS])
+            fcx = f * (nx - mu_eff * ny)
+            fcy = f * (ny + mu_eff * nx)
+            work = mu_eff * f * slip  # rhs.py: the work state integrates the signed rate
+            power = mu * f * abs(slip) if law == L.FRICTION_PAPER else work
+            torque -= mu_eff * f * AUX[b, S.AX_R_R]
+            race_torque = mu_eff * f * AUX[b, S.AX_R_B]
         fc[b] = f
         total += f
-        row = mount_at(t, MNT[b])
-        k_b, c_b, m_b = MNT[b, row, L.M_K_B], MNT[b, row, L.M_C_B], AUX[b, S.AX_M_B]
+        if orace >= 0:
+            inertia = AUX[b, S.AX_RACE_INERTIA]
+            drag = AUX[b, S.AX_RACE_DRAG] * race
+            dydt[orace + b] = (race_torque - drag) / inertia if inertia > 0.0 else 0.0
+            damper_work += drag * race
+        row = mount_at(t, s.MNT[b])
+        k_b, c_b, m_b = s.MNT[b, row, L.M_K_B], s.MNT[b, row, L.M_C_B], AUX[b, S.AX_M_B]
         op = off[S.O_P] + S.ACTUATOR_STATE * b
         zb = complex(xb, yb)
         vb = complex(vxb, vyb)
+        act = s.act
         if ctrl[b, L.C_LAW] == 0.0 and ctrl[b, L.C_SUP] == 0.0 and act[b, 0, L.ACT_ON] == math.inf:
             # a passive mount (no orbit, law or supervisor): the actuator's arithmetic, without
             # its loops, cost 15 % of a step of the flexible rotor
@@ -140,10 +209,10 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, TQ, SHK, AU
         dydt[op + 1] = law_rate.imag
         dydt[o] = vxb
         dydt[o + 1] = vyb
-        dydt[o + 2] = (cx + fcx) / m_b + GXY[0] - ahx
-        dydt[o + 3] = (cy + fcy) / m_b + GXY[1] - ahy
+        dydt[o + 2] = (cx + fcx) / m_b + s.GXY[0] - ahx
+        dydt[o + 3] = (cy + fcy) / m_b + s.GXY[1] - ahy
         for i in range(n):
-            dydt[ov + i] -= BA[b, i, 0] * fcx + BA[b, i, 1] * fcy
+            dydt[ov + i] -= s.BA[b, i, 0] * fcx + s.BA[b, i, 1] * fcy
         sx, sy = vp.real - vxb, vp.imag - vyb
         damper_work += c_b * (sx * sx + sy * sy)
         friction_work += work
@@ -153,4 +222,4 @@ def station_rhs(t, y, off, AK, AC, SA, BA, SS, SM, BM, UNB, GQ, GXY, TQ, SHK, AU
         diag[b, L.D_SATURATED] = 1.0 if saturated else 0.0
     dydt[off[S.O_WF]] = friction_work
     dydt[off[S.O_WD]] = damper_work
-    return total
+    return total, torque

@@ -29,7 +29,8 @@ from auxbear.kernel.vec import copy_into
 
 PointSystem = namedtuple("PointSystem", "P mount act")
 StationSystem = namedtuple(
-    "StationSystem", "off AK AC SA BA SS SM BM UNB GQ GXY TQ SHK AUX MAG MNT MBS act omega"
+    "StationSystem",
+    "off AK AC AC0 AG SA BA SS SM BM UNB UNB1 GQ GXY TQ SHK AUX MAG MNT MBS act SPN omega",
 )
 
 
@@ -74,10 +75,7 @@ def _system_rhs(system, t, y, ctrl, dydt, fcv, diag):
     if _is(system, StationSystem):
 
         def station(system, t, y, ctrl, dydt, fcv, diag):
-            s = system
-            return station_rhs(t, y, s.off, s.AK, s.AC, s.SA, s.BA, s.SS, s.SM, s.BM, s.UNB, s.GQ,
-                               s.GXY, s.TQ, s.SHK, s.AUX, s.MAG, s.MNT, s.MBS, s.act, ctrl,
-                               s.omega, dydt, fcv, diag)  # fmt: skip
+            return station_rhs(system, t, y, ctrl, dydt, fcv, diag)
 
         return station
 
@@ -259,7 +257,13 @@ def _fill_views(off, SA, omega, y, room):
         room[b, L.XR], room[b, L.YR], room[b, L.VXR], room[b, L.VYR] = xr, yr, vxr, vyr
         room[b, L.XB], room[b, L.YB] = y[o], y[o + 1]
         room[b, L.VXB], room[b, L.VYB] = y[o + 2], y[o + 3]
-        room[b, L.SPIN] = omega
+        ot, orace = off[S.O_TH], off[S.O_RACE]
+        if ot >= 0:  # a spin state: the angle and the spin of the moment
+            room[b, L.TH], room[b, L.SPIN] = y[ot], y[ot + 1]
+        else:
+            room[b, L.SPIN] = omega
+        if orace >= 0:
+            room[b, L.RACE] = y[orace + b]
         room[b, L.W_FRIC] = y[off[S.O_WF]]
         room[b, L.W_DAMP] = y[off[S.O_WD]]
 

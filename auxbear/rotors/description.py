@@ -16,6 +16,7 @@ Every value is reachable by a study path, stations by name:
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -32,9 +33,24 @@ MAX_ITEMS = 10_000  # sections, disks, unbalances and bearings of one descriptio
 
 class _Spinning(BaseModel):
     model_config = _STRICT
-    speed: float = Field(1000.0, ge=0, description="Omega [rad/s], constant; 0 at rest")
+    speed: float = Field(
+        1000.0, ge=0, description="Omega [rad/s]: constant, or the start of a spin state; 0 at rest"
+    )
     youngs_modulus: float = Field(2.1e11, gt=0, description="journal E_r for the Hertz law [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="journal nu_r [-]")
+    spin: Literal["constant", "free", "driven"] = Field(
+        "constant",
+        description="constant: Omega held (the paper); free: the spin a state, braked by "
+        "friction at every auxiliary bearing; driven: plus drive_torque",
+    )
+    spin_inertia: Optional[float] = Field(
+        None, gt=0, description="the whole rotor's I_p about its axis for a spin state [kg m^2]; "
+        "default: a rigid rotor's polar_inertia, a shaft's sections and disks",
+    )
+    drive_torque: float = Field(0.0, description="drive torque, spin driven [N m]")
+    rundown_speed: Optional[float] = Field(
+        None, ge=0, description="report the time the spin falls to this speed [rad/s]"
+    )
 
 
 class PointRotor(_Spinning):
@@ -182,11 +198,11 @@ class AuxiliaryBearingStation(BaseModel):
     contact: Contact = Contact()
 
     @model_validator(mode="after")
-    def _supported(self) -> AuxiliaryBearingStation:
-        if self.bearing.race_inertia > 0 or self.contact.friction_law != "paper":
+    def _race(self) -> AuxiliaryBearingStation:
+        if self.bearing.race_inertia > 0 and self.contact.friction_law != "regularized":
             raise ValueError(
-                "a turning race and the regularised friction law run on the point rotor only "
-                "(system: paper-table1) for now"
+                f"auxiliary_bearings.{self.name}.bearing.race_inertia > 0: a turning race needs "
+                "contact.friction_law: regularized (the slip, and so the friction, can change sign)"
             )
         return self
 
@@ -227,6 +243,19 @@ class RotorSystem(BaseModel):
                     f"a point rotor has one station at position 0; {', '.join(off)} lie elsewhere "
                     "(use rotor kind rigid or shaft for stations along the axis)"
                 )
+        if self.rotor.spin != "constant":
+            paper = [a.name for a in self.auxiliary_bearings if a.contact.friction_law != "regularized"]
+            if paper:
+                raise ValueError(
+                    f"rotor.spin: {self.rotor.spin} needs contact.friction_law: regularized at "
+                    f"every auxiliary bearing (not at {', '.join(paper)}): the paper's law would "
+                    "brake the rotor through zero speed"
+                )
+            if spin_inertia(self) is None:
+                raise ValueError(
+                    f"rotor.spin: {self.rotor.spin} makes the speed a state; give "
+                    "rotor.spin_inertia [kg m^2] (the rotor's own is known for rigid and shaft rotors)"
+                )
         if len(self.magnetic_bearings) > 2 and any(m.gains is None for m in self.magnetic_bearings):
             raise ValueError(
                 "more than two magnetic bearings: the lever rule cannot share the weight; give "
@@ -234,9 +263,35 @@ class RotorSystem(BaseModel):
             )
         return self
 
+    @property
+    def spin_state(self) -> bool:
+        return self.rotor.spin != "constant"
+
+    @property
+    def races(self) -> bool:
+        """Whether any auxiliary bearing's race turns (its speed a state)."""
+        return any(a.bearing.race_inertia > 0 for a in self.auxiliary_bearings)
+
     def positions(self) -> list[float]:
         """Every station's axial position [m]: bearings, sensors and unbalances."""
         out = [s.position for s in self.auxiliary_bearings]
         for m in self.magnetic_bearings:
             out += [m.position, m.position if m.sensor_position is None else m.sensor_position]
         return out + [u.position for u in self.unbalances]
+
+
+def spin_inertia(system: RotorSystem) -> float | None:
+    """The whole rotor's polar moment of inertia [kg m^2] for its spin state: given, or a
+    rigid rotor's ``polar_inertia``, or a shaft's sections (rho pi (D^4 - d^4) / 32 per
+    length) and disks; None where neither (a point rotor or a ROSS file without it)."""
+    r = system.rotor
+    if r.spin_inertia is not None:
+        return r.spin_inertia
+    if r.kind == "rigid":
+        return r.polar_inertia
+    if r.kind == "shaft":
+        rho = r.material.density
+        sections = sum(rho * math.pi * (s.outer_diameter**4 - s.inner_diameter**4) / 32 * s.length
+                       for s in r.sections)  # fmt: skip
+        return sections + sum(d.polar_inertia for d in r.disks)
+    return None

@@ -24,9 +24,9 @@ def station_system(arrays: dict, stations, shock=None) -> StationSystem:
     base shock (``model.disturbance.BaseShock`` or None)."""
     a = arrays
     return StationSystem(
-        a["off"], a["AK"], a["AC"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"], a["UNB"], a["GQ"],
-        a["GXY"], a["TQ"], shock_row(shock), a["AUX"], a["MAG"], stations.mounts,
-        stations.magnetic, stations.actuation, a["omega"],
+        a["off"], a["AK"], a["AC"], a["AC0"], a["AG"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"],
+        a["UNB"], a["UNB1"], a["GQ"], a["GXY"], a["TQ"], shock_row(shock), a["AUX"], a["MAG"],
+        stations.mounts, stations.magnetic, stations.actuation, a["SPN"], a["omega"],
     )  # fmt: skip
 
 
@@ -83,6 +83,10 @@ def state_scales(model: StationModel) -> np.ndarray:
     s[off[SL.O_P] : off[SL.O_P] + SL.ACTUATOR_STATE * int(off[SL.O_NA])] = c
     mass, _ = phys.mass_and_center()
     s[[off[SL.O_WF], off[SL.O_WD]]] = mass * (c * w) ** 2
+    if off[SL.O_TH] >= 0:  # a radian for the angle, the speed for the spin (as the point's)
+        s[off[SL.O_TH]], s[off[SL.O_TH] + 1] = 1.0, w
+    if off[SL.O_RACE] >= 0:
+        s[off[SL.O_RACE] : off[SL.O_RACE] + int(off[SL.O_NA])] = w
     return s
 
 
@@ -102,14 +106,16 @@ def breakpoints(stations, t_end: float, shock=None) -> np.ndarray:
 
 def early_exit_after(case) -> float:
     """From when the steady-state detector may end a description's run: as the point
-    rotor's rule, never with actuation, a law or a supervisor at any bearing, gravity, or a
-    failed magnetic bearing; otherwise after the last scheduled change."""
+    rotor's rule, never with actuation, a law or a supervisor at any bearing, gravity, a
+    failed magnetic bearing, or spin or race as states; otherwise after the last scheduled
+    change."""
     st = case.stations
     if (not case.early_exit or np.isfinite(st.actuation[:, :, L.ACT_ON]).any()
             or st.ctrl[:, L.C_LAW].any() or st.ctrl[:, L.C_SUP].any()):  # fmt: skip
         return math.inf
-    if st.model.system.environment.gravity > 0:
-        return math.inf
+    system = st.model.system
+    if system.environment.gravity > 0 or system.spin_state or system.races:
+        return math.inf  # the detector bounds the levitated rotor at constant speed
     held = st.magnetic[:, :, L.M_T_FROM] < math.inf
     if not st.magnetic[:, :, L.M_MB_ON][held].all():
         return math.inf

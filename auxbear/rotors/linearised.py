@@ -262,7 +262,7 @@ def levitated_state(model: StationModel) -> np.ndarray:
     b_g = np.zeros(A.shape[0])
     b_g[n : 2 * n] = model.gravity_acceleration()
     x = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b_u).real - np.linalg.solve(A, b_g)
-    off = SL.state_offsets(n, len(model.aux_out), nm)
+    off = model.offsets()
     y = np.zeros(off[SL.O_SIZE])
     y[off[SL.O_Q] : off[SL.O_Q] + n] = x[:n]
     y[off[SL.O_V] : off[SL.O_V] + n] = x[n : 2 * n]

@@ -28,7 +28,7 @@ from auxbear.model.system import (
     System,
 )
 from auxbear.rotors.assembly import PhysicalRotor, build
-from auxbear.rotors.description import RotorSystem
+from auxbear.rotors.description import RotorSystem, spin_inertia
 from auxbear.rotors.reduction import Basis, project, reduce
 
 
@@ -69,7 +69,9 @@ class StationModel:
 
     def offsets(self) -> np.ndarray:
         return np.array(
-            SL.state_offsets(self.size, len(self.aux_out), len(self.sensor_out)), dtype=np.int64
+            SL.state_offsets(self.size, len(self.aux_out), len(self.sensor_out),
+                             self.system.spin_state, self.system.races),  # fmt: skip
+            dtype=np.int64,
         )
 
     def unbalance_acceleration(self) -> np.ndarray:
@@ -85,6 +87,16 @@ class StationModel:
             F[0] += out.T @ np.array([f * math.cos(phi), f * math.sin(phi)])
             F[1] += out.T @ np.array([-f * math.sin(phi), f * math.cos(phi)])
         return np.linalg.solve(self.M, F.T).T
+
+    def set_speeds(self, y: np.ndarray) -> np.ndarray:
+        """``y`` with its spin state at the start (angle 0, speed Omega) and its races at
+        rest, where the case has them; in place."""
+        off = self.offsets()
+        if off[SL.O_TH] >= 0:
+            y[off[SL.O_TH]], y[off[SL.O_TH] + 1] = 0.0, self.speed
+        if off[SL.O_RACE] >= 0:
+            y[off[SL.O_RACE] : off[SL.O_RACE] + len(self.aux_out)] = 0.0
+        return y
 
     def station(self, position: float) -> np.ndarray:
         return self.physical.station(position) @ self.basis.T
@@ -165,10 +177,12 @@ def _bearing_system(system: RotorSystem, aux, mass: float) -> System:
     me = sum(u.magnitude for u in system.unbalances)
     phase = system.unbalances[0].phase_deg if system.unbalances else 0.0
     mb = system.magnetic_bearings[0]
+    spin = {"spin": r.spin, "polar_inertia": spin_inertia(system), "drive_torque": r.drive_torque,
+            "rundown_speed": r.rundown_speed} if r.spin != "constant" else {}  # fmt: skip
     return System(
         rotor=Rotor(mass=mass, radius=aux.journal_radius, eccentricity=me / mass,
                     unbalance_phase_deg=phase, speed=r.speed, youngs_modulus=r.youngs_modulus,
-                    poisson_ratio=r.poisson_ratio),
+                    poisson_ratio=r.poisson_ratio, **spin),
         bearing=aux.bearing, mount=aux.mount, contact=aux.contact,
         magnetic_bearing=MagneticBearing(**{k: getattr(mb, k) for k in MagneticBearing.model_fields}),
     )  # fmt: skip
@@ -276,12 +290,20 @@ def kernel_arrays(model: StationModel) -> dict:
     Minv = np.linalg.inv(model.M)
     w = model.speed
     aux = np.empty((len(model.aux_out), SL.N_AUX))
-    for b, s in enumerate(model.bearing_systems):
+    for b, (s, a) in enumerate(zip(model.bearing_systems, model.system.auxiliary_bearings,
+                                   strict=True)):  # fmt: skip
         h = s.hertz()
         aux[b, [SL.AX_M_B, SL.AX_C_R, SL.AX_MU, SL.AX_HZ_K, SL.AX_HZ_C, SL.AX_DELTA_STAR,
-                SL.AX_R_R]] = (
+                SL.AX_R_R, SL.AX_R_B, SL.AX_FRICTION_LAW, SL.AX_V_EPS, SL.AX_RACE_INERTIA,
+                SL.AX_RACE_DRAG]] = (
             s.bearing.mass, s.bearing.clearance, s.contact.friction, h.K, h.C, h.delta_star,
-            s.rotor.radius)  # fmt: skip
+            s.rotor.radius, s.bearing.radius, L.FRICTION_NAMES.index(a.contact.friction_law),
+            a.contact.slip_velocity, a.bearing.race_inertia, a.bearing.race_drag)  # fmt: skip
+    r = model.system.rotor
+    spin = np.zeros(SL.N_SPIN)
+    spin[SL.SP_MODE] = L.SPIN_NAMES.index(r.spin)
+    spin[SL.SP_I_P] = spin_inertia(model.system) or 0.0
+    spin[SL.SP_DRIVE] = r.drive_torque if r.spin == "driven" else 0.0
     mag = np.empty((len(model.gains), SL.N_MAG))
     for k, (mb, g) in enumerate(zip(model.system.magnetic_bearings, model.gains, strict=True)):
         mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI]] = (
@@ -289,22 +311,27 @@ def kernel_arrays(model: StationModel) -> dict:
     from auxbear.kernel.pack import pack_parameters
 
     Pst = np.array([pack_parameters(s) for s in model.bearing_systems]).reshape(-1, L.N_PARAMS)
-    Pst[:, L.P_RUNDOWN_SPEED] = -1.0
+    Pst[:, L.P_RUNDOWN_SPEED] = -1.0 if r.rundown_speed is None else r.rundown_speed
     return {
         "off": model.offsets(),
         "AK": Minv @ model.K,
         "AC": Minv @ (model.C + w * model.G),
+        "AC0": Minv @ model.C,  # a spin state: AC = AC0 + spin AG at the spin of the moment
+        "AG": Minv @ model.G,
         "SA": np.ascontiguousarray(model.aux_out),
         "BA": np.ascontiguousarray(np.einsum("ij,bkj->bik", Minv, model.aux_out)),
         "SS": np.ascontiguousarray(model.sensor_out),
         "SM": np.ascontiguousarray(model.actuator_out),
         "BM": np.ascontiguousarray(np.einsum("ij,bkj->bik", Minv, model.actuator_out)),
         "UNB": np.ascontiguousarray(model.unbalance_acceleration()),
+        "UNB1": np.ascontiguousarray(model.unbalance_acceleration() / w**2) if w > 0 else
+        np.zeros((2, model.size)),  # per unit of (spin)^2: a spin state's unbalance
         "GQ": model.gravity_acceleration(),
         "GXY": model.gravity_vector(),
         "TQ": model.housing_response(),
         "AUX": aux,
         "MAG": mag,
+        "SPN": spin,
         "omega": float(w),
         "Pst": Pst,
     }

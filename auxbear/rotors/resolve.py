@@ -128,7 +128,7 @@ def initial_state(case, model: StationModel, source: str, where: str) -> np.ndar
     if init.levitated:
         from auxbear.rotors.linearised import levitated_state
 
-        return levitated_state(model)
+        return model.set_speeds(levitated_state(model))
     system, phys = model.system, model.physical
     aux = system.auxiliary_bearings
     c_r = aux[0].bearing.clearance
@@ -146,7 +146,7 @@ def initial_state(case, model: StationModel, source: str, where: str) -> np.ndar
         vshape = phys.rigid_tilt(math.radians(init.beta_deg or 0.0), pivot) / arm
     T, Mp = model.basis.T, phys.M
     project = np.linalg.solve(T.T @ Mp @ T, T.T @ Mp)  # least squares in the mass norm
-    off = SL.state_offsets(model.size, len(aux), len(system.magnetic_bearings))
+    off = model.offsets()
     y = np.zeros(off[SL.O_SIZE])
     n = model.size
     y[off[SL.O_Q] : off[SL.O_Q] + n] = project @ (-c_r * shape)
@@ -168,7 +168,7 @@ def initial_state(case, model: StationModel, source: str, where: str) -> np.ndar
         if gap >= model.bearing_systems[b].hertz().delta_star:
             raise StudyError(f"{source}: {where}.initial: the rotor starts beyond the contact "
                              f"law's limit at auxiliary bearing {a.name}; start it closer in")  # fmt: skip
-    return y
+    return model.set_speeds(y)
 
 
 def actuation_rows(case, model: StationModel, source: str, where: str) -> np.ndarray:

@@ -158,10 +158,13 @@ def initial_state(initial: Initial, system: System) -> np.ndarray:
     return y0
 
 
-def speeds_fixed(system: System) -> bool:
+def speeds_fixed(system) -> bool:
     """Whether rotor and race speeds are fixed, so the forced system can have periodic
     orbits (the asymptotic horizon); a spinning-down rotor or a race spinning up has none,
-    and its class is that of the final window before t_end."""
+    and its class is that of the final window before t_end. ``system``: the paper's
+    ``System`` or a ``RotorSystem`` description (any of its races)."""
+    if hasattr(system, "auxiliary_bearings"):
+        return not (system.spin_state or system.races)
     return system.rotor.spin == "constant" and system.bearing.race_inertia == 0
 
 
@@ -346,7 +349,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         mount=mount_schedule(system),
         ctrl=control_array(None, None, None),
         early_exit=integ.early_exit,
-        horizon=integ.horizon,
+        horizon=integ.horizon if speeds_fixed(described) else "t_end",
         **common_fields(study, case, system, n_steps, swept),
         supervisor=case.supervisor,
         levitated=case.initial.levitated,  # y0: the linearised orbit, refined before the run
