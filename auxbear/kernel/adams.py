@@ -38,7 +38,7 @@ TOLERANCE_SCALE = 0.1
 GAP_CHECKS = 7
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _predict(z, q):
     """z <- z times the Pascal triangle: the Taylor shift of the Nordsieck array by one step."""
     for jb in range(q):
@@ -47,7 +47,7 @@ def _predict(z, q):
                 z[j, k] += z[j + 1, k]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _rescale(z, q, rh):
     """The Nordsieck array for the step h * rh."""
     r = 1.0
@@ -57,7 +57,7 @@ def _rescale(z, q, rh):
             z[j, k] *= r
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _norm(v, ewt):
     s = 0.0
     for k in range(v.shape[0]):
@@ -65,7 +65,7 @@ def _norm(v, ewt):
     return math.sqrt(s / v.shape[0])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _interpolate(z, q, s, out):
     """y(t_n + s h) from the Nordsieck array at t_n, by Horner's rule."""
     copy_into(out, z[q])

@@ -43,7 +43,7 @@ T_CROSSING = 3  # reject: a contact boundary lies inside; shrink toward EVENT_ST
 T_FAILED = 4  # reject: a stage past the contact law's limit, or non-finite
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def hermite(y0, y1, f0, f1, h, theta, out):
     """Cubic Hermite interpolant on (y, f) at both ends of a step, at fraction ``theta``."""
     t2 = theta * theta
@@ -56,7 +56,7 @@ def hermite(y0, y1, f0, f1, h, theta, out):
         out[k] = h00 * y0[k] + h10 * h * f0[k] + h01 * y1[k] + h11 * h * f1[k]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def dense_term(K, h, r5):
     """The step's own term of the continuous extension: r5 = h sum_j d_j K_j."""
     for k in range(K.shape[1]):
@@ -66,7 +66,7 @@ def dense_term(K, h, r5):
         r5[k] = h * acc
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def dense(y0, y1, f0, f1, r5, h, theta, out):
     """The 4th-order continuous extension at fraction ``theta`` of an accepted step:
     y0 + th (r2 + (1-th) (r3 + th (r4 + (1-th) r5))) with r2 = y1 - y0, r3 = h f0 - r2,

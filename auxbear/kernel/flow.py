@@ -38,7 +38,7 @@ from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_
 N_FLOW_STATS = 8
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _add_stats(stats, t, view, fc, omega):
     """One step's left-point terms of bearing ``view``'s statistics (``F_*``)."""
     stats[F_STEPS] += 1.0
@@ -57,6 +57,15 @@ def _add_stats(stats, t, view, fc, omega):
     stats[F_REL_ANGMOM] += rx * (view[L.VYR] - view[L.VYB]) - ry * (view[L.VXR] - view[L.VXB])
 
 
+@njit(cache=True, _nrt=False)
+def _add_all(system, y, room, stats, t, fcv, omega):
+    """Every bearing's terms of one step (``_add_stats`` on its view). Without reference
+    counting: it runs at every step, and each view it hands on would otherwise be counted."""
+    view = bearing_views(system, y, room)
+    for b in range(stats.shape[0]):
+        _add_stats(stats[b], t, row(view, b), fcv[b], omega)
+
+
 @njit(cache=True)
 def propagate(system, y, t0, dt, n_steps, ctrl, stats, K, tmp, fcv, diag, room):
     """Advance ``y`` in place by ``n_steps`` RK4 steps of ``dt`` [s] from ``t0``
@@ -66,15 +75,12 @@ def propagate(system, y, t0, dt, n_steps, ctrl, stats, K, tmp, fcv, diag, room):
     and ``room`` (per bearing, ``per_bearing``) are workspace. Returns a
     ``layout.STATUS_*`` code."""
     omega = forcing_speed(system)
-    nb = bearing_count(ctrl)
     for i in range(n_steps):
         t = t0 + i * dt
         fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
         if fc < 0.0:
             return L.STATUS_CONTACT_LAW_LIMIT
-        view = bearing_views(system, y, room)
-        for b in range(nb):
-            _add_stats(stats[b], t, row(view, b), fcv[b], omega)
+        _add_all(system, y, room, stats, t, fcv, omega)
         _, fs, _, _ = rk_stages(
             system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp, fcv, diag, fcv, diag,
         )  # fmt: skip

@@ -111,8 +111,10 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
     scratch = rows_like(Pb, L.N_DIAG)
     room = rows_like(Pb, L.N_STATE)  # the bearings' views (systems.bearing_views)
     in_contact = np.zeros(nb, dtype=np.bool_)
+    xss = np.empty(nb, dtype=np.complex128)  # each bearing's steady orbit (the early exit's)
     for b in range(nb):
         init_accumulators(row(acc, b))
+        xss[b] = complex(row(Pb, b)[L.P_XSS_RE], row(Pb, b)[L.P_XSS_IM])
     set_slot(acc, L.A_WIN_START, window_start)
     set_slot(acc, L.A_WIN_END, n_steps * dt)
     n_saved = 0
@@ -145,14 +147,8 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
         if fc < 0.0:
             set_slot(acc, L.A_STATUS_TIME, t)
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
-        views = bearing_views(system, y, room)
-        for b in range(nb):
-            view, a, f = row(views, b), row(acc, b), fcv[b]
-            Pr = row(Pb, b)
-            rev_add(row(revs, b), t, view, f, complex(Pr[L.P_XSS_RE], Pr[L.P_XSS_IM]), omega,
-                    early)  # fmt: skip
-            window(a, t, view, f, f > 0.0 and not in_contact[b], win_start, win_mid, omega)
-            in_contact[b] = track(a, t, view, f, in_contact[b], row(diag, b), dt, Pr)
+        _accumulate(system, acc, revs, Pb, room, xss, in_contact, t, y, fcv, diag, dt, omega,
+                    early, win_start, win_mid)  # fmt: skip
         if i % save_every == 0:
             out_t[n_saved] = t
             out_y[n_saved, :] = y
@@ -180,6 +176,20 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
             return status, n_saved
     keep_finals(system, acc, n_stop * dt, y, room, final)
     return L.STATUS_OK, n_saved
+
+
+@njit(cache=True, _nrt=False)
+def _accumulate(system, acc, revs, Pb, room, xss, in_contact, t, y, fcv, diag, dt, omega, early,
+                win_start, win_mid):  # fmt: skip
+    """One step's accumulators at every bearing, on its view of ``y`` (``rev_add``,
+    ``window``, ``track``). Without reference counting: it runs at every step, and each
+    array it hands on would otherwise be counted in and out of every call."""
+    views = bearing_views(system, y, room)
+    for b in range(bearing_count(acc)):
+        view, a, f = row(views, b), row(acc, b), fcv[b]
+        rev_add(row(revs, b), t, view, f, xss[b], omega, early)
+        window(a, t, view, f, f > 0.0 and not in_contact[b], win_start, win_mid, omega)
+        in_contact[b] = track(a, t, view, f, in_contact[b], row(diag, b), dt, row(Pb, b))
 
 
 @njit(cache=True, inline="always")
