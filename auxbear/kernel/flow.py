@@ -57,15 +57,6 @@ def _add_stats(stats, t, view, fc, omega):
     stats[F_REL_ANGMOM] += rx * (view[L.VYR] - view[L.VYB]) - ry * (view[L.VXR] - view[L.VXB])
 
 
-@njit(cache=True, _nrt=False)
-def _add_all(system, y, room, stats, t, fcv, omega):
-    """Every bearing's terms of one step (``_add_stats`` on its view). Without reference
-    counting: it runs at every step, and each view it hands on would otherwise be counted."""
-    view = bearing_views(system, y, room)
-    for b in range(stats.shape[0]):
-        _add_stats(stats[b], t, row(view, b), fcv[b], omega)
-
-
 @njit(cache=True)
 def propagate(system, y, t0, dt, n_steps, ctrl, stats, K, tmp, fcv, diag, room):
     """Advance ``y`` in place by ``n_steps`` RK4 steps of ``dt`` [s] from ``t0``
@@ -80,7 +71,9 @@ def propagate(system, y, t0, dt, n_steps, ctrl, stats, K, tmp, fcv, diag, room):
         fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
         if fc < 0.0:
             return L.STATUS_CONTACT_LAW_LIMIT
-        _add_all(system, y, room, stats, t, fcv, omega)
+        view = bearing_views(system, y, room)
+        for b in range(stats.shape[0]):
+            _add_stats(stats[b], t, row(view, b), fcv[b], omega)
         _, fs, _, _ = rk_stages(
             system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp, fcv, diag, fcv, diag,
         )  # fmt: skip
