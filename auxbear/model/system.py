@@ -17,7 +17,23 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-class Rotor(BaseModel):
+class Spin(BaseModel):
+    """Whether the rotor's speed is held or a state, on every rotor (the paper's ``Rotor`` and
+    a description's ``rotor``)."""
+
+    model_config = _STRICT
+    spin: Literal["constant", "free", "driven"] = Field(
+        "constant",
+        description="constant: Omega fixed (the paper); free: I_p Omega' = -friction torque; "
+        "driven: plus drive_torque",
+    )
+    drive_torque: float = Field(0.0, description="drive torque, spin driven [N m]")
+    rundown_speed: Optional[float] = Field(
+        None, ge=0, description="report the time the spin falls to this speed [rad/s]"
+    )
+
+
+class Rotor(Spin):
     """Rigid disc rotor (Table 1)."""
 
     model_config = _STRICT
@@ -28,17 +44,8 @@ class Rotor(BaseModel):
     speed: float = Field(1000.0, ge=0, description="Omega [rad/s]; 0 at rest")
     youngs_modulus: float = Field(2.1e11, gt=0, description="E_r [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="nu_r [-]")
-    spin: Literal["constant", "free", "driven"] = Field(
-        "constant",
-        description="constant: Omega fixed (the paper); free: I_p Omega' = -friction torque; "
-        "driven: plus drive_torque",
-    )
     polar_inertia: Optional[float] = Field(
         None, gt=0, description="I_p [kg m^2] (spin free/driven)"
-    )
-    drive_torque: float = Field(0.0, description="drive torque, spin driven [N m]")
-    rundown_speed: Optional[float] = Field(
-        None, ge=0, description="report the time the spin falls to this speed [rad/s]"
     )
 
 

@@ -21,7 +21,14 @@ from typing import Annotated, Literal, Optional, Union
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from auxbear.model.system import AuxiliaryBearing, Contact, Environment, MagneticBearing, Mount
+from auxbear.model.system import (
+    AuxiliaryBearing,
+    Contact,
+    Environment,
+    MagneticBearing,
+    Mount,
+    Spin,
+)
 
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 # Counts are bounded here so that an absurd one (1e18) is a validation error, not an integer
@@ -31,25 +38,16 @@ MAX_COUNT = 10**9
 MAX_ITEMS = 10_000  # sections, disks, unbalances and bearings of one description
 
 
-class _Spinning(BaseModel):
+class _Spinning(Spin):
     model_config = _STRICT
     speed: float = Field(
         1000.0, ge=0, description="Omega [rad/s]: constant, or the start of a spin state; 0 at rest"
     )
     youngs_modulus: float = Field(2.1e11, gt=0, description="journal E_r for the Hertz law [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="journal nu_r [-]")
-    spin: Literal["constant", "free", "driven"] = Field(
-        "constant",
-        description="constant: Omega held (the paper); free: the spin a state, braked by "
-        "friction at every auxiliary bearing; driven: plus drive_torque",
-    )
     spin_inertia: Optional[float] = Field(
         None, gt=0, description="the whole rotor's I_p about its axis for a spin state [kg m^2]; "
         "default: a rigid rotor's polar_inertia, a shaft's sections and disks",
-    )
-    drive_torque: float = Field(0.0, description="drive torque, spin driven [N m]")
-    rundown_speed: Optional[float] = Field(
-        None, ge=0, description="report the time the spin falls to this speed [rad/s]"
     )
 
 
