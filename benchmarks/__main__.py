@@ -7,7 +7,8 @@ from benchmarks import bench
 
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
-    "rotors", "rotors-adaptive", "worker-memory", "map-cost", "rotor-orbits", "all",
+    "rotors", "rotors-adaptive", "worker-memory", "map-cost", "rotor-orbits", "cold-compile",
+    "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -18,7 +19,8 @@ parser.add_argument(
     help=(
         "one part; 'all' runs every part but runners (pool vs Dask), scale (10^6 maps) and "
         "worker-memory (10^5 to 10^7 maps), map-cost (maps against plain RK4) and "
-        "rotor-orbits (orbit checks against trajectories on each rotor)"
+        "rotor-orbits (orbit checks against trajectories on each rotor) and cold-compile "
+        "(the first run's compile on a fresh cache)"
     ),
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
@@ -37,6 +39,10 @@ elif args.what == "map-cost":
     from benchmarks.map_cost import map_cost
 
     map_cost()
+elif args.what == "cold-compile":
+    from benchmarks.cold_compile import cold_compile
+
+    cold_compile()
 elif args.what == "rotor-orbits":
     from benchmarks.rotor_orbits import rotor_orbits
 
