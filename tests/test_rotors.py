@@ -183,6 +183,62 @@ def test_conical_start_tilts_and_touches_both_bearings():
 
 
 # --- modes against closed forms ------------------------------------------------------------
+@pytest.mark.parametrize("gravity", [9.81, 200.0])
+def test_modes_under_gravity_are_the_paper_kernels_linearised_at_its_load(gravity):
+    """``auxbear modes`` under gravity linearises each magnetic bearing at the loaded
+    equilibrium (the integral holding the sensor at the centre): the one-station
+    description's modes against the eigenvalues of a finite-difference Jacobian of the
+    paper kernel's own right-hand side at its levitated rest state (``static_offset``)."""
+    from auxbear.execution.levitated import static_offset
+    from auxbear.kernel import layout as L
+    from auxbear.kernel.pack import mount_schedule, pack_parameters
+    from auxbear.kernel.rhs import rhs
+    from auxbear.model.control import control_array
+    from auxbear.study import build_system
+
+    system = build_system({"environment": {"gravity": gravity}, "rotor": {"eccentricity": 0.0}},
+                          "t")  # fmt: skip
+    y0 = static_offset(system)
+    P, mount = pack_parameters(system), mount_schedule(system)
+    act, ctrl = np.zeros((0, 5)), control_array(None, None, None)
+    states = [L.XR, L.YR, L.VXR, L.VYR, L.IX, L.IY]  # the levitated rotor (rings apart)
+
+    def f(y):
+        dydt, diag = np.zeros(L.N_STATE), np.zeros(L.N_DIAG)
+        rhs(0.0, y, P, mount, act, ctrl, dydt, diag)
+        return dydt[states]
+
+    J = np.empty((6, 6))
+    for j, k in enumerate(states):
+        h = 1e-6 * (2.5e-4 if k in (L.XR, L.YR) else 2.5e-4 * (1000 if k in (L.VXR, L.VYR)
+                                                                  else 1e-3))  # fmt: skip
+        yp, ym = y0.copy(), y0.copy()
+        yp[k] += h
+        ym[k] -= h
+        J[:, j] = (f(yp) - f(ym)) / (2 * h)
+    lam = np.linalg.eigvals(J)
+    expected = sorted(lam.imag[lam.imag > 1.0] / (2 * np.pi))
+    got = sorted(m.frequency_hz for m in modes(station_model(paper_description(system)),
+                                               system.rotor.speed))  # fmt: skip
+    assert got == pytest.approx(expected, rel=1e-7)
+    # the load splits the two axes' modes; the bearing linearised at the centre would not
+    centre = modes(station_model(paper_description(build_system({}, "t"))), system.rotor.speed)
+    assert abs(got[0] - centre[0].frequency_hz) > 1e3 * 1e-7 * got[0]  # 6.7e-4 at 1 g
+
+
+def test_modes_under_gravity_without_integral_action_is_one_line():
+    d = rigid()
+    d["environment"] = {"gravity": 9.81}
+    for mb in d["magnetic_bearings"]:
+        mb["w_I"] = 0.0
+    from auxbear.rotors.linearised import rk4_limit
+
+    model = station_model(RotorSystem.model_validate(d))
+    with pytest.raises(StudyError, match="integral action"):
+        modes(model, 1000.0)
+    assert rk4_limit(model).dt_max > 0  # a run's step limit: the centre's linearisation
+
+
 def test_rigid_rotor_gyroscopic_splitting_against_closed_form():
     """Without damping and integral, each bearing is a spring k = m_share w_n^2 (the gain
     rule), so the cylindrical mode is at w_n and the conical ones solve
@@ -478,7 +534,9 @@ def test_point_description_spins_down_with_its_races_as_the_paper_kernel(drop):
     cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135}}]
     if drop:
         paper_parameters["environment"] = point["environment"] = {"gravity": 9.81}
-        cases = [{"name": "c", "initial": {"levitated": True},
+        # from the same knock, not the levitated start: each kernel's start is its own
+        # Newton solve, equal only to its tolerance, which the impacts would amplify
+        cases = [{"name": "c", "initial": {"V": 0.3, "beta_deg": 135},
                   "events": [{"t": 0.01, "set": {"magnetic_bearing.enabled": False}}]}]  # fmt: skip
         station_cases = [{**cases[0], "events": [
             {"t": 0.01, "set": {"magnetic_bearings.MB.enabled": False}}]}]  # fmt: skip
@@ -490,9 +548,9 @@ def test_point_description_spins_down_with_its_races_as_the_paper_kernel(drop):
 
     assert paper.metrics["contact_events"] > 0
     assert got.metrics["outcome_at_t_end"] == paper.metrics["outcome_at_t_end"]
+    # the drop's impacts amplify the kernels' different order of arithmetic (the
+    # description's matrix products)
     close(paper.metrics, got.metrics, 1e-7)
-    # the two kernels' arithmetic differs in its order (the description's matrix products):
-    # 4e-19 m at the start, grown by the drop's impacts to 6e-11 m (2e-7 c_r) at 0.1 s
     assert np.abs(got.rotor - paper.rotor).max() < (1e-9 if drop else 1e-11)
     off = case.stations.model.offsets()
     spin = got.state[:, off[SL.O_TH] + 1]

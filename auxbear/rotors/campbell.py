@@ -5,7 +5,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from auxbear.errors import StudyError
 from auxbear.model.system import System
 from auxbear.rotors.description import RotorSystem
 
@@ -13,12 +12,13 @@ from auxbear.rotors.description import RotorSystem
 def paper_description(system: System) -> RotorSystem:
     """The paper's point-mass system (``model.system``) as a one-station rotor description."""
     r = system.rotor
-    if r.spin != "constant" or system.environment.gravity > 0:
-        raise StudyError("a rotor description holds constant speed and no gravity for now")
     mb = system.magnetic_bearing.model_dump()
+    spin = {"spin": r.spin, "spin_inertia": r.polar_inertia, "drive_torque": r.drive_torque,
+            "rundown_speed": r.rundown_speed} if r.spin != "constant" else {}  # fmt: skip
     return RotorSystem.model_validate({
         "rotor": {"kind": "point", "mass": r.mass, "speed": r.speed,
-                  "youngs_modulus": r.youngs_modulus, "poisson_ratio": r.poisson_ratio},
+                  "youngs_modulus": r.youngs_modulus, "poisson_ratio": r.poisson_ratio, **spin},
+        "environment": system.environment.model_dump(),
         "unbalances": [{"magnitude": r.mass * r.eccentricity, "phase_deg": r.unbalance_phase_deg}],
         "magnetic_bearings": [{"name": "MB", **mb}],
         "auxiliary_bearings": [{"name": "AB", "journal_radius": r.radius,

@@ -30,6 +30,84 @@ from auxbear.model.stability import (
 from auxbear.rotors.model import StationModel
 
 
+def loaded_gains(model: StationModel) -> list[tuple[np.ndarray, ...]]:
+    """Each magnetic bearing's ``(k_i K_p, k_i K_d, k_i K_i, k_s)`` per axis (x, y), eq. 3
+    linearised where the bearing works: at the centre without gravity
+    (``StationModel.magnetic_linear``), else at the loaded equilibrium
+    (``loaded_equilibrium``), where the integrals hold every sensor at the centre and each
+    bearing carries its share of the weight. There ``k_i`` is the force's slope in the
+    control voltage and ``k_s`` its slope in the actuator's displacement, per axis."""
+    nm = len(model.gains)
+    centre = [tuple(np.full(2, v) for v in model.magnetic_linear(k)) for k in range(nm)]
+    if model.system.environment.gravity == 0.0 or not _integrals_hold(model):
+        return centre  # a bearing without integral action sags: linearised at the centre
+    q, forces = loaded_equilibrium(model)
+    out = []
+    for k, (mb, g) in enumerate(zip(model.system.magnetic_bearings, model.gains, strict=True)):
+        if not mb.enabled:
+            out.append(centre[k])
+            continue
+        za = model.actuator_out[k] @ q
+        slopes = [_force_slopes(za[j], forces[2 * k + j], mb, g) for j in range(2)]
+        k_i = np.array([-s[0] for s in slopes])  # the force falls as the voltage rises
+        k_s = np.array([s[1] for s in slopes])
+        out.append((k_i * g.K_p, k_i * g.K_d, k_i * g.K_i, k_s))
+    return out
+
+
+def loaded_equilibrium(model: StationModel) -> tuple[np.ndarray, np.ndarray]:
+    """``(q, f)``: the rotor at rest under gravity with every magnetic bearing's sensor at
+    the centre (what the PID integrals settle to), and the force (x, y) each bearing's
+    actuator then carries [N]: ``K q = F_g + sum_k S_a,k^T f_k`` with ``S_s,k q = 0``. The
+    auxiliary bearings are apart. A one-line error where a bearing has no integral action
+    (its sag would be a nonlinear problem of its own) or the load is beyond a bearing."""
+    from auxbear.errors import StudyError
+
+    n, nm = model.size, len(model.gains)
+    on = [k for k, mb in enumerate(model.system.magnetic_bearings) if mb.enabled]
+    if not _integrals_hold(model):
+        raise StudyError("modes under gravity: every working magnetic bearing needs integral "
+                         "action (K_i > 0) to hold its sensor at the centre")  # fmt: skip
+    Sa = np.concatenate([model.actuator_out[k] for k in on]) if on else np.zeros((0, n))
+    Ss = np.concatenate([model.sensor_out[k] for k in on]) if on else np.zeros((0, n))
+    m = Sa.shape[0]
+    A = np.block([[model.K, -Sa.T], [Ss, np.zeros((m, m))]])
+    b = np.concatenate([model.M @ model.gravity_acceleration(), np.zeros(m)])
+    x = np.linalg.lstsq(A, b, rcond=None)[0]
+    forces = np.zeros(2 * nm)
+    for i, k in enumerate(on):
+        forces[2 * k : 2 * k + 2] = x[n + 2 * i : n + 2 * i + 2]
+    return x[:n], forces
+
+
+def _integrals_hold(model: StationModel) -> bool:
+    """Whether every working magnetic bearing has integral action (its sensor then rests at
+    the centre under a static load)."""
+    return all(g.K_i > 0.0 for g, mb in zip(model.gains, model.system.magnetic_bearings,
+                                            strict=True) if mb.enabled)  # fmt: skip
+
+
+def _force_slopes(z: float, load: float, mb, g) -> tuple[float, float]:
+    """``(d f / d V_c, d f / d z)`` of eq. 3 where the bearing's force is ``load`` at gap
+    displacement ``z``: the control voltage found by bisection, the slopes by central
+    differences (the force law is smooth there)."""
+    from scipy.optimize import brentq
+
+    from auxbear.errors import StudyError
+    from auxbear.kernel.forces import magnetic_force_gap
+
+    def f(z_, v):
+        return magnetic_force_gap(z_, v, mb.clearance, mb.F_max, g.k_f, g.V0)
+
+    if abs(load) >= 0.999 * mb.F_max:
+        raise StudyError(f"modes under gravity: magnetic bearing {mb.name} would carry "
+                         f"{abs(load):.4g} N, beyond its F_max = {mb.F_max:g} N")  # fmt: skip
+    span = g.V0 * 0.999
+    v = brentq(lambda v: f(z, v) - load, -span, span, xtol=1e-15)
+    hv, hz = 1e-6 * g.V0, 1e-6 * mb.clearance
+    return ((f(z, v + hv) - f(z, v - hv)) / (2 * hv), (f(z + hz, v) - f(z - hz, v)) / (2 * hz))
+
+
 def state_matrix(model: StationModel, speed: float, contact: bool | None = None) -> np.ndarray:
     """``A`` of ``x' = A x``; ``contact``: None leaves the auxiliary bearings out (the
     levitated rotor), False adds them free, True in contact."""
@@ -42,14 +120,15 @@ def state_matrix(model: StationModel, speed: float, contact: bool | None = None)
     force_q = -model.K.copy()  # generalised force per q, q' and integral
     force_v = -(model.C + speed * model.G)
     force_i = np.zeros((n, 2 * nm))
+    gains = model.once("loaded_gains", loaded_gains)
     for k in range(nm):
         if not model.system.magnetic_bearings[k].enabled:
             continue
-        kp, kd, ki, ks = model.magnetic_linear(k)
+        kp, kd, ki, ks = (np.diag(g) for g in gains[k])  # per axis (x, y)
         Ss, Sa = model.sensor_out[k], model.actuator_out[k]
-        force_q += Sa.T @ (ks * Sa - kp * Ss)
-        force_v += -kd * Sa.T @ Ss
-        force_i[:, 2 * k : 2 * k + 2] = -ki * Sa.T
+        force_q += Sa.T @ (ks @ Sa - kp @ Ss)
+        force_v += -Sa.T @ kd @ Ss
+        force_i[:, 2 * k : 2 * k + 2] = -Sa.T @ ki
         A[2 * n + 2 * k : 2 * n + 2 * k + 2, :n] = Ss
     rows = slice(n, 2 * n)
     A[rows, :n] = Minv @ force_q
@@ -187,6 +266,13 @@ def modes(
     ``KEPT_SHARE`` of the shape in the kept modes), unless ``static_correction``: then they
     are listed too, each ``Mode.static_correction``."""
     n = model.size
+    if model.system.environment.gravity > 0 and not free_free and not _integrals_hold(model):
+        from auxbear.errors import StudyError
+
+        raise StudyError("modes under gravity: every working magnetic bearing needs integral "
+                         "action (K_i > 0), so that its sensor rests at the centre; without it "
+                         "the bearing sags to a load-dependent point this linearisation does "
+                         "not find")  # fmt: skip
     if free_free:
         Minv = np.linalg.inv(model.M)
         A = np.block([[np.zeros((n, n)), np.eye(n)],
