@@ -14,7 +14,8 @@ from tests.test_import_graph import import_graph
 LAYERS = (  # bottom first; a module belongs to the longest prefix that names it
     ("kernel", ("auxbear.kernel",)),
     ("trajectory", ("auxbear.execution.trajectory", "auxbear.execution.result",
-                    "auxbear.rotors.simulate", "auxbear.rotors.integration")),
+                    "auxbear.rotors.simulate", "auxbear.rotors.integration",
+                    "auxbear.rotors.phase_estimate")),
     ("attractors", ("auxbear.attractors", "auxbear.attractors.periodic",
                     "auxbear.attractors.shooting", "auxbear.attractors.floquet",
                     "auxbear.attractors.orbit_cache", "auxbear.attractors.manifold",

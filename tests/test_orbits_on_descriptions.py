@@ -197,3 +197,40 @@ def test_continuation_over_a_station_that_does_not_exist_is_one_line():
     loaded = load_study_text(study(POINT, FIG4))
     with pytest.raises(StudyError, match="XX"):
         continue_case(loaded, None, "auxiliary_bearings.XX.mount.damping", 3000.0, 3400.0)
+
+
+@pytest.mark.parametrize("phase", [0.0, 70.0])
+def test_estimated_unbalance_phase_on_a_description(phase):
+    """A description's supervisor phased from its estimated unbalance phase: each bearing's
+    estimate lies within 4 standard errors of the true phase (1 um of sensor noise) plus the
+    linear model's own bias (6.0e-4 rad noise-free, on this rotor as on the paper's), the
+    point description's is the paper rotor's estimator's (the same record and noise draw),
+    and the case runs with the estimate recorded."""
+    import math
+
+    from auxbear.model.estimate import estimate_unbalance_phase
+    from auxbear.rotors.phase_estimate import estimate_phases
+
+    sup = {"amplitude": 1.05e-4, "phase_deg": 180, "unbalance_phase": "estimated",
+           "sensor_noise": 1e-6, "estimation_time": 0.1}  # fmt: skip
+    cases = [{**FIG4[0], "supervisor": sup}]
+    described = copy_with_phase(rigid(), phase)
+    (case,) = load_study_text(study(described, cases, t_end=0.1)).cases()
+    for est in estimate_phases(case.stations, 1e-6, 0.1):
+        error = math.remainder(est.phase - math.radians(phase), 2 * math.pi)
+        assert abs(error) < 4 * est.std + 1e-3 and 0 < est.std < 0.01
+    (point,) = load_study_text(study(copy_with_phase(POINT, phase), cases, t_end=0.1)).cases()
+    (paper,) = load_study_text(study(None, cases, t_end=0.1, parameters={
+        "rotor": {"unbalance_phase_deg": phase}})).cases()  # fmt: skip
+    ours = estimate_phases(point.stations, 1e-6, 0.1)[0]
+    theirs = estimate_unbalance_phase(paper.system, 1e-6, 0.1)
+    assert ours.phase == pytest.approx(theirs.phase, abs=1e-9)
+    assert ours.std == pytest.approx(theirs.std, rel=1e-9)
+    m = simulate(case).metrics
+    assert m["unbalance_phase_estimate_deg"] == pytest.approx(phase, abs=1.0)
+    assert "A.unbalance_phase_estimate_deg" in m and "B.unbalance_phase_estimate_deg" in m
+
+
+def copy_with_phase(system: dict, phase: float) -> dict:
+    out = {**system, "unbalances": [{**u, "phase_deg": phase} for u in system["unbalances"]]}
+    return out

@@ -6,8 +6,10 @@ Gaussian noise (``sensor_noise`` per axis). The synchronous vector of the record
 ``S = mean(z exp(-i Omega t))`` over whole revolutions, is the model's response
 ``X exp(i phi)`` (``auxbear.model.linear``) plus noise, so ``phi_est = arg S - arg X``. Its
 standard error is ``sensor_noise / (|S| sqrt(N))`` for N samples (each noise component of the
-mean has variance ``sensor_noise^2 / N``); the model's own linearisation error (~1e-4 rad
-for Table 1) is below that at any useful noise level.
+mean has variance ``sensor_noise^2 / N``). The estimate's own bias, noise-free, is 6.0e-4
+rad (0.034 deg) for Table 1 over 0.1 s (measured: an earlier note here said ~1e-4 rad): the
+start on the linear steady state and the linearisation; it is below the standard error
+for sensor noise above about 2 um.
 """
 
 from __future__ import annotations

@@ -196,11 +196,9 @@ def actuation_rows(case, model: StationModel, source: str, where: str) -> np.nda
 def control_rows(case, model: StationModel, source: str, where: str) -> np.ndarray:
     """(na, N_CTRL): the case's actuator, closed-loop law and supervisor at every auxiliary
     bearing, each on its own station; the supervisor's orbit is phased from the (first)
-    unbalance's true phase."""
+    unbalance's true phase (an estimated one replaces it when the case runs:
+    ``rotors.simulate.supervisor_rows``)."""
     sup = case.supervisor
-    if sup is not None and sup.unbalance_phase == "estimated":
-        raise StudyError(f"{source}: {where}.supervisor.unbalance_phase: estimated is for the "
-                         "point rotor only for now; use true (with phase_error_deg)")  # fmt: skip
     row = control_array(case.actuator, case.control, sup)
     rows = np.tile(row, (len(model.bearing_systems), 1))
     if sup is not None:

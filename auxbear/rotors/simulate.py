@@ -91,6 +91,27 @@ def combine(per_bearing: list[dict], names: list[str]) -> dict:
     return out
 
 
+def supervisor_rows(case) -> tuple[np.ndarray, dict]:
+    """The control rows as the run uses them, and what the supervisor was phased from: with
+    ``unbalance_phase: estimated`` each bearing's orbit is phased from that bearing's
+    estimate (``rotors.phase_estimate``), recorded as ``unbalance_phase_estimate_deg`` (the
+    first bearing's) and ``<name>.unbalance_phase_estimate_deg``; else the case's rows."""
+    sup, st = case.supervisor, case.stations
+    if sup is None or sup.unbalance_phase != "estimated":
+        return st.ctrl, {}
+    from auxbear.rotors.phase_estimate import estimate_phases
+
+    ests = estimate_phases(st, sup.sensor_noise, sup.estimation_time)
+    ctrl = st.ctrl.copy()
+    offset = math.radians(sup.phase_error_deg + sup.phase_deg)
+    info = {"unbalance_phase_estimate_deg": math.degrees(ests[0].phase),
+            "unbalance_phase_estimate_std_deg": math.degrees(ests[0].std)}  # fmt: skip
+    for b, (a, est) in enumerate(zip(st.model.system.auxiliary_bearings, ests, strict=True)):
+        ctrl[b, L.C_SUP_PHASE] = est.phase + offset
+        info[f"{a.name}.unbalance_phase_estimate_deg"] = math.degrees(est.phase)
+    return ctrl, info
+
+
 def integrate_stations(case) -> StationResult:
     """The trajectory of ``case`` (a ``ResolvedCase`` with ``stations``) to t_end, or to its
     early exit, with the case's method."""
@@ -110,12 +131,13 @@ def integrate_stations(case) -> StationResult:
     # as the point rotor's (execution.trajectory.run): rub candidates in the first half only
     early_rub = 0.5 * case.t_end if case.early_exit_rub else -math.inf
     Pst = I.bearing_parameters(arrays, st.model, I.early_exit_after(case), early_rub)
+    ctrl, estimated = supervisor_rows(case)
     window = (case.n_steps, case.save_every, case.window_start, case.window_mid)
     if case.method == "rk4":
         from auxbear.kernel.rk4 import rk4_run
 
         status, n_saved = rk4_run(
-            system, case.y0, st.ctrl, Pst, case.dt, *window, out_t, out_y, out_fc, acc, final
+            system, case.y0, ctrl, Pst, case.dt, *window, out_t, out_y, out_fc, acc, final
         )
     else:
         from auxbear.kernel.adaptive import MODES, adaptive_run
@@ -125,7 +147,7 @@ def integrate_stations(case) -> StationResult:
         scales = st.model.once("state_scales", I.state_scales)
         atol = (case.atol if case.atol is not None else case.rtol) * scales
         status, n_saved = adaptive_run(
-            system, case.y0, st.ctrl, Pst, case.dt, *window, case.rtol, atol,
+            system, case.y0, ctrl, Pst, case.dt, *window, case.rtol, atol,
             I.breakpoints(st, case.t_end, case.shock), out_t, out_y, out_fc, acc, np.empty(N_STATS), final,
             MODES[case.method], ADAMS_MAX_ORDER,
         )  # fmt: skip
@@ -136,6 +158,7 @@ def integrate_stations(case) -> StationResult:
         for b in range(na)
     ]  # fmt: skip
     metrics = combine(per, names)
+    metrics.update(estimated)
     metrics["state_size"] = int(off[SL.O_SIZE])
     metrics["rotor_coordinates"] = int(off[SL.O_N])
     y = out_y[:n_saved]
