@@ -7,7 +7,6 @@ integrated for many periods does."""
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import h5py
 import numpy as np

@@ -486,8 +486,7 @@ def test_levitated_start_is_the_paper_rotors_levitated_orbit(gravity):
     assert run_point.metrics["outcome"] == "no_contact"
 
 
-SHOCK = {"kind": "base_shock", "peak_g": 20, "duration": 0.005, "direction_deg": 45,
-         "start": 0.001}
+SHOCK = {"kind": "base_shock", "peak_g": 20, "duration": 0.005, "direction_deg": 45, "start": 0.001}
 
 
 def test_point_description_takes_a_base_shock_as_the_paper_kernel():

@@ -145,6 +145,7 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     from auxbear.attractors.asymptotic import check_orbit
     from auxbear.execution.simulate import integrate
     from auxbear.study import check_path, resolve_case, set_path
+
     try:
         check_path(path)
     except ValueError as e:

@@ -108,7 +108,9 @@ def _stations(case) -> KernelModel:
         ctrl=st.ctrl,
         active=np.array(sorted(active)),
         scales=scales,
-        unfed=np.array([off[SL.O_WF], off[SL.O_WD]] + ([off[SL.O_TH]] if off[SL.O_TH] >= 0 else [])),
+        unfed=np.array(
+            [off[SL.O_WF], off[SL.O_WD]] + ([off[SL.O_TH]] if off[SL.O_TH] >= 0 else [])
+        ),
         bearings=tuple(a.name for a in model.system.auxiliary_bearings),
         phases_deg=tuple(s.rotor.unbalance_phase_deg for s in model.bearing_systems),
         changes=I.breakpoints(st, case.t_end, case.shock),

@@ -27,7 +27,6 @@ from auxbear.attractors.asymptotic import check_orbit
 from auxbear.attractors.kernel_model import bearing_tracks
 from auxbear.attractors.periodic import DEFAULT_MAX_DT
 from auxbear.errors import StudyError
-from auxbear.kernel import layout as L
 
 
 def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
@@ -36,6 +35,7 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
     import dataclasses
 
     from auxbear.execution.simulate import integrate
+
     if case is None:
         cases = loaded.cases()
         names = [c.name for c in cases]

@@ -164,20 +164,14 @@ def _description_orbit(case) -> np.ndarray:
 
 
 def _bare_description(case):
-    """``case`` as its system starts: every station's schedule cut to its first row (the
-    rest padding, never in force), no actuation, no law, no supervisor."""
-    st = case.stations
-    mounts, magnetic = st.mounts.copy(), st.magnetic.copy()
-    mounts[:, 1:, :] = np.inf
-    magnetic[:, 1:, :] = np.inf
-    actuation = np.full_like(st.actuation[:, :1, :], np.inf)
-    ctrl = np.array([control_array(None, None, None)] * len(st.ctrl))
-    stations = dataclasses.replace(
-        st, mounts=mounts, magnetic=magnetic, actuation=actuation, ctrl=ctrl
-    )
+    """``case`` as its system starts (``rotors.integration.as_it_starts``): no actuation,
+    law or supervisor."""
+    from auxbear.rotors.integration import as_it_starts
+
     return dataclasses.replace(
-        case, stations=stations, supervisor=None, shock=None, levitated=False, t_end=1.0
-    )
+        case, stations=as_it_starts(case.stations), supervisor=None, shock=None,
+        levitated=False, t_end=1.0,
+    )  # fmt: skip
 
 
 def with_levitated_start(case):

@@ -68,8 +68,7 @@ def housing_acceleration(t, SHK):
 @njit(cache=True, _nrt=False)
 def station_rhs(s, t, y, ctrl, dydt, fc, diag):
     off = s.off
-    n, na = off[S.O_N], off[S.O_NA]
-    oq, ov, ot = off[S.O_Q], off[S.O_V], off[S.O_TH]
+    n, ov, ot = off[S.O_N], off[S.O_V], off[S.O_TH]
     spin_state = ot >= 0
     omega = y[ot + 1] if spin_state else s.omega
     _rotor(s, t, y, omega, spin_state, dydt)

@@ -22,8 +22,8 @@ from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.accumulate import check_state, keep_final
 from auxbear.kernel.forces import hertz_force
-from auxbear.kernel.rhs import contact_force, rhs
 from auxbear.kernel.per_bearing import bearing_count, row
+from auxbear.kernel.rhs import contact_force, rhs
 from auxbear.kernel.station_rhs import station_motion, station_rhs
 from auxbear.kernel.vec import copy_into
 

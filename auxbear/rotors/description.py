@@ -46,7 +46,9 @@ class _Spinning(Spin):
     youngs_modulus: float = Field(2.1e11, gt=0, description="journal E_r for the Hertz law [Pa]")
     poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="journal nu_r [-]")
     spin_inertia: Optional[float] = Field(
-        None, gt=0, description="the whole rotor's I_p about its axis for a spin state [kg m^2]; "
+        None,
+        gt=0,
+        description="the whole rotor's I_p about its axis for a spin state [kg m^2]; "
         "default: a rigid rotor's polar_inertia, a shaft's sections and disks",
     )
 
@@ -242,7 +244,9 @@ class RotorSystem(BaseModel):
                     "(use rotor kind rigid or shaft for stations along the axis)"
                 )
         if self.rotor.spin != "constant":
-            paper = [a.name for a in self.auxiliary_bearings if a.contact.friction_law != "regularized"]
+            paper = [
+                a.name for a in self.auxiliary_bearings if a.contact.friction_law != "regularized"
+            ]
             if paper:
                 raise ValueError(
                     f"rotor.spin: {self.rotor.spin} needs contact.friction_law: regularized at "

@@ -121,3 +121,20 @@ def early_exit_after(case) -> float:
         return math.inf
     changes = breakpoints(st, math.inf, case.shock)
     return float(changes.max()) if changes.size else 0.0
+
+
+def as_it_starts(stations):
+    """A ``StationCase`` as its system starts: every station's schedule cut to its first row
+    (the rest padding, never in force), no actuation and no control (the levitated orbit's
+    system, ``execution.levitated``, and the phase estimator's, ``rotors.phase_estimate``)."""
+    import dataclasses
+
+    from auxbear.model.control import control_array
+
+    mounts, magnetic = stations.mounts.copy(), stations.magnetic.copy()
+    mounts[:, 1:, :] = np.inf
+    magnetic[:, 1:, :] = np.inf
+    actuation = np.full_like(stations.actuation[:, :1, :], np.inf)
+    ctrl = np.array([control_array(None, None, None)] * len(stations.ctrl))
+    return dataclasses.replace(stations, mounts=mounts, magnetic=magnetic, actuation=actuation,
+                               ctrl=ctrl)  # fmt: skip

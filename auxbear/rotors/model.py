@@ -69,8 +69,13 @@ class StationModel:
 
     def offsets(self) -> np.ndarray:
         return np.array(
-            SL.state_offsets(self.size, len(self.aux_out), len(self.sensor_out),
-                             self.system.spin_state, self.system.races),  # fmt: skip
+            SL.state_offsets(
+                self.size,
+                len(self.aux_out),
+                len(self.sensor_out),
+                self.system.spin_state,
+                self.system.races,
+            ),  # fmt: skip
             dtype=np.int64,
         )
 
@@ -324,8 +329,9 @@ def kernel_arrays(model: StationModel) -> dict:
         "SM": np.ascontiguousarray(model.actuator_out),
         "BM": np.ascontiguousarray(np.einsum("ij,bkj->bik", Minv, model.actuator_out)),
         "UNB": np.ascontiguousarray(model.unbalance_acceleration()),
-        "UNB1": np.ascontiguousarray(model.unbalance_acceleration() / w**2) if w > 0 else
-        np.zeros((2, model.size)),  # per unit of (spin)^2: a spin state's unbalance
+        "UNB1": np.ascontiguousarray(model.unbalance_acceleration() / w**2)
+        if w > 0
+        else np.zeros((2, model.size)),  # per unit of (spin)^2: a spin state's unbalance
         "GQ": model.gravity_acceleration(),
         "GXY": model.gravity_vector(),
         "TQ": model.housing_response(),

@@ -14,14 +14,12 @@ standard error ``sensor_noise / (|S_b| sqrt(N))``.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
 
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
-from auxbear.model.control import control_array
 from auxbear.model.estimate import SAMPLE_RATE, SEED, PhaseEstimate
 from auxbear.rotors import integration as I
 from auxbear.rotors.linearised import forward_orbits, levitated_state
@@ -48,9 +46,8 @@ def _estimate(model, stations, sensor_noise, duration, seed) -> list[PhaseEstima
     n_steps -= n_steps % save_every
     n_save = n_steps // save_every + 1
     out_t, out_y = np.empty(n_save), np.empty((n_save, int(off[SL.O_SIZE])))
-    rk4_run(I.station_system(arrays, _as_it_starts(stations)),
-            model.set_speeds(levitated_state(model)),
-            np.tile(control_array(None, None, None), (na, 1)),
+    bare = I.as_it_starts(stations)
+    rk4_run(I.station_system(arrays, bare), model.set_speeds(levitated_state(model)), bare.ctrl,
             I.bearing_parameters(arrays, model, math.inf), dt, n_steps, save_every, 0.0, 0.0,
             out_t, out_y, np.empty((n_save, na)), np.empty((na, L.N_ACCUM)),
             np.empty(out_y.shape[1]))  # fmt: skip
@@ -67,13 +64,3 @@ def _estimate(model, stations, sensor_noise, duration, seed) -> list[PhaseEstima
         out.append(PhaseEstimate(math.atan2(math.sin(est), math.cos(est)),
                                  sensor_noise / (abs(sync) * math.sqrt(z.size)), int(z.size)))  # fmt: skip
     return out
-
-
-def _as_it_starts(stations):
-    """The schedules cut to their first rows, no actuation (``execution.levitated``'s bare
-    case, at the trajectory layer)."""
-    mounts, magnetic = stations.mounts.copy(), stations.magnetic.copy()
-    mounts[:, 1:, :] = np.inf
-    magnetic[:, 1:, :] = np.inf
-    actuation = np.full_like(stations.actuation[:, :1, :], np.inf)
-    return dataclasses.replace(stations, mounts=mounts, magnetic=magnetic, actuation=actuation)

@@ -21,6 +21,7 @@ from auxbear.study.resolve import ResolvedCase, build_system, label, resolve_cas
 from auxbear.study.schema import MAX_CASES, Study, SweepRange
 from auxbear.study.yamlio import parse_yaml, read_yaml
 
+
 def require_paper_system(loaded, what: str, why: str) -> None:
     """``what`` (a command) runs on the paper's point rotor only: refuse a rotor description."""
     if not isinstance(loaded.study.system, str):
