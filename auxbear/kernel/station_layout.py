@@ -108,16 +108,8 @@ def state_offsets(n: int, n_aux: int, n_mag: int, spin: bool = False,
         at += width
     out = [0] * N_OFFSETS  # noqa: F821 (defined by define_slots)
     out[O_N], out[O_NA], out[O_NM] = n, n_aux, n_mag  # noqa: F821
-    (
-        out[O_Q],
-        out[O_V],
-        out[O_B],
-        out[O_I],
-        out[O_P],
-        out[O_WF],
-        out[O_WD],
-        out[O_TH],  # noqa: F821
-        out[O_RACE],
-    ) = starts  # noqa: F821
+    blocks = ("O_Q", "O_V", "O_B", "O_I", "O_P", "O_WF", "O_WD", "O_TH", "O_RACE")
+    for name, start in zip(blocks, starts, strict=True):  # in state_blocks' order
+        out[globals()[name]] = start
     out[O_SIZE] = at  # noqa: F821
     return out
