@@ -286,3 +286,19 @@ def test_a_description_is_classed_at_the_horizon_its_study_asks_for():
         res = run(doc, workers=1, progress=notes)
         assert not [x for x in notes.lines if "horizon" in x]
         assert res["c"].metrics["horizon"] == horizon
+
+
+def test_estimate_phase_on_a_description_gives_every_bearing(tmp_path):
+    """``auxbear estimate-phase --base`` on a description: one estimate per auxiliary
+    bearing, each near the true phase (0 here) within the linear model's bias on this
+    rotor (measured 0.12 and 0.46 deg noise-free: its 0.49 c_r orbit)."""
+    import re
+
+    (tmp_path / "systems").mkdir()
+    shutil.copy(ROOT / "studies/systems/rigid-two-bearing.yaml", tmp_path / "systems")
+    shutil.copy(ROOT / "studies/rigid-conical.yaml", tmp_path / "s.yaml")
+    res = invoke("estimate-phase", "--base", tmp_path / "s.yaml")
+    assert res.exit_code == 0, res.output
+    found = re.findall(r"bearing (\w+): unbalance phase estimate (-?[\d.]+) deg", res.output)
+    assert [name for name, _ in found] == ["A", "B"]
+    assert all(abs(float(value)) < 1.0 for _, value in found)

@@ -640,22 +640,29 @@ def estimate_phase(
         from auxbear.model.estimate import estimate_unbalance_phase
         from auxbear.study import build_system, load_study, merge
 
+        def line(est, true_deg, where=""):
+            typer.echo(
+                f"{where}unbalance phase estimate {math.degrees(est.phase):.3f} deg "
+                f"+- {math.degrees(est.std):.3f} deg (standard error, {est.samples} samples); "
+                f"true {true_deg:g} deg"
+            )
+
         system = build_system({}, "table1")
         if base is not None:
             loaded = load_study(base)
-            from auxbear.study.load import require_paper_system
+            if not isinstance(loaded.study.system, str):  # a description: every bearing's
+                from auxbear.rotors.phase_estimate import estimate_phases
 
-            require_paper_system(
-                loaded, "auxbear estimate-phase", "its estimator is the point rotor's"
-            )
+                st = loaded.cases()[0].stations
+                ests = estimate_phases(st, sensor_noise, duration, seed)
+                for a, s, est in zip(st.model.system.auxiliary_bearings,
+                                     st.model.bearing_systems, ests, strict=True):  # fmt: skip
+                    line(est, s.rotor.unbalance_phase_deg, f"bearing {a.name}: ")
+                return
             first = loaded.raw["cases"][0].get("parameters", {})
             system = build_system(merge(loaded.study.parameters, first), str(base))
         est = estimate_unbalance_phase(system, sensor_noise, duration, seed)
-        typer.echo(
-            f"unbalance phase estimate {math.degrees(est.phase):.3f} deg "
-            f"+- {math.degrees(est.std):.3f} deg (standard error, {est.samples} samples); "
-            f"true {system.rotor.unbalance_phase_deg:g} deg"
-        )
+        line(est, system.rotor.unbalance_phase_deg)
 
     _guard(go)
 

@@ -22,14 +22,6 @@ from auxbear.study.schema import MAX_CASES, Study, SweepRange
 from auxbear.study.yamlio import parse_yaml, read_yaml
 
 
-def require_paper_system(loaded, what: str, why: str) -> None:
-    """``what`` (a command) runs on the paper's point rotor only: refuse a rotor description."""
-    if not isinstance(loaded.study.system, str):
-        raise StudyError(
-            f"{loaded.source}: {what} works on system: paper-table1 only for now ({why})"
-        )
-
-
 @dataclass
 class LoadedStudy:
     study: Study
