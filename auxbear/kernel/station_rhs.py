@@ -71,9 +71,10 @@ def station_rhs(s, t, y, ctrl, dydt, fc, diag):
     n, ov, ot = off[S.O_N], off[S.O_V], off[S.O_TH]
     spin_state = ot >= 0
     omega = y[ot + 1] if spin_state else s.omega
-    _rotor(s, t, y, omega, spin_state, dydt)
+    ahx, ahy = housing_acceleration(t, s.SHK)
+    _rotor(s, t, y, omega, spin_state, ahx, ahy, dydt)
     _magnetic(s, t, y, dydt)
-    total, torque = _contacts(s, t, y, omega, ctrl, dydt, fc, diag)
+    total, torque = _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag)
     if total < 0.0:
         return -1.0
     if spin_state:  # the spin's rate, then the unbalance it drives (rhs: Spin)
@@ -89,13 +90,12 @@ def station_rhs(s, t, y, ctrl, dydt, fc, diag):
 
 
 @njit(cache=True, _nrt=False)
-def _rotor(s, t, y, omega, spin_state, dydt):
+def _rotor(s, t, y, omega, spin_state, ahx, ahy, dydt):
     """q' and the rotor's own q'': stiffness, damping and gyroscopics, gravity, the housing's
-    acceleration, and the unbalance at constant speed."""
+    acceleration ``(ahx, ahy)``, and the unbalance at constant speed."""
     n, oq, ov = s.off[S.O_N], s.off[S.O_Q], s.off[S.O_V]
     c = math.cos(omega * t)
     sn = math.sin(omega * t)
-    ahx, ahy = housing_acceleration(t, s.SHK)
     for i in range(n):
         a = s.GQ[i] - ahx * s.TQ[0, i] - ahy * s.TQ[1, i]
         if spin_state:
@@ -138,14 +138,13 @@ def _magnetic(s, t, y, dydt):
 
 
 @njit(cache=True, _nrt=False)
-def _contacts(s, t, y, omega, ctrl, dydt, fc, diag):
+def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
     """Eqs. 4-7 at every auxiliary bearing, with its ring, mount, actuator and race, and
     the work sums. Returns ``(total contact force, friction torque on the rotor [N m])``,
     the force -1.0 past a contact law's limit."""
     off, AUX = s.off, s.AUX
     n, na = off[S.O_N], off[S.O_NA]
     oq, ov, ob, orace = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_RACE]
-    ahx, ahy = housing_acceleration(t, s.SHK)
     total = 0.0
     torque = 0.0
     friction_work = 0.0

@@ -48,12 +48,7 @@ def estimate_unbalance_phase(
     from auxbear.model.control import control_array
 
     omega = system.rotor.speed
-    period = 2 * math.pi / omega
-    revs = max(1, math.floor(duration / period))
-    dt = 2e-6
-    save_every = max(1, round(1.0 / SAMPLE_RATE / dt))
-    n_steps = round(revs * period / dt)
-    n_steps -= n_steps % save_every
+    dt, save_every, n_steps = record_grid(omega, duration)
     y0 = steady_state(system)
     n_save = n_steps // save_every + 1
     out_t, out_y, out_fc = np.empty(n_save), np.empty((n_save, L.N_STATE)), np.empty(n_save)
@@ -76,8 +71,25 @@ def estimate_unbalance_phase(
     )
     t, z = out_t[:-1], out_y[:-1, L.XR] + 1j * out_y[:-1, L.YR]  # whole revolutions
     rng = np.random.default_rng(seed)
+    return phase_from_record(t, z, omega, unbalance_response(system), sensor_noise, rng)
+
+
+def record_grid(omega: float, duration: float) -> tuple[float, int, int]:
+    """``(dt, save_every, n_steps)``: RK4 at 2 us over whole revolutions of at least
+    ``duration`` [s] (at least one), sampled at SAMPLE_RATE."""
+    period = 2 * math.pi / omega
+    dt = 2e-6
+    save_every = max(1, round(1.0 / SAMPLE_RATE / dt))
+    n_steps = round(max(1, math.floor(duration / period)) * period / dt)
+    return dt, save_every, n_steps - n_steps % save_every
+
+
+def phase_from_record(t, z, omega, response, sensor_noise, rng, phase=0.0) -> PhaseEstimate:
+    """The estimate from a record ``z(t)`` (complex, whole revolutions) with ``sensor_noise``
+    drawn from ``rng``: ``phase + arg S - arg response``, S its synchronous vector, the linear
+    model's ``response`` at the case's ``phase`` (0 for the paper's rotor, whose response
+    is taken at phase 0)."""
     measured = z + sensor_noise * (rng.standard_normal(z.size) + 1j * rng.standard_normal(z.size))
     S = np.mean(measured * np.exp(-1j * omega * t))
-    model = unbalance_response(system)
-    estimate = _wrap(math.atan2(S.imag, S.real) - math.atan2(model.imag, model.real))
+    estimate = _wrap(phase + math.atan2(S.imag, S.real) - math.atan2(response.imag, response.real))
     return PhaseEstimate(estimate, sensor_noise / (abs(S) * math.sqrt(z.size)), int(z.size))

@@ -20,7 +20,7 @@ import numpy as np
 
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
-from auxbear.model.estimate import SAMPLE_RATE, SEED, PhaseEstimate
+from auxbear.model.estimate import SEED, PhaseEstimate, phase_from_record, record_grid
 from auxbear.rotors import integration as I
 from auxbear.rotors.linearised import forward_orbits, levitated_state
 from auxbear.rotors.model import kernel_arrays
@@ -39,11 +39,7 @@ def _estimate(model, stations, sensor_noise, duration, seed) -> list[PhaseEstima
     arrays = model.once("kernel_arrays", kernel_arrays)
     off = arrays["off"]
     n, na = int(off[SL.O_N]), int(off[SL.O_NA])
-    period = 2 * math.pi / model.speed
-    dt = 2e-6
-    save_every = max(1, round(1.0 / SAMPLE_RATE / dt))
-    n_steps = round(max(1, math.floor(duration / period)) * period / dt)
-    n_steps -= n_steps % save_every
+    dt, save_every, n_steps = record_grid(model.speed, duration)
     n_save = n_steps // save_every + 1
     out_t, out_y = np.empty(n_save), np.empty((n_save, int(off[SL.O_SIZE])))
     bare = I.as_it_starts(stations)
@@ -52,15 +48,9 @@ def _estimate(model, stations, sensor_noise, duration, seed) -> list[PhaseEstima
             out_t, out_y, np.empty((n_save, na)), np.empty((na, L.N_ACCUM)),
             np.empty(out_y.shape[1]))  # fmt: skip
     t, q = out_t[:-1], out_y[:-1, int(off[SL.O_Q]) : int(off[SL.O_Q]) + n]  # whole revolutions
-    rng = np.random.default_rng(seed)
-    out = []
-    for b, (S, X) in enumerate(zip(model.aux_out, forward_orbits(model), strict=True)):
-        z = q @ S[0] + 1j * (q @ S[1])
-        measured = z + sensor_noise * (rng.standard_normal(z.size)
-                                       + 1j * rng.standard_normal(z.size))  # fmt: skip
-        sync = np.mean(measured * np.exp(-1j * model.speed * t))
-        phi = math.radians(model.bearing_systems[b].rotor.unbalance_phase_deg)
-        est = phi + math.atan2(sync.imag, sync.real) - math.atan2(X.imag, X.real)
-        out.append(PhaseEstimate(math.atan2(math.sin(est), math.cos(est)),
-                                 sensor_noise / (abs(sync) * math.sqrt(z.size)), int(z.size)))  # fmt: skip
-    return out
+    rng = np.random.default_rng(seed)  # one draw per bearing, in order
+    return [
+        phase_from_record(t, q @ S[0] + 1j * (q @ S[1]), model.speed, X, sensor_noise, rng,
+                          math.radians(model.bearing_systems[b].rotor.unbalance_phase_deg))
+        for b, (S, X) in enumerate(zip(model.aux_out, forward_orbits(model), strict=True))
+    ]  # fmt: skip
