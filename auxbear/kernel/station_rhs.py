@@ -65,6 +65,9 @@ def housing_acceleration(t, SHK):
     return 0.0, 0.0
 
 
+# Its three parts are inlined into it: called as functions, each took the whole system
+# tuple as arguments, and the one-station rotor's right-hand side measured 1.7 times its
+# inlined time (free flight; 1.4 times in contact).
 @njit(cache=True, _nrt=False)
 def station_rhs(s, t, y, ctrl, dydt, fc, diag):
     off = s.off
@@ -89,7 +92,7 @@ def station_rhs(s, t, y, ctrl, dydt, fc, diag):
     return total
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def _rotor(s, t, y, omega, spin_state, ahx, ahy, dydt):
     """q' and the rotor's own q'': stiffness, damping and gyroscopics, gravity, the housing's
     acceleration ``(ahx, ahy)``, and the unbalance at constant speed."""
@@ -110,7 +113,7 @@ def _rotor(s, t, y, omega, spin_state, ahx, ahy, dydt):
         dydt[ov + i] = a
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def _magnetic(s, t, y, dydt):
     """Eq. 3 per magnetic bearing (its sensor's displacement sets the voltage, its
     actuator's the gap) and the rates of its integrals."""
@@ -137,7 +140,7 @@ def _magnetic(s, t, y, dydt):
         dydt[oi + S.INTEGRAL_STATE * k + 1] = zsy
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
     """Eqs. 4-7 at every auxiliary bearing, with its ring, mount, actuator and race, and
     the work sums. Returns ``(total contact force, friction torque on the rotor [N m])``,

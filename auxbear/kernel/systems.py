@@ -227,10 +227,12 @@ def _station_status(off, SM, MAG, y):
 
 def bearing_views(system, y, room):
     """Each bearing's view of ``y`` in the point layout (``layout.STATE``), for the
-    accumulators: ``y`` itself for the point rotor, else ``room`` (na, N_STATE) filled.
-    Inlined: it hands back an array it was given, which must not cross the boundary of a
-    function compiled without reference counting. The per-step callers are such functions
-    (``adaptive._track``, ``sampling.take_sample``), where inlining costs nothing either."""
+    accumulators: ``y`` itself for the point rotor, else ``room`` (na, N_STATE) with the
+    slots they read filled: the journal's and the ring's positions and velocities, and the
+    spin (``full_views`` fills the rest). Inlined: it hands back an array it was given,
+    which must not cross the boundary of a function compiled without reference counting.
+    The per-step callers are such functions (``adaptive._track``, ``sampling.take_sample``),
+    where inlining costs nothing either."""
     raise NotImplementedError
 
 
@@ -241,38 +243,64 @@ def _bearing_views(system, y, room):
     if _is(system, StationSystem):
 
         def station(system, y, room):
-            _fill_views(system.off, system.SA, system.omega, y, room)
+            _fill_motion(system.off, system.SA, system.omega, y, room)
             return room
 
         return station
 
 
-@njit(cache=True)
-def _fill_views(off, SA, omega, y, room):
-    n, oq, ov, ob = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B]
+@njit(**NO_REFCOUNT)
+def _fill_motion(off, SA, omega, y, room):
+    """The slots of each bearing's view that move at every step (measured: filling the
+    whole view at every step cost 10 % of an RK4 step of the one-station rotor)."""
+    n, oq, ov, ob, ot = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_TH]
     for b in range(off[S.O_NA]):
         xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
         o = ob + S.BEARING_STATE * b
-        room[b, :] = 0.0
         room[b, L.XR], room[b, L.YR], room[b, L.VXR], room[b, L.VYR] = xr, yr, vxr, vyr
         room[b, L.XB], room[b, L.YB] = y[o], y[o + 1]
         room[b, L.VXB], room[b, L.VYB] = y[o + 2], y[o + 3]
-        ot, orace = off[S.O_TH], off[S.O_RACE]
-        if ot >= 0:  # a spin state: the angle and the spin of the moment
-            room[b, L.TH], room[b, L.SPIN] = y[ot], y[ot + 1]
-        else:
-            room[b, L.SPIN] = omega
-        if orace >= 0:
-            room[b, L.RACE] = y[orace + b]
+        room[b, L.SPIN] = y[ot + 1] if ot >= 0 else omega
+
+
+@njit(**NO_REFCOUNT)
+def _fill_rest(off, y, room):
+    """The rest of each bearing's view: the angle, the race and the work sums (zeros where
+    the layout has no such state)."""
+    ot, orace = off[S.O_TH], off[S.O_RACE]
+    for b in range(off[S.O_NA]):
+        for k in (L.IX, L.IY, L.XP, L.YP):
+            room[b, k] = 0.0
+        room[b, L.TH] = y[ot] if ot >= 0 else 0.0
+        room[b, L.RACE] = y[orace + b] if orace >= 0 else 0.0
         room[b, L.W_FRIC] = y[off[S.O_WF]]
         room[b, L.W_DAMP] = y[off[S.O_WD]]
+
+
+def full_views(system, y, room):
+    """``bearing_views`` with every slot filled: the state a run ends in."""
+    raise NotImplementedError
+
+
+@overload(full_views, inline="always", jit_options={"cache": True})
+def _full_views(system, y, room):
+    if _is(system, PointSystem):
+        return lambda system, y, room: y
+    if _is(system, StationSystem):
+
+        def station(system, y, room):
+            _fill_motion(system.off, system.SA, system.omega, y, room)
+            _fill_rest(system.off, y, room)
+            return room
+
+        return station
 
 
 @njit(cache=True, _nrt=False)
 def keep_finals(system, acc, t, y, room, final):
     """The state where the run ended, into each bearing's accumulators (its view) and
     ``final``."""
-    views = bearing_views(system, y, room)
+    views = full_views(system, y, room)
     for b in range(bearing_count(acc)):
         keep_final(row(acc, b), t, row(views, b))
     copy_into(final, y)
