@@ -267,3 +267,19 @@ bench: $(STAMP)
 
 clean:
 	rm -rf $(RUNS) .pytest_cache
+
+# make docs: the documentation site, docs/_build/html/index.html. Sphinx with warnings as
+# errors and nitpicky references; the gallery's examples run and assert their own results.
+# The stamp installs the docs extra's requirements alone (read from pyproject.toml), leaving
+# the package's own install, $(STAMP)'s, as it is.
+DOCS_STAMP := $(VENV)/.installed-docs
+
+.PHONY: docs
+
+$(DOCS_STAMP): pyproject.toml | $(STAMP)
+	$(BIN)/python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['docs']))" > $(VENV)/docs-requirements.txt
+	$(BIN)/pip install --quiet -r $(VENV)/docs-requirements.txt
+	touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	$(BIN)/sphinx-build -W --keep-going -n -b html docs docs/_build/html

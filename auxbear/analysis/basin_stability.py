@@ -70,7 +70,7 @@ class Estimate:
 def sequential(classify: Callable[[np.ndarray], np.ndarray], n_max: int, n_classes: int,
                confidence: float = 0.95, precision: float | None = None,
                batch: int = DEFAULT_BATCH, done: np.ndarray | None = None):  # fmt: skip
-    """Classify samples ``0 .. n_max - 1`` in batches of ``batch`` (``classify(indices) ->
+    """Classify samples ``range(n_max)`` in batches of ``batch`` (``classify(indices) ->
     class codes``) until every class's half-interval is at most ``precision`` (None: run
     them all). ``done``: codes already known from a resumed run, reused in order. Returns
     ``(codes of the samples run, Estimate, reason)``."""

@@ -1,29 +1,29 @@
 """Contact-mode classification from final-window features ("simulate, featurize, group").
 
-Classes, decided in this order:
+Classes, decided in this order::
 
-``diverged``        the kernel stopped with a failure status.
-``no_contact``      the rotor never touched the auxiliary bearing.
-``unresolved``      the window cannot tell: under MIN_REVOLUTIONS revolutions long; contact
-                    ended inside it (contact in it, none in its last QUIET_TAIL fraction) or
-                    resumed inside it (none in its first half); or a rub whose mean force
-                    still drifts by more than STEADY_FORCE_DRIFT between its halves. Never a
-                    guess.
-``recovered``       touched, then contact-free through the whole final window.
-``persistent_rub``  in contact for at least RUB_CONTACT_FRACTION of each half of the window,
-                    with a steady mean force; ``whirl`` is ``forward`` or ``backward`` from
-                    the sign of the relative orbit's angular momentum (the synchronous and
-                    anti-synchronous amplitudes of the relative orbit are reported beside it).
-``intermittent``    contact in both halves of the window but not a continuous rub: a
-                    partial rub.
-``bouncing``        repeated impacts without sustained contact: intermittent, in contact for
-                    under BOUNCE_CONTACT_FRACTION of the window, with at least MIN_BOUNCES
-                    separate contacts in it.
-``backward_whirl``  a sustained backward relative orbit in contact (a dry whirl): a contact
-                    interval turned backward BW_TURNS times (``whirl_onset``) and the window
-                    is a continuous backward rub; or the run reached the stator after such an
-                    onset (it takes precedence over ``diverged`` there: the whirl is what
-                    drove the rotor to the stator).
+    ``diverged``        the kernel stopped with a failure status.
+    ``no_contact``      the rotor never touched the auxiliary bearing.
+    ``unresolved``      the window cannot tell: under MIN_REVOLUTIONS revolutions long; contact
+                        ended inside it (contact in it, none in its last QUIET_TAIL fraction) or
+                        resumed inside it (none in its first half); or a rub whose mean force
+                        still drifts by more than STEADY_FORCE_DRIFT between its halves. Never a
+                        guess.
+    ``recovered``       touched, then contact-free through the whole final window.
+    ``persistent_rub``  in contact for at least RUB_CONTACT_FRACTION of each half of the window,
+                        with a steady mean force; ``whirl`` is ``forward`` or ``backward`` from
+                        the sign of the relative orbit's angular momentum (the synchronous and
+                        anti-synchronous amplitudes of the relative orbit are reported beside it).
+    ``intermittent``    contact in both halves of the window but not a continuous rub: a
+                        partial rub.
+    ``bouncing``        repeated impacts without sustained contact: intermittent, in contact for
+                        under BOUNCE_CONTACT_FRACTION of the window, with at least MIN_BOUNCES
+                        separate contacts in it.
+    ``backward_whirl``  a sustained backward relative orbit in contact (a dry whirl): a contact
+                        interval turned backward BW_TURNS times (``whirl_onset``) and the window
+                        is a continuous backward rub; or the run reached the stator after such an
+                        onset (it takes precedence over ``diverged`` there: the whirl is what
+                        drove the rotor to the stator).
 """
 
 from __future__ import annotations

@@ -104,7 +104,7 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
               records: dict, histories) -> None:  # fmt: skip
     """``labels``: the planner's label grid (``mapping.pack_label`` codes); ``simulated``: its
     bool grid; ``records``: flat index -> case attrs of the simulated cells; ``histories``:
-    ``CaseRecord``s whose trajectories go under /cases. Metric grids are written slab by slab
+    ``CaseRecord`` objects whose trajectories go under /cases. Metric grids are written slab by slab
     with NaN as HDF5's fill value, so unsimulated cells cost no memory."""
     shape = labels.shape
     g = h5.create_group("map")
