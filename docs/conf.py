@@ -1,0 +1,96 @@
+"""Sphinx configuration of auxbear's documentation site (``make docs``)."""
+
+import os
+import sys
+from pathlib import Path
+
+DOCS = Path(__file__).resolve().parent
+ROOT = DOCS.parent
+# the repository's own auxbear (not whatever an environment has installed), and docs/_ext for
+# the command-line reference's directive (typer_cli.py)
+sys.path[:0] = [str(ROOT), str(DOCS / "_ext")]
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+import auxbear  # noqa: E402
+
+project = "auxbear"
+author = "the auxbear developers"
+copyright = "the auxbear developers"
+release = version = auxbear.__version__
+
+extensions = [
+    "myst_parser",
+    "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
+    "sphinx.ext.mathjax",
+    "numpydoc",
+    "typer_cli",
+    "sphinx_gallery.gen_gallery",
+]
+
+source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
+exclude_patterns = ["_build", "examples/GALLERY_HEADER.rst", "examples/*.py"]
+templates_path = ["_templates"]
+root_doc = "index"
+
+# --- Markdown (the README's pages move over verbatim) ------------------------------------
+myst_enable_extensions = ["colon_fence", "deflist"]
+myst_heading_anchors = 3
+
+# --- API reference -------------------------------------------------------------------------
+autosummary_generate = True
+autosummary_imported_members = False
+autodoc_member_order = "bysource"
+autodoc_typehints = "signature"
+# the docstrings are prose, not all numpydoc sections: render them, check nothing
+numpydoc_show_class_members = False
+numpydoc_class_members_toctree = False
+numpydoc_validation_checks = set()
+numpydoc_xref_param_type = False
+numpydoc_attributes_as_param_list = True
+
+# nitpicky (-n) catches broken references inside the site; types from other libraries have no
+# inventory here (the build is offline), so only auxbear's own targets are checked
+nitpick_ignore_regex = [(r"py:.*", r"(?!auxbear\b).*")]
+# a validator inside ``Annotated[str, AfterValidator(...)]``: signatures show it as a class
+nitpick_ignore = [("py:class", "auxbear.study.schema.check_name_characters")]
+
+
+def _escape_bars(app, what, name, obj, options, lines):
+    """The docstrings write absolute values as ``|x|``, which reStructuredText would read as
+    a substitution: escape every bar outside inline literals."""
+    for i, line in enumerate(lines):
+        parts = line.split("``")
+        lines[i] = "``".join(p if k % 2 else p.replace("|", "\\|") for k, p in enumerate(parts))
+
+
+# --- gallery: examples that run at build time and assert their own results ----------------
+sphinx_gallery_conf = {
+    "examples_dirs": "examples",
+    "gallery_dirs": "auto_examples",
+    "filename_pattern": r"/plot_",
+    "within_subsection_order": "FileNameSortKey",
+    "download_all_examples": False,
+    "backreferences_dir": None,
+    "doc_module": (),
+    "remove_config_comments": True,
+    "min_reported_time": 0,
+    "reset_modules": ("matplotlib",),
+    "matplotlib_animations": False,
+}
+
+# --- HTML ----------------------------------------------------------------------------------
+html_theme = "pydata_sphinx_theme"
+html_title = f"auxbear {release}"
+html_theme_options = {
+    "navigation_depth": 3,
+    "show_toc_level": 2,
+    "secondary_sidebar_items": ["page-toc"],
+    "navbar_align": "left",
+}
+html_static_path = []
+html_last_updated_fmt = None
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", _escape_bars, priority=400)
