@@ -32,6 +32,8 @@ source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 exclude_patterns = ["_build", "examples/GALLERY_HEADER.rst", "examples/*.py"]
 templates_path = ["_templates"]
 root_doc = "index"
+# the pages keep their ASCII as written: "--option", "->", "x" are not typography
+smartquotes = False
 
 # --- Markdown (the README's pages move over verbatim) ------------------------------------
 myst_enable_extensions = ["colon_fence", "deflist"]
@@ -88,7 +90,8 @@ html_theme_options = {
     "secondary_sidebar_items": ["page-toc"],
     "navbar_align": "left",
 }
-html_static_path = []
+html_static_path = ["_static"]
+html_css_files = ["wide.css"]
 html_last_updated_fmt = None
 
 

@@ -31,7 +31,7 @@ case = results["beta+135"]
 m = case.metrics
 for key in ("outcome_at_t_end", "outcome", "whirl", "final_mean_contact_force",
             "peak_contact_force", "sync_phase_lag_deg", "max_bearing_deflection_cr",
-            "orbit_growth_rate", "rub_end_time"):  # fmt: skip
+            "orbit_growth_rate", "rub_end_time"):
     print(f"{key:28s} {m[key]}")
 
 # %%
@@ -63,10 +63,10 @@ ax1.set(xlabel="$x / c_r$", ylabel="$y / c_r$", aspect="equal", title="orbits, 0
 ax1.legend(loc="lower left", fontsize=8)
 ax2.plot(t * 1e3, fc, lw=0.5)
 ax2.axhline(m["final_mean_contact_force"], color="C3", lw=1,
-            label=f"final-window mean {m['final_mean_contact_force']:.0f} N")  # fmt: skip
+            label=f"final-window mean {m['final_mean_contact_force']:.0f} N")
 ax2.axvspan(t[window][0] * 1e3, t[-1] * 1e3, color="0.9", zorder=0)
 ax2.set(xlabel="t [ms]", ylabel="contact force [N]",
-        title=f"at t_end: {m['outcome_at_t_end']}; rub ends at {m['rub_end_time']:.3f} s")  # fmt: skip
+        title=f"at t_end: {m['outcome_at_t_end']}; rub ends at {m['rub_end_time']:.3f} s")
 ax2.legend(loc="upper right", fontsize=8)
 fig.tight_layout()
 plt.show()

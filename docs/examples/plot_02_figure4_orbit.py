@@ -32,7 +32,7 @@ summary, check = case_orbit(study, None)
 mu = np.array([complex(re, im) for re, im in summary["floquet_multipliers"]])
 trivial = np.array(summary["trivial_multipliers"])
 for key in ("converged", "iterations", "mean_contact_force", "contact_fraction",
-            "sync_phase_lag_deg", "whirl", "max_multiplier", "growth_rate", "stable"):  # fmt: skip
+            "sync_phase_lag_deg", "whirl", "max_multiplier", "growth_rate", "stable"):
     print(f"{key:20s} {summary[key]}")
 print("multipliers:", np.array2string(mu, precision=5))
 
@@ -74,10 +74,11 @@ for ax in (ax1, ax2):
     ax.set(xlabel="Re $\\mu$", ylabel="Im $\\mu$", aspect="equal")
 ax1.set_title(f"Floquet multipliers, max $|\\mu|$ = {summary['max_multiplier']:.5f}")
 ax2.set(xlim=(0.99, 1.02), ylim=(-0.015, 0.015), title="the leading pair")
+ax3.plot(np.cos(phi), np.sin(phi), "k--", lw=0.8, label="clearance $c_r$")
 ax3.plot(z_r.real, z_r.imag, label="rotor")
 ax3.plot(z_b.real, z_b.imag, label="bearing")
-ax3.set(xlabel="u / $c_r$", ylabel="v / $c_r$", aspect="equal",
-        title=f"one period, mean contact force {summary['mean_contact_force']:.0f} N")  # fmt: skip
+ax3.set(xlabel="u / $c_r$", ylabel="v / $c_r$", aspect="equal", xlim=(-1.2, 1.2), ylim=(-1.2, 1.2),
+        title=f"one period, mean contact force {summary['mean_contact_force']:.0f} N")
 ax3.legend(fontsize=8)
 fig.tight_layout()
 plt.show()

@@ -45,17 +45,20 @@ assert np.all((rub_end > 2.0) & (rub_end < 3.0)), rub_end  # 2.12 to 2.92 s on t
 # %%
 # The class at the asymptotic horizon (left) and when each transient rub ends (right).
 names = ["no_contact", "recovered", "transient_rub"]
+colors = ["0.85", "C0", "C3"]
 codes = np.vectorize(names.index)(classes)
 fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
-ax1.pcolormesh(np.r_[V, 0.6], np.r_[beta, 180] - 22.5, codes,
-               cmap=ListedColormap(["0.85", "C0", "C3"]), vmin=-0.5, vmax=2.5)  # fmt: skip
-for k, name in enumerate(names):
-    ax1.plot([], [], "s", color=["0.85", "C0", "C3"][k], label=name)
-ax1.legend(fontsize=8, loc="lower right")
-ax1.set(xlabel="V [m/s]", ylabel="beta [deg]", title="class at the asymptotic horizon")
+ax1.imshow(codes, origin="lower", aspect="auto", cmap=ListedColormap(colors), vmin=-0.5, vmax=2.5)
+for color, name in zip(colors, names, strict=True):
+    ax1.plot([], [], "s", color=color, label=name)
+ax1.legend(fontsize=8, loc="upper left")
+ax1.set_title("class at the asymptotic horizon")
 ends = np.where(rub, m.grids["rub_end_time"], np.nan)
-mesh = ax2.pcolormesh(np.r_[V, 0.6], np.r_[beta, 180] - 22.5, ends, cmap="viridis")
-fig.colorbar(mesh, ax=ax2, label="rub_end_time [s]")
-ax2.set(xlabel="V [m/s]", ylabel="beta [deg]", title="when each transient rub ends")
+image = ax2.imshow(ends, origin="lower", aspect="auto", cmap="viridis")
+fig.colorbar(image, ax=ax2, label="rub_end_time [s]")
+ax2.set_title("when each transient rub ends")
+for ax in (ax1, ax2):
+    ax.set(xticks=range(len(V)), xticklabels=[f"{v:g}" for v in V], xlabel="V [m/s]",
+           yticks=range(len(beta)), yticklabels=[f"{b:g}" for b in beta], ylabel="beta [deg]")
 fig.tight_layout()
 plt.show()

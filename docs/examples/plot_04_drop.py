@@ -41,18 +41,18 @@ study = auxbear.load_study(
              "events": [{"t": 0.01, "set": {"magnetic_bearing.enabled": False}}]},
         ],
     }
-)  # fmt: skip
+)
 with tempfile.TemporaryDirectory() as tmp:
     out = Path(tmp) / "drop.h5"
     results = auxbear.run(study, workers=1, output=out)
     with h5py.File(out) as f:  # the speed histories are in the run file
         speeds = {c: {k: f[f"cases/{c}/{k}"][()] for k in ("t", "spin_speed", "race_speed")
-                      if k in f[f"cases/{c}"]} for c in results.names}  # fmt: skip
+                      if k in f[f"cases/{c}"]} for c in results.names}
 roll, dry = results["drop"].metrics, results["drop-dry"].metrics
 for name, m in (("drop", roll), ("drop-dry", dry)):
     print(name, {k: m[k] for k in ("outcome", "whirl", "first_contact_time", "peak_contact_force",
                                    "whirl_onset_time", "peak_whirl_frequency", "friction_work",
-                                   "heat_rate", "status", "status_time")})  # fmt: skip
+                                   "heat_rate", "status", "status_time")})
 
 # %%
 # What :doc:`/guide/drops` reports for these two drops ("Measured").

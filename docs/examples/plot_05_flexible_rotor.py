@@ -30,7 +30,7 @@ from auxbear.rotors.campbell import load_description, root_table
 system_file = Path(auxbear.__file__).resolve().parents[1] / "studies/systems/flexible-shaft.yaml"
 speeds = np.linspace(0.0, 2000.0, 21)
 rows = [r for r in root_table(load_description(system_file), speeds.tolist(), False)
-        if not r["static_correction"]]  # fmt: skip
+        if not r["static_correction"]]
 
 
 def branch(speed, pick):
@@ -43,7 +43,7 @@ def bending(rs):  # the lowest root
 
 def rigid_forward(rs):  # the best-damped forward root below 300 Hz
     return max((r for r in rs if r["whirl"] == "forward" and r["frequency_hz"] < 300),
-               key=lambda r: r["damping_ratio"])  # fmt: skip
+               key=lambda r: r["damping_ratio"])
 
 
 first = branch(0.0, bending)
@@ -103,7 +103,7 @@ phi = np.linspace(0, 2 * np.pi, 200)
 ax2.plot(np.cos(phi), np.sin(phi), "k--", lw=0.8, label="clearance")
 for k, s in enumerate(stations):
     ax2.plot(station_rotor[early, k, 0] / c_r, station_rotor[early, k, 1] / c_r, lw=0.6,
-             label=f"journal at {s}: {per_bearing[s]}")  # fmt: skip
+             label=f"journal at {s}: {per_bearing[s]}")
 ax2.set(xlabel="$x / c_r$", ylabel="$y / c_r$", aspect="equal", title="conical knock, 0 to 20 ms")
 ax2.legend(fontsize=8, loc="lower left")
 fig.tight_layout()
