@@ -58,8 +58,15 @@ def test_uncertainty_exponent_of_smooth_boundaries_is_one():
         assert u.boundary_dimension == pytest.approx(1.0, abs=0.05)
 
 
-def test_uncertainty_exponent_of_a_weierstrass_boundary():
+def test_uncertainty_exponent_of_a_weierstrass_boundary(validation):
     u = uncertainty_exponent(weierstrass(), eps=[1, 2, 4, 8, 16, 32])
+    validation(
+        "Uncertainty exponent of a Weierstrass-graph boundary",
+        abs(u.alpha + math.log(0.5) / math.log(4.0)),
+        0.08,
+        "-ln a / ln b = 0.5, the graph's box dimension",
+        value=u.alpha,
+    )
     assert u.alpha == pytest.approx(-math.log(0.5) / math.log(4.0), abs=0.08)
     other = uncertainty_exponent(weierstrass(a=0.7, b=2.0, terms=11), eps=[1, 2, 4, 8, 16, 32])
     assert other.alpha == pytest.approx(-math.log(0.7) / math.log(2.0), abs=0.08)  # 0.515

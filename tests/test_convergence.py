@@ -48,9 +48,16 @@ def reference_final_state():
     return sol.y[:, -1]
 
 
-def test_rk4_is_fourth_order():
+def test_rk4_is_fourth_order(validation):
     ref = reference_final_state()
     pos = [L.XR, L.YR, L.XB, L.YB]
     errors = [np.max(np.abs(final_state(dt)[pos] - ref[pos])) for dt in DTS]
     slope = np.polyfit(np.log(DTS), np.log(errors), 1)[0]
+    validation(
+        "RK4's order of convergence (slope of log error against log dt)",
+        abs(slope - 4),
+        0.2,
+        "4; errors against DOP853 at rtol 1e-13",
+        value=slope,
+    )
     assert slope == pytest.approx(4.0, abs=0.2), errors

@@ -96,7 +96,7 @@ def shocked_pair(tau: float, method: str = "rk4"):
 
 
 @pytest.mark.parametrize("method", ["rk4", "auto"])
-def test_short_shock_is_eq15s_velocity_change(method):
+def test_short_shock_is_eq15s_velocity_change(method, validation):
     """Relative velocity change at the pulse's end against -2 A tau / pi exp(i dir): exact
     as tau -> 0. The levitated bearing's damping (2 zeta w_n = 88 1/s) takes about
     zeta w_n tau = 44 tau of it meanwhile (0.9 % at 0.2 ms), so the error halves with tau."""
@@ -115,6 +115,13 @@ def test_short_shock_is_eq15s_velocity_change(method):
             shock.housing_displacement(t)
         )
         assert hit.metrics["outcome"] == "no_contact"
+    validation(
+        "Base shock of 0.2 ms: the velocity change against eq. 15's (V, beta)",
+        errors[0],
+        60 * 2e-4,
+        "-2 A tau / pi exp(i direction), exact as tau -> 0 (RK4 and auto)",
+        unit="relative",
+    )
     assert errors[0] < 60 * 2e-4
     assert errors[0] / errors[1] == pytest.approx(2.0, rel=0.15)
 

@@ -46,12 +46,19 @@ def smooth_runs():
     return ref, runs
 
 
-def test_order_of_convergence_is_five(smooth_runs):
+def test_order_of_convergence_is_five(smooth_runs, validation):
     """Global error against the number of steps the tolerance led to: slope -5."""
     ref, runs = smooth_runs
     steps = np.array([n for _, n, _, _ in runs], dtype=float)
     errors = np.array([np.max(np.abs(y[POS] - ref[POS])) for _, _, y, _ in runs])
     slope = np.polyfit(np.log(steps), np.log(errors), 1)[0]
+    validation(
+        "Dormand-Prince 5(4): order of convergence (slope of log error against log steps)",
+        abs(slope + 5),
+        0.7,
+        "-5; errors against the converged reference",
+        value=slope,
+    )
     assert slope == pytest.approx(-5.0, abs=0.7), (steps, errors)
 
 

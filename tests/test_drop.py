@@ -52,7 +52,7 @@ def test_regularised_friction_law_is_regular_at_zero_slip():
 
 
 @pytest.mark.parametrize("method,dt", [("rk4", 2e-6), ("auto", 2e-5)])
-def test_free_fall_to_first_contact(method, dt):
+def test_free_fall_to_first_contact(method, dt, validation):
     """A failed bearing, the rotor at rest at the centre: it reaches the bearing (sagged by
     m_b g / k_b on its mount) after sqrt(2 (c_r + m_b g / k_b) / g)."""
     s = System()
@@ -65,6 +65,14 @@ def test_free_fall_to_first_contact(method, dt):
     )  # fmt: skip
     m = integrate(case).metrics
     expected = math.sqrt(2 * (s.bearing.clearance + sag) / G)
+    validation(
+        "Drop: free fall to first contact, RK4 and auto",
+        abs(m["first_contact_time"] - expected),
+        2e-6,
+        "sqrt(2 (c_r + m_b g / k_b) / g)",
+        value=m["first_contact_time"],
+        unit="s",
+    )
     assert m["first_contact_time"] == pytest.approx(expected, abs=2e-6)
 
 
@@ -118,7 +126,7 @@ def energy(y: np.ndarray, system: System) -> float:
 
 
 @pytest.mark.parametrize("t_end", [0.012, 0.03])
-def test_drop_energy_balance(t_end):
+def test_drop_energy_balance(t_end, validation):
     """A failed bearing, gravity, a free spinning rotor, a race with inertia and drag, the
     regularised friction and the mount damper: kinetic + potential + the work sums equal the
     initial energy, to the integrator's accuracy (RK4 at 1 us). A 50 g race of 15 mm radius
@@ -139,6 +147,13 @@ def test_drop_energy_balance(t_end):
     assert r.metrics["contact_events"] >= 1 and dissipated > 0.5
     print(f"E0 {e0:.9g} J, E {e1:.9g} J, dissipated {dissipated:.6g} J, "
           f"imbalance {e1 + dissipated - e0:.3g} J")  # fmt: skip
+    validation(
+        "Drop: energy balance (kinetic + potential + work states)",
+        abs(e1 + dissipated - e0) / dissipated,
+        1e-5,
+        "the initial energy; gravity, free spin, race with drag, friction, mount damper",
+        unit="of the energy dissipated",
+    )
     assert abs(e1 + dissipated - e0) < 1e-5 * dissipated
     assert r.metrics["dissipated_energy"] == pytest.approx(dissipated)
     assert y[L.RACE] > 0  # friction spun the race up

@@ -46,14 +46,28 @@ DELTAS = np.concatenate(
 
 
 @pytest.mark.parametrize("delta", DELTAS)
-def test_inverse_reproduces_eq7(delta):
+def test_inverse_reproduces_eq7(delta, validation):
     f = hertz_force(delta, H.K, H.C)
     assert 0 < f < H.f_star
+    validation(
+        "Hertz contact law: the exact inverse against eq. 7, 1 nm to delta*",
+        abs(eq7_delta(f) / delta - 1),
+        1e-10,
+        "eq. 7 evaluated forward",
+        unit="relative",
+    )
     assert eq7_delta(f) == pytest.approx(delta, rel=1e-10)
 
 
 @pytest.mark.parametrize("x", -np.concatenate([np.logspace(-300, -1, 40), [0.3, 0.36, 0.3678]]))
-def test_lambertw_lower_branch_matches_scipy(x):
+def test_lambertw_lower_branch_matches_scipy(x, validation):
+    validation(
+        "Lambert W_-1 by Halley iteration",
+        abs(lambertw_m1(x) / lambertw(x, -1).real - 1),
+        1e-13,
+        "scipy.special.lambertw(x, -1)",
+        unit="relative",
+    )
     assert lambertw_m1(x) == pytest.approx(lambertw(x, -1).real, rel=1e-13)
 
 

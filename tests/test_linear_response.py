@@ -28,7 +28,7 @@ def analytic_amplitude(system: System) -> complex:
 
 @pytest.mark.parametrize("speed", [300.0, 1000.0, 2000.0])
 @pytest.mark.parametrize("w_I", [0.0, 10.0])
-def test_steady_orbit_matches_linear_response(speed, w_I):
+def test_steady_orbit_matches_linear_response(speed, w_I, validation):
     system = System(
         rotor=Rotor(eccentricity=E, speed=speed, unbalance_phase_deg=PHI_DEG),
         magnetic_bearing=MagneticBearing(w_I=w_I),
@@ -57,6 +57,13 @@ def test_steady_orbit_matches_linear_response(speed, w_I):
         -math.degrees(cmath.phase(X / cmath.exp(1j * math.radians(PHI_DEG)))), abs=0.02
     )
     expected = X * np.exp(1j * speed * res.t)
+    validation(
+        "Contact-free orbit against the linearised PID loop's unbalance response",
+        np.max(np.abs(complex_xy(res.rotor) - expected)) / abs(X),
+        1e-4,
+        "the analytic response, pointwise, 300 to 2000 rad/s, w_I 0 and 10",
+        unit="of |X|",
+    )
     assert np.max(np.abs(complex_xy(res.rotor) - expected)) < 1e-4 * abs(X)
 
 

@@ -95,12 +95,29 @@ def rotor_eigenvalues(system: System) -> np.ndarray:
     return np.linalg.eigvals(J)
 
 
-def test_pd_loop_has_440_rad_s_and_damping_ratio_0_1():
+def test_pd_loop_has_440_rad_s_and_damping_ratio_0_1(validation):
     # The paper's PD design point: w_I = 0 leaves the integral state decoupled (eigenvalue 0).
     system = System(magnetic_bearing=MagneticBearing(w_I=0.0))
     lam = rotor_eigenvalues(system)
     osc = lam[np.argmax(lam.imag)]
     w_n = abs(osc)
+    reference = "the paper's design point, from the kernel's own Jacobian"
+    validation(
+        "Levitated rotor (PD): natural frequency",
+        abs(w_n / 440 - 1),
+        1e-5,
+        "440 rad/s: " + reference,
+        value=w_n,
+        unit="relative",
+    )
+    validation(
+        "Levitated rotor (PD): damping ratio",
+        abs(-osc.real / w_n / 0.1 - 1),
+        1e-4,
+        "0.1: " + reference,
+        value=-osc.real / w_n,
+        unit="relative",
+    )
     assert w_n == pytest.approx(440.0, rel=1e-5)
     assert -osc.real / w_n == pytest.approx(0.1, rel=1e-4)
 

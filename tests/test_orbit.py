@@ -77,7 +77,7 @@ def test_contact_free_orbit_is_the_linear_unbalance_response(w_I, speed):
 
 
 @pytest.mark.parametrize("w_I", [0.0, 10.0])
-def test_contact_free_multipliers_are_exp_lambda_T(w_I):
+def test_contact_free_multipliers_are_exp_lambda_T(w_I, validation):
     case, ps, orbit = levitated(w_I)
     m = case.system.mount
     A = axis_matrix(case.system, m.damping, m.stiffness, 0.0)  # per axis, no contact
@@ -87,6 +87,12 @@ def test_contact_free_multipliers_are_exp_lambda_T(w_I):
     expected = np.exp(np.repeat(lam, 2) * ps.period)  # x and y axes alike
     got = orbit.floquet.multipliers[~orbit.floquet.trivial]
     assert len(got) == len(expected)
+    validation(
+        "Floquet multipliers of the contact-free orbit",
+        max(np.min(np.abs(got - mu)) for mu in expected),
+        1e-6,
+        "exp(lambda T) of the linearised system's eigenvalues, w_I 0 and 10",
+    )
     for mu in expected:
         assert np.min(np.abs(got - mu)) < 1e-6, (mu, got)
     n_trivial = int(orbit.floquet.trivial.sum())
@@ -128,13 +134,21 @@ def test_contact_free_perturbations_decay_as_mu_n():
     assert abs(ratio) < 0.5
 
 
-def test_rub_orbit_agrees_with_the_time_domain_rub(fig4):
+def test_rub_orbit_agrees_with_the_time_domain_rub(fig4, validation):
     # While it stays near the (slowly unstable) orbit, the 0.2 s trajectory's final window
     # is the orbit's statistics: the deviation is 2 % of the scales, its effect smaller.
     case, check = fig4
     result = integrate(case)
     m = result.metrics
     o = check.orbit
+    validation(
+        "Figure 4's rub orbit: mean contact force against the 0.2 s final window",
+        abs(o.mean_contact_force / m["final_mean_contact_force"] - 1),
+        2e-3,
+        "the trajectory's final-window mean (RK4 at 2 us)",
+        value=o.mean_contact_force,
+        unit="relative",
+    )
     assert o.mean_contact_force == pytest.approx(m["final_mean_contact_force"], rel=2e-3)
     assert abs(o.sync_vector) == pytest.approx(m["sync_amplitude"], rel=2e-3)
     assert o.sync_phase_lag_deg == pytest.approx(m["sync_phase_lag_deg"], abs=0.3)

@@ -84,7 +84,7 @@ def test_figure6b_late_damping_leaves_the_rub_with_4_omega_attenuated(paper_runs
     assert f4 < 0.5 * f4_base
 
 
-def test_figure4_rub_is_transient_and_ends_where_brute_force_ends_it(paper_runs):
+def test_figure4_rub_is_transient_and_ends_where_brute_force_ends_it(paper_runs, validation):
     """Beyond the paper: the Figure 4 rub's orbit is unstable (attractors.asymptotic), and
     the rotor leaves it and recovers on its own. The asymptotic class, its destination and
     the rub's end must be those of simply integrating on (here to 2.4 s, past that end)."""
@@ -110,5 +110,13 @@ def test_figure4_rub_is_transient_and_ends_where_brute_force_ends_it(paper_runs)
     )
     brute = simulate(long).metrics
     assert brute["outcome"] == "recovered"
+    validation(
+        "Figure 4: where the transient rub ends, predicted at the asymptotic horizon",
+        abs(m["rub_end_time"] - brute["last_contact_time"]),
+        5e-3,
+        "the last contact of integrating straight on to 2.4 s (RK4 at 2 us)",
+        value=m["rub_end_time"],
+        unit="s",
+    )
     assert m["rub_end_time"] == pytest.approx(brute["last_contact_time"], abs=5e-3)
     assert m["rub_end_time"] > m["escape_time_estimate"] + case.t_end  # leaves, then ends

@@ -78,10 +78,20 @@ def assert_same(a, b, names="MKG"):
         np.testing.assert_allclose(B, A, rtol=RTOL, atol=RTOL * np.abs(A).max(), err_msg=n)
 
 
-def test_the_matrices_agree_with_ross_given_the_same_shear(rs):
+def test_the_matrices_agree_with_ross_given_the_same_shear(rs, validation):
     """Shear, rotary inertia and gyroscopics on: ROSS's ``phi`` set to auxbear's."""
     ours = assemble(SECTIONS, E, NU, RHO, DISKS)
-    assert_same(ours, from_ross(ross_rotor(rs, phi_from_auxbear=True)))
+    theirs = from_ross(ross_rotor(rs, phi_from_auxbear=True))
+    for n in "MKG":
+        A, B = getattr(ours, n), getattr(theirs, n)
+        validation(
+            f"Shaft matrices against ROSS 2.3: {n}",
+            np.abs(B - A).max() / np.abs(A).max(),
+            RTOL,
+            "ROSS's elements, same stepped hollow shaft, disks, shear coefficient",
+            unit="of the largest entry",
+        )
+    assert_same(ours, theirs)
 
 
 def test_the_matrices_agree_with_ross_without_shear(rs, monkeypatch):

@@ -29,10 +29,17 @@ def euler_bernoulli(D, L):
     return np.array([b**2 * math.sqrt(E * I / (RHO * A)) / L**2 for b in BETA_L])
 
 
-def test_slender_free_free_shaft_is_euler_bernoulli():
+def test_slender_free_free_shaft_is_euler_bernoulli(validation):
     """At L/D = 200 shear and rotary inertia lower the frequencies by under 4e-4."""
     f = free_free_frequencies(assemble([Section(1.0, 0.005, 0.0, 128)], E, NU, RHO), 3)
     rel = f / euler_bernoulli(0.005, 1.0) - 1
+    validation(
+        "Timoshenko shaft, slender (L/D = 200): first three free-free frequencies",
+        np.max(np.abs(rel)),
+        4e-4,
+        "Euler-Bernoulli's closed form",
+        unit="relative",
+    )
     assert np.all(rel < 0) and np.all(rel > -4e-4)
 
 
