@@ -29,7 +29,7 @@ extensions = [
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "examples/GALLERY_HEADER.rst", "examples/*.py"]
+exclude_patterns = ["_build", "_generated", "examples/GALLERY_HEADER.rst", "examples/*.py"]
 templates_path = ["_templates"]
 root_doc = "index"
 # the pages keep their ASCII as written: "--option", "->", "x" are not typography
@@ -95,5 +95,65 @@ html_css_files = ["wide.css"]
 html_last_updated_fmt = None
 
 
+# --- the validation page: rendered from the test suite's own record ------------------------
+VALIDATION_JSON = ROOT / "results" / "validation.json"
+
+
+def _cell(text) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _number(x) -> str:
+    return "" if x is None else f"{x:.3g}"
+
+
+def validation_table() -> str:
+    """results/validation.json (written by the tests' ``validation`` fixture) as Markdown,
+    or a note that it is missing."""
+    import json
+
+    try:
+        data = json.loads(VALIDATION_JSON.read_text())
+        records = data["records"]
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        reason = "missing" if isinstance(e, OSError) else f"unreadable ({type(e).__name__})"
+        return (
+            ":::{warning}\n"
+            f"No validation record: `results/validation.json` is {reason}. `make test` writes it "
+            "(so does any pytest run of the instrumented tests); then build the docs again.\n"
+            ":::\n"
+        )
+    commits = sorted({r.get("commit", "unknown") for r in records})
+    times = sorted({r.get("recorded_utc", "") for r in records})
+    lines = [
+        f"Produced by the test suite: {len(records)} records, written {data.get('written_utc')} "
+        f"(recorded {times[0]} to {times[-1]}), at commit{'s' if len(commits) > 1 else ''} "
+        + ", ".join(f"`{c}`" for c in commits) + ".",
+        "",
+        "| check | error | tolerance | within | measured | unit | against | test (cases) |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in sorted(records, key=lambda r: r["test"]):
+        verdict = "yes" if r.get("within") else "**no**"
+        if not r.get("tests_passed", True):
+            verdict += " (test failed)"
+        test = r["test"].split("[")[0].removeprefix("tests/").replace("::", " :: ")
+        lines.append(
+            f"| {_cell(r['name'])} | {_number(r['error'])} | {_number(r['tolerance'])} | "
+            f"{verdict} | {_number(r.get('value'))} | {_cell(r.get('unit', ''))} | "
+            f"{_cell(r['reference'])} | {test} ({r.get('cases', 1)}) |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _write_validation_table(app):
+    out = DOCS / "_generated" / "validation-table.md"
+    text = validation_table()
+    if not out.exists() or out.read_text() != text:  # unchanged: no rebuild of the page
+        out.parent.mkdir(exist_ok=True)
+        out.write_text(text)
+
+
 def setup(app):
     app.connect("autodoc-process-docstring", _escape_bars, priority=400)
+    app.connect("builder-inited", _write_validation_table)
