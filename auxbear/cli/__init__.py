@@ -113,6 +113,7 @@ def run(
 
 @app.command("map")
 def map_(
+    ctx: typer.Context,
     beta_range: Optional[str] = typer.Option(
         None, "--beta-range", help="initial.beta_deg axis, start:stop:num [deg]"
     ),
@@ -196,81 +197,146 @@ def map_(
     def go():
         from auxbear.cli.progress import RichProgress
         from auxbear.execution.checkpoint import AlreadyComplete
-        from auxbear.execution.mapping import run_map
-        from auxbear.execution.maps import Axis, parse_axis, parse_values
 
-        integration = {
-            k: v
-            for k, v in (
-                ("method", method),
-                ("dt", dt),
-                ("rtol", rtol),
-                ("t_end", t_end),
-                ("early_exit", early_exit),
-                ("horizon", horizon),
-            )
-            if v is not None
-        }
-        axes = []
-        if beta_range is not None:
-            axes.append(Axis("initial.beta_deg", parse_values(beta_range, "--beta-range")))
-        if v_range is not None:
-            axes.append(Axis("initial.V", parse_values(v_range, "--v-range")))
-        axes += [parse_axis(spec) for spec in axis or []]
-        if sample is not None or dist or samples_file is not None:
-            from auxbear.errors import StudyError
-            from auxbear.execution.montecarlo import Draws, parse_distribution, run_sample
-
-            if axes or refine_levels is not None or keep_histories:
-                raise StudyError(
-                    "--sample draws random points: give --dist or --samples-file, not grid axes, "
-                    "--refine or --keep-histories"
-                )
-            if samples_file is not None:
-                if dist:
-                    raise StudyError("give --dist or --samples-file, not both")
-                draws = Draws.from_file(samples_file, sample)
-            else:
-                if sample is None:
-                    raise StudyError("--dist needs --sample N (the most samples to run)")
-                draws = Draws.from_distributions(
-                    [parse_distribution(d) for d in dist or []], sample, seed
-                )
-            try:
-                out = run_sample(
-                    draws, output, base=base, case_name=case, workers=workers,
-                    precision=precision, confidence=confidence,
-                    over=parse_axis(over) if over else None,
-                    success=tuple(c.strip() for c in success.split(",") if c.strip()),
-                    force=force, resume=resume, progress=RichProgress(enabled=not quiet),
-                    cluster=cluster, integration=integration,
-                )  # fmt: skip
-            except AlreadyComplete as done:
-                typer.echo(str(done))
-                return
-            typer.echo(f"wrote {out}", err=True)
-            return
+        _, runner, options = _map_job(ctx.params)
         try:
-            out = run_map(
-                axes,
-                output,
-                base=base,
-                case_name=case,
-                workers=workers,
-                refine_levels=refine_levels,
-                keep_histories=keep_histories,
-                force=force,
-                resume=resume,
-                progress=RichProgress(enabled=not quiet),
-                cluster=cluster,
-                integration=integration,
-            )
+            out = runner(**options, force=force, resume=resume,
+                         progress=RichProgress(enabled=not quiet), cluster=cluster)  # fmt: skip
         except AlreadyComplete as done:
             typer.echo(str(done))
             return
         typer.echo(f"wrote {out}", err=True)
 
     _guard(go)
+
+
+INTEGRATION_OPTIONS = ("method", "dt", "rtol", "t_end", "early_exit", "horizon")
+
+
+def _map_job(p: dict):
+    """``(planner, runner, options)`` of the options ``p`` as ``map`` parses them: a grid
+    (``execution.mapping.plan_map`` and ``run_map``) or, with --sample, a Monte Carlo
+    (``execution.montecarlo.plan_sample`` and ``run_sample``); ``options`` are their common
+    arguments."""
+    from auxbear.errors import StudyError
+    from auxbear.execution.maps import Axis, parse_axis, parse_values
+
+    integration = {k: p[k] for k in INTEGRATION_OPTIONS if p[k] is not None}
+    axes = []
+    if p["beta_range"] is not None:
+        axes.append(Axis("initial.beta_deg", parse_values(p["beta_range"], "--beta-range")))
+    if p["v_range"] is not None:
+        axes.append(Axis("initial.V", parse_values(p["v_range"], "--v-range")))
+    axes += [parse_axis(spec) for spec in p["axis"] or []]
+    common = {"output": p["output"], "base": p["base"], "case_name": p["case"],
+              "workers": p["workers"], "integration": integration}  # fmt: skip
+    if p["sample"] is None and not p["dist"] and p["samples_file"] is None:
+        from auxbear.execution.mapping import plan_map, run_map
+
+        grid = {"axes": axes, "refine_levels": p["refine_levels"],
+                "keep_histories": p["keep_histories"]}  # fmt: skip
+        return plan_map, run_map, {**common, **grid}
+    from auxbear.execution.montecarlo import Draws, parse_distribution, plan_sample, run_sample
+
+    if axes or p["refine_levels"] is not None or p["keep_histories"]:
+        raise StudyError(
+            "--sample draws random points: give --dist or --samples-file, not grid axes, "
+            "--refine or --keep-histories"
+        )
+    if p["samples_file"] is not None:
+        if p["dist"]:
+            raise StudyError("give --dist or --samples-file, not both")
+        draws = Draws.from_file(p["samples_file"], p["sample"])
+    else:
+        if p["sample"] is None:
+            raise StudyError("--dist needs --sample N (the most samples to run)")
+        dists = [parse_distribution(d) for d in p["dist"] or []]
+        draws = Draws.from_distributions(dists, p["sample"], p["seed"])
+    success = tuple(c.strip() for c in p["success"].split(",") if c.strip())
+    sampling = {"draws": draws, "precision": p["precision"], "confidence": p["confidence"],
+                "over": parse_axis(p["over"]) if p["over"] else None, "success": success}  # fmt: skip
+    return plan_sample, run_sample, {**common, **sampling}
+
+
+@app.command(context_settings={"ignore_unknown_options": True})
+def check(
+    args: Optional[list[str]] = typer.Argument(
+        None,
+        metavar="[STUDY] [MAP-OPTIONS]",
+        help="study YAML file; with --map, the map's base study (optional) and map's options",
+    ),  # every word in order: map's options are parsed by map's own parser
+    as_map: bool = typer.Option(
+        False,
+        "--map",
+        help="check the map (or --sample) that `auxbear map` would run with the "
+        "options given, as `map` takes them",
+    ),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="the output to check"),
+    workers: Optional[int] = typer.Option(
+        None, "-j", "--workers", min=1, help="worker processes the budget is for [all cores]"
+    ),
+    force: bool = typer.Option(
+        False, "--force", help="as run's: an existing output is overwritten"
+    ),
+    resume: bool = typer.Option(False, "--resume", help="as run's: an interrupted run is finished"),
+    as_json: bool = typer.Option(False, "--json", help="the report as JSON"),
+):
+    """Check a study (or a map) before running it, writing nothing: it validates, resolves
+    every case (a map: its grid's first and last cells), and reports the integration as it
+    will run, the memory, disk and time it needs, what happens to the output, and whether
+    the kernels are compiled. Exit code 0 when `run` (or `map`) would start, else 2."""
+    from auxbear.errors import StudyError
+
+    def go():
+        from auxbear.cli.check import report_plan
+
+        planner, options = _check_job(list(args or []), as_map, output, workers)
+        return report_plan(planner(**options), force=force, resume=resume)
+
+    if not as_json:
+        from auxbear.cli.check import print_report
+
+        print_report(_guard(go))
+        return
+    import json
+
+    try:
+        report = go()
+    except StudyError as e:
+        report = {"ok": False, "error": str(e)}
+    typer.echo(json.dumps(report, indent=1))
+    if not report["ok"]:
+        raise typer.Exit(EXIT_BAD_INPUT)
+
+
+def _check_job(words: list[str], as_map: bool, output, workers):
+    """``(planner, options)`` of ``auxbear check``: the run's, or with --map the map's from
+    the words after the study, parsed by ``map``'s own parser."""
+    from auxbear.errors import StudyError
+
+    study = Path(words.pop(0)) if words and not words[0].startswith("-") else None
+    if not as_map:
+        if words:
+            raise StudyError(f"unknown option(s) {' '.join(words)}: map options need --map")
+        if study is None:
+            raise StudyError("give the study to check (auxbear check STUDY), or --map")
+        from auxbear.execution.pipeline import plan_run
+
+        return plan_run, {"study": study, "output": output, "workers": workers}
+    command = typer.main.get_command(app).commands["map"]
+    try:
+        p = command.make_context("auxbear check --map", words).params
+    except typer.exceptions.TyperException as e:  # click's usage errors, in typer's copy
+        message = e.format_message() if hasattr(e, "format_message") else str(e)
+        raise StudyError(f"--map: {message}") from None
+    if study is not None:
+        if p["base"] is not None:
+            raise StudyError("give the base study once: as STUDY or as --base")
+        p["base"] = study
+    p["output"] = output if output is not None else p["output"]
+    p["workers"] = workers if workers is not None else p["workers"]
+    planner, _, options = _map_job(p)
+    return planner, options
 
 
 @app.command()

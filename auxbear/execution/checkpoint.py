@@ -71,6 +71,59 @@ def _digest(path: Path) -> str:
     return h.hexdigest()[:16]
 
 
+def require_folder(out: Path) -> Path:
+    """``out`` once the folder it goes in exists."""
+    if not out.parent.exists():
+        raise StudyError(f"{out.parent}: output directory does not exist; create it")
+    return out
+
+
+def output_identity(out: Path) -> str | None:
+    """The study an existing output was written by. A file that does not read in full
+    (each chunk's checksum is checked) is refused in one line: --resume can neither tell
+    whose it is nor call it complete."""
+    try:
+        check_readable(out, full=True)
+        with h5py.File(out, "r") as h5:
+            identity = h5.attrs.get("identity")
+    except (ReadError, *READ_ERRORS) as e:
+        why = e.reason if isinstance(e, ReadError) else reason_of(e)
+        raise StudyError(
+            f"{out}: exists but does not read as a results file ({why}); it cannot be "
+            "resumed (use another -o, or --force to overwrite it)"
+        ) from None
+    return identity if isinstance(identity, str) else None
+
+
+def output_action(out: Path, identity: str, *, resume: bool, force: bool) -> str:
+    """What a run of the study ``identity`` will do with ``out``, decided without writing:
+    ``"new"``, ``"overwrite"`` (--force) or ``"resume"`` (an interrupted run's batches; whose
+    they are ``ResultSink`` checks as it opens them). Raises ``AlreadyComplete``, or the
+    ``StudyError`` that refuses the run: an existing output without --force or --resume,
+    leftover batches without --resume, a file --resume cannot continue."""
+    out = require_folder(Path(out))
+    parts = out.with_name(out.name + ".parts")
+    if force:
+        return "overwrite" if out.exists() or parts.exists() else "new"
+    if out.exists() and not parts.exists():
+        if resume and output_identity(out) == identity:
+            raise AlreadyComplete(out)
+        if resume:
+            raise StudyError(
+                f"{out}: exists and was written by a different study definition; "
+                "it cannot be resumed (use another -o, or --force to overwrite)"
+            )
+        raise StudyError(f"{out}: output exists; choose another -o, --resume, or --force")
+    if parts.exists():
+        if not resume:
+            raise StudyError(
+                f"{out}: an interrupted run left {parts.name}; pass --resume to finish it or "
+                "--force to start over"
+            )
+        return "resume"
+    return "new"
+
+
 class ResultSink:
     """Owns ``<out>``'s lock and parts directory for one run (or map)."""
 
@@ -84,8 +137,7 @@ class ResultSink:
     ):
         self.out = Path(out)
         self.identity = identity
-        if not self.out.parent.exists():
-            raise StudyError(f"{self.out.parent}: output directory does not exist; create it")
+        require_folder(self.out)  # before the lock file is made there
         self.parts = self.out.with_name(self.out.name + ".parts")
         self.partial = self.out.with_name(self.out.name + ".partial")
         self._lock(self.out.with_name(self.out.name + ".lock"))
@@ -127,24 +179,11 @@ class ResultSink:
 
     def _prepare(self, resume: bool, force: bool) -> None:
         manifest = self.parts / "manifest.json"
-        if force:
+        action = output_action(self.out, self.identity, resume=resume, force=force)
+        if action == "overwrite":
             shutil.rmtree(self.parts, ignore_errors=True)
             self.partial.unlink(missing_ok=True)
-        elif self.out.exists() and not self.parts.exists():
-            if resume and self._output_identity(self.out) == self.identity:
-                raise AlreadyComplete(self.out)
-            if resume:
-                raise StudyError(
-                    f"{self.out}: exists and was written by a different study definition; "
-                    "it cannot be resumed (use another -o, or --force to overwrite)"
-                )
-            raise StudyError(f"{self.out}: output exists; choose another -o, --resume, or --force")
-        elif self.parts.exists():
-            if not resume:
-                raise StudyError(
-                    f"{self.out}: an interrupted run left {self.parts.name}; pass --resume to "
-                    "finish it or --force to start over"
-                )
+        elif action == "resume":
             try:
                 owner = json.loads(manifest.read_text())["identity"]
             except (OSError, ValueError, KeyError, TypeError):
@@ -190,22 +229,6 @@ class ResultSink:
                 identity = h5.attrs.get("identity")
         except (ReadError, *READ_ERRORS):
             return None
-        return identity if isinstance(identity, str) else None
-
-    def _output_identity(self, out: Path) -> str | None:
-        """The study an existing output was written by. A file that does not read in full
-        (each chunk's checksum is checked) is refused in one line: --resume can neither
-        tell whose it is nor call it complete."""
-        try:
-            check_readable(out, full=True)
-            with h5py.File(out, "r") as h5:
-                identity = h5.attrs.get("identity")
-        except (ReadError, *READ_ERRORS) as e:
-            why = e.reason if isinstance(e, ReadError) else reason_of(e)
-            raise StudyError(
-                f"{out}: exists but does not read as a results file ({why}); it cannot be "
-                "resumed (use another -o, or --force to overwrite it)"
-            ) from None
         return identity if isinstance(identity, str) else None
 
     # --- batches --------------------------------------------------------------------------

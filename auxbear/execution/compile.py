@@ -54,19 +54,42 @@ def _orbit_flow(case) -> None:
     propagate_columns(model.kernel, Y, 0.0, 1e-7, 2, model.ctrl, stats)
 
 
+def _marker(case) -> str:
+    """The marker of the kernels ``case`` runs on: a rotor description's multi-station ones,
+    or the paper rotor's."""
+    return STATION_MARKER if case.stations is not None else MARKER
+
+
+def _in_cache(marker: str) -> bool:
+    """Whether Numba's cache holds every kernel of ``marker`` (compiled by any path)."""
+    return all(any(cache_dir().glob(f"*/{name}-*.nbi")) for name in KERNELS[marker])
+
+
+def compile_state(case) -> dict:
+    """What the kernels ``case`` runs on need before its first trajectory (``auxbear
+    check``): whether they are compiled, what their compile measured, where the cache is and
+    whether this process may write there (a read-only cache compiles in every process)."""
+    marker = _marker(case)
+    info = compiled_info(marker)
+    folder = cache_dir()
+    probe = folder if folder.exists() else folder.parent
+    return {"compiled": info is not None or _in_cache(marker), "measured": info,
+            "cache_dir": str(folder), "cache_writable": os.access(probe, os.W_OK),
+            "kernels": "rotor description" if case.stations is not None else "paper rotor"}  # fmt: skip
+
+
 def ensure_compiled(case, progress: Progress = SILENT) -> float:
     """Compile (or load) every integrator, using ``case`` for argument types. Returns the
     seconds spent; announces a compile through ``progress.note``."""
     from auxbear.execution.executors import short_case
     from auxbear.execution.simulate import integrate
 
-    stations = case.stations is not None  # a rotor description: the multi-station kernels
-    marker = STATION_MARKER if stations else MARKER
+    marker = _marker(case)
     if compiled_info(marker) is not None:
         return 0.0
     # Kernels some other path compiled (a test, a worker) are in Numba's cache without the
     # marker: load them quietly and write it.
-    cached = all(any(cache_dir().glob(f"*/{name}-*.nbi")) for name in KERNELS[marker])
+    cached = _in_cache(marker)
     announce = SILENT if cached else progress
     announce.note(
         "compiling the integration kernels (once per install; about 30 s on one core) ..."

@@ -28,6 +28,7 @@ from auxbear.execution.batches import (
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import check_axes, level_points, levels_for, refine
 from auxbear.execution.pipeline import as_loaded, default_workers, identity, stopped_error
+from auxbear.execution.plan import Plan
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.paths import output_file
 from auxbear.store.mapfile import pack_label
@@ -122,7 +123,7 @@ def base_study(base, integration: dict | None = None):
     return loaded
 
 
-def run_map(
+def plan_map(
     axes,
     output,
     base=None,
@@ -130,18 +131,12 @@ def run_map(
     workers: int | None = None,
     refine_levels: int | None = None,
     keep_histories=False,
-    force=False,
-    resume=False,
-    progress: Progress = SILENT,
-    cluster: str | None = None,
     integration: dict | None = None,
-) -> Path:
-    """A basin map over ``axes`` (``maps.Axis``) of one case of ``base`` (a
-    ``LoadedStudy``, a YAML path, or None: Table 1 with eq. 15's disturbance and the fast
-    validated integration) into the HDF5 map file ``output``; returns its path.
-    ``refine_levels`` None picks the depth from the grid size (``maps.levels_for``)."""
+) -> Plan:
+    """What ``run_map`` will do, decided and checked before anything is written: the axes,
+    the grid (its first cell validated, and its last: every cell resolves alike), the
+    refinement depth, the output's path and the budget (refused where it cannot fit)."""
     from auxbear.execution import budget
-    from auxbear.store.mapfile import write_map
 
     check_axes(axes)
     workers = workers or default_workers()
@@ -152,6 +147,7 @@ def run_map(
             f"the map grid has {grid.count:,} points, more than {MAX_CELLS:,}; coarsen an axis"
         )
     first = grid.validate()  # a bad value fails in the first second
+    last = grid.case_at(tuple(n - 1 for n in grid.shape))
     levels = levels_for(grid.shape) if refine_levels is None else refine_levels
     out = output_file(output, "output")
     axes_json = [{"path": a.path, "values": list(a.values)} for a in axes]
@@ -173,7 +169,39 @@ def run_map(
     coarse = math.prod(len(level_points(n, 2**levels)) for n in grid.shape)
     need = budget.estimate_map(first, grid.count, coarse, workers, keep_histories)
     budget.check(need, workers, out)
-    sink = ResultSink(out, ident, resume=resume, force=force)  # may raise AlreadyComplete
+    return Plan("map", loaded, [first, last] if grid.count > 1 else [first], out, ident, root,
+                need, workers, grid.count, coarse, grid=grid, levels=levels,
+                axes=[(a.path, list(a.values)) for a in axes])  # fmt: skip
+
+
+def run_map(
+    axes,
+    output,
+    base=None,
+    case_name=None,
+    workers: int | None = None,
+    refine_levels: int | None = None,
+    keep_histories=False,
+    force=False,
+    resume=False,
+    progress: Progress = SILENT,
+    cluster: str | None = None,
+    integration: dict | None = None,
+) -> Path:
+    """A basin map over ``axes`` (``maps.Axis``) of one case of ``base`` (a
+    ``LoadedStudy``, a YAML path, or None: Table 1 with eq. 15's disturbance and the fast
+    validated integration) into the HDF5 map file ``output``; returns its path.
+    ``refine_levels`` None picks the depth from the grid size (``maps.levels_for``)."""
+    from auxbear.execution import budget
+    from auxbear.store.mapfile import write_map
+
+    plan = plan_map(axes, output, base, case_name, workers, refine_levels, keep_histories,
+                    integration)  # fmt: skip
+    loaded, grid, first, levels = plan.loaded, plan.grid, plan.cases[0], plan.levels
+    workers, need, root = plan.workers, plan.budget, plan.root
+    sink = ResultSink(
+        plan.out, plan.identity, resume=resume, force=force
+    )  # may raise AlreadyComplete
     for line in sink.notes:
         progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner

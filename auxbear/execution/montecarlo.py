@@ -34,6 +34,7 @@ from auxbear.execution.batches import (
 from auxbear.execution.checkpoint import ResultSink
 from auxbear.execution.maps import Axis
 from auxbear.execution.pipeline import default_workers, identity, stopped_error
+from auxbear.execution.plan import Plan
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.paths import output_file, read_text
 from auxbear.store.provenance import file_root
@@ -181,18 +182,15 @@ class SampleSet:
         return self.case_at(0, 0)
 
 
-def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | None = None,
-               precision: float | None = None, confidence: float = 0.95, over: Axis | None = None,
-               success=DEFAULT_SUCCESS, batch: int = DEFAULT_BATCH, force=False, resume=False,
-               progress: Progress = SILENT, cluster: str | None = None,
-               integration: dict | None = None) -> Path:  # fmt: skip
-    """Class fractions of ``base``'s case over ``draws`` (basin stability), each with its
-    Clopper-Pearson interval, at every value of ``over``; into the sample file ``output``."""
+def plan_sample(draws: Draws, output, base=None, case_name=None, workers: int | None = None,
+                precision: float | None = None, confidence: float = 0.95,
+                over: Axis | None = None, success=DEFAULT_SUCCESS, batch: int = DEFAULT_BATCH,
+                integration: dict | None = None) -> Plan:  # fmt: skip
+    """What ``run_sample`` will do, decided and checked before anything is written: the
+    options, the samples (every value resolved with the others), the output's path and the
+    budget (refused where it cannot fit). ``Plan.grid`` is the ``SampleSet``."""
     from auxbear.execution import budget
-    from auxbear.execution.cluster import ClusterLost, make_runner
-    from auxbear.execution.compile import ensure_compiled
     from auxbear.execution.mapping import base_study
-    from auxbear.store.samplefile import write_samples
 
     if not 0.5 <= confidence < 1:
         raise StudyError(f"--confidence {confidence:g}: give a level in [0.5, 1), e.g. 0.95")
@@ -217,10 +215,31 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
     if draws.seed is None:  # values from a file: they define the study themselves
         source["values"] = {p: v.tolist() for p, v in draws.columns.items()}
     ident = identity("sample", loaded.raw, source)
-    need = budget.estimate_map(first, draws.count * samples.steps, min(batch, draws.count),
-                               workers, False)  # fmt: skip
+    count = draws.count * samples.steps
+    need = budget.estimate_map(first, count, min(batch, draws.count), workers, False)
     budget.check(need, workers, out)
-    sink = ResultSink(out, ident, resume=resume, force=force)
+    root = file_root("sample", loaded, base_case=samples.base_raw["name"],
+                     sampling=json.dumps(source), success_classes=json.dumps(list(success)),
+                     integration=json.dumps(integration_record(first)))  # fmt: skip
+    return Plan("sample", loaded, [first], out, ident, root, need, workers, count,
+                min(batch, draws.count) * samples.steps, grid=samples)  # fmt: skip
+
+
+def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | None = None,
+               precision: float | None = None, confidence: float = 0.95, over: Axis | None = None,
+               success=DEFAULT_SUCCESS, batch: int = DEFAULT_BATCH, force=False, resume=False,
+               progress: Progress = SILENT, cluster: str | None = None,
+               integration: dict | None = None) -> Path:  # fmt: skip
+    """Class fractions of ``base``'s case over ``draws`` (basin stability), each with its
+    Clopper-Pearson interval, at every value of ``over``; into the sample file ``output``."""
+    from auxbear.execution.cluster import ClusterLost, make_runner
+    from auxbear.execution.compile import ensure_compiled
+    from auxbear.store.samplefile import write_samples
+
+    plan = plan_sample(draws, output, base, case_name, workers, precision, confidence, over,
+                       success, batch, integration)  # fmt: skip
+    loaded, samples, first, workers = plan.loaded, plan.grid, plan.cases[0], plan.workers
+    sink = ResultSink(plan.out, plan.identity, resume=resume, force=force)
     for line in sink.notes:
         progress.note(line)
     ensure_compiled(first, progress)
@@ -252,16 +271,8 @@ def run_sample(draws: Draws, output, base=None, case_name=None, workers: int | N
             raise stopped_error(sink, len(records), planned, "planned samples", e) from None
         finally:
             progress.close()
-        root = file_root(
-            "sample",
-            loaded,
-            base_case=samples.base_raw["name"],
-            sampling=json.dumps(source),
-            success_classes=json.dumps(list(success)),
-            integration=json.dumps(integration_record(first)),
-        )
 
         def assemble(h5, _entries):
             write_samples(h5, draws, over, steps, records, success)
 
-        return sink.finish(assemble, root)
+        return sink.finish(assemble, plan.root)

@@ -9,6 +9,7 @@ from pathlib import Path
 from auxbear.errors import StudyError
 from auxbear.execution import interrupt
 from auxbear.execution.checkpoint import ResultSink
+from auxbear.execution.plan import Plan
 from auxbear.execution.progress import SILENT, Progress
 from auxbear.paths import output_file
 from auxbear.store.provenance import file_root
@@ -60,6 +61,26 @@ def stopped_error(sink, done_count: int, total: int, what: str, cause: BaseExcep
     )
 
 
+def plan_run(study, output=None, workers: int | None = None) -> Plan:
+    """What ``run_study`` will do, decided and checked before anything is written: every
+    case validated and resolved, the output's path, the budget (refused where it cannot
+    fit)."""
+    from auxbear.execution import budget
+
+    loaded = as_loaded(study)
+    workers = workers or default_workers()
+    cases = loaded.cases()  # every case validated before anything runs or is written
+    # the default output is in the working folder whatever the name holds (names are
+    # checked to hold no path separators, and .name keeps only the last part regardless)
+    out = Path(output) if output is not None else Path.cwd() / Path(f"{loaded.study.name}.h5").name
+    output_file(out, "output")
+    need = budget.estimate(cases, workers)
+    budget.check(need, workers, out)  # refused before anything is written
+    return Plan("run", loaded, cases, out, identity("run", loaded.raw),
+                file_root("run", loaded, study_file=loaded.source), need, workers, len(cases),
+                len(cases))  # fmt: skip
+
+
 def run_study(
     study,
     output=None,
@@ -71,22 +92,13 @@ def run_study(
 ) -> Path:
     """Run every case of ``study`` (a ``LoadedStudy`` or a YAML path) into the HDF5 file
     ``output`` [``<name>.h5``] on ``workers`` processes [all cores]; returns its path."""
-    loaded = as_loaded(study)
-    workers = workers or default_workers()
-    cases = loaded.cases()  # every case validated before anything runs or is written
-    # the default output is in the working folder whatever the name holds (names are
-    # checked to hold no path separators, and .name keeps only the last part regardless)
-    out = Path(output) if output is not None else Path.cwd() / Path(f"{loaded.study.name}.h5").name
-    output_file(out, "output")
-    root = file_root("run", loaded, study_file=loaded.source)
-    from auxbear.execution import budget
-
-    need = budget.estimate(cases, workers)
-    budget.check(need, workers, out)  # refused before anything is written
+    plan = plan_run(study, output, workers)
+    loaded, cases, workers, need = plan.loaded, plan.cases, plan.workers, plan.budget
     # --resume of a finished file raises checkpoint.AlreadyComplete: the caller decides
-    sink = ResultSink(out, identity("run", loaded.raw), resume=resume, force=force)
+    sink = ResultSink(plan.out, plan.identity, resume=resume, force=force)
     for line in sink.notes:
         progress.note(line)
+    from auxbear.execution import budget
     from auxbear.execution.cluster import ClusterLost, make_runner
     from auxbear.execution.compile import ensure_compiled
 
@@ -107,4 +119,4 @@ def run_study(
             raise stopped_error(sink, len(sink.done()), len(cases), "cases", e) from None
         finally:
             progress.close()
-        return sink.finish(copy_cases, root)
+        return sink.finish(copy_cases, plan.root)

@@ -1,0 +1,142 @@
+"""``auxbear check`` (issue #27): everything ``run`` or ``map`` does before its first
+trajectory, writing nothing. Checked against what the run and the map then do: the cases
+they run, the integration their files record, the output they refuse or overwrite."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import h5py
+import pytest
+from typer.testing import CliRunner
+
+from auxbear.cli import app
+from auxbear.execution.mapping import run_map
+from auxbear.execution.maps import Axis
+from auxbear.execution.pipeline import run_study
+from auxbear.study import load_study
+
+STUDY = """\
+name: chk
+integration: {method: rk4, dt: 2.0e-6, t_end: 0.03, save_every: 10, horizon: t_end}
+metrics: {final_window: 0.01}
+cases:
+  - {name: a, initial: {V: 0.3, beta_deg: 135}}
+  - {name: b, initial: {V: 0.1, beta_deg: -135}}
+"""
+
+
+def check(*args):
+    result = CliRunner().invoke(app, ["check", *map(str, args)])
+    return result.exit_code, result.output
+
+
+def check_json(*args) -> tuple[int, dict]:
+    code, out = check(*args, "--json")
+    return code, json.loads(out)
+
+
+def listing(folder) -> list[str]:
+    return sorted(p.name for p in folder.iterdir())
+
+
+@pytest.fixture
+def study(tmp_path):
+    path = tmp_path / "chk.yaml"
+    path.write_text(STUDY)
+    return path
+
+
+def test_check_reports_what_the_run_then_does_and_writes_nothing(study, tmp_path):
+    out = tmp_path / "out.h5"
+    before = listing(tmp_path)
+    code, report = check_json(study, "-o", out, "-j", 1)
+    assert code == 0 and report["ok"], report
+    assert listing(tmp_path) == before  # no output, lock or parts folder
+    assert [c["name"] for c in report["cases"]] == [c.name for c in load_study(study).cases()]
+    assert report["output"]["action"] == "new"
+    b = report["budget"]
+    assert b["workers"] == 1 and b["memory_bytes"] > 0 and b["disk_bytes"] > 0
+    assert b["largest_history_rows"] == 15000 // 10 + 1  # t_end / dt steps, every 10th saved
+    run_study(study, out, workers=1)
+    with h5py.File(out, "r") as h5:
+        recorded = {n: json.loads(h5["cases"][n].attrs["integration"]) for n in h5["cases"]}
+    for case in report["cases"]:
+        assert recorded[case["name"]] == report["integration"]
+    # the output now exists: run refuses it, and so does check, in the same words
+    code, report = check_json(study, "-o", out)
+    assert code == 2 and not report["ok"] and "output exists" in report["error"]
+    assert check_json(study, "-o", out, "--force")[1]["output"]["action"] == "overwrite"
+    assert check_json(study, "-o", out, "--resume")[1]["output"]["action"] == "complete"
+
+
+def test_check_of_a_map_resolves_its_grid_as_the_map_runs_it(study, tmp_path):
+    out = tmp_path / "map.h5"
+    args = ("--axis", "initial.beta_deg=-90:90:3", "--axis", "initial.V=0.1,0.3", "--refine", 0)
+    code, report = check_json(study, "--map", *args, "-o", out, "-j", 1)
+    assert code == 0 and report["ok"], report
+    assert not out.exists()
+    assert report["trajectories"] == report["planned_trajectories"] == 6  # refine 0: all
+    first, last = report["cases"]
+    assert (first["initial"]["beta_deg"], first["initial"]["V"]) == (-90, 0.1)
+    assert (last["initial"]["beta_deg"], last["initial"]["V"]) == (90, 0.3)
+    axes = [Axis("initial.beta_deg", (-90.0, 0.0, 90.0)), Axis("initial.V", (0.1, 0.3))]
+    run_map(axes, out, base=study, workers=1, refine_levels=0)
+    with h5py.File(out, "r") as h5:
+        assert json.loads(h5.attrs["integration"]) == report["integration"]
+        assert int(h5.attrs["simulated_count"]) == report["planned_trajectories"]
+
+
+def test_check_of_a_monte_carlo_takes_maps_sampling_options():
+    code, report = check_json(
+        "--map", "--sample", 40, "--dist", "initial.beta_deg=uniform:-180:180"
+    )
+    assert code == 0 and report["kind"] == "sample" and report["trajectories"] == 40
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (("nothere.yaml",), "no such file"),
+        (("--map", "--axis", "initial.V=1:2:x"), "not a range"),
+        (("--map", "--axis", "initial.bogus=1,2"), "bogus"),
+        (("--map", "--frobnicate", 3), "No such option"),
+        (("STUDY", "--beta-range", "0:90:4"), "need --map"),
+        ((), "give the study"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_code_2(study, args, words):
+    args = tuple(study if a == "STUDY" else a for a in args)
+    code, text = check(*args)
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    assert code == 2 and len(lines) == 1 and lines[0].startswith("error: "), text
+    assert words in lines[0]
+    code, report = check_json(*args)
+    assert code == 2 and report == {"ok": False, "error": lines[0].removeprefix("error: ")}
+
+
+def test_a_typo_in_the_study_is_refused_before_anything(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(STUDY.replace("save_every", "save_evry"))
+    code, text = check(bad)
+    assert code == 2 and "save_evry" in text
+
+
+def test_the_compile_state_is_the_caches(study, tmp_path):
+    """An empty cache says the kernels are not compiled; the repository's cache, after a
+    run has compiled them, says they are."""
+    run_study(study, tmp_path / "warm.h5", workers=1)
+    assert check_json(study, "-o", tmp_path / "x.h5")[1]["compile"]["compiled"]
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty-cache")}
+    import subprocess
+    import sys
+
+    proc = subprocess.run(
+        [sys.executable, "-m", "auxbear", "check", str(study), "--json"],
+        env=env, capture_output=True, text=True, cwd=tmp_path,
+    )  # fmt: skip
+    report = json.loads(proc.stdout)
+    assert proc.returncode == 0 and report["compile"]["compiled"] is False
+    assert report["compile"]["cache_dir"] == str(tmp_path / "empty-cache")
+    assert not (tmp_path / "empty-cache").exists()  # check compiles nothing
