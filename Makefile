@@ -268,18 +268,26 @@ bench: $(STAMP)
 clean:
 	rm -rf $(RUNS) .pytest_cache
 
+# An extra's tools (docs, dist), installed alone from its requirements in pyproject.toml,
+# leaving the package's own install, $(STAMP)'s, as it is.
+$(VENV)/.installed-%: pyproject.toml | $(STAMP)
+	$(BIN)/python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['$*']))" > $(VENV)/$*-requirements.txt
+	$(BIN)/pip install --quiet -r $(VENV)/$*-requirements.txt
+	touch $@
+
 # make docs: the documentation site, docs/_build/html/index.html. Sphinx with warnings as
 # errors and nitpicky references; the gallery's examples run and assert their own results.
-# The stamp installs the docs extra's requirements alone (read from pyproject.toml), leaving
-# the package's own install, $(STAMP)'s, as it is.
-DOCS_STAMP := $(VENV)/.installed-docs
+.PHONY: docs dist wheel-check
 
-.PHONY: docs
-
-$(DOCS_STAMP): pyproject.toml | $(STAMP)
-	$(BIN)/python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['docs']))" > $(VENV)/docs-requirements.txt
-	$(BIN)/pip install --quiet -r $(VENV)/docs-requirements.txt
-	touch $(DOCS_STAMP)
-
-docs: $(DOCS_STAMP)
+docs: $(VENV)/.installed-docs
 	$(BIN)/sphinx-build -W --keep-going -n -b html docs docs/_build/html
+
+# make dist: the wheel and sdist in dist/, checked by twine. make wheel-check: that wheel
+# installed in a fresh venv outside the checkout, run from an empty folder (.ci/wheel-check).
+dist: $(VENV)/.installed-dist
+	rm -rf dist
+	$(BIN)/python -m build --outdir dist .
+	$(BIN)/twine check --strict dist/*
+
+wheel-check: dist
+	.ci/wheel-check dist

@@ -140,3 +140,20 @@ def test_the_compile_state_is_the_caches(study, tmp_path):
     assert proc.returncode == 0 and report["compile"]["compiled"] is False
     assert report["compile"]["cache_dir"] == str(tmp_path / "empty-cache")
     assert not (tmp_path / "empty-cache").exists()  # check compiles nothing
+
+
+def test_the_kernel_cache_goes_where_this_user_may_write(tmp_path, monkeypatch):
+    """Beside the sources where they are writable (a checkout); else the user's cache folder
+    (an install in a read-only site-packages: .ci/wheel-check runs one); AUXBEAR_CACHE_DIR
+    over both."""
+    from auxbear import kernel
+
+    here = tmp_path / "kernel"
+    here.mkdir()
+    monkeypatch.delenv("AUXBEAR_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert kernel._cache_root(here) == here / "__pycache__"
+    monkeypatch.setattr(os, "access", lambda path, mode: False)  # as a read-only install
+    assert kernel._cache_root(here) == tmp_path / "xdg" / "auxbear"
+    monkeypatch.setenv("AUXBEAR_CACHE_DIR", str(tmp_path / "mine"))
+    assert kernel._cache_root(here) == tmp_path / "mine"

@@ -182,8 +182,10 @@ def test_a_run_killed_before_its_manifest_resumes(reference, tmp_path):
 
 def test_show_reports_provenance(reference):
     _, ref = reference
+    from auxbear.version import __version__
+
     out = subprocess.run(cmd("show", ref), capture_output=True, text=True).stdout
-    assert "crash-test" in out and "commit" in out and "auxbear 0.1.0" in out
+    assert "crash-test" in out and "commit" in out and f"auxbear {__version__}" in out
 
 
 @pytest.mark.parametrize(

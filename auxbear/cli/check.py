@@ -68,8 +68,9 @@ def print_report(report: dict) -> None:
     t = b["expected_seconds"]
     when = "unknown" if t is None else (f"{t / 60:.0f} min" if t >= 120 else f"{t:.0f} s")
     when = "under a second" if t is not None and t < 1 else f"about {when}"
+    coarse = " for the coarse grid (refinement adds to it)" if report["kind"] != "run" else ""
     typer.echo(
-        f"  budget: {when} on {b['workers']} worker(s) before any rub is followed "
+        f"  budget: {when} on {b['workers']} worker(s){coarse} before any rub is followed "
         f"past t_end; memory {gib(b['memory_bytes'])}, disk {gib(b['disk_bytes'])}"
     )
     out = report["output"]

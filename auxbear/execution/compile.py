@@ -72,7 +72,9 @@ def compile_state(case) -> dict:
     marker = _marker(case)
     info = compiled_info(marker)
     folder = cache_dir()
-    probe = folder if folder.exists() else folder.parent
+    probe = folder
+    while not probe.exists() and probe != probe.parent:  # made on the first compile
+        probe = probe.parent
     return {"compiled": info is not None or _in_cache(marker), "measured": info,
             "cache_dir": str(folder), "cache_writable": os.access(probe, os.W_OK),
             "kernels": "rotor description" if case.stations is not None else "paper rotor"}  # fmt: skip

@@ -16,7 +16,9 @@ Rules for every module in this package:
 Numba's cache checks only the source file of the function it caches, not the functions and
 constants it uses from other modules: after an edit of ``rhs.py`` alone, a cached
 ``integrate_rk4`` would still run the old right-hand side. So the cache directory is keyed
-by a hash of every source file of this package (unless ``NUMBA_CACHE_DIR`` is set).
+by a hash of every source file of this package (unless ``NUMBA_CACHE_DIR`` is set), in a
+folder ``_cache_root`` chooses: beside the sources where this user may write there, else in
+the user's cache folder.
 
 This ``__init__`` imports only the standard library, so ``auxbear.kernel.layout`` stays
 cheap to import.
@@ -35,10 +37,23 @@ def _key_numba_cache() -> None:
     digest = hashlib.sha256()
     for source in sorted(here.glob("*.py")):
         digest.update(source.name.encode() + source.read_bytes())
-    cache = here / "__pycache__" / f"numba-{digest.hexdigest()[:16]}"
+    cache = _cache_root(here) / f"numba-{digest.hexdigest()[:16]}"
     os.environ["NUMBA_CACHE_DIR"] = str(cache)  # read by numba at import, and by workers
     if "numba" in sys.modules:  # numba already imported: tell its live configuration
         sys.modules["numba"].config.CACHE_DIR = str(cache)
+
+
+def _cache_root(here: Path) -> Path:
+    """Where the compiled kernels go: ``AUXBEAR_CACHE_DIR`` if set; else beside the sources
+    (a checkout, or an install this user may write); else, for an install in a read-only
+    site-packages, the user's cache folder (``$XDG_CACHE_HOME/auxbear``, or
+    ``~/.cache/auxbear``)."""
+    if os.environ.get("AUXBEAR_CACHE_DIR"):
+        return Path(os.environ["AUXBEAR_CACHE_DIR"])
+    beside = here / "__pycache__"
+    if os.access(beside if beside.exists() else here, os.W_OK):
+        return beside
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "auxbear"
 
 
 _key_numba_cache()
