@@ -6,7 +6,7 @@ EPSILON state scales from the orbit, for each pair below. Prints, per pair, how 
 the manifold predicts, how many destinations differ from brute force, the rub ends' largest,
 95th-percentile and median error, and the build's cost (the samples' own integration, one
 process). The defaults in ``attractors.manifold`` are the cheapest pair measured whose
-largest error is below 0.2 s (README, Classes at a horizon). About 3 minutes on 2 cores.
+largest error is below 0.2 s (docs/guide/attractors.md, Classes at a horizon). About 3 minutes on 2 cores.
 """
 
 from __future__ import annotations

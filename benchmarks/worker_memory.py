@@ -1,5 +1,5 @@
 """``python -m benchmarks --what worker-memory``: the peak memory of a map's processes at
-10^5, 10^6 and 10^7 cells, side by side in this run (README, Maps at scale).
+10^5, 10^6 and 10^7 cells, side by side in this run (docs/guide/maps.md, Maps at scale).
 
 Each map runs as ``auxbear map`` (the built-in base: the fast path, early exit, horizon
 asymptotic, refinement at the automatic depth, 2 workers) in a child process, over the

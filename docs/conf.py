@@ -19,7 +19,7 @@ copyright = "the auxbear developers"
 release = version = auxbear.__version__
 
 extensions = [
-    "myst_parser",
+    "myst_nb",  # MyST Markdown (myst-parser) and notebooks
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
@@ -28,8 +28,14 @@ extensions = [
     "sphinx_gallery.gen_gallery",
 ]
 
-source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "_generated", "examples/GALLERY_HEADER.rst", "examples/*.py"]
+source_suffix = {".rst": "restructuredtext", ".md": "myst-nb", ".ipynb": "myst-nb"}
+# the notebook runs as the site builds (it is stored without outputs), and an error or a
+# failed assertion in any cell fails the build
+nb_execution_mode = "force"
+nb_execution_raise_on_error = True
+nb_execution_timeout = 600
+exclude_patterns = ["_build", "_generated", "examples/GALLERY_HEADER.rst", "examples/*.py",
+                    "auto_examples/*.ipynb"]  # the gallery's downloads, not pages
 templates_path = ["_templates"]
 root_doc = "index"
 # the pages keep their ASCII as written: "--option", "->", "x" are not typography

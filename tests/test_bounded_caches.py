@@ -1,5 +1,5 @@
 """Per-process caches have a size bound, and results do not depend on it: an entry evicted
-and asked for again is computed again to the same bits (README, Maps at scale)."""
+and asked for again is computed again to the same bits (docs/guide/maps.md, Maps at scale)."""
 
 import copy
 import dataclasses

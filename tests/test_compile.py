@@ -1,6 +1,6 @@
 """The first-run compile's bookkeeping: announced while it happens, its measured time
 recorded, done once per cache. The kernels here come from the suite's warm Numba cache,
-so what is timed is a load, not a compile (README, Set-up, gives a fresh cache's numbers)."""
+so what is timed is a load, not a compile (docs/getting-started.md gives a fresh cache's numbers)."""
 
 import json
 

@@ -131,7 +131,7 @@ def test_drop_energy_balance(t_end, validation):
     regularised friction and the mount damper: kinetic + potential + the work sums equal the
     initial energy, to the integrator's accuracy (RK4 at 1 us). A 50 g race of 15 mm radius
     (1.2e-5 kg m^2): at stick the regularised law's stiffness mu f_c R_b^2 / (v_eps I_race)
-    is then well inside RK4's stability at this step (README, Drop)."""
+    is then well inside RK4's stability at this step (docs/guide/drops.md)."""
     case = one_case(
         "    initial: {rotor_position: [0, 0], rotor_velocity: [0.2, -0.3]}\n",
         "parameters: {environment: {gravity: 9.81}, magnetic_bearing: {enabled: false},\n"

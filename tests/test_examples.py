@@ -32,7 +32,7 @@ def test_every_example_is_tested():
 def test_quick_start(tmp_path):
     out = run_example("quick_start.py", tmp_path)
     assert re.search(r"fig4\[V=0.1\]\s+recovered", out)
-    # Figure 4's rub at the fast path ends where RK4 at 2 us puts it (README: 2.153 s)
+    # Figure 4's rub at the fast path ends where RK4 at 2 us puts it (docs/guide/attractors.md: 2.153 s)
     rub = re.search(r"fig4\[V=0.3\]\s+transient_rub .* rub ends at (\d\.\d+) s", out)
     assert rub and float(rub.group(1)) == pytest.approx(2.153, abs=1.5e-3)
     assert "method as run: auto" in out

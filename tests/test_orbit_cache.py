@@ -24,7 +24,7 @@ pytestmark = pytest.mark.slow
 BETA_V = [
     Axis("initial.beta_deg", tuple(np.linspace(-180, 175, 72))),
     Axis("initial.V", tuple(np.linspace(0.05, 0.5, 10))),
-]  # the default map of the README
+]  # the default map of docs/guide/maps.md
 DAMPING_BETA = [
     Axis("mount.damping", tuple(np.linspace(2500, 3100, 4))),
     Axis("initial.beta_deg", tuple(np.linspace(-180, 170, 36))),

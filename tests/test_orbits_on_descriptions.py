@@ -65,7 +65,7 @@ def test_point_description_rub_orbit_is_the_paper_orbit(paper_orbit):
 
 
 def test_point_description_at_the_asymptotic_horizon_is_the_papers_figure_4():
-    """Figure 4's rub is transient, and the rotor recovers on its own at 2.153 s (README):
+    """Figure 4's rub is transient, and the rotor recovers on its own at 2.153 s (docs/guide/attractors.md):
     the description finds both, the rub end to the bit (both run the same step grid)."""
     results = []
     for system in (None, POINT):

@@ -11,7 +11,7 @@ import pytest
 
 from auxbear.analysis.metrics import METRIC_UNITS
 
-ROOT = {  # README, "Results files": at the root of every file auxbear writes
+ROOT = {  # docs/guide/results-files.md: at the root of every file auxbear writes
     "file_kind", "format_version", "study_name", "study_yaml", "auxbear_version",
     "git_commit", "created_utc", "python_version", "numpy_version", "numba_version",
     "h5py_version",

@@ -307,7 +307,7 @@ def test_layer_select_draws_the_escape_time_map(browser, maps, tmp_path):
 
 @pytest.mark.slow
 def test_a_72_by_10_map_report_is_a_few_megabytes(tmp_path):
-    """The issue's size goal on the README's beta x V map (the built-in base, refined as
+    """The issue's size goal on the docs' beta x V map (docs/guide/maps.md) (the built-in base, refined as
     make figures runs it), its simulated cells rerun for their trajectories."""
     out_map = tmp_path / "map.h5"
     proc = subprocess.run(

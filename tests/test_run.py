@@ -66,7 +66,9 @@ def test_file_layout_and_provenance(runs):
         assert h5.attrs["git_commit"]
         from auxbear.store.provenance import FORMAT_VERSION
 
-        assert h5.attrs["format_version"] == FORMAT_VERSION  # the layout README documents
+        assert (
+            h5.attrs["format_version"] == FORMAT_VERSION
+        )  # the layout docs/guide/results-files.md documents
         names = list(h5["cases"])
         assert len(names) == 6
         g = h5["cases/bounce[beta_deg=135]"]

@@ -57,7 +57,7 @@ def case_seconds(case) -> float:
 IN_FLIGHT_COPIES = 3  # kernel arrays, the result's arrays, the pickled copy to the parent
 PLANNER_CELL_BYTES = 40  # a map's refinement planner, per grid cell, at its peak (measured 35)
 ANNOUNCE_AFTER_S = 30.0  # expected kernel time above which a run says what it expects
-# Kernel cost per simulated second [s], measured (README, Performance: Figure 4 rubbing, the
+# Kernel cost per simulated second [s], measured (docs/performance.md: Figure 4 rubbing, the
 # slower of the paper's cases, on this 2-core machine): RK4 at 2 us, and the adaptive
 # methods at rtol 1e-6. A rub followed past t_end (asymptotic horizon) costs more.
 RK4_STEP_S = 1.0e-6

@@ -83,7 +83,7 @@ class DaskRunner:
             raise StudyError(
                 f"--cluster {self.address}: the scheduler needs TLS, and Dask's configuration "
                 "has no certificates; set distributed.comm.tls.ca-file, .client.cert and "
-                ".client.key (README, Running on a cluster)"
+                ".client.key (docs/guide/cluster.md)"
             ) from None
         except (OSError, TimeoutError) as e:
             raise StudyError(

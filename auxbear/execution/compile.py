@@ -2,7 +2,7 @@
 
 Numba compiles the integrators on their first call and caches the machine code
 (``auxbear.kernel`` keys the cache directory by the kernel's sources), so a fresh install
-pays once (README: Set-up). Before a run's first trajectory, ``ensure_compiled`` compiles
+pays once (docs/getting-started.md). Before a run's first trajectory, ``ensure_compiled`` compiles
 every integrator and the orbit check's flow at once if the cache does not have them yet,
 saying so while it happens, and leaves a marker in the cache directory with the measured
 time; a rotor description's multi-station kernels and flow are compiled (and marked) the

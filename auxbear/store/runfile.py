@@ -179,7 +179,7 @@ LIBVER = ("v110", "v110")
 # Every dataset of a results file carries a Fletcher-32 checksum of each chunk (a dataset
 # without chunks becomes one): raw data damaged after it was written then fails to read,
 # one line naming the file, instead of reading as other numbers. HDF5 checks it on every
-# read, at the cost of a sum over the bytes read (measured: see README, Results files).
+# read, at the cost of a sum over the bytes read (measured: see docs/guide/results-files.md).
 CHECKSUMS = True
 
 

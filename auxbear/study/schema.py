@@ -27,7 +27,7 @@ MAX_CASES = 1_000_000  # beyond this, expansion alone would exhaust a laptop's m
 
 
 # Where a study names no step: RK4's converged step (MODEL.md), and the adaptive methods'
-# sampling interval of the validated fast path (README, Performance).
+# sampling interval of the validated fast path (docs/performance.md).
 DEFAULT_DT = {"rk4": 2.0e-6, "auto": 2.0e-5}
 DEFAULT_SAVE_EVERY = {"rk4": 5, "auto": 1}
 DEFAULT_T_END = 0.2  # the paper's Figures 3 to 8 and the built-in map base
@@ -41,7 +41,7 @@ class Integration(BaseModel):
 
     model_config = _STRICT
     method: Literal["rk4", "dopri5", "adams", "auto"] = Field(
-        "auto", description="integrator; auto: the fast validated path (README, Performance)"
+        "auto", description="integrator; auto: the fast validated path (docs/performance.md)"
     )
     dt: Optional[float] = Field(
         None,
