@@ -8,7 +8,7 @@ Timoshenko elements reduced to 4 bending modes plus static shapes, on two magnet
 auxiliary bearings. Its first critical speed, a bending mode, lies near 300 rad/s (46 Hz),
 with a damping ratio of +0.022 with the system's slower integral corner (``w_I`` 2); it
 runs at 1000 rad/s, below a well-damped rigid-body mode (zeta 0.22) whose forward branch
-meets 1x just above the running speed (near 1050 rad/s; the example finds where). Knocked into both auxiliary bearings in the conical shape (V = 0.3
+meets 1x just above the running speed (at 1030 rad/s; the example finds where). Knocked into both auxiliary bearings in the conical shape (V = 0.3
 m/s, beta = 135 deg), it touches and recovers: this rotor never rubs.
 
 The first run of a rotor description compiles the integrators for its model type once
