@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+from pathlib import Path
 
 import h5py
 import pytest
@@ -157,3 +158,86 @@ def test_the_kernel_cache_goes_where_this_user_may_write(tmp_path, monkeypatch):
     assert kernel._cache_root(here) == tmp_path / "xdg" / "auxbear"
     monkeypatch.setenv("AUXBEAR_CACHE_DIR", str(tmp_path / "mine"))
     assert kernel._cache_root(here) == tmp_path / "mine"
+
+
+# --- check agrees with run on every study of the repository, and refuses what run refuses -----
+class _Started(Exception):
+    """Raised where a run would compile and start its first trajectory."""
+
+
+def _run_until_started(monkeypatch, study, out) -> dict:
+    """Run ``study`` with ``run_study`` up to its first trajectory, and return what it
+    decided: the budget it checked and the cases it would run."""
+    from auxbear.execution import budget, compile, pipeline
+
+    seen = {}
+    real_check = budget.check
+
+    def checking(need, workers, path):
+        seen["budget"] = need
+        return real_check(need, workers, path)
+
+    def started(case, progress=None):
+        raise _Started
+
+    real_plan = pipeline.plan_run
+
+    def planning(*args, **kwargs):
+        plan = real_plan(*args, **kwargs)
+        seen["cases"] = plan.cases
+        return plan
+
+    monkeypatch.setattr(budget, "check", checking)
+    monkeypatch.setattr(compile, "ensure_compiled", started)
+    monkeypatch.setattr(pipeline, "plan_run", planning)
+    with pytest.raises(_Started):
+        run_study(study, out, workers=2)
+    for leftover in out.parent.glob(out.name + "*"):  # the run's lock and parts folder
+        if leftover.is_dir():
+            import shutil
+
+            shutil.rmtree(leftover)
+        else:
+            leftover.unlink()
+    return seen
+
+
+STUDIES = sorted((Path(__file__).resolve().parents[1] / "studies").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("study", STUDIES, ids=lambda p: p.stem)
+def test_check_agrees_with_what_run_decides_on_every_study(study, tmp_path, monkeypatch):
+    from auxbear.store.runfile import integration_record
+
+    out = tmp_path / "out.h5"
+    code, report = check_json(study, "-o", out, "-j", 2)
+    assert code == 0 and report["ok"], report
+    seen = _run_until_started(monkeypatch, study, out)
+    need, cases = seen["budget"], seen["cases"]
+    b = report["budget"]
+    assert (b["memory_bytes"], b["disk_bytes"], b["largest_history_rows"]) == (
+        need.memory, need.disk, need.rows)  # fmt: skip
+    assert b["expected_seconds"] == pytest.approx(need.wall_seconds(2), rel=1e-12)
+    assert [c["name"] for c in report["cases"]] == [c.name for c in cases]
+    assert report["integration"] == integration_record(cases[0])
+    assert [c["system"]["states"] for c in report["cases"]] == [len(c.y0) for c in cases]
+
+
+def _bad_studies():
+    from tests.test_study import BAD
+
+    return BAD
+
+
+@pytest.mark.parametrize("label", list(_bad_studies()))
+def test_check_refuses_what_run_refuses_in_the_same_words(label, tmp_path):
+    from auxbear.errors import StudyError
+
+    text, _ = _bad_studies()[label]
+    study = tmp_path / "study.yaml"
+    study.write_text(text)
+    with pytest.raises(StudyError) as refused:
+        run_study(study, tmp_path / "out.h5", workers=1)
+    code, report = check_json(study, "-o", tmp_path / "out.h5")
+    assert code == 2 and report == {"ok": False, "error": str(refused.value)}
+    assert listing(tmp_path) == ["study.yaml"]  # neither wrote anything
