@@ -691,6 +691,55 @@ def modes(
     _guard(go)
 
 
+@app.command()
+def sensitivity(
+    file: Path = typer.Argument(..., help="study or system YAML (paper-table1 too)"),
+    speed: Optional[float] = typer.Option(
+        None, "--speed", min=0.0, help="rotor speed [rad/s] [the rotor's]"
+    ),
+    f_min: float = typer.Option(1.0, "--f-min", min=1e-3, help="lowest frequency [Hz]"),
+    f_max: float = typer.Option(10_000.0, "--f-max", help="highest frequency [Hz]"),
+    as_json: bool = typer.Option(False, "--json", help="the peaks as JSON"),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="also draw |S| over frequency (PNG)"),
+):
+    """Each magnetic bearing's closed-loop sensitivity S = 1 / (1 + G C) per axis, the others'
+    loops closed, from the linearised levitated rotor (every mode and bearing coupled): its
+    peak, the frequency of the peak and the ISO 14839-3 zone (A < 3, B < 4, C < 5, D)."""
+
+    def go():
+        import json
+
+        from auxbear.errors import StudyError
+        from auxbear.rotors.campbell import load_description
+        from auxbear.rotors.model import station_model
+        from auxbear.rotors.sensitivity import loop, peaks
+
+        if not f_min < f_max:
+            raise StudyError(f"--f-min {f_min:g} Hz must be below --f-max {f_max:g} Hz")
+        system = load_description(file)
+        w = system.rotor.speed if speed is None else speed
+        lp = loop(station_model(system), w)
+        if not lp.channels:
+            raise StudyError(f"{file}: no working magnetic bearing, so no loop to measure")
+        found = [p.as_dict() for p in peaks(lp, f_min, f_max)]
+        if as_json:
+            typer.echo(json.dumps({"speed": w, "f_min_hz": f_min, "f_max_hz": f_max,
+                                   "channels": found}, indent=1))  # fmt: skip
+        else:
+            typer.echo(f"sensitivity at {w:g} rad/s, {f_min:g} to {f_max:g} Hz (ISO 14839-3)")
+            typer.echo(f"{'bearing':>8} {'axis':>4} {'peak |S|':>9} {'dB':>6} {'f [Hz]':>9}  zone")
+            for p in found:
+                typer.echo(f"{p['bearing']:>8} {p['axis']:>4} {p['peak']:9.3f} "
+                           f"{p['peak_db']:6.1f} {p['frequency_hz']:9.2f}  {p['zone']}")  # fmt: skip
+        if plot is not None:
+            from auxbear.report.sensitivity import sensitivity_figure
+
+            out = sensitivity_figure(lp, f_min, f_max, plot, f"{file.stem} at {w:g} rad/s")
+            typer.echo(f"wrote {out}", err=True)
+
+    _guard(go)
+
+
 @app.command("estimate-phase")
 def estimate_phase(
     base: Optional[Path] = typer.Option(None, "--base", help="study whose system to use [Table 1]"),

@@ -1,0 +1,103 @@
+"""ISO 14839-3 sensitivity (issue #29, ``rotors.sensitivity``): against the paper rotor's
+closed form, against python-control's MIMO loop algebra on the flexible rotor, and its
+zones."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from auxbear.cli import app
+from auxbear.model.system import System
+from auxbear.rotors.campbell import load_description, paper_description
+from auxbear.rotors.model import station_model
+from auxbear.rotors.sensitivity import loop, peaks, sensitivities, zone
+
+ROOT = Path(__file__).resolve().parents[1]
+FREQS = np.geomspace(0.5, 5000.0, 31)
+
+
+def paper_closed_form(system: System, s: complex) -> complex:
+    """The paper rotor's one axis: ``m z'' = k_s z - k_i V_c``, ``V_c = K_p z + K_d z' +
+    K_i int z + d`` (eq. 3 linearised at the centre), so ``S = V / d = s (m s^2 - k_s) /
+    (s (m s^2 - k_s) + k_i (K_d s^2 + K_p s + K_i))``."""
+    g, m, k_i = system.gains(), system.rotor.mass, system.magnetic_bearing.k_i
+    open_rotor = s * (m * s * s - g.k_s)
+    return open_rotor / (open_rotor + k_i * (g.K_d * s * s + g.K_p * s + g.K_i))
+
+
+def test_the_paper_rotors_sensitivity_is_its_closed_form(validation):
+    system = System()
+    lp = loop(station_model(paper_description(system)), system.rotor.speed)
+    assert [c[1] for c in lp.channels] == ["x", "y"]
+    got = sensitivities(lp, FREQS)
+    want = np.array([paper_closed_form(system, 2j * math.pi * f) for f in FREQS])
+    err = np.abs(got - want[:, None]).max() / np.abs(want).max()
+    validation("sensitivity: paper rotor against its closed form", err, 1e-10,
+               "S = s(m s^2 - k_s) / (s(m s^2 - k_s) + k_i(K_d s^2 + K_p s + K_i))")  # fmt: skip
+    assert err < 1e-10
+    # the peak: the closed form's, found on a fine grid around the loop's resonance
+    fine = np.linspace(60.0, 80.0, 200_001)
+    closed = np.abs([paper_closed_form(system, 2j * math.pi * f) for f in fine])
+    p = peaks(lp)[0]
+    assert p.peak == pytest.approx(closed.max(), rel=1e-8)
+    assert p.frequency_hz == pytest.approx(fine[np.argmax(closed)], abs=2e-4)
+    assert p.zone == "D" and 53.0 < p.peak < 53.5  # the paper's PID: zone D (docs)
+
+
+def test_a_flexible_rotors_loops_agree_with_python_control():
+    """Four channels, every mode coupled: the plant as python-control's first-order state
+    space, each PID as its transfer function, both evaluated by python-control; the loops
+    closed as ``S = (I + C P)^-1``, the diagonal compared."""
+    import control
+
+    system = load_description(ROOT / "studies/systems/flexible-shaft.yaml")
+    lp = loop(station_model(system), system.rotor.speed)
+    n, m = lp.M.shape[0], len(lp.channels)
+    Minv = np.linalg.inv(lp.M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ lp.K, -Minv @ lp.C]])
+    B = np.vstack([np.zeros((n, m)), Minv @ lp.Bu])
+    plant = control.ss(A, B, np.hstack([lp.Cy, np.zeros((m, n))]), np.zeros((m, m)))
+    pid = [control.tf([lp.kd[c], lp.kp[c], lp.ki[c]], [1, 0]) for c in range(m)]
+    ours = sensitivities(lp, FREQS)
+    theirs = []
+    for f in FREQS:
+        s = 2j * math.pi * f
+        C = np.diag([complex(p(s)) for p in pid])
+        theirs.append(np.diag(np.linalg.inv(np.eye(m) + C @ plant(s))))
+    theirs = np.array(theirs)
+    assert np.abs(ours - theirs).max() < 1e-9 * np.abs(theirs).max()
+    assert len({round(p.peak, 9) for p in peaks(lp)}) <= 2  # the symmetric rotor's channels
+
+
+@pytest.mark.parametrize("peak, name", [(1.2, "A"), (2.999, "A"), (3.0, "B"), (3.99, "B"),
+                                        (4.0, "C"), (4.99, "C"), (5.0, "D"), (53.0, "D")])  # fmt: skip
+def test_iso_14839_3_zones(peak, name):
+    assert zone(peak) == name
+
+
+def test_the_command_reports_every_channel_and_refuses_bad_ranges(tmp_path):
+    runner = CliRunner()
+    r = runner.invoke(app, ["sensitivity", str(ROOT / "studies/systems/rigid-two-bearing.yaml"),
+                            "--json", "--plot", str(tmp_path / "s.png")])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    data = json.loads(r.stdout)
+    assert [(c["bearing"], c["axis"]) for c in data["channels"]] == [
+        ("A", "x"), ("A", "y"), ("B", "x"), ("B", "y")]  # fmt: skip
+    assert (tmp_path / "s.png").stat().st_size > 0
+    r = runner.invoke(app, ["sensitivity", str(ROOT / "studies/paper-fig4.yaml"), "--f-min", "100",
+                            "--f-max", "10"])  # fmt: skip
+    assert r.exit_code == 2 and "--f-min" in r.output
+    failed = tmp_path / "failed.yaml"
+    doc = yaml.safe_load((ROOT / "studies/systems/rigid-two-bearing.yaml").read_text())
+    for mb in doc["magnetic_bearings"]:
+        mb["enabled"] = False
+    failed.write_text(yaml.safe_dump(doc))
+    r = runner.invoke(app, ["sensitivity", str(failed)])
+    assert r.exit_code == 2 and "no working magnetic bearing" in r.output
