@@ -101,3 +101,38 @@ def test_the_command_reports_every_channel_and_refuses_bad_ranges(tmp_path):
     failed.write_text(yaml.safe_dump(doc))
     r = runner.invoke(app, ["sensitivity", str(failed)])
     assert r.exit_code == 2 and "no working magnetic bearing" in r.output
+
+
+# --- measured in the time domain, as at commissioning ------------------------------------------
+def _balanced(system):
+    """``system`` (a rotor description) with no unbalance: the rotor rests at the centre,
+    where the linear loop is linearised."""
+    doc = system.model_dump(mode="json")
+    for u in doc["unbalances"]:
+        u["magnitude"] = 0.0
+    return type(system).model_validate(doc)
+
+
+@pytest.mark.parametrize("name, bearing, axis", [("paper", 0, 0), ("rigid", 1, 1)])
+def test_the_sensitivity_measured_in_the_kernel_is_the_linear_one(name, bearing, axis,
+                                                                   validation):  # fmt: skip
+    """A multisine at the controller output of the nonlinear kernel, every loop closed: at
+    the centre (a balanced rotor) and at 0.1 % of V0 the measured S is the linear loop's
+    (measured: 0.3 % at worst, at the paper loop's 70 Hz peak of |S| = 53)."""
+    from auxbear.rotors.sensitivity_measure import levitated_case, measure
+
+    if name == "paper":
+        system = paper_description(System())
+    else:
+        system = load_description(ROOT / "studies/systems/rigid-two-bearing.yaml")
+    system = _balanced(system)
+    stations = levitated_case(system)
+    f, got = measure(stations, bearing, axis)
+    lp = loop(stations.model, system.rotor.speed)
+    c = lp.channels.index((system.magnetic_bearings[bearing].name, "xy"[axis]))
+    want = sensitivities(lp, f)[:, c]
+    err = np.max(np.abs(got - want) / np.abs(want))
+    validation(f"sensitivity: measured in the kernel against linear, {name} rotor", err, 5e-3,
+               "the linear loop's S (rotors.sensitivity), at the tones")  # fmt: skip
+    assert err < 5e-3
+    assert np.abs(want).max() > 5  # the tones take in the loop's resonance

@@ -701,6 +701,12 @@ def sensitivity(
     f_max: float = typer.Option(10_000.0, "--f-max", help="highest frequency [Hz]"),
     as_json: bool = typer.Option(False, "--json", help="the peaks as JSON"),
     plot: Optional[Path] = typer.Option(None, "--plot", help="also draw |S| over frequency (PNG)"),
+    measure: bool = typer.Option(
+        False,
+        "--measure",
+        help="also measure S in the time domain, as at commissioning: a "
+        "multisine injected at each controller output in the nonlinear kernel (seconds each)",
+    ),
 ):
     """Each magnetic bearing's closed-loop sensitivity S = 1 / (1 + G C) per axis, the others'
     loops closed, from the linearised levitated rotor (every mode and bearing coupled): its
@@ -731,6 +737,8 @@ def sensitivity(
             for p in found:
                 typer.echo(f"{p['bearing']:>8} {p['axis']:>4} {p['peak']:9.3f} "
                            f"{p['peak_db']:6.1f} {p['frequency_hz']:9.2f}  {p['zone']}")  # fmt: skip
+        if measure:
+            _measured(system, lp, as_json)
         if plot is not None:
             from auxbear.report.sensitivity import sensitivity_figure
 
@@ -738,6 +746,38 @@ def sensitivity(
             typer.echo(f"wrote {out}", err=True)
 
     _guard(go)
+
+
+def _measured(system, lp, as_json: bool) -> None:
+    """``auxbear sensitivity --measure``: each channel's S measured at the tones
+    (``rotors.sensitivity_measure``) beside the linear one."""
+    import json
+
+    from auxbear.rotors.sensitivity import sensitivities
+    from auxbear.rotors.sensitivity_measure import levitated_case, measure
+
+    stations = levitated_case(system)
+    names = [mb.name for mb in system.magnetic_bearings]
+    rows = []
+    for c, (bearing, axis) in enumerate(lp.channels):
+        f, got = measure(stations, names.index(bearing), "xy".index(axis))
+        lin = sensitivities(lp, f)[:, c]
+        rows += [{"bearing": bearing, "axis": axis, "frequency_hz": float(fi),
+                  "measured": float(abs(a)), "linear": float(abs(b))}
+                 for fi, a, b in zip(f, got, lin, strict=True)]  # fmt: skip
+    if as_json:
+        typer.echo(json.dumps({"measured": rows}, indent=1))
+        return
+    typer.echo("measured in the time domain (multisine at the controller output):")
+    typer.echo(f"{'bearing':>8} {'axis':>4} {'f [Hz]':>9} {'|S| measured':>13} {'|S| linear':>11}")
+    for r in rows:
+        typer.echo(f"{r['bearing']:>8} {r['axis']:>4} {r['frequency_hz']:9.2f} "
+                   f"{r['measured']:13.3f} {r['linear']:11.3f}")  # fmt: skip
+    worst = max(abs(r["measured"] / r["linear"] - 1) for r in rows)
+    typer.echo(
+        f"largest difference {100 * worst:.1f} % (the linear loop is the centre's; an "
+        f"unbalance orbit moves the measured one)"
+    )
 
 
 @app.command("estimate-phase")

@@ -77,8 +77,17 @@ SHOCK = (  # the case's base shock (model.disturbance.BaseShock); duration 0: no
     ("SH_DURATION", 1, "pulse duration [s]; 0: no shock"),
 )
 
+INJECTION = (  # one row per tone added to a magnetic bearing's control voltage (eq. 3's V_c):
+    # the signal a commissioning engineer injects at the controller output
+    ("IN_BEARING", 1, "the magnetic bearing's index"),
+    ("IN_AXIS", 1, "0: x, 1: y"),
+    ("IN_AMPLITUDE", 1, "[V]"),
+    ("IN_FREQUENCY", 1, "[rad/s]"),
+    ("IN_PHASE", 1, "[rad]: the tone is amplitude sin(frequency t + phase)"),
+)
+
 for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG, "N_SHOCK": SHOCK,
-                      "N_SPIN": SPIN}.items():  # fmt: skip
+                      "N_SPIN": SPIN, "N_INJECTION": INJECTION}.items():  # fmt: skip
     define_slots(_spec, globals(), _count)
 del _count, _spec
 

@@ -23,6 +23,10 @@ the gyroscopic term is ``AC0 + Omega AG`` at the spin of the moment, and the unb
 friction torque ``mu_eff f_c R_b`` and drag, and the slip is the journal's surface speed
 less the race's, as in ``rhs`` (friction law ``rhs.friction_coefficient`` per bearing).
 
+Tones injected at a magnetic bearing's controller output (``INJ``: ``station_layout.INJECTION``
+rows, none in a study's run) add to its control voltage: what ``rotors.sensitivity_measure``
+injects to measure the loop's sensitivity in the time domain, as at commissioning.
+
 Layouts: ``station_layout``. ``s`` is the ``systems.StationSystem``. Like ``rhs.rhs``, it
 allocates nothing (``_nrt=False``), writes ``dy/dt`` into ``dydt``, each bearing's contact
 force into ``fc`` (na,) and its diagnostics into ``diag`` (na, N_DIAG), and returns the
@@ -132,8 +136,18 @@ def _magnetic(s, t, y, dydt):
         kp, kd, ki = MAG[k, S.MG_KP], MAG[k, S.MG_KD], MAG[k, S.MG_KI]
         c_m, v0 = MAG[k, S.MG_C_M], MAG[k, S.MG_V0]
         f_max, k_f = MBS[k, mb, L.M_F_MAX], MBS[k, mb, L.M_K_F]
-        fx = magnetic_force_gap(zax, kp * zsx + kd * vsx + ki * ix, c_m, f_max, k_f, v0)
-        fy = magnetic_force_gap(zay, kp * zsy + kd * vsy + ki * iy, c_m, f_max, k_f, v0)
+        vx, vy = kp * zsx + kd * vsx + ki * ix, kp * zsy + kd * vsy + ki * iy
+        for r in range(s.INJ.shape[0]):  # tones injected at the controller's output
+            if s.INJ[r, S.IN_BEARING] == k:
+                tone = s.INJ[r, S.IN_AMPLITUDE] * math.sin(
+                    s.INJ[r, S.IN_FREQUENCY] * t + s.INJ[r, S.IN_PHASE]
+                )
+                if s.INJ[r, S.IN_AXIS] == 0.0:
+                    vx += tone
+                else:
+                    vy += tone
+        fx = magnetic_force_gap(zax, vx, c_m, f_max, k_f, v0)
+        fy = magnetic_force_gap(zay, vy, c_m, f_max, k_f, v0)
         for i in range(n):
             dydt[ov + i] += s.BM[k, i, 0] * fx + s.BM[k, i, 1] * fy
         dydt[oi + S.INTEGRAL_STATE * k] = zsx

@@ -19,14 +19,16 @@ from auxbear.rotors.linearised import forward_orbits
 from auxbear.rotors.model import StationModel
 
 
-def station_system(arrays: dict, stations, shock=None) -> StationSystem:
-    """The kernel's tuple from ``model.kernel_arrays``, a case's ``StationCase`` and its
-    base shock (``model.disturbance.BaseShock`` or None)."""
+def station_system(arrays: dict, stations, shock=None, injection=None) -> StationSystem:
+    """The kernel's tuple from ``model.kernel_arrays``, a case's ``StationCase``, its base
+    shock (``model.disturbance.BaseShock`` or None) and the tones injected at the magnetic
+    bearings' controller outputs (``station_layout.INJECTION`` rows; None: none)."""
     a = arrays
+    inj = np.zeros((0, SL.N_INJECTION)) if injection is None else np.asarray(injection, float)
     return StationSystem(
         a["off"], a["AK"], a["AC"], a["AC0"], a["AG"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"],
         a["UNB"], a["UNB1"], a["GQ"], a["GXY"], a["TQ"], shock_row(shock), a["AUX"], a["MAG"],
-        stations.mounts, stations.magnetic, stations.actuation, a["SPN"], a["omega"],
+        stations.mounts, stations.magnetic, stations.actuation, a["SPN"], inj, a["omega"],
     )  # fmt: skip
 
 
