@@ -15,7 +15,7 @@ LAYERS = (  # bottom first; a module belongs to the longest prefix that names it
     ("kernel", ("auxbear.kernel",)),
     ("trajectory", ("auxbear.execution.trajectory", "auxbear.execution.result",
                     "auxbear.rotors.simulate", "auxbear.rotors.integration",
-                    "auxbear.rotors.phase_estimate")),
+                    "auxbear.rotors.phase_estimate", "auxbear.rotors.sensitivity_measure")),
     ("attractors", ("auxbear.attractors", "auxbear.attractors.periodic",
                     "auxbear.attractors.shooting", "auxbear.attractors.floquet",
                     "auxbear.attractors.orbit_cache", "auxbear.attractors.manifold",
