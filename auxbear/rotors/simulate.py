@@ -162,11 +162,13 @@ def integrate_stations(case) -> StationResult:
     metrics["state_size"] = int(off[SL.O_SIZE])
     metrics["rotor_coordinates"] = int(off[SL.O_N])
     y = out_y[:n_saved]
-    q = y[:, off[SL.O_Q] : off[SL.O_Q] + off[SL.O_N]]
-    rotor = np.einsum("bkj,nj->nbk", st.model.aux_out, q)
-    ob = int(off[SL.O_B])
-    bearing = np.stack([y[:, ob + SL.BEARING_STATE * b : ob + SL.BEARING_STATE * b + 2]
-                        for b in range(na)], axis=1)  # fmt: skip
+    n, ob = int(off[SL.O_N]), int(off[SL.O_B])
+    q = y[:, off[SL.O_Q] : off[SL.O_Q] + n]
+    # one matrix product for every station (an einsum and a stack took a fifth of a short
+    # adaptive run of the one-station rotor), and the rings as a view of the history
+    rotor = (q @ st.model.aux_out.reshape(2 * na, n).T).reshape(len(y), na, 2)
+    rings = y[:, ob : ob + SL.BEARING_STATE * na].reshape(len(y), na, SL.BEARING_STATE)
+    bearing = rings[:, :, :2]
     ok = status == L.STATUS_OK
     return StationResult(
         case.name, out_t[:n_saved], y, out_fc[:n_saved, 0], metrics,
