@@ -105,8 +105,8 @@ def test_modes_json_has_one_object_per_mode_and_speed():
     assert res.exit_code == 0, res.output
     rows = json.loads(res.output)
     assert {tuple(sorted(r)) for r in rows} == {
-        ("damping_ratio", "frequency_hz", "kept_share", "mode", "speed", "static_correction",
-         "whirl")
+        ("damping_ratio", "frequency_hz", "kept_share", "largest_real_part", "mode", "speed",
+         "stable", "static_correction", "whirl")
     }  # fmt: skip
     # a rigid rotor has no static correction: every root is a mode
     assert all(r["kept_share"] == 1.0 and r["static_correction"] is False for r in rows)

@@ -136,3 +136,33 @@ def test_the_sensitivity_measured_in_the_kernel_is_the_linear_one(name, bearing,
                "the linear loop's S (rotors.sensitivity), at the tones")  # fmt: skip
     assert err < 5e-3
     assert np.abs(want).max() > 5  # the tones take in the loop's resonance
+
+
+def test_the_closed_loops_roots_are_the_paper_axis_polynomials():
+    """``auxbear modes``' stability margin on the paper rotor: every root of the linearised
+    loop is a root of one axis's characteristic polynomial
+    ``s (m s^2 - k_s) + k_i (K_d s^2 + K_p s + K_i)`` (twice: x and y), the 70 Hz pair and the
+    integral's real root among them."""
+    from auxbear.rotors.linearised import stability
+
+    system = System()
+    g, m, k_i = system.gains(), system.rotor.mass, system.magnetic_bearing.k_i
+    roots = np.roots([m, k_i * g.K_d, k_i * g.K_p - g.k_s, k_i * g.K_i])
+    st = stability(station_model(paper_description(system)), system.rotor.speed)
+    assert st.stable and st.largest_real_part == pytest.approx(roots.real.max(), rel=1e-9)
+    real = roots[np.abs(roots.imag) < 1e-9].real
+    assert np.allclose(st.real_roots, [real[0], real[0]], rtol=1e-9)
+    pair = roots[roots.imag > 0][0]
+    assert st.least_damping_ratio == pytest.approx(-pair.real / abs(pair), rel=1e-9)
+    assert abs(pair.imag / (2 * math.pi) - 69.61) < 0.01
+
+
+def test_modes_prints_the_margin_and_keeps_its_json_rows():
+    r = CliRunner().invoke(app, ["modes", str(ROOT / "studies/paper-fig4.yaml")])
+    assert (
+        r.exit_code == 0 and "the closed loop is stable: largest real part -19.77 1/s" in r.output
+    )
+    r = CliRunner().invoke(app, ["modes", str(ROOT / "studies/paper-fig4.yaml"), "--json"])
+    rows = json.loads(r.stdout)
+    assert len(rows) == 2 and all(row["stable"] for row in rows)
+    assert rows[0]["largest_real_part"] == pytest.approx(-19.77, abs=0.01)

@@ -666,6 +666,10 @@ def modes(
                 raise StudyError("--speed-range: num >= 1 and speeds >= 0 [rad/s]")
         every = root_table(system, speeds, free_free)
         rows = every if static_correction else [r for r in every if not r["static_correction"]]
+        margins = {} if free_free else _margins(system, speeds)
+        for r in rows:
+            r.update({k: margins[r["speed"]][k] for k in ("stable", "largest_real_part")}
+                     if margins else {})  # fmt: skip
         shapes = station_model(system).basis.static_shapes
         note = static_correction_note(every, shapes, static_correction)
         if as_json:
@@ -679,6 +683,14 @@ def modes(
                 )
                 typer.echo(f"{r['speed']:14.1f} {mode:>5} {r['frequency_hz']:10.2f} "
                            f"{r['damping_ratio']:8.4f}  {whirl}")  # fmt: skip
+        if not as_json:
+            for m in margins.values():
+                roots = ", ".join(f"{r:.1f}" for r in m["real_roots"]) or "none"
+                typer.echo(f"at {m['speed']:g} rad/s the closed loop is "
+                           f"{'stable' if m['stable'] else 'UNSTABLE'}: largest real part "
+                           f"{m['largest_real_part']:.2f} 1/s, least damping ratio "
+                           f"{m['least_damping_ratio']:.4f}; real roots "
+                           f"{roots} 1/s (a PID's integrals among them)")  # fmt: skip
         if note is not None:
             typer.echo(note, err=as_json)  # beside the JSON, not in it
         if plot is not None:
@@ -778,6 +790,16 @@ def _measured(system, lp, as_json: bool) -> None:
         f"largest difference {100 * worst:.1f} % (the linear loop is the centre's; an "
         f"unbalance orbit moves the measured one)"
     )
+
+
+def _margins(system, speeds) -> dict:
+    """``auxbear modes``: the closed loop's stability at each speed
+    (``rotors.linearised.stability``), by speed."""
+    from auxbear.rotors.linearised import stability
+    from auxbear.rotors.model import station_model
+
+    model = station_model(system)
+    return {float(w): stability(model, float(w)).as_dict() for w in speeds}
 
 
 @app.command("estimate-phase")

@@ -298,6 +298,36 @@ def modes(
     return out[:count] if count is not None else out
 
 
+@dataclass(frozen=True)
+class Stability:
+    """The levitated closed loop's roots at one speed, all of them (modes, the controllers'
+    own roots, the rotor's): whether every one decays, the largest real part [1/s] (the
+    slowest decay, the stability margin in time) and the least damping ratio of the
+    oscillatory ones; and the controllers' non-oscillatory roots [1/s], which ``modes``
+    leaves out (the PID integrals')."""
+
+    speed: float
+    stable: bool
+    largest_real_part: float
+    least_damping_ratio: float
+    real_roots: tuple[float, ...]
+
+    def as_dict(self) -> dict:
+        return {**vars(self), "real_roots": list(self.real_roots)}
+
+
+def stability(model: StationModel, speed: float) -> Stability:
+    """``Stability`` of the linearised levitated rotor (``state_matrix``) at ``speed``."""
+    lam = np.linalg.eigvals(state_matrix(model, speed))
+    scale = np.abs(lam).max() if lam.size else 1.0
+    oscillatory = np.abs(lam.imag) > 1e-7 * scale
+    zeta = -lam.real[oscillatory] / np.abs(lam[oscillatory])
+    real = np.sort(lam.real[~oscillatory])[::-1]
+    return Stability(float(speed), bool(np.all(lam.real < 0)), float(lam.real.max()),
+                     float(zeta.min()) if zeta.size else math.nan,
+                     tuple(float(r) for r in real))  # fmt: skip
+
+
 def unbalance_response(model: StationModel) -> np.ndarray:
     """The complex amplitudes X (n,) of the rotor coordinates on the steady contact-free
     unbalance orbit ``q = Re(X exp(i Omega t))``, from the linearised levitated rotor: the
