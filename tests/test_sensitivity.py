@@ -64,7 +64,10 @@ def test_a_flexible_rotors_loops_agree_with_python_control():
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ lp.K, -Minv @ lp.C]])
     B = np.vstack([np.zeros((n, m)), Minv @ lp.Bu])
     plant = control.ss(A, B, np.hstack([lp.Cy, np.zeros((m, n))]), np.zeros((m, m)))
-    pid = [control.tf([lp.kd[c], lp.kp[c], lp.ki[c]], [1, 0]) for c in range(m)]
+    gains = [(lp.k_i[c] * r.d1, lp.k_i[c] * r.d0, lp.k_i[c] * r.C[0]) for c, r in
+             enumerate(lp.controllers)]  # the PID's (K_d, K_p, K_i) times k_i  # fmt: skip
+    assert all(r.pid for r in lp.controllers)
+    pid = [control.tf(list(g), [1, 0]) for g in gains]
     ours = sensitivities(lp, FREQS)
     theirs = []
     for f in FREQS:

@@ -29,16 +29,17 @@ OFFSETS = (
     ("O_Q", 1, "offset of q in y"),
     ("O_V", 1, "... of q'"),
     ("O_B", 1, "... of the first auxiliary bearing's (x_b, y_b, x_b', y_b')"),
-    ("O_I", 1, "... of the first magnetic bearing's integrals"),
+    ("O_I", 1, "... of the first magnetic bearing's controller states (x axis, then y; -1: none)"),
     ("O_P", 1, "... of the first auxiliary bearing's closed-loop actuator state (x_p, y_p)"),
     ("O_WF", 1, "... of the friction work [J]"),
     ("O_WD", 1, "... of the mount damping and race drag work [J]"),
     ("O_TH", 1, "... of the rotation angle [rad], then the spin speed [rad/s]; -1: none"),
     ("O_RACE", 1, "... of the first auxiliary bearing's race speed [rad/s]; -1: none"),
     ("O_SIZE", 1, "length of y"),
+    ("O_NC", 1, "controller states per axis of every magnetic bearing (rotors.controller)"),
 )
 BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
-INTEGRAL_STATE = 2
+INTEGRAL_STATE = 2  # the paper's PID: one integral per axis (a controller of order 1)
 ACTUATOR_STATE = 2  # x_p, y_p of a closed-loop law (layout.XP, YP)
 
 AUX = (  # one row per auxiliary bearing; its mount is its schedule's (MNT)
@@ -92,14 +93,16 @@ for _count, _spec in {"N_OFFSETS": OFFSETS, "N_AUX": AUX, "N_MAG": MAG, "N_SHOCK
 del _count, _spec
 
 
-def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool = False):
+def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool = False,
+                 n_ctrl: int = 1):  # fmt: skip
     """``(name, width)`` of the state's blocks, in order; the spin and race blocks only
-    where the case has them (width 0 otherwise)."""
+    where the case has them (width 0 otherwise). ``n_ctrl`` states per axis of each
+    magnetic bearing's controller (the PID's integral: 1)."""
     return (
         ("q", n),
         ("q_rate", n),
         ("bearings", BEARING_STATE * n_aux),
-        ("integrals", INTEGRAL_STATE * n_mag),
+        ("controllers", 2 * n_ctrl * n_mag),
         ("actuators", ACTUATOR_STATE * n_aux),
         ("friction_work", 1),
         ("damper_work", 1),
@@ -109,10 +112,10 @@ def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool
 
 
 def state_offsets(n: int, n_aux: int, n_mag: int, spin: bool = False,
-                  races: bool = False) -> list[int]:  # fmt: skip
+                  races: bool = False, n_ctrl: int = 1) -> list[int]:  # fmt: skip
     """The ``OFFSETS`` slots of a case (an int array for the kernel)."""
     starts, at = [], 0
-    for _, width in state_blocks(n, n_aux, n_mag, spin, races):
+    for _, width in state_blocks(n, n_aux, n_mag, spin, races, n_ctrl):
         starts.append(at if width else -1)
         at += width
     out = [0] * N_OFFSETS  # noqa: F821 (defined by define_slots)
@@ -121,4 +124,11 @@ def state_offsets(n: int, n_aux: int, n_mag: int, spin: bool = False,
     for name, start in zip(blocks, starts, strict=True):  # in state_blocks' order
         out[globals()[name]] = start
     out[O_SIZE] = at  # noqa: F821
+    out[O_NC] = n_ctrl  # noqa: F821
     return out
+
+
+def controller_offset(off, bearing: int, axis: int) -> int:
+    """Where magnetic bearing ``bearing``'s controller states on ``axis`` (0: x, 1: y) start
+    in the state."""
+    return int(off[O_I]) + (2 * bearing + axis) * int(off[O_NC])  # noqa: F821

@@ -120,23 +120,22 @@ def _rotor(s, t, y, omega, spin_state, ahx, ahy, dydt):
 @njit(cache=True, _nrt=False, inline="always")
 def _magnetic(s, t, y, dydt):
     """Eq. 3 per magnetic bearing (its sensor's displacement sets the voltage, its
-    actuator's the gap) and the rates of its integrals."""
-    n, nm = s.off[S.O_N], s.off[S.O_NM]
+    actuator's the gap) and the rates of its controller's states."""
+    n, nm, nc = s.off[S.O_N], s.off[S.O_NM], s.off[S.O_NC]
     oq, ov, oi = s.off[S.O_Q], s.off[S.O_V], s.off[S.O_I]
     MAG, MBS = s.MAG, s.MBS
     for k in range(nm):
         mb = mount_at(t, MBS[k])
         if MBS[k, mb, L.M_MB_ON] == 0.0:  # failed: no force, and nothing to integrate
-            dydt[oi + S.INTEGRAL_STATE * k] = 0.0
-            dydt[oi + S.INTEGRAL_STATE * k + 1] = 0.0
+            for i in range(2 * nc):
+                dydt[oi + 2 * nc * k + i] = 0.0
             continue
         zsx, zsy, vsx, vsy = station_motion(s.SS, k, y, oq, ov, n)
         zax, zay, _, _ = station_motion(s.SM, k, y, oq, ov, n)
-        ix, iy = y[oi + S.INTEGRAL_STATE * k], y[oi + S.INTEGRAL_STATE * k + 1]
-        kp, kd, ki = MAG[k, S.MG_KP], MAG[k, S.MG_KD], MAG[k, S.MG_KI]
-        c_m, v0 = MAG[k, S.MG_C_M], MAG[k, S.MG_V0]
-        f_max, k_f = MBS[k, mb, L.M_F_MAX], MBS[k, mb, L.M_K_F]
-        vx, vy = kp * zsx + kd * vsx + ki * ix, kp * zsy + kd * vsy + ki * iy
+        vx = _controller(s.CTL[k], MAG[k, S.MG_KP], MAG[k, S.MG_KD], zsx, vsx, y, dydt,
+                         oi + 2 * nc * k, nc)  # fmt: skip
+        vy = _controller(s.CTL[k], MAG[k, S.MG_KP], MAG[k, S.MG_KD], zsy, vsy, y, dydt,
+                         oi + (2 * k + 1) * nc, nc)  # fmt: skip
         for r in range(s.INJ.shape[0]):  # tones injected at the controller's output
             if s.INJ[r, S.IN_BEARING] == k:
                 tone = s.INJ[r, S.IN_AMPLITUDE] * math.sin(
@@ -146,12 +145,29 @@ def _magnetic(s, t, y, dydt):
                     vx += tone
                 else:
                     vy += tone
+        c_m, v0 = MAG[k, S.MG_C_M], MAG[k, S.MG_V0]
+        f_max, k_f = MBS[k, mb, L.M_F_MAX], MBS[k, mb, L.M_K_F]
         fx = magnetic_force_gap(zax, vx, c_m, f_max, k_f, v0)
         fy = magnetic_force_gap(zay, vy, c_m, f_max, k_f, v0)
         for i in range(n):
             dydt[ov + i] += s.BM[k, i, 0] * fx + s.BM[k, i, 1] * fy
-        dydt[oi + S.INTEGRAL_STATE * k] = zsx
-        dydt[oi + S.INTEGRAL_STATE * k + 1] = zsy
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _controller(ctl, d0, d1, z, v, y, dydt, o, nc):
+    """One axis's control voltage ``d0 z + d1 z' + C x`` and its states' rates ``x' = A x +
+    B z`` (``rotors.controller``; ``ctl`` the bearing's ``[A | B | C]``, its states at
+    ``y[o:o + nc]``). For the PID, ``K_p z + K_d z' + K_i I`` and ``I' = z``, in that
+    order: the paper's arithmetic."""
+    volt = d0 * z + d1 * v
+    for i in range(nc):
+        volt += ctl[i, nc + 1] * y[o + i]
+    for i in range(nc):
+        rate = ctl[i, nc] * z
+        for j in range(nc):
+            rate += ctl[i, j] * y[o + j]
+        dydt[o + i] = rate
+    return volt
 
 
 @njit(cache=True, _nrt=False, inline="always")

@@ -30,7 +30,7 @@ from auxbear.kernel.vec import copy_into
 PointSystem = namedtuple("PointSystem", "P mount act")
 StationSystem = namedtuple(
     "StationSystem",
-    "off AK AC AC0 AG SA BA SS SM BM UNB UNB1 GQ GXY TQ SHK AUX MAG MNT MBS act SPN INJ omega",
+    "off AK AC AC0 AG SA BA SS SM BM UNB UNB1 GQ GXY TQ SHK AUX MAG CTL MNT MBS act SPN INJ omega",
 )
 
 

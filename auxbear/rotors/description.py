@@ -173,6 +173,72 @@ class Gains(BaseModel):
     K_i: float = Field(ge=0, description="[V/(m s)]")
 
 
+class PIDController(BaseModel):
+    """The paper's PID (eq. 3): ``K_p z + K_d z' + K_i int z``, from ``gains`` or the paper's
+    rule (the default controller)."""
+
+    model_config = _STRICT
+    kind: Literal["pid"]
+
+    def problem(self) -> str | None:
+        return None
+
+
+class TransferFunctionController(BaseModel):
+    """``V_c(s) / z_s(s) = N(s) / D(s)`` [V/m], the coefficients highest power of s [rad/s]
+    first, the same on both axes. The numerator's order may exceed the denominator's by one:
+    that derivative acts on the sensor's velocity, as the paper's PID's does."""
+
+    model_config = _STRICT
+    kind: Literal["transfer_function"]
+    numerator: list[float] = Field(min_length=1, max_length=21)
+    denominator: list[float] = Field(min_length=1, max_length=21)
+
+    def problem(self) -> str | None:
+        num, den = _trimmed(self.numerator), _trimmed(self.denominator)
+        if not den:
+            return "its denominator is zero; give its coefficients, highest power first"
+        if len(num) > len(den) + 1:
+            return (f"the transfer function is improper: the numerator's order ({len(num) - 1}) "
+                    f"is above the denominator's ({len(den) - 1}) by more than the one "
+                    "derivative the sensor's velocity gives; add poles (a low-pass) to it")  # fmt: skip
+        return None
+
+
+class StateSpaceController(BaseModel):
+    """``x' = A x + B z_s``, ``V_c = C x + D z_s + D_velocity z_s'`` per axis [SI; V]."""
+
+    model_config = _STRICT
+    kind: Literal["state_space"]
+    A: list[list[float]] = Field(max_length=20)
+    B: list[float] = Field(max_length=20)
+    C: list[float] = Field(max_length=20)
+    D: float = 0.0
+    D_velocity: float = 0.0
+
+    def problem(self) -> str | None:
+        n = len(self.A)
+        if any(len(r) != n for r in self.A) or len(self.B) != n or len(self.C) != n:
+            return (f"mismatched state-space shapes: A has {n} rows of "
+                    f"{sorted({len(r) for r in self.A})} entries, B {len(self.B)} and C "
+                    f"{len(self.C)}; give A n x n and B and C n each")  # fmt: skip
+        return None
+
+
+def _trimmed(coefficients: list[float]) -> list[float]:
+    """The coefficients without leading zeros."""
+    out = list(coefficients)
+    while out and out[0] == 0.0:
+        out.pop(0)
+    return out
+
+
+Controller = Annotated[
+    Union[PIDController, TransferFunctionController, StateSpaceController],
+    Field(discriminator="kind"),
+]
+
+
 class MagneticBearingStation(MagneticBearing):
     """A magnetic bearing at ``position``. Gains are derived as for the paper's bearing
     (``System.gains``: ``w_n``, ``zeta``, ``w_I``) with the mass it carries, its share of the
@@ -184,6 +250,14 @@ class MagneticBearingStation(MagneticBearing):
         None, description="sensor position; default the actuator's"
     )
     gains: Optional[Gains] = None
+    controller: Optional[Controller] = None  # None: the PID (``PIDController``)
+
+    @model_validator(mode="after")
+    def _controller(self) -> MagneticBearingStation:
+        why = self.controller.problem() if self.controller is not None else None
+        if why is not None:
+            raise ValueError(f"magnetic bearing {self.name}: controller: {why}")
+        return self
 
 
 class AuxiliaryBearingStation(BaseModel):

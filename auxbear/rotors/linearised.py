@@ -30,15 +30,14 @@ from auxbear.model.stability import (
 from auxbear.rotors.model import StationModel
 
 
-def loaded_gains(model: StationModel) -> list[tuple[np.ndarray, ...]]:
-    """Each magnetic bearing's ``(k_i K_p, k_i K_d, k_i K_i, k_s)`` per axis (x, y), eq. 3
-    linearised where the bearing works: at the centre without gravity
-    (``StationModel.magnetic_linear``), else at the loaded equilibrium
-    (``loaded_equilibrium``), where the integrals hold every sensor at the centre and each
-    bearing carries its share of the weight. There ``k_i`` is the force's slope in the
-    control voltage and ``k_s`` its slope in the actuator's displacement, per axis."""
-    nm = len(model.gains)
-    centre = [tuple(np.full(2, v) for v in model.magnetic_linear(k)) for k in range(nm)]
+def loaded_slopes(model: StationModel) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each magnetic bearing's ``(k_i, k_s)`` per axis (x, y): eq. 3's slopes, in the
+    control voltage (``k_i``, the force falling as the voltage rises) and in the actuator's
+    displacement (``k_s``), where the bearing works: at the centre without gravity, else at
+    the loaded equilibrium (``loaded_equilibrium``), where the controllers' integrals hold
+    every sensor at the centre and each bearing carries its share of the weight."""
+    centre = [(np.full(2, model.system.magnetic_bearings[k].k_i), np.full(2, g.k_s))
+              for k, g in enumerate(model.gains)]  # fmt: skip
     if model.system.environment.gravity == 0.0 or not _integrals_hold(model):
         return centre  # a bearing without integral action sags: linearised at the centre
     q, forces = loaded_equilibrium(model)
@@ -49,9 +48,7 @@ def loaded_gains(model: StationModel) -> list[tuple[np.ndarray, ...]]:
             continue
         za = model.actuator_out[k] @ q
         slopes = [_force_slopes(za[j], forces[2 * k + j], mb, g) for j in range(2)]
-        k_i = np.array([-s[0] for s in slopes])  # the force falls as the voltage rises
-        k_s = np.array([s[1] for s in slopes])
-        out.append((k_i * g.K_p, k_i * g.K_d, k_i * g.K_i, k_s))
+        out.append((np.array([-s[0] for s in slopes]), np.array([s[1] for s in slopes])))
     return out
 
 
@@ -81,10 +78,11 @@ def loaded_equilibrium(model: StationModel) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _integrals_hold(model: StationModel) -> bool:
-    """Whether every working magnetic bearing has integral action (its sensor then rests at
-    the centre under a static load)."""
-    return all(g.K_i > 0.0 for g, mb in zip(model.gains, model.system.magnetic_bearings,
-                                            strict=True) if mb.enabled)  # fmt: skip
+    """Whether every working magnetic bearing's controller has integral action (its sensor
+    then rests at the centre under a static load): a PID with K_i > 0, or a pole at s = 0."""
+    return all((r.C[0] > 0.0 if r.pid else r.integrates)
+               for r, mb in zip(model.controllers, model.system.magnetic_bearings, strict=True)
+               if mb.enabled)  # fmt: skip
 
 
 def _force_slopes(z: float, load: float, mb, g) -> tuple[float, float]:
@@ -111,33 +109,38 @@ def _force_slopes(z: float, load: float, mb, g) -> tuple[float, float]:
 def state_matrix(model: StationModel, speed: float, contact: bool | None = None) -> np.ndarray:
     """``A`` of ``x' = A x``; ``contact``: None leaves the auxiliary bearings out (the
     levitated rotor), False adds them free, True in contact."""
-    n, nm = model.size, len(model.gains)
+    n, nm, nc = model.size, len(model.gains), model.controller_order
     na = 0 if contact is None else len(model.aux_out)
-    N = 2 * n + 2 * nm + 4 * na
+    N = 2 * n + 2 * nc * nm + 4 * na
     A = np.zeros((N, N))
     Minv = np.linalg.inv(model.M)
     A[:n, n : 2 * n] = np.eye(n)
-    force_q = -model.K.copy()  # generalised force per q, q' and integral
+    force_q = -model.K.copy()  # generalised force per q, q' and controller state
     force_v = -(model.C + speed * model.G)
-    force_i = np.zeros((n, 2 * nm))
-    gains = model.once("loaded_gains", loaded_gains)
+    force_x = np.zeros((n, 2 * nc * nm))
+    slopes = model.once("loaded_slopes", loaded_slopes)
     for k in range(nm):
         if not model.system.magnetic_bearings[k].enabled:
             continue
-        kp, kd, ki, ks = (np.diag(g) for g in gains[k])  # per axis (x, y)
+        k_i, k_s = slopes[k]
+        r = model.controllers[k]
         Ss, Sa = model.sensor_out[k], model.actuator_out[k]
-        force_q += Sa.T @ (ks @ Sa - kp @ Ss)
-        force_v += -Sa.T @ kd @ Ss
-        force_i[:, 2 * k : 2 * k + 2] = -Sa.T @ ki
-        A[2 * n + 2 * k : 2 * n + 2 * k + 2, :n] = Ss
+        force_q += Sa.T @ (np.diag(k_s) @ Sa - np.diag(r.d0 * k_i) @ Ss)
+        force_v += -Sa.T @ np.diag(r.d1 * k_i) @ Ss
+        for j in range(2):  # axis j's states: V_j = d0 z_j + d1 z_j' + C x_j, x_j' = A x_j + B z_j
+            o = (2 * k + j) * nc
+            force_x[:, o : o + r.order] = -np.outer(Sa[j], k_i[j] * r.C)
+            row = 2 * n + o
+            A[row : row + r.order, :n] = np.outer(r.B, Ss[j])
+            A[row : row + r.order, row : row + r.order] = r.A
     rows = slice(n, 2 * n)
     A[rows, :n] = Minv @ force_q
     A[rows, n : 2 * n] = Minv @ force_v
-    A[rows, 2 * n : 2 * n + 2 * nm] = Minv @ force_i
+    A[rows, 2 * n : 2 * n + 2 * nc * nm] = Minv @ force_x
     for b in range(na):
         s = model.bearing_systems[b]
         kc = contact_stiffness(s, REFERENCE_CONTACT_FORCE) if contact else 0.0
-        o = 2 * n + 2 * nm + 4 * b
+        o = 2 * n + 2 * nc * nm + 4 * b
         Sb = model.aux_out[b]
         m_b, k_b, c_b = s.bearing.mass, s.mount.stiffness, s.mount.damping
         A[rows, :n] += -kc * Minv @ Sb.T @ Sb
@@ -328,6 +331,27 @@ def stability(model: StationModel, speed: float) -> Stability:
                      tuple(float(r) for r in real))  # fmt: skip
 
 
+def check_controllers(model: StationModel, source: str) -> None:
+    """A one-line error where a magnetic bearing's controller other than the PID leaves the
+    levitated rotor unstable, with the unstable poles and the bearings whose controllers are
+    given."""
+    given = [mb.name for mb in model.system.magnetic_bearings if mb.controller is not None
+             and mb.controller.kind != "pid"]  # fmt: skip
+    if not given:
+        return
+    lam = np.linalg.eigvals(state_matrix(model, model.speed))
+    bad = sorted(lam[lam.real >= 0], key=lambda z: -z.real)
+    if bad:
+        from auxbear.errors import StudyError
+
+        poles = ", ".join(f"{z.real:.3g}{z.imag:+.3g}j" for z in bad[:4])
+        raise StudyError(
+            f"{source}: the controllers of magnetic bearing(s) {', '.join(given)} leave the "
+            f"levitated rotor unstable: poles {poles} 1/s (real part >= 0); change their "
+            "gains or poles (auxbear modes and auxbear sensitivity show the loop)"
+        )
+
+
 def unbalance_response(model: StationModel) -> np.ndarray:
     """The complex amplitudes X (n,) of the rotor coordinates on the steady contact-free
     unbalance orbit ``q = Re(X exp(i Omega t))``, from the linearised levitated rotor: the
@@ -382,5 +406,5 @@ def levitated_state(model: StationModel) -> np.ndarray:
     y = np.zeros(off[SL.O_SIZE])
     y[off[SL.O_Q] : off[SL.O_Q] + n] = x[:n]
     y[off[SL.O_V] : off[SL.O_V] + n] = x[n : 2 * n]
-    y[off[SL.O_I] : off[SL.O_I] + 2 * nm] = x[2 * n :]
+    y[off[SL.O_I] : off[SL.O_I] + 2 * model.controller_order * nm] = x[2 * n :]
     return y

@@ -28,6 +28,7 @@ from auxbear.model.system import (
     System,
 )
 from auxbear.rotors.assembly import PhysicalRotor, build
+from auxbear.rotors.controller import realize
 from auxbear.rotors.description import RotorSystem, spin_inertia
 from auxbear.rotors.reduction import Basis, project, reduce
 
@@ -48,6 +49,7 @@ class StationModel:
     bearing_systems: tuple[System, ...]  # each auxiliary bearing as the paper's one-station system
     magnet_systems: tuple[System, ...]  # each magnetic bearing as the paper's (its gains, schedule)
     mass_shares: tuple[float, ...]  # [kg] carried by each magnetic bearing
+    controllers: tuple = ()  # each magnetic bearing's rotors.controller.Realization
     # what is derived from the model for every trajectory (kernel arrays, state scales,
     # steady orbits), kept once it is: a map's cells share one model (``station_model``)
     derived: dict = field(default_factory=dict, compare=False, repr=False)
@@ -67,6 +69,12 @@ class StationModel:
     def speed(self) -> float:
         return self.system.rotor.speed
 
+    @property
+    def controller_order(self) -> int:
+        """States per axis of every magnetic bearing's controller: the largest order (the
+        others padded)."""
+        return max(r.order for r in self.controllers)
+
     def offsets(self) -> np.ndarray:
         return np.array(
             SL.state_offsets(
@@ -75,6 +83,7 @@ class StationModel:
                 len(self.sensor_out),
                 self.system.spin_state,
                 self.system.races,
+                self.controller_order,
             ),  # fmt: skip
             dtype=np.int64,
         )
@@ -132,12 +141,6 @@ class StationModel:
         rows = [np.linalg.solve(self.M, T.T @ self.physical.M @ self.physical.translation(a))
                 for a in (0.0, math.pi / 2)]  # fmt: skip
         return np.ascontiguousarray(rows)
-
-    def magnetic_linear(self, k: int) -> tuple[float, float, float, float]:
-        """``(k_i K_p, k_i K_d, k_i K_i, k_s)`` of magnetic bearing ``k`` linearised at the centre:
-        force = -k_i (K_p z_s + K_d z_s' + K_i int z_s) + k_s z_a."""
-        g, k_i = self.gains[k], self.system.magnetic_bearings[k].k_i
-        return k_i * g.K_p, k_i * g.K_d, k_i * g.K_i, g.k_s
 
 
 def _mass_shares(system: RotorSystem, mass: float, center: float) -> list[float]:
@@ -271,6 +274,7 @@ def _station_model(system: RotorSystem) -> StationModel:
         bearing_systems=tuple(_bearing_system(system, a, mass) for a in system.auxiliary_bearings),
         magnet_systems=magnets,
         mass_shares=tuple(shares),
+        controllers=tuple(realize(m.controller, g) for m, g in zip(mbs, gains, strict=True)),
     )  # fmt: skip
 
 
@@ -310,9 +314,14 @@ def kernel_arrays(model: StationModel) -> dict:
     spin[SL.SP_I_P] = spin_inertia(model.system) or 0.0
     spin[SL.SP_DRIVE] = r.drive_torque if r.spin == "driven" else 0.0
     mag = np.empty((len(model.gains), SL.N_MAG))
-    for k, (mb, g) in enumerate(zip(model.system.magnetic_bearings, model.gains, strict=True)):
+    nc = model.controller_order
+    ctl = np.zeros((len(model.gains), nc, nc + 2))
+    for k, (mb, g, c) in enumerate(zip(model.system.magnetic_bearings, model.gains,
+                                       model.controllers, strict=True)):  # fmt: skip
+        # MG_KP and MG_KD: the controller's feedthrough of z and z' (a PID's K_p and K_d)
         mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI]] = (
-            mb.clearance, mb.F_max, g.k_f, g.V0, g.K_p, g.K_d, g.K_i)  # fmt: skip
+            mb.clearance, mb.F_max, g.k_f, g.V0, c.d0, c.d1, g.K_i if c.pid else 0.0)  # fmt: skip
+        ctl[k] = c.padded(nc)
     from auxbear.kernel.pack import pack_parameters
 
     Pst = np.array([pack_parameters(s) for s in model.bearing_systems]).reshape(-1, L.N_PARAMS)
@@ -337,6 +346,7 @@ def kernel_arrays(model: StationModel) -> dict:
         "TQ": model.housing_response(),
         "AUX": aux,
         "MAG": mag,
+        "CTL": ctl,
         "SPN": spin,
         "omega": float(w),
         "Pst": Pst,

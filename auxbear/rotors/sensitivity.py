@@ -5,8 +5,9 @@ a controller's output, ``u`` that output plus the signal, and every other loop i
 The loop is the linearised levitated rotor (``rotors.linearised``: every mode and every
 bearing coupled; eq. 3 at the centre, or at the loaded equilibrium under gravity). Each
 working bearing acts on the rotor along its actuator ``S_a`` with ``S_a^T (k_s S_a q - u)``.
-Its control force ``u = k_i (K_p z_s + K_d z_s' + K_i int z_s)``, per axis, is the PID of the
-sensor displacement ``z_s = S_s q`` times the force's slope in the voltage, ``k_i``. So
+Its control force ``u = k_i C(s) z_s``, per axis, is its controller (``rotors.controller``:
+the paper's PID ``K_p + K_d s + K_i / s``, or any other) of the sensor displacement
+``z_s = S_s q`` times the force's slope in the voltage, ``k_i``. So
 ``z_s = -P u`` with ``P(s) = S_s (M s^2 + (C + Omega G) s + K - sum S_a^T k_s S_a)^-1 S_a^T``
 over every channel (bearing, axis), ``u = C(s) z_s + d`` and ``S(s) = (I + C(s) P(s))^-1``.
 Each channel's sensitivity is the diagonal entry: the others' loops stay closed. The scale
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auxbear.rotors.linearised import loaded_gains
+from auxbear.rotors.linearised import loaded_slopes
 from auxbear.rotors.model import StationModel
 
 ZONES = ((3.0, "A"), (4.0, "B"), (5.0, "C"))  # peak |S| below the limit: that zone
@@ -45,40 +46,38 @@ def zone(peak: float) -> str:
 class Loop:
     """The linearised rotor as the loops see it at one speed: the stiffness with every
     bearing's negative stiffness ``k_s`` in it, the damping with the gyroscopics, each
-    channel's actuator and sensor rows, and each channel's PID times ``k_i`` (N/m, N s/m,
-    N/(m s))."""
+    channel's actuator and sensor rows, its force's slope in the voltage ``k_i`` and its
+    controller (``rotors.controller.Realization``, [V/m])."""
 
     M: np.ndarray
     K: np.ndarray  # K - sum S_a^T k_s S_a
     C: np.ndarray  # C + Omega G
     Bu: np.ndarray  # (n, channels): S_a^T per channel
     Cy: np.ndarray  # (channels, n): S_s per channel
-    kp: np.ndarray  # (channels,)
-    kd: np.ndarray
-    ki: np.ndarray
+    k_i: np.ndarray  # (channels,) [N/V]
+    controllers: list  # per channel
     channels: list[tuple[str, str]]  # (bearing, axis)
 
 
 def loop(model: StationModel, speed: float) -> Loop:
     """The loops of ``model``'s working magnetic bearings at ``speed`` [rad/s]."""
-    gains = model.once("loaded_gains", loaded_gains)
+    slopes = model.once("loaded_slopes", loaded_slopes)
     K = model.K.astype(float).copy()
-    bu, cy, kp, kd, ki, channels = [], [], [], [], [], []
+    bu, cy, ki, ctl, channels = [], [], [], [], []
     for k, mb in enumerate(model.system.magnetic_bearings):
         if not mb.enabled:
             continue  # a failed bearing has no loop
-        gp, gd, gi, gs = gains[k]
+        k_i, k_s = slopes[k]
         Sa, Ss = model.actuator_out[k], model.sensor_out[k]
-        K -= Sa.T @ np.diag(gs) @ Sa
+        K -= Sa.T @ np.diag(k_s) @ Sa
         for j, axis in enumerate(AXES):
             bu.append(Sa[j])
             cy.append(Ss[j])
-            kp.append(gp[j])
-            kd.append(gd[j])
-            ki.append(gi[j])
+            ki.append(k_i[j])
+            ctl.append(model.controllers[k])
             channels.append((mb.name, axis))
     return Loop(model.M, K, model.C + speed * model.G, np.array(bu).T, np.array(cy),
-                np.array(kp), np.array(kd), np.array(ki), channels)  # fmt: skip
+                np.array(ki), ctl, channels)  # fmt: skip
 
 
 def plant(lp: Loop, s: complex) -> np.ndarray:
@@ -89,8 +88,9 @@ def plant(lp: Loop, s: complex) -> np.ndarray:
 
 
 def controller(lp: Loop, s: complex) -> np.ndarray:
-    """Each channel's PID times ``k_i`` at ``s``: the control force per sensor displacement."""
-    return lp.kp + lp.kd * s + lp.ki / s
+    """Each channel's controller times ``k_i`` at ``s``: the control force per sensor
+    displacement [N/m]."""
+    return lp.k_i * np.array([c.transfer(s) for c in lp.controllers])
 
 
 def sensitivity_matrix(lp: Loop, s: complex) -> np.ndarray:

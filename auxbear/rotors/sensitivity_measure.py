@@ -98,10 +98,11 @@ def measure(stations, bearing: int, axis: int, freqs_hz=TONES_HZ) -> tuple[np.nd
     n, oq, ov = int(off[SL.O_N]), int(off[SL.O_Q]), int(off[SL.O_V])
     row = arrays["SS"][bearing, axis]
     z, v = y[:, oq : oq + n] @ row, y[:, ov : ov + n] @ row
-    integral = y[:, int(off[SL.O_I]) + SL.INTEGRAL_STATE * bearing + axis]
-    mag = arrays["MAG"][bearing]
+    ctl = model.controllers[bearing]
+    o = SL.controller_offset(off, bearing, axis)
+    states = y[:, o : o + ctl.order]
     d = sum(r[SL.IN_AMPLITUDE] * np.sin(r[SL.IN_FREQUENCY] * t + r[SL.IN_PHASE]) for r in rows)
-    u = mag[SL.MG_KP] * z + mag[SL.MG_KD] * v + mag[SL.MG_KI] * integral + d
+    u = ctl.d0 * z + ctl.d1 * v + states @ ctl.C + d  # the controller's output with the tones
     basis = np.exp(-2j * math.pi * np.outer(f, t))
     return f, (basis @ u) / (basis @ d)
 

@@ -329,6 +329,9 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
     )  # fmt: skip
     check_turning(described.rotor.speed, source, where)
     model = station_model(described)
+    from auxbear.rotors.linearised import check_controllers
+
+    check_controllers(model, source)
     integ = study.integration
     mounts, magnetic = R.schedules(case, model, source, where)
     stiffest = R.stiffest_mounts(described, mounts)
