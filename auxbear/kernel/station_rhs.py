@@ -132,10 +132,9 @@ def _magnetic(s, t, y, dydt):
             continue
         zsx, zsy, vsx, vsy = station_motion(s.SS, k, y, oq, ov, n)
         zax, zay, _, _ = station_motion(s.SM, k, y, oq, ov, n)
-        vx = _controller(s.CTL[k], MAG[k, S.MG_KP], MAG[k, S.MG_KD], zsx, vsx, y, dydt,
-                         oi + 2 * nc * k, nc)  # fmt: skip
-        vy = _controller(s.CTL[k], MAG[k, S.MG_KP], MAG[k, S.MG_KD], zsy, vsy, y, dydt,
-                         oi + (2 * k + 1) * nc, nc)  # fmt: skip
+        d0, d1 = MAG[k, S.MG_KP], MAG[k, S.MG_KD]
+        vx = _controller(s.CTL, k, d0, d1, zsx, vsx, y, dydt, oi + 2 * nc * k, nc)
+        vy = _controller(s.CTL, k, d0, d1, zsy, vsy, y, dydt, oi + (2 * k + 1) * nc, nc)
         for r in range(s.INJ.shape[0]):  # tones injected at the controller's output
             if s.INJ[r, S.IN_BEARING] == k:
                 tone = s.INJ[r, S.IN_AMPLITUDE] * math.sin(
@@ -154,18 +153,18 @@ def _magnetic(s, t, y, dydt):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def _controller(ctl, d0, d1, z, v, y, dydt, o, nc):
+def _controller(CTL, k, d0, d1, z, v, y, dydt, o, nc):
     """One axis's control voltage ``d0 z + d1 z' + C x`` and its states' rates ``x' = A x +
-    B z`` (``rotors.controller``; ``ctl`` the bearing's ``[A | B | C]``, its states at
+    B z`` (``rotors.controller``; ``CTL[k]`` bearing k's ``[A | B | C]``, its states at
     ``y[o:o + nc]``). For the PID, ``K_p z + K_d z' + K_i I`` and ``I' = z``, in that
     order: the paper's arithmetic."""
     volt = d0 * z + d1 * v
     for i in range(nc):
-        volt += ctl[i, nc + 1] * y[o + i]
-    for i in range(nc):
-        rate = ctl[i, nc] * z
+        x = y[o + i]
+        volt += CTL[k, i, nc + 1] * x
+        rate = CTL[k, i, nc] * z
         for j in range(nc):
-            rate += ctl[i, j] * y[o + j]
+            rate += CTL[k, i, j] * y[o + j]
         dydt[o + i] = rate
     return volt
 
