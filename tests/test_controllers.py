@@ -101,3 +101,75 @@ def test_bad_controllers_are_one_line_naming_the_bearing(controller, words):
         load_study_text(study(with_controller(controller), CASES[:1])).cases()
     msg = str(info.value)
     assert "\n" not in msg and words in msg and "MB" in msg, msg
+
+
+# --- composed stages -----------------------------------------------------------------------------
+def test_stages_are_the_product_of_their_closed_forms():
+    from auxbear.rotors.controller import realize
+    from auxbear.rotors.description import StagesController
+
+    spec = StagesController.model_validate({"kind": "stages", "stages": [
+        {"kind": "pid"}, {"kind": "lead_lag", "zero_hz": 50.0, "pole_hz": 500.0},
+        {"kind": "notch", "frequency_hz": 300.0, "width_hz": 30.0, "depth_db": 40.0},
+        {"kind": "low_pass", "frequency_hz": 5000.0, "order": 2}]})  # fmt: skip
+    r = realize(spec, GAINS)
+    assert r.order == 1 + 1 + 2 + 2 and r.d1 == 0.0  # strictly proper overall
+    w, z, depth = 2 * math.pi * 300.0, 30.0 / 600.0, 10 ** (-40 / 20)
+    for f in (1.0, 49.0, 300.0, 301.5, 5000.0, 20000.0):
+        s = 2j * math.pi * f
+        want = ((GAINS.K_p + GAINS.K_d * s + GAINS.K_i / s)
+                * (s / (2 * math.pi * 50) + 1) / (s / (2 * math.pi * 500) + 1)
+                * (s * s + 2 * depth * z * w * s + w * w) / (s * s + 2 * z * w * s + w * w)
+                / (s / (2 * math.pi * 5000) + 1) ** 2)  # fmt: skip
+        assert r.transfer(s) == pytest.approx(want, rel=1e-9), f
+    # at its centre the notch's gain is its depth: the stages without it, against with it
+    without = realize(spec.model_copy(update={"stages": [spec.stages[i] for i in (0, 1, 3)]}),
+                      GAINS)  # fmt: skip
+    assert abs(r.transfer(1j * w) / without.transfer(1j * w)) == pytest.approx(depth, rel=1e-9)
+
+
+@pytest.mark.parametrize("stages, words", [
+    ([{"kind": "notch", "width_hz": 30.0, "depth_db": 40.0}], "frequency_hz"),
+    ([{"kind": "pid"}, {"kind": "pid"}], "one pid stage at most"),
+])  # fmt: skip
+def test_bad_stages_are_one_line(stages, words):
+    with pytest.raises(StudyError) as info:
+        load_study_text(study(with_controller({"kind": "stages", "stages": stages}),
+                              CASES[:1])).cases()  # fmt: skip
+    assert "\n" not in str(info.value) and words in str(info.value)
+
+
+# --- controller states in the monodromy ----------------------------------------------------------
+PD_LOW_PASS = {"kind": "transfer_function", "numerator": [GAINS.K_d, GAINS.K_p],
+               "denominator": [1.0e-5, 1.0]}  # the paper's PD, a 16 kHz low-pass  # fmt: skip
+
+
+@pytest.mark.slow
+def test_a_pd_rub_orbits_multipliers_against_a_perturbed_controller_state():
+    """Figure 4's rub under PD + low-pass is a stable orbit (max |mu| 0.593; under the PID,
+    1.0125, unstable). A perturbation of the controller's state alone, integrated by the
+    kernel over periods, decays at the rate of the leading multiplier: the controller's
+    state is in the monodromy."""
+    from auxbear.attractors.orbit_file import case_orbit
+    from auxbear.kernel import station_layout as SL
+
+    doc = yaml.safe_load(study(with_controller(PD_LOW_PASS), CASES[:1]))
+    doc["integration"]["horizon"] = "asymptotic"
+    summary, check = case_orbit(load_study_text(yaml.safe_dump(doc)), None)
+    assert summary["converged"] and summary["stable"] and summary["whirl"] == "forward"
+    mu = summary["max_multiplier"]
+    assert 0.55 < mu < 0.65
+    orbit = check.orbit
+    ps = orbit.system
+    off = ps.model.kernel.off
+    o = SL.controller_offset(off, 0, 0)
+    scales, active = ps.model.scales, ps.active
+    y = orbit.state.copy()
+    y[o] += 1e-5 * scales[o]
+    distances = []
+    for k in range(12):
+        Y, _, _ = ps.flow(y, orbit.t0 + k * ps.n_steps * ps.dt, n_steps=ps.n_steps)
+        y = Y[0]
+        distances.append(np.linalg.norm(((y - orbit.state) / scales)[active]))
+    rate = (distances[-1] / distances[5]) ** (1 / 6)
+    assert rate == pytest.approx(mu, rel=0.1), (rate, mu)

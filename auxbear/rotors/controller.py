@@ -60,11 +60,39 @@ def realize(controller, gains) -> Realization:
     ``gains``, a ``MagneticBearingGains``)."""
     if controller is None or controller.kind == "pid":
         return pid(gains.K_p, gains.K_d, gains.K_i)
+    if controller.kind == "stages":
+        num, den = stages_transfer(controller.stages, gains)
+        return _from_transfer(num, den)
     if controller.kind == "state_space":
         return Realization(controller.D, controller.D_velocity,
                            np.array(controller.A, dtype=float).reshape(len(controller.B), -1),
                            np.array(controller.B, float), np.array(controller.C, float))  # fmt: skip
     return _from_transfer(controller.numerator, controller.denominator)
+
+
+def stages_transfer(stages, gains) -> tuple[np.ndarray, np.ndarray]:
+    """``(numerator, denominator)`` of the product of ``stages`` (``rotors.description``'s
+    PID, lead-lag, notch and low-pass), highest power of s first."""
+    num, den = np.ones(1), np.ones(1)
+    for st in stages:
+        n, d = _stage(st, gains)
+        num, den = np.polymul(num, n), np.polymul(den, d)
+    return num, den
+
+
+def _stage(st, gains) -> tuple[list[float], list[float]]:
+    two_pi = 2 * np.pi
+    if st.kind == "pid":
+        return [gains.K_d, gains.K_p, gains.K_i], [1.0, 0.0]
+    if st.kind == "lead_lag":
+        return [1.0 / (two_pi * st.zero_hz), 1.0], [1.0 / (two_pi * st.pole_hz), 1.0]
+    if st.kind == "notch":
+        w = two_pi * st.frequency_hz
+        zeta = st.width_hz / (2.0 * st.frequency_hz)
+        depth = 10.0 ** (-st.depth_db / 20.0)
+        return [1.0, 2.0 * depth * zeta * w, w * w], [1.0, 2.0 * zeta * w, w * w]
+    w = two_pi * st.frequency_hz  # low_pass
+    return [1.0], list(np.poly(np.full(st.order, -w)) / w**st.order)
 
 
 def _from_transfer(numerator, denominator) -> Realization:
@@ -77,6 +105,13 @@ def _from_transfer(numerator, denominator) -> Realization:
     remainder = np.trim_zeros(remainder, "f")
     if len(den) == 1 or not remainder.size or not np.any(remainder):
         return Realization(quotient[1], quotient[0], np.zeros((0, 0)), np.zeros(0), np.zeros(0))
+    from scipy.linalg import matrix_balance
+
     ss = control.tf2ss(control.tf(remainder, den))
-    return Realization(quotient[1], quotient[0], np.asarray(ss.A, float),
-                       np.asarray(ss.B, float).ravel(), np.asarray(ss.C, float).ravel())  # fmt: skip
+    A = np.asarray(ss.A, float)
+    # the companion form's entries span powers of the corners (1e24 for a notched PID):
+    # a diagonal similarity brings them to one scale, the transfer unchanged
+    A, (scale, _) = matrix_balance(A, permute=False, separate=True)
+    B = np.asarray(ss.B, float).ravel() / scale
+    C = np.asarray(ss.C, float).ravel() * scale
+    return Realization(quotient[1], quotient[0], A, B, C)

@@ -225,6 +225,61 @@ class StateSpaceController(BaseModel):
         return None
 
 
+class PIDStage(BaseModel):
+    """The bearing's PID, ``K_p + K_d s + K_i / s`` (its ``gains``, or the paper's rule)."""
+
+    model_config = _STRICT
+    kind: Literal["pid"]
+
+
+class LeadLagStage(BaseModel):
+    """``(s / w_z + 1) / (s / w_p + 1)``: phase lead where the zero lies below the pole."""
+
+    model_config = _STRICT
+    kind: Literal["lead_lag"]
+    zero_hz: float = Field(gt=0)
+    pole_hz: float = Field(gt=0)
+
+
+class NotchStage(BaseModel):
+    """``(s^2 + 2 d z w s + w^2) / (s^2 + 2 z w s + w^2)`` at ``w = 2 pi frequency_hz``:
+    ``z = width_hz / (2 frequency_hz)`` (its -3 dB width) and a gain ``d`` = 10^(-depth_db /
+    20) at the centre."""
+
+    model_config = _STRICT
+    kind: Literal["notch"]
+    frequency_hz: float = Field(gt=0)
+    width_hz: float = Field(gt=0)
+    depth_db: float = Field(gt=0)
+
+
+class LowPassStage(BaseModel):
+    """``1 / (s / w + 1)^order`` at ``w = 2 pi frequency_hz``."""
+
+    model_config = _STRICT
+    kind: Literal["low_pass"]
+    frequency_hz: float = Field(gt=0)
+    order: int = Field(1, ge=1, le=8)
+
+
+Stage = Annotated[Union[PIDStage, LeadLagStage, NotchStage, LowPassStage],
+                  Field(discriminator="kind")]  # fmt: skip
+
+
+class StagesController(BaseModel):
+    """The product of ``stages`` (a PID at most once: its derivative acts on the sensor's
+    velocity)."""
+
+    model_config = _STRICT
+    kind: Literal["stages"]
+    stages: list[Stage] = Field(min_length=1, max_length=12)
+
+    def problem(self) -> str | None:
+        if sum(st.kind == "pid" for st in self.stages) > 1:
+            return "stages: one pid stage at most (two would need the sensor's acceleration)"
+        return None
+
+
 def _trimmed(coefficients: list[float]) -> list[float]:
     """The coefficients without leading zeros."""
     out = list(coefficients)
@@ -234,7 +289,7 @@ def _trimmed(coefficients: list[float]) -> list[float]:
 
 
 Controller = Annotated[
-    Union[PIDController, TransferFunctionController, StateSpaceController],
+    Union[PIDController, TransferFunctionController, StateSpaceController, StagesController],
     Field(discriminator="kind"),
 ]
 
