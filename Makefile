@@ -9,7 +9,7 @@ RUNS   := results/runs
 FIGS   := results/figures
 AUXBEAR := $(BIN)/auxbear
 
-.PHONY: env figures test test-fast fuzz lint bench clean
+.PHONY: env figures controllers test test-fast fuzz lint bench clean
 
 env: $(STAMP)
 
@@ -176,9 +176,32 @@ STATISTICS := $(RUNS)/mc-beta-v.h5 $(RUNS)/mc-shock.h5 $(RUNS)/mc-shock-supervis
 CONTROL := $(RUNS)/control-laws.h5 $(RUNS)/control-supervisor.h5 $(RUNS)/map-supervisor-amp-phase.h5 \
            $(RUNS)/map-supervisor-modes.h5 $(RUNS)/map-supervisor-phase-error.h5
 
+# Controllers as data (issue 29): the PD rub orbit (an attractor), the zone-A PID's basin.
+$(RUNS)/orbit-controller-pd.h5: studies/controller-pd.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	rm -f $@
+	$(AUXBEAR) orbit $< -o $@
+
+$(RUNS)/map-controller-zone-a.h5: studies/controller-zone-a.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --beta-range -180:175:72 --v-range 0.05:0.5:10 -o $@ --force -j 2
+
+CONTROLLERS := $(RUNS)/controller-pd.h5 $(RUNS)/controller-zone-a.h5 \
+               $(RUNS)/orbit-controller-pd.h5 $(RUNS)/map-controller-zone-a.h5
+
+controllers: $(CONTROLLERS)
+	@mkdir -p $(FIGS)
+	$(AUXBEAR) sensitivity studies/paper-fig4.yaml --plot $(FIGS)/sensitivity-paper.png
+	$(AUXBEAR) sensitivity studies/controller-pd.yaml --plot $(FIGS)/sensitivity-pd.png
+	$(AUXBEAR) sensitivity studies/controller-zone-a.yaml --plot $(FIGS)/sensitivity-zone-a.png
+	$(AUXBEAR) basin $(RUNS)/map-controller-zone-a.h5 -o $(FIGS)/map-controller-zone-a.png
+	$(AUXBEAR) show $(RUNS)/controller-pd.h5
+	$(AUXBEAR) show $(RUNS)/controller-zone-a.h5
+	$(AUXBEAR) show $(RUNS)/map-controller-zone-a.h5
+
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
          $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS) \
-         $(STATISTICS) $(DROPS) $(ROTORS)
+         $(STATISTICS) $(DROPS) $(ROTORS) controllers
 	@mkdir -p $(FIGS)
 	$(AUXBEAR) figure 3 $(RUNS)/paper-fig3.h5 -o $(FIGS)/fig3.png
 	$(AUXBEAR) figure 4 $(RUNS)/paper-fig4.h5 -o $(FIGS)/fig4.png
