@@ -173,3 +173,18 @@ def test_a_pd_rub_orbits_multipliers_against_a_perturbed_controller_state():
         distances.append(np.linalg.norm(((y - orbit.state) / scales)[active]))
     rate = (distances[-1] / distances[5]) ** (1 / 6)
     assert rate == pytest.approx(mu, rel=0.1), (rate, mu)
+
+
+def test_a_pure_pd_has_no_controller_state_and_the_design_rules_mode():
+    """``(K_d s + K_p) / 1``, order 0: no controller state in the kernel, and the loop's
+    mode is what the gain rule designs, ``m (s^2 + 2 zeta w_n s + w_n^2)`` with w_n = 440
+    rad/s and zeta = 0.1 (Table 1), exactly, without the integral that moves it."""
+    pd = {"kind": "transfer_function", "numerator": [GAINS.K_d, GAINS.K_p], "denominator": [1.0]}
+    (case,) = load_study_text(study(with_controller(pd), CASES[1:])).cases()
+    model = case.stations.model
+    assert model.controller_order == 0 and len(case.y0) == 12  # 14 with the PID's integrals
+    st = stability(model, 1000.0)
+    assert st.least_damping_ratio == pytest.approx(0.1, rel=1e-9) and not st.real_roots
+    assert st.largest_real_part == pytest.approx(-0.1 * 440.0, rel=1e-9)
+    result = simulate(case)
+    assert result.metrics["outcome"] == "recovered"  # Figure 3's disturbance, as under the PID

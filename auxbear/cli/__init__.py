@@ -685,12 +685,13 @@ def modes(
                            f"{r['damping_ratio']:8.4f}  {whirl}")  # fmt: skip
         if not as_json:
             for m in margins.values():
-                roots = ", ".join(f"{r:.1f}" for r in m["real_roots"]) or "none"
+                roots = ", ".join(f"{r:.1f}" for r in m["real_roots"])
+                roots = (f"real roots {roots} 1/s (a PID's integrals among them)" if roots
+                         else "no real roots")  # fmt: skip
                 typer.echo(f"at {m['speed']:g} rad/s the closed loop is "
                            f"{'stable' if m['stable'] else 'UNSTABLE'}: largest real part "
                            f"{m['largest_real_part']:.2f} 1/s, least damping ratio "
-                           f"{m['least_damping_ratio']:.4f}; real roots "
-                           f"{roots} 1/s (a PID's integrals among them)")  # fmt: skip
+                           f"{m['least_damping_ratio']:.4f}; {roots}")  # fmt: skip
         if note is not None:
             typer.echo(note, err=as_json)  # beside the JSON, not in it
         if plot is not None:
