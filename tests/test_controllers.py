@@ -188,3 +188,46 @@ def test_a_pure_pd_has_no_controller_state_and_the_design_rules_mode():
     assert st.largest_real_part == pytest.approx(-0.1 * 440.0, rel=1e-9)
     result = simulate(case)
     assert result.metrics["outcome"] == "recovered"  # Figure 3's disturbance, as under the PID
+
+
+# --- the amplifier's current limit -----------------------------------------------------------
+def test_the_control_limit_is_the_force_the_rotor_feels():
+    """``control_limit`` clips the control voltage before eq. 3. Figure 4's disturbance
+    under a limit of 0.3 V0: in free flight the rotor's acceleration (central differences of
+    its saved velocity) is eq. 3's force at the clipped voltage plus the unbalance, to the
+    differences' O(dt^2), and not the force at the unclipped one. Unbound, the limit changes
+    nothing: Figure 3 to the bit."""
+    from auxbear.kernel.forces import magnetic_force_gap
+    from auxbear.kernel import station_layout as SL
+
+    v0 = GAINS.V0
+    limited = {**POINT, "magnetic_bearings": [{"name": "MB", "control_limit": 0.3 * v0}]}
+    (case,) = load_study_text(study(limited, CASES[:1], t_end=0.06)).cases()
+    r = simulate(case)
+    off, y, t = case.stations.model.offsets(), r.state, r.t
+    x, vx = y[:, off[SL.O_Q]], y[:, off[SL.O_V]]
+    integral = y[:, off[SL.O_I]]
+    volts = GAINS.K_p * x + GAINS.K_d * vx + GAINS.K_i * integral
+    system, m = System(), System().rotor.mass
+    dt = t[1] - t[0]
+    free = (r.contact_force[:-2] == 0) & (r.contact_force[1:-1] == 0) & (r.contact_force[2:] == 0)
+    i = np.flatnonzero(free & (np.abs(volts[1:-1]) > 0.3 * v0)) + 1
+    assert len(i) > 100  # the limit binds, in free flight
+    accel = (vx[i + 1] - vx[i - 1]) / (2 * dt)
+    mb = system.magnetic_bearing
+    unb = m * system.rotor.eccentricity * system.rotor.speed**2 * np.cos(system.rotor.speed * t[i])
+
+    def force(v):
+        return np.array([magnetic_force_gap(xi, vi, mb.clearance, mb.F_max, GAINS.k_f, v0)
+                         for xi, vi in zip(x[i], v, strict=True)])  # fmt: skip
+
+    clipped = force(np.clip(volts[i], -0.3 * v0, 0.3 * v0)) + unb
+    unclipped = force(volts[i]) + unb
+    scale = np.abs(clipped).max()
+    assert np.abs(m * accel - clipped).max() < 1e-3 * scale
+    assert np.abs(m * accel - unclipped).max() > 0.1 * scale
+    # unbound: the same bits as no limit
+    loose = {**POINT, "magnetic_bearings": [{"name": "MB", "control_limit": 100 * v0}]}
+    a, b = (simulate(c) for s_ in (POINT, loose)
+            for c in load_study_text(study(s_, CASES[1:], t_end=0.06)).cases())  # fmt: skip
+    assert np.array_equal(a.state, b.state)

@@ -69,6 +69,7 @@ MAG = (  # one row per magnetic bearing
     ("MG_KP", 1, "[V/m]"),
     ("MG_KD", 1, "[V s/m]"),
     ("MG_KI", 1, "[V/(m s)]"),
+    ("MG_V_LIMIT", 1, "the largest |V_c| the amplifier gives [V]; inf: none"),
 )
 
 SHOCK = (  # the case's base shock (model.disturbance.BaseShock); duration 0: none

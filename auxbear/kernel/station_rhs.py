@@ -144,6 +144,9 @@ def _magnetic(s, t, y, dydt):
                     vx += tone
                 else:
                     vy += tone
+        limit = MAG[k, S.MG_V_LIMIT]  # the amplifier's current limit
+        vx = min(max(vx, -limit), limit)
+        vy = min(max(vy, -limit), limit)
         c_m, v0 = MAG[k, S.MG_C_M], MAG[k, S.MG_V0]
         f_max, k_f = MBS[k, mb, L.M_F_MAX], MBS[k, mb, L.M_K_F]
         fx = magnetic_force_gap(zax, vx, c_m, f_max, k_f, v0)

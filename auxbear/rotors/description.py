@@ -306,6 +306,12 @@ class MagneticBearingStation(MagneticBearing):
     )
     gains: Optional[Gains] = None
     controller: Optional[Controller] = None  # None: the PID (``PIDController``)
+    control_limit: Optional[float] = Field(
+        None,
+        gt=0,
+        description="the amplifier's largest |V_c| [V], a current limit (at V0 "
+        "one coil's current reaches zero); none: unlimited, the paper's",
+    )
 
     @model_validator(mode="after")
     def _controller(self) -> MagneticBearingStation:

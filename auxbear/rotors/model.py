@@ -319,8 +319,10 @@ def kernel_arrays(model: StationModel) -> dict:
     for k, (mb, g, c) in enumerate(zip(model.system.magnetic_bearings, model.gains,
                                        model.controllers, strict=True)):  # fmt: skip
         # MG_KP and MG_KD: the controller's feedthrough of z and z' (a PID's K_p and K_d)
-        mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI]] = (
-            mb.clearance, mb.F_max, g.k_f, g.V0, c.d0, c.d1, g.K_i if c.pid else 0.0)  # fmt: skip
+        mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI,
+                SL.MG_V_LIMIT]] = (
+            mb.clearance, mb.F_max, g.k_f, g.V0, c.d0, c.d1, g.K_i if c.pid else 0.0,
+            math.inf if mb.control_limit is None else mb.control_limit)  # fmt: skip
         ctl[k] = c.padded(nc)
     from auxbear.kernel.pack import pack_parameters
 
