@@ -197,8 +197,8 @@ def test_the_control_limit_is_the_force_the_rotor_feels():
     its saved velocity) is eq. 3's force at the clipped voltage plus the unbalance, to the
     differences' O(dt^2), and not the force at the unclipped one. Unbound, the limit changes
     nothing: Figure 3 to the bit."""
-    from auxbear.kernel.forces import magnetic_force_gap
     from auxbear.kernel import station_layout as SL
+    from auxbear.kernel.forces import magnetic_force_gap
 
     v0 = GAINS.V0
     limited = {**POINT, "magnetic_bearings": [{"name": "MB", "control_limit": 0.3 * v0}]}
