@@ -169,3 +169,30 @@ def test_modes_prints_the_margin_and_keeps_its_json_rows():
     rows = json.loads(r.stdout)
     assert len(rows) == 2 and all(row["stable"] for row in rows)
     assert rows[0]["largest_real_part"] == pytest.approx(-19.77, abs=0.01)
+
+
+def test_measure_in_json_is_one_object_at_the_speed_asked_for():
+    """``--measure --json`` is one JSON object, and ``--speed`` sets the speed of the
+    measured loop as of the linear one: the measurement at 600 rad/s is not the one at the
+    rotor's own 1000 (its unbalance orbit differs), and its linear column is the linear
+    loop's at 600."""
+
+    def measured(*speed):
+        r = CliRunner().invoke(app, ["sensitivity", str(ROOT / "studies/paper-fig4.yaml"),
+                                     *speed, "--measure", "--json"])  # fmt: skip
+        assert r.exit_code == 0, r.output
+        return json.loads(r.stdout)
+
+    at_600, own = measured("--speed", "600"), measured()
+    assert at_600["speed"] == 600.0 and own["speed"] == 1000.0
+    rows = at_600["measured"]
+    assert len(rows) == 2 * 13
+    assert np.allclose([r["frequency_hz"] for r in rows],
+                       [r["frequency_hz"] for r in own["measured"]], rtol=1e-12)  # fmt: skip
+    assert all(a["measured"] != b["measured"] for a, b in zip(rows, own["measured"], strict=True))
+    doc = paper_description(System()).model_dump(mode="json")
+    doc["rotor"]["speed"] = 600.0
+    model = station_model(type(paper_description(System())).model_validate(doc))
+    f = np.array([r["frequency_hz"] for r in rows[:13]])
+    linear = np.abs(sensitivities(loop(model, 600.0), f)[:, 0])
+    assert np.allclose([r["linear"] for r in rows[:13]], linear, rtol=1e-12)

@@ -94,9 +94,9 @@ def _stations(case) -> KernelModel:
                                     strict=True)):  # fmt: skip
         held = st.magnetic[k, :, L.M_T_FROM] < math.inf  # the schedule's rows, unpadded
         on = st.magnetic[k, held][-1, L.M_MB_ON] != 0.0
+        fed = [i for i in range(r.order) if r.C[i] != 0.0 or np.any(r.A[:, i] != 0.0)]
         for axis in range(2):
             o = SL.controller_offset(off, k, axis)
-            fed = [i for i in range(r.order) if r.C[i] != 0.0 or np.any(r.A[:, i] != 0.0)]
             if on:  # the states that feed the voltage (a PID's: its integral, if K_i > 0)
                 active += [o + i for i in fed]
             if r.pid and mb.w_I > 0.0:  # as the point rotor's: c / w_I

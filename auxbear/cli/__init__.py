@@ -736,22 +736,27 @@ def sensitivity(
         if not f_min < f_max:
             raise StudyError(f"--f-min {f_min:g} Hz must be below --f-max {f_max:g} Hz")
         system = load_description(file)
-        w = system.rotor.speed if speed is None else speed
+        if speed is not None:  # the linear loop and the measured one at the same speed
+            rotor = system.rotor.model_copy(update={"speed": speed})
+            system = system.model_copy(update={"rotor": rotor})
+        w = system.rotor.speed
         lp = loop(station_model(system), w)
         if not lp.channels:
             raise StudyError(f"{file}: no working magnetic bearing, so no loop to measure")
         found = [p.as_dict() for p in peaks(lp, f_min, f_max)]
+        measured = _measured(system, lp) if measure else None
         if as_json:
-            typer.echo(json.dumps({"speed": w, "f_min_hz": f_min, "f_max_hz": f_max,
-                                   "channels": found}, indent=1))  # fmt: skip
+            report = {"speed": w, "f_min_hz": f_min, "f_max_hz": f_max, "channels": found}
+            typer.echo(json.dumps(report | ({"measured": measured} if measure else {}),
+                                  indent=1))  # fmt: skip
         else:
             typer.echo(f"sensitivity at {w:g} rad/s, {f_min:g} to {f_max:g} Hz (ISO 14839-3)")
             typer.echo(f"{'bearing':>8} {'axis':>4} {'peak |S|':>9} {'dB':>6} {'f [Hz]':>9}  zone")
             for p in found:
                 typer.echo(f"{p['bearing']:>8} {p['axis']:>4} {p['peak']:9.3f} "
                            f"{p['peak_db']:6.1f} {p['frequency_hz']:9.2f}  {p['zone']}")  # fmt: skip
-        if measure:
-            _measured(system, lp, as_json)
+            if measure:
+                _print_measured(measured)
         if plot is not None:
             from auxbear.report.sensitivity import sensitivity_figure
 
@@ -761,11 +766,9 @@ def sensitivity(
     _guard(go)
 
 
-def _measured(system, lp, as_json: bool) -> None:
+def _measured(system, lp) -> list[dict]:
     """``auxbear sensitivity --measure``: each channel's S measured at the tones
-    (``rotors.sensitivity_measure``) beside the linear one."""
-    import json
-
+    (``rotors.sensitivity_measure``) beside the linear one, a row per tone."""
     from auxbear.rotors.sensitivity import sensitivities
     from auxbear.rotors.sensitivity_measure import levitated_case, measure
 
@@ -778,9 +781,10 @@ def _measured(system, lp, as_json: bool) -> None:
         rows += [{"bearing": bearing, "axis": axis, "frequency_hz": float(fi),
                   "measured": float(abs(a)), "linear": float(abs(b))}
                  for fi, a, b in zip(f, got, lin, strict=True)]  # fmt: skip
-    if as_json:
-        typer.echo(json.dumps({"measured": rows}, indent=1))
-        return
+    return rows
+
+
+def _print_measured(rows: list[dict]) -> None:
     typer.echo("measured in the time domain (multisine at the controller output):")
     typer.echo(f"{'bearing':>8} {'axis':>4} {'f [Hz]':>9} {'|S| measured':>13} {'|S| linear':>11}")
     for r in rows:

@@ -199,9 +199,8 @@ def run_map(
                     integration)  # fmt: skip
     loaded, grid, first, levels = plan.loaded, plan.grid, plan.cases[0], plan.levels
     workers, need, root = plan.workers, plan.budget, plan.root
-    sink = ResultSink(
-        plan.out, plan.identity, resume=resume, force=force
-    )  # may raise AlreadyComplete
+    # may raise AlreadyComplete
+    sink = ResultSink(plan.out, plan.identity, resume=resume, force=force)
     for line in sink.notes:
         progress.note(line)
     from auxbear.execution.cluster import ClusterLost, make_runner

@@ -103,7 +103,7 @@ def _from_transfer(numerator, denominator) -> Realization:
     quotient, remainder = np.polydiv(num, den) if len(num) >= len(den) else (np.zeros(1), num)
     quotient = np.concatenate([np.zeros(2 - len(quotient)), quotient])  # [d1, d0]
     remainder = np.trim_zeros(remainder, "f")
-    if len(den) == 1 or not remainder.size or not np.any(remainder):
+    if not np.any(remainder):  # a constant denominator among them
         return Realization(quotient[1], quotient[0], np.zeros((0, 0)), np.zeros(0), np.zeros(0))
     from scipy.linalg import matrix_balance
 

@@ -64,7 +64,8 @@ def loaded_equilibrium(model: StationModel) -> tuple[np.ndarray, np.ndarray]:
     on = [k for k, mb in enumerate(model.system.magnetic_bearings) if mb.enabled]
     if not _integrals_hold(model):
         raise StudyError("modes under gravity: every working magnetic bearing needs integral "
-                         "action (K_i > 0) to hold its sensor at the centre")  # fmt: skip
+                         "action (a PID's K_i > 0, or a controller pole at s = 0) to hold its "
+                         "sensor at the centre")  # fmt: skip
     Sa = np.concatenate([model.actuator_out[k] for k in on]) if on else np.zeros((0, n))
     Ss = np.concatenate([model.sensor_out[k] for k in on]) if on else np.zeros((0, n))
     m = Sa.shape[0]
@@ -273,7 +274,8 @@ def modes(
         from auxbear.errors import StudyError
 
         raise StudyError("modes under gravity: every working magnetic bearing needs integral "
-                         "action (K_i > 0), so that its sensor rests at the centre; without it "
+                         "action (a PID's K_i > 0, or a controller pole at s = 0), so that its "
+                         "sensor rests at the centre; without it "
                          "the bearing sags to a load-dependent point this linearisation does "
                          "not find")  # fmt: skip
     if free_free:
@@ -319,9 +321,14 @@ class Stability:
         return {**vars(self), "real_roots": list(self.real_roots)}
 
 
+def closed_loop_roots(model: StationModel, speed: float) -> np.ndarray:
+    """The linearised levitated rotor's roots [1/s] at ``speed``, every state's."""
+    return np.linalg.eigvals(state_matrix(model, speed))
+
+
 def stability(model: StationModel, speed: float) -> Stability:
     """``Stability`` of the linearised levitated rotor (``state_matrix``) at ``speed``."""
-    lam = np.linalg.eigvals(state_matrix(model, speed))
+    lam = closed_loop_roots(model, speed)
     scale = np.abs(lam).max() if lam.size else 1.0
     oscillatory = np.abs(lam.imag) > 1e-7 * scale
     zeta = -lam.real[oscillatory] / np.abs(lam[oscillatory])
@@ -334,12 +341,12 @@ def stability(model: StationModel, speed: float) -> Stability:
 def check_controllers(model: StationModel, source: str) -> None:
     """A one-line error where a magnetic bearing's controller other than the PID leaves the
     levitated rotor unstable, with the unstable poles and the bearings whose controllers are
-    given."""
+    given. The roots once per model: a map's cells share it."""
     given = [mb.name for mb in model.system.magnetic_bearings if mb.controller is not None
              and mb.controller.kind != "pid"]  # fmt: skip
     if not given:
         return
-    lam = np.linalg.eigvals(state_matrix(model, model.speed))
+    lam = model.once("levitated roots", lambda m: closed_loop_roots(m, m.speed))
     bad = sorted(lam[lam.real >= 0], key=lambda z: -z.real)
     if bad:
         from auxbear.errors import StudyError
