@@ -14,7 +14,7 @@ from auxbear.errors import StudyError
 from auxbear.execution.simulate import simulate
 from auxbear.model.system import System
 from auxbear.rotors.campbell import paper_description
-from auxbear.rotors.linearised import stability
+from auxbear.rotors.loop_stability import stability
 from auxbear.rotors.model import station_model
 from auxbear.rotors.sensitivity import loop, sensitivities
 from auxbear.study import load_study_text

@@ -146,7 +146,7 @@ def test_the_closed_loops_roots_are_the_paper_axis_polynomials():
     loop is a root of one axis's characteristic polynomial
     ``s (m s^2 - k_s) + k_i (K_d s^2 + K_p s + K_i)`` (twice: x and y), the 70 Hz pair and the
     integral's real root among them."""
-    from auxbear.rotors.linearised import stability
+    from auxbear.rotors.loop_stability import stability
 
     system = System()
     g, m, k_i = system.gains(), system.rotor.mass, system.magnetic_bearing.k_i

@@ -90,20 +90,25 @@ def _stations(case) -> KernelModel:
     active += range(off[SL.O_B], off[SL.O_B] + SL.BEARING_STATE * na)
     scales = model.once("state_scales", I.state_scales).copy()
     c = min(a.bearing.clearance for a in model.system.auxiliary_bearings)
-    for k, (mb, r) in enumerate(zip(model.system.magnetic_bearings, model.controllers,
-                                    strict=True)):  # fmt: skip
+    for k, (mb, r, d) in enumerate(zip(model.system.magnetic_bearings, model.controllers,
+                                       model.digital_controllers, strict=True)):  # fmt: skip
         held = st.magnetic[k, :, L.M_T_FROM] < math.inf  # the schedule's rows, unpadded
         on = st.magnetic[k, held][-1, L.M_MB_ON] != 0.0
         fed = [i for i in range(r.order) if r.C[i] != 0.0 or np.any(r.A[:, i] != 0.0)]
+        if d is not None:  # a digital controller: every state of its map feeds the hold
+            fed = list(range(d.order))
         for axis in range(2):
             o = SL.controller_offset(off, k, axis)
             if on:  # the states that feed the voltage (a PID's: its integral, if K_i > 0)
                 active += [o + i for i in fed]
-            if r.pid and mb.w_I > 0.0:  # as the point rotor's: c / w_I
+            if d is not None:
+                corner = mb.w_I if mb.w_I > 0.0 else model.speed
+                scales[o : o + d.order] = d.scales(c, corner)
+            elif r.pid and mb.w_I > 0.0:  # as the point rotor's: c / w_I
                 scales[o] = c / mb.w_I
             elif not r.pid and r.order:  # its states' sizes at the same corner
                 corner = mb.w_I if mb.w_I > 0.0 else model.speed
-                scales[o : o + r.order] = I.controller_scales(r, c, corner)
+                scales[o : o + r.order] = r.scales(c, corner)
     for b in range(na):
         if st.ctrl[b, L.C_LAW] != L.LAW_NONE:
             o = int(off[SL.O_P]) + SL.ACTUATOR_STATE * b

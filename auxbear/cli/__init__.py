@@ -800,7 +800,7 @@ def _print_measured(rows: list[dict]) -> None:
 def _margins(system, speeds) -> dict:
     """``auxbear modes``: the closed loop's stability at each speed
     (``rotors.linearised.stability``), by speed."""
-    from auxbear.rotors.linearised import stability
+    from auxbear.rotors.loop_stability import stability
     from auxbear.rotors.model import station_model
 
     model = station_model(system)

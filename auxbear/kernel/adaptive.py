@@ -18,7 +18,9 @@ restart anyway, so switching there costs nothing extra.
   a step below ``MIN_STEP`` that still fails ends the run with a status.
 - Steps end exactly at ``breakpoints`` (mount changes, actuation switching), evaluating the
   right-hand side there at its left limit; after one the right-hand side is evaluated anew
-  and Adams restarts at order 1.
+  and Adams restarts at order 1. A digital controller's sample instants (``kernel.digital``)
+  are breakpoints the driver finds itself: its sample map is applied there, and the held
+  voltage's jump restarts the step as any breakpoint's.
 - The supervisor (``accumulate.supervise``), when enabled, decides at each revolution
   boundary k 2 pi / Omega, as in fixed-step RK4 but exactly there: the boundaries are
   breakpoints too, and when the decision switches the supervisor's orbit the step after
@@ -100,8 +102,10 @@ from auxbear.kernel.systems import (
     contact_forces,
     corrected_gap_mask,
     keep_finals,
+    next_sample,
     state_status,
     system_rhs,
+    take_controller_samples,
 )
 from auxbear.kernel.tableaux import ADAMS_L, ADAMS_MAX_ORDER, ADAMS_TEST, DOPRI5_C
 from auxbear.kernel.vec import copy_into, copy_rows
@@ -221,6 +225,7 @@ def adaptive_run(
     persist = np.zeros(nb, dtype=np.int64)
     free = np.zeros(nb, dtype=np.int64)
 
+    t_sample = next_sample(system, 0.0)  # a digital controller's next instant (inf: none)
     rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and mask == 0)  # Dormand-Prince now
     h = FIRST_STEP
     _restart(z, y, K[0], h)
@@ -234,7 +239,7 @@ def adaptive_run(
     h_next = h
     while t < smp[S_T_END] * (1 - 1e-15):
         t_break = breakpoints[bp] if bp < breakpoints.shape[0] else math.inf
-        t_break = min(t_break, rev_end)
+        t_break = min(t_break, rev_end, t_sample)
         limit = min(smp[S_T_END], t_break) - t  # the end moves in when the run ends early
         if rk:
             # --- a Dormand-Prince step ---------------------------------------------------
@@ -371,6 +376,10 @@ def adaptive_run(
         at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
         if at_breakpoint:
             bp += 1
+        if t >= t_sample * (1 - 1e-15):  # a digital controller samples: its hold jumps
+            take_controller_samples(system, t_sample, y, tmp)
+            t_sample = next_sample(system, t)
+            at_breakpoint = True
         if t >= rev_end * (1 - 1e-15):  # a revolution boundary (supervised only)
             switched = _supervise_all(ctrl, acc, t, rev_contact, rev_period, persist, free, nb)
             rev += 1

@@ -21,8 +21,14 @@ from numba import njit
 
 from auxbear.kernel import layout as L
 from auxbear.kernel.per_bearing import bearing_count, row, rows_like
-from auxbear.kernel.runge_kutta import failed, rk_stages, rk_update
-from auxbear.kernel.systems import bearing_views, forcing_speed, state_status, system_rhs
+from auxbear.kernel.runge_kutta import failed, reaches, rk4_sampled_step, rk_stages, rk_update
+from auxbear.kernel.systems import (
+    bearing_views,
+    forcing_speed,
+    next_sample,
+    state_status,
+    system_rhs,
+)
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 (
@@ -66,6 +72,7 @@ def propagate(system, y, t0, dt, n_steps, ctrl, stats, K, tmp, fcv, diag, room):
     and ``room`` (per bearing, ``per_bearing``) are workspace. Returns a
     ``layout.STATUS_*`` code."""
     omega = forcing_speed(system)
+    t_sample = next_sample(system, t0)  # a digital controller's next instant (inf: none)
     for i in range(n_steps):
         t = t0 + i * dt
         fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
@@ -74,14 +81,17 @@ def propagate(system, y, t0, dt, n_steps, ctrl, stats, K, tmp, fcv, diag, room):
         view = bearing_views(system, y, room)
         for b in range(stats.shape[0]):
             _add_stats(stats[b], t, row(view, b), fcv[b], omega)
-        _, fs, _, _ = rk_stages(
-            system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp, fcv, diag, fcv, diag,
-        )  # fmt: skip
+        if reaches(t_sample, t, dt):  # a digital controller samples in the step
+            fs, t_sample = rk4_sampled_step(system, t, y, dt, t_sample, ctrl, K, tmp, fcv, diag)
+        else:
+            _, fs, _, _ = rk_stages(system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp,
+                                    fcv, diag, fcv, diag)  # fmt: skip
+            if not failed(fs):
+                rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
         if fs < 0.0:
             return L.STATUS_CONTACT_LAW_LIMIT
         if failed(fs):  # a non-finite stage: the step's end state is not finite either
             return L.STATUS_NONFINITE
-        rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
         status = state_status(system, y)
         if status != L.STATUS_OK:
             return status

@@ -30,11 +30,12 @@ from auxbear.kernel.accumulate import (
 )
 from auxbear.kernel.per_bearing import bearing_count, row, rows_like, save_forces, set_slot
 from auxbear.kernel.rhs import contact_force
-from auxbear.kernel.runge_kutta import failed, rk_stages, rk_update
+from auxbear.kernel.runge_kutta import failed, reaches, rk4_sampled_step, rk_stages, rk_update
 from auxbear.kernel.systems import (
     PointSystem,
     bearing_views,
     keep_finals,
+    next_sample,
     state_status,
     system_rhs,
 )
@@ -122,6 +123,7 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
     if status != L.STATUS_OK:
         set_slot(acc, L.A_STATUS_TIME, 0.0)
         return status, n_saved
+    t_sample = next_sample(system, 0.0)  # a digital controller's next instant (inf: none)
     for i in range(n_steps + 1):
         t = i * dt
         if (early or supervised) and int(t / rev_period) > rev:
@@ -156,10 +158,15 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
             n_saved += 1
         if i == n_stop:
             break
-        _, fs, _, _ = rk_stages(
-            system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp, fc_stage, scratch,
-            fc_stage, scratch,
-        )  # fmt: skip
+        if reaches(t_sample, t, dt):  # a digital controller samples in the step
+            fs, t_sample = rk4_sampled_step(
+                system, t, y, dt, t_sample, ctrl, K, tmp, fc_stage, scratch
+            )
+        else:
+            _, fs, _, _ = rk_stages(system, t, y, dt, RK4_ROWS, RK4_NODES, t + dt, ctrl, K, tmp,
+                                    fc_stage, scratch, fc_stage, scratch)  # fmt: skip
+            if not failed(fs):
+                rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
         if fs < 0.0:
             set_slot(acc, L.A_STATUS_TIME, t)
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
@@ -167,7 +174,6 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
             set_slot(acc, L.A_STEPS, i + 1)
             set_slot(acc, L.A_STATUS_TIME, t + dt)
             return L.STATUS_NONFINITE, n_saved
-        rk_update(y, dt, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
         set_slot(acc, L.A_STEPS, i + 1)
         status = state_status(system, y)
         if status != L.STATUS_OK:

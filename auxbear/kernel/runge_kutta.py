@@ -21,7 +21,8 @@ import math
 from numba import literal_unroll, njit
 
 from auxbear.kernel.per_bearing import bearing_count, contact_mask
-from auxbear.kernel.systems import system_rhs
+from auxbear.kernel.systems import next_sample, system_rhs, take_controller_samples
+from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
 
 
 @njit(cache=True, _nrt=False)
@@ -88,3 +89,45 @@ def rk_update(y, h, weights, denominator, K):
         for j in range(len(weights)):
             acc += weights[j] * K[j, k]
         y[k] += h / denominator * acc
+
+
+@njit(cache=True, _nrt=False)
+def rk4_sampled_step(system, t, y, dt, t_sample, ctrl, K, tmp, fcv, diag):
+    """One classical RK4 step of ``dt`` from ``(t, y)`` in place, given ``K[0] = f(t, y)``
+    (``fcv`` and ``diag``: the stages' contact forces and diagnostics), that reaches a
+    digital controller's sample instant ``t_sample`` (``systems.next_sample``): an instant
+    inside the step splits it there (``kernel.digital``: the held voltage jumps), and its
+    sample map is applied there and at an instant the step ends on. The drivers call it only
+    for such a step, and the stage loop directly otherwise (a call per step measured 5 % of
+    the paper rotor's RK4 run). Returns ``(fc, t_sample)``: the last stage's total contact
+    force (``failed``: the step failed, ``y`` not advanced past the failing part) and the
+    next instant after the step."""
+    t_end = t + dt
+    while t_sample < t_end - 1e-9 * dt:  # an instant inside the step: end a part there
+        h = t_sample - t
+        _, fs, _, _ = rk_stages(system, t, y, h, RK4_ROWS, RK4_NODES, t_sample, ctrl, K, tmp,
+                                fcv, diag, fcv, diag)  # fmt: skip
+        if failed(fs):
+            return fs, t_sample
+        rk_update(y, h, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
+        take_controller_samples(system, t_sample, y, tmp)
+        t = t_sample
+        fs = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+        if failed(fs):
+            return fs, t_sample
+        t_sample = next_sample(system, t)
+    _, fs, _, _ = rk_stages(system, t, y, t_end - t, RK4_ROWS, RK4_NODES, t_end, ctrl, K, tmp,
+                            fcv, diag, fcv, diag)  # fmt: skip
+    if failed(fs):
+        return fs, t_sample
+    rk_update(y, t_end - t, RK4_WEIGHTS, RK4_B_DENOMINATOR, K)
+    if t_sample <= t_end + 1e-9 * dt:  # the step ends on an instant
+        take_controller_samples(system, t_sample, y, tmp)
+        t_sample = next_sample(system, t_sample)
+    return fs, t_sample
+
+
+@njit(cache=True, inline="always")
+def reaches(t_sample, t, dt):
+    """Whether a step of ``dt`` from ``t`` reaches the sample instant ``t_sample``."""
+    return t_sample <= t + dt * (1.0 + 1e-9)

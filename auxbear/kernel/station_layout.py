@@ -70,6 +70,7 @@ MAG = (  # one row per magnetic bearing
     ("MG_KD", 1, "[V s/m]"),
     ("MG_KI", 1, "[V/(m s)]"),
     ("MG_V_LIMIT", 1, "the largest |V_c| the amplifier gives [V]; inf: none"),
+    ("MG_SAMPLE_PERIOD", 1, "a digital controller's sample period [s]; 0: continuous"),
 )
 
 SHOCK = (  # the case's base shock (model.disturbance.BaseShock); duration 0: none

@@ -21,6 +21,7 @@ from numba.extending import overload
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.accumulate import check_state, keep_final
+from auxbear.kernel.digital import next_instant, sample_at
 from auxbear.kernel.forces import hertz_force
 from auxbear.kernel.per_bearing import bearing_count, row
 from auxbear.kernel.rhs import contact_force, rhs
@@ -30,7 +31,8 @@ from auxbear.kernel.vec import copy_into
 PointSystem = namedtuple("PointSystem", "P mount act")
 StationSystem = namedtuple(
     "StationSystem",
-    "off AK AC AC0 AG SA BA SS SM BM UNB UNB1 GQ GXY TQ SHK AUX MAG CTL MNT MBS act SPN INJ omega",
+    "off AK AC AC0 AG SA BA SS SM BM UNB UNB1 GQ GXY TQ SHK AUX MAG CTL DCTL MNT MBS act SPN INJ "
+    "omega",
 )
 
 
@@ -156,6 +158,35 @@ def _state_status(system, y):
         return lambda system, y: check_state(y, system.P)
     if _is(system, StationSystem):
         return lambda system, y: _station_status(system.off, system.SM, system.MAG, y)
+
+
+def next_sample(system, t):
+    """The next sample instant of a digital controller after ``t`` [s] (``kernel.digital``;
+    inf: none, as on the paper's rotor): a step must end there."""
+    raise NotImplementedError
+
+
+@overload(next_sample, jit_options=NO_REFCOUNT)
+def _next_sample(system, t):
+    if _is(system, PointSystem):
+        return lambda system, t: math.inf
+    if _is(system, StationSystem):
+        return lambda system, t: next_instant(system.MAG, system.off[S.O_NM], t)
+
+
+def take_controller_samples(system, t, y, work):
+    """The digital controllers' sample maps at instant ``t``, in place in ``y``."""
+    raise NotImplementedError
+
+
+@overload(take_controller_samples, jit_options=NO_REFCOUNT)
+def _take_controller_samples(system, t, y, work):
+    if _is(system, PointSystem):
+        return lambda system, t, y, work: None
+    if _is(system, StationSystem):
+        return lambda system, t, y, work: sample_at(
+            system.off, system.SS, system.MAG, system.MBS, system.DCTL, t, y, work
+        )
 
 
 # --- the station system's work (plain functions: the overloads above only dispatch) --------

@@ -40,6 +40,13 @@ class Realization:
         """Whether it holds its sensor at the centre under a static load (a pole at s = 0)."""
         return self.order > 0 and bool(np.any(np.abs(np.linalg.eigvals(self.A)) < 1e-12))
 
+    def scales(self, c: float, w: float) -> np.ndarray:
+        """The states' typical sizes for a sensor displacement of ``c`` at the speed ``w``:
+        ``c |(i w - A)^-1 B|``, at least a millionth of the largest (the adaptive methods'
+        absolute tolerance)."""
+        x = np.abs(np.linalg.solve(1j * max(w, 1.0) * np.eye(self.order) - self.A, self.B)) * c
+        return np.maximum(x, 1e-6 * x.max()) if x.size and x.max() > 0 else np.full(self.order, c)
+
     def padded(self, nc: int) -> np.ndarray:
         """``(nc, nc + 2)``: ``[A | B | C]`` padded with zeros to ``nc`` states (padded
         states stay at zero and feed nothing)."""

@@ -294,6 +294,16 @@ Controller = Annotated[
 ]
 
 
+class Digital(BaseModel):
+    """The controller run digitally (``rotors.digital``): the sensor sampled ``sample_rate``
+    times a second, the output held between samples (a zero-order hold) and applied
+    ``delay_samples`` samples after the sample it was computed from (the computation delay)."""
+
+    model_config = _STRICT
+    sample_rate: float = Field(gt=0, description="[Hz]")
+    delay_samples: int = Field(0, ge=0, le=16, description="whole samples of computation delay")
+
+
 class MagneticBearingStation(MagneticBearing):
     """A magnetic bearing at ``position``. Gains are derived as for the paper's bearing
     (``System.gains``: ``w_n``, ``zeta``, ``w_I``) with the mass it carries, its share of the
@@ -306,6 +316,7 @@ class MagneticBearingStation(MagneticBearing):
     )
     gains: Optional[Gains] = None
     controller: Optional[Controller] = None  # None: the PID (``PIDController``)
+    digital: Optional[Digital] = None  # None: the controller is continuous (analogue)
     control_limit: Optional[float] = Field(
         None,
         gt=0,
@@ -393,6 +404,12 @@ class RotorSystem(BaseModel):
                     f"rotor.spin: {self.rotor.spin} makes the speed a state; give "
                     "rotor.spin_inertia [kg m^2] (the rotor's own is known for rigid and shaft rotors)"
                 )
+        rates = sorted({m.digital.sample_rate for m in self.magnetic_bearings if m.digital})
+        if len(rates) > 1:
+            raise ValueError(
+                f"magnetic_bearings: digital controllers sampled at {', '.join(f'{r:g}' for r in rates)}"
+                " Hz; give every digital bearing the same sample_rate (one controller clock)"
+            )
         if len(self.magnetic_bearings) > 2 and any(m.gains is None for m in self.magnetic_bearings):
             raise ValueError(
                 "more than two magnetic bearings: the lever rule cannot share the weight; give "

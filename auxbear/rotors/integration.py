@@ -28,7 +28,7 @@ def station_system(arrays: dict, stations, shock=None, injection=None) -> Statio
     return StationSystem(
         a["off"], a["AK"], a["AC"], a["AC0"], a["AG"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"],
         a["UNB"], a["UNB1"], a["GQ"], a["GXY"], a["TQ"], shock_row(shock), a["AUX"], a["MAG"],
-        a["CTL"], stations.mounts, stations.magnetic, stations.actuation, a["SPN"], inj, a["omega"],
+        a["CTL"], a["DCTL"], stations.mounts, stations.magnetic, stations.actuation, a["SPN"], inj, a["omega"],
     )  # fmt: skip
 
 
@@ -81,12 +81,15 @@ def state_scales(model: StationModel) -> np.ndarray:
         o = int(off[SL.O_B]) + SL.BEARING_STATE * b
         s[o : o + 2] = c
         s[o + 2 : o + 4] = c * w
-    for k, r in enumerate(model.controllers):  # a PID's integral: c / Omega
-        scale = np.full(r.order, c / w) if r.pid else controller_scales(r, c, w)
+    for k, (r, d) in enumerate(zip(model.controllers, model.digital_controllers, strict=True)):
+        if d is not None:
+            scale = d.scales(c, w)
+        else:  # a PID's integral: c / Omega
+            scale = np.full(r.order, c / w) if r.pid else r.scales(c, w)
         for axis in range(2):
             o = SL.controller_offset(off, k, axis)
-            s[o : o + r.order] = scale
-            s[o + r.order : o + int(off[SL.O_NC])] = 1.0  # padding: never moves
+            s[o : o + len(scale)] = scale
+            s[o + len(scale) : o + int(off[SL.O_NC])] = 1.0  # padding: never moves
     s[off[SL.O_P] : off[SL.O_P] + SL.ACTUATOR_STATE * int(off[SL.O_NA])] = c
     mass, _ = phys.mass_and_center()
     s[[off[SL.O_WF], off[SL.O_WD]]] = mass * (c * w) ** 2
@@ -95,14 +98,6 @@ def state_scales(model: StationModel) -> np.ndarray:
     if off[SL.O_RACE] >= 0:
         s[off[SL.O_RACE] : off[SL.O_RACE] + int(off[SL.O_NA])] = w
     return s
-
-
-def controller_scales(r, c: float, w: float) -> np.ndarray:
-    """A controller's states' sizes for a sensor displacement of ``c`` at the speed ``w``:
-    ``c |(i w - A)^-1 B|`` (a PID's integral: ``c / w``), at least a millionth of the
-    largest."""
-    x = np.abs(np.linalg.solve(1j * max(w, 1.0) * np.eye(r.order) - r.A, r.B)) * c
-    return np.maximum(x, 1e-6 * x.max()) if x.size and x.max() > 0 else np.full(r.order, c)
 
 
 def breakpoints(stations, t_end: float, shock=None) -> np.ndarray:

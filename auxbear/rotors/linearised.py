@@ -107,10 +107,13 @@ def _force_slopes(z: float, load: float, mb, g) -> tuple[float, float]:
     return ((f(z, v + hv) - f(z, v - hv)) / (2 * hv), (f(z + hz, v) - f(z - hz, v)) / (2 * hz))
 
 
-def state_matrix(model: StationModel, speed: float, contact: bool | None = None) -> np.ndarray:
-    """``A`` of ``x' = A x``; ``contact``: None leaves the auxiliary bearings out (the
-    levitated rotor), False adds them free, True in contact."""
-    n, nm, nc = model.size, len(model.gains), model.controller_order
+def state_matrix(model: StationModel, speed: float, contact: bool | None = None,
+                 digital_open: bool = False) -> np.ndarray:  # fmt: skip
+    """``A`` of ``x' = A x`` with the controllers' continuous designs; ``contact``: None leaves
+    the auxiliary bearings out (the levitated rotor), False adds them free, True in contact.
+    ``digital_open``: the digital controllers' loops left open, their states zero
+    (``rotors.loop_stability`` closes them at the samples)."""
+    n, nm, nc = model.size, len(model.gains), model.design_order
     na = 0 if contact is None else len(model.aux_out)
     N = 2 * n + 2 * nc * nm + 4 * na
     A = np.zeros((N, N))
@@ -126,6 +129,9 @@ def state_matrix(model: StationModel, speed: float, contact: bool | None = None)
         k_i, k_s = slopes[k]
         r = model.controllers[k]
         Ss, Sa = model.sensor_out[k], model.actuator_out[k]
+        if digital_open and model.digital_controllers[k] is not None:
+            force_q += Sa.T @ np.diag(k_s) @ Sa  # the voltage is an input: no feedback here
+            continue
         force_q += Sa.T @ (np.diag(k_s) @ Sa - np.diag(r.d0 * k_i) @ Ss)
         force_v += -Sa.T @ np.diag(r.d1 * k_i) @ Ss
         for j in range(2):  # axis j's states: V_j = d0 z_j + d1 z_j' + C x_j, x_j' = A x_j + B z_j
@@ -303,62 +309,6 @@ def modes(
     return out[:count] if count is not None else out
 
 
-@dataclass(frozen=True)
-class Stability:
-    """The levitated closed loop's roots at one speed, all of them (modes, the controllers'
-    own roots, the rotor's): whether every one decays, the largest real part [1/s] (the
-    slowest decay, the stability margin in time) and the least damping ratio of the
-    oscillatory ones; and the controllers' non-oscillatory roots [1/s], which ``modes``
-    leaves out (the PID integrals')."""
-
-    speed: float
-    stable: bool
-    largest_real_part: float
-    least_damping_ratio: float
-    real_roots: tuple[float, ...]
-
-    def as_dict(self) -> dict:
-        return {**vars(self), "real_roots": list(self.real_roots)}
-
-
-def closed_loop_roots(model: StationModel, speed: float) -> np.ndarray:
-    """The linearised levitated rotor's roots [1/s] at ``speed``, every state's."""
-    return np.linalg.eigvals(state_matrix(model, speed))
-
-
-def stability(model: StationModel, speed: float) -> Stability:
-    """``Stability`` of the linearised levitated rotor (``state_matrix``) at ``speed``."""
-    lam = closed_loop_roots(model, speed)
-    scale = np.abs(lam).max() if lam.size else 1.0
-    oscillatory = np.abs(lam.imag) > 1e-7 * scale
-    zeta = -lam.real[oscillatory] / np.abs(lam[oscillatory])
-    real = np.sort(lam.real[~oscillatory])[::-1]
-    return Stability(float(speed), bool(np.all(lam.real < 0)), float(lam.real.max()),
-                     float(zeta.min()) if zeta.size else math.nan,
-                     tuple(float(r) for r in real))  # fmt: skip
-
-
-def check_controllers(model: StationModel, source: str) -> None:
-    """A one-line error where a magnetic bearing's controller other than the PID leaves the
-    levitated rotor unstable, with the unstable poles and the bearings whose controllers are
-    given. The roots once per model: a map's cells share it."""
-    given = [mb.name for mb in model.system.magnetic_bearings if mb.controller is not None
-             and mb.controller.kind != "pid"]  # fmt: skip
-    if not given:
-        return
-    lam = model.once("levitated roots", lambda m: closed_loop_roots(m, m.speed))
-    bad = sorted(lam[lam.real >= 0], key=lambda z: -z.real)
-    if bad:
-        from auxbear.errors import StudyError
-
-        poles = ", ".join(f"{z.real:.3g}{z.imag:+.3g}j" for z in bad[:4])
-        raise StudyError(
-            f"{source}: the controllers of magnetic bearing(s) {', '.join(given)} leave the "
-            f"levitated rotor unstable: poles {poles} 1/s (real part >= 0); change their "
-            "gains or poles (auxbear modes and auxbear sensitivity show the loop)"
-        )
-
-
 def unbalance_response(model: StationModel) -> np.ndarray:
     """The complex amplitudes X (n,) of the rotor coordinates on the steady contact-free
     unbalance orbit ``q = Re(X exp(i Omega t))``, from the linearised levitated rotor: the
@@ -402,7 +352,7 @@ def levitated_state(model: StationModel) -> np.ndarray:
 
     w = model.speed
     A = state_matrix(model, w)
-    n, nm = model.size, len(model.gains)
+    n = model.size
     U = model.unbalance_acceleration()
     b_u = np.zeros(A.shape[0], dtype=complex)
     b_u[n : 2 * n] = U[0] - 1j * U[1]
@@ -413,5 +363,14 @@ def levitated_state(model: StationModel) -> np.ndarray:
     y = np.zeros(off[SL.O_SIZE])
     y[off[SL.O_Q] : off[SL.O_Q] + n] = x[:n]
     y[off[SL.O_V] : off[SL.O_V] + n] = x[n : 2 * n]
-    y[off[SL.O_I] : off[SL.O_I] + 2 * model.controller_order * nm] = x[2 * n :]
+    nc = model.design_order
+    for k, (r, d) in enumerate(zip(model.controllers, model.digital_controllers, strict=True)):
+        for j in range(2):
+            o = 2 * n + (2 * k + j) * nc
+            xs = x[o : o + r.order]
+            if d is not None:  # its samples, its delay line and its hold on the same motion
+                z, z_rate = model.sensor_out[k, j] @ x[:n], model.sensor_out[k, j] @ x[n : 2 * n]
+                xs = d.initial(xs, z, z_rate)
+            at = SL.controller_offset(off, k, j)
+            y[at : at + len(xs)] = xs
     return y

@@ -50,6 +50,7 @@ class StationModel:
     magnet_systems: tuple[System, ...]  # each magnetic bearing as the paper's (its gains, schedule)
     mass_shares: tuple[float, ...]  # [kg] carried by each magnetic bearing
     controllers: tuple = ()  # each magnetic bearing's rotors.controller.Realization
+    sampled: tuple = ()  # each one's rotors.digital.Sampled where it runs digitally, else None
     # what is derived from the model for every trajectory (kernel arrays, state scales,
     # steady orbits), kept once it is: a map's cells share one model (``station_model``)
     derived: dict = field(default_factory=dict, compare=False, repr=False)
@@ -71,9 +72,25 @@ class StationModel:
 
     @property
     def controller_order(self) -> int:
-        """States per axis of every magnetic bearing's controller: the largest order (the
-        others padded)."""
+        """States per axis of every magnetic bearing's controller in the kernel: the largest
+        order (a digital one's augmented, ``rotors.digital``; the others padded)."""
+        return max(r.order if d is None else d.order
+                   for r, d in zip(self.controllers, self.digital_controllers, strict=True))  # fmt: skip
+
+    @property
+    def design_order(self) -> int:
+        """States per axis of the controllers' continuous designs (``rotors.linearised``)."""
         return max(r.order for r in self.controllers)
+
+    @property
+    def digital_controllers(self) -> tuple:
+        """Each magnetic bearing's ``rotors.digital.Sampled``, or None where it is continuous."""
+        return self.sampled or (None,) * len(self.controllers)
+
+    @property
+    def sample_period(self) -> float | None:
+        """The digital controllers' sample period as the kernel runs it [s] (None: none)."""
+        return next((d.period for d in self.digital_controllers if d is not None), None)
 
     def offsets(self) -> np.ndarray:
         return np.array(
@@ -265,6 +282,7 @@ def _station_model(system: RotorSystem) -> StationModel:
         return np.array([phys.station(p) @ basis.T for p in positions]).reshape(-1, 2, basis.size)
 
     mbs = system.magnetic_bearings
+    controllers = tuple(realize(m.controller, g) for m, g in zip(mbs, gains, strict=True))
     return StationModel(
         system=system, physical=phys, basis=basis, M=M, K=K, C=C, G=G,
         aux_out=outs([a.position for a in system.auxiliary_bearings]),
@@ -274,8 +292,19 @@ def _station_model(system: RotorSystem) -> StationModel:
         bearing_systems=tuple(_bearing_system(system, a, mass) for a in system.auxiliary_bearings),
         magnet_systems=magnets,
         mass_shares=tuple(shares),
-        controllers=tuple(realize(m.controller, g) for m, g in zip(mbs, gains, strict=True)),
+        controllers=controllers,
+        sampled=tuple(_sampled(system, m, c) for m, c in zip(mbs, controllers, strict=True)),
     )  # fmt: skip
+
+
+def _sampled(system: RotorSystem, mb, design):
+    """``rotors.digital.Sampled`` of a bearing run digitally, else None."""
+    if mb.digital is None:
+        return None
+    from auxbear.rotors.digital import sample, sample_period
+
+    period = sample_period(mb.digital.sample_rate, system.rotor.speed, not system.spin_state)
+    return sample(design, period, mb.digital.delay_samples)
 
 
 def _check_reduced(basis: Basis, red) -> None:
@@ -316,14 +345,22 @@ def kernel_arrays(model: StationModel) -> dict:
     mag = np.empty((len(model.gains), SL.N_MAG))
     nc = model.controller_order
     ctl = np.zeros((len(model.gains), nc, nc + 2))
-    for k, (mb, g, c) in enumerate(zip(model.system.magnetic_bearings, model.gains,
-                                       model.controllers, strict=True)):  # fmt: skip
-        # MG_KP and MG_KD: the controller's feedthrough of z and z' (a PID's K_p and K_d)
+    dctl = np.zeros((len(model.gains), nc, nc + 1))  # a digital controller's sample map
+    for k, (mb, g, c, d) in enumerate(zip(model.system.magnetic_bearings, model.gains,
+                                          model.controllers, model.digital_controllers,
+                                          strict=True)):  # fmt: skip
+        # MG_KP and MG_KD: the controller's feedthrough of z and z' (a PID's K_p and K_d;
+        # a digital one's voltage is its hold, a state)
+        d0, d1, k_i = (c.d0, c.d1, g.K_i if c.pid else 0.0) if d is None else (0.0, 0.0, 0.0)
         mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI,
-                SL.MG_V_LIMIT]] = (
-            mb.clearance, mb.F_max, g.k_f, g.V0, c.d0, c.d1, g.K_i if c.pid else 0.0,
-            math.inf if mb.control_limit is None else mb.control_limit)  # fmt: skip
-        ctl[k] = c.padded(nc)
+                SL.MG_V_LIMIT, SL.MG_SAMPLE_PERIOD]] = (
+            mb.clearance, mb.F_max, g.k_f, g.V0, d0, d1, k_i,
+            math.inf if mb.control_limit is None else mb.control_limit,
+            0.0 if d is None else d.period)  # fmt: skip
+        if d is None:
+            ctl[k] = c.padded(nc)
+        else:
+            ctl[k], dctl[k] = d.padded(nc)
     from auxbear.kernel.pack import pack_parameters
 
     Pst = np.array([pack_parameters(s) for s in model.bearing_systems]).reshape(-1, L.N_PARAMS)
@@ -349,6 +386,7 @@ def kernel_arrays(model: StationModel) -> dict:
         "AUX": aux,
         "MAG": mag,
         "CTL": ctl,
+        "DCTL": dctl,
         "SPN": spin,
         "omega": float(w),
         "Pst": Pst,

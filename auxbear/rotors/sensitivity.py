@@ -74,7 +74,8 @@ def loop(model: StationModel, speed: float) -> Loop:
             bu.append(Sa[j])
             cy.append(Ss[j])
             ki.append(k_i[j])
-            ctl.append(model.controllers[k])
+            digital = model.digital_controllers[k]  # its sampled form, hold and delay
+            ctl.append(model.controllers[k] if digital is None else digital)
             channels.append((mb.name, axis))
     return Loop(model.M, K, model.C + speed * model.G, np.array(bu).T, np.array(cy),
                 np.array(ki), ctl, channels)  # fmt: skip

@@ -98,11 +98,12 @@ def measure(stations, bearing: int, axis: int, freqs_hz=TONES_HZ) -> tuple[np.nd
     n, oq, ov = int(off[SL.O_N]), int(off[SL.O_Q]), int(off[SL.O_V])
     row = arrays["SS"][bearing, axis]
     z, v = y[:, oq : oq + n] @ row, y[:, ov : ov + n] @ row
-    ctl = model.controllers[bearing]
+    nc = int(off[SL.O_NC])  # the output as the kernel forms it (a digital one's: its hold)
+    d0, d1 = arrays["MAG"][bearing, SL.MG_KP], arrays["MAG"][bearing, SL.MG_KD]
     o = SL.controller_offset(off, bearing, axis)
-    states = y[:, o : o + ctl.order]
+    states = y[:, o : o + nc]
     d = sum(r[SL.IN_AMPLITUDE] * np.sin(r[SL.IN_FREQUENCY] * t + r[SL.IN_PHASE]) for r in rows)
-    u = ctl.d0 * z + ctl.d1 * v + states @ ctl.C + d  # the controller's output with the tones
+    u = d0 * z + d1 * v + states @ arrays["CTL"][bearing, :, nc + 1] + d  # with the tones
     basis = np.exp(-2j * math.pi * np.outer(f, t))
     return f, (basis @ u) / (basis @ d)
 

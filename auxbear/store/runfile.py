@@ -103,9 +103,11 @@ def resolved_parameters(system, stations=None) -> dict:
 def integration_record(case) -> dict:
     """How a case is integrated, as it runs: the method, its step (rk4) or sampling
     interval (adaptive), the tolerances the adaptive methods use (``atol`` as the fraction
-    of each state's scale, defaulting to ``rtol``), the early exit and the horizon."""
+    of each state's scale, defaulting to ``rtol``), the early exit and the horizon; with
+    digital controllers, the sample period and rate they ran at (a whole number of samples
+    a revolution at a constant speed: ``rotors.digital.sample_period``)."""
     adaptive = case.method != "rk4"
-    return {
+    record = {
         "method": case.method,
         "dt": case.dt,
         "dt_meaning": "sampling interval" if adaptive else "step",
@@ -118,6 +120,11 @@ def integration_record(case) -> dict:
         "save_every": case.save_every,
         "final_window_start": case.window_start,
     }
+    period = case.stations.model.sample_period if case.stations is not None else None
+    if period is not None:  # the digital controllers' clock as it ran (rotors.digital)
+        record["controller_sample_period"] = period
+        record["controller_sample_rate"] = 1.0 / period
+    return record
 
 
 @dataclass

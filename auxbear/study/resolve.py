@@ -329,7 +329,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
     )  # fmt: skip
     check_turning(described.rotor.speed, source, where)
     model = station_model(described)
-    from auxbear.rotors.linearised import check_controllers
+    from auxbear.rotors.loop_stability import check_controllers
 
     check_controllers(model, source)
     integ = study.integration

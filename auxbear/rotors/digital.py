@@ -1,0 +1,156 @@
+"""A magnetic bearing's controller run digitally (``magnetic_bearings[*].digital``): its
+sensor sampled every ``T``, its output held between samples (a zero-order hold), and
+applied ``d`` samples after the sample it was computed from (the computation delay).
+
+The continuous design ``V = d0 z + d1 z' + C x``, ``x' = A x + B z`` (``rotors.controller``)
+becomes, per axis, a difference equation at the samples ``z_k = z(k T)``:
+
+- the states by the step-invariant (zero-order-hold) map ``x_{k+1} = e^{AT} x_k + (int_0^T
+  e^{As} ds) B z_k``: the state keeps its meaning (a PID's is the integral, summed as ``T
+  z_k``), so the continuous start carries over, and a stable design stays stable;
+- the derivative ``d1 z'`` by the backward difference ``d1 (z_k - z_{k-1}) / T``: a
+  digital controller sees no velocity;
+- the output ``u_k = C x_k + d0 z_k + d1 (z_k - z_{k-1}) / T`` goes through a line of ``d``
+  samples and is held until the next sample.
+
+All of it is one linear map of an augmented state ``X = [x, z_{k-1}, line, h]`` (``h``: the
+voltage held now): ``X <- Ad X + Bd z_k`` at every sample. The kernel keeps ``X`` among its
+states with zero rates between samples and applies the map at each sample instant
+(``kernel.digital``); the continuous-time right-hand side reads the voltage as ``h``.
+
+Between samples the hold lags the continuous design by half a sample on average, so a
+sampled controller converges to its continuous design at first order in ``T``
+(``tests/test_digital.py`` measures it). At a constant speed the controller samples a whole
+number of times per revolution, the nearest rate to the stated one (``sample_period``): the
+sampled rotor is then periodic with the unbalance, so its rubs are periodic orbits with
+Floquet multipliers; the rate used is recorded in the result file.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Sampled:
+    """A continuous design (``rotors.controller.Realization``) run every ``period`` [s] with
+    ``delay`` samples of computation delay, as the augmented map ``X <- Ad X + Bd z``."""
+
+    design: object  # the Realization it runs
+    period: float  # [s], as the kernel samples
+    delay: int
+    Ad: np.ndarray  # (m, m)
+    Bd: np.ndarray  # (m,)
+
+    @property
+    def order(self) -> int:
+        """``m``: states per axis (the design's, the previous sample, the delay line, the hold)."""
+        return len(self.Bd)
+
+    @property
+    def has_previous(self) -> bool:
+        return self.design.d1 != 0.0
+
+    def transfer(self, s: complex) -> complex:
+        """``V(s) / z(s)`` [V/m] as the loop sees it at ``s = j w`` below the Nyquist
+        frequency: the difference equation at ``exp(s T)``, the delay, and the hold's
+        ``(1 - exp(-s T)) / (s T)`` (the sampler's images above Nyquist left out)."""
+        T, r = self.period, self.design
+        zinv = np.exp(-s * T)
+        m = r.order
+        if m:
+            Phi, Gam = _zoh(r.A, r.B, T)
+            x = np.linalg.solve(np.eye(m) / zinv - Phi, Gam)  # (z I - Phi)^-1 Gam
+            core = complex(np.dot(r.C, x))
+        else:
+            core = 0.0
+        digital = core + r.d0 + r.d1 * (1.0 - zinv) / T
+        hold = (1.0 - zinv) / (s * T) if s != 0 else 1.0
+        return digital * zinv**self.delay * hold
+
+    def initial(self, x: np.ndarray, z: float, z_rate: float) -> np.ndarray:
+        """``X`` on a continuous steady state: the design's states ``x``, the sensor's
+        displacement ``z`` and velocity ``z_rate``; the previous sample on the same motion,
+        the delay line and the hold at the design's output."""
+        r = self.design
+        u = r.d0 * z + r.d1 * z_rate + (float(np.dot(r.C, x)) if r.order else 0.0)
+        X = np.full(self.order, u)
+        X[: r.order] = x
+        if self.has_previous:
+            X[r.order] = z - self.period * z_rate
+        return X
+
+    def scales(self, c: float, w: float) -> np.ndarray:
+        """The augmented states' typical sizes for a sensor displacement ``c`` at ``w``: the
+        design's (``Realization.scales``), ``c`` for the previous sample and the design's
+        gain times ``c`` for the voltages."""
+        r = self.design
+        volts = abs(r.transfer(1j * max(w, 1.0))) * c or 1.0
+        out = np.full(self.order, volts)
+        if r.order:
+            out[: r.order] = r.scales(c, w)
+        if self.has_previous:
+            out[r.order] = c
+        return out
+
+    def padded(self, nc: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(CTL row, DCTL row)`` padded to ``nc`` states: the continuous form ``[A | B |
+        C] = [0 | 0 | e_h]`` (the voltage is the hold) and the sample map ``[Ad | Bd]``."""
+        m = self.order
+        ctl = np.zeros((nc, nc + 2))
+        ctl[m - 1, nc + 1] = 1.0
+        dctl = np.zeros((nc, nc + 1))
+        dctl[:m, :m] = self.Ad
+        dctl[:m, nc] = self.Bd
+        return ctl, dctl
+
+
+def _zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(e^{AT}, int_0^T e^{As} ds B)``: one matrix exponential of ``[[A, B], [0, 0]] T``."""
+    from scipy.linalg import expm
+
+    m = len(B)
+    E = np.zeros((m + 1, m + 1))
+    E[:m, :m] = A * T
+    E[:m, m] = B * T
+    F = expm(E)
+    return F[:m, :m], F[:m, m]
+
+
+def sample(design, period: float, delay: int) -> Sampled:
+    """The augmented sample map of ``design`` run every ``period`` [s] with ``delay``
+    samples of delay (the module's docstring)."""
+    nx = design.order
+    prev = 1 if design.d1 != 0.0 else 0
+    m = nx + prev + delay + 1
+    Ad, Bd = np.zeros((m, m)), np.zeros(m)
+    out_row, out_b = np.zeros(m), design.d0 + design.d1 / period  # u_k = out_row X + out_b z
+    if nx:
+        Phi, Gam = _zoh(design.A, design.B, period)
+        Ad[:nx, :nx], Bd[:nx] = Phi, Gam
+        out_row[:nx] = design.C
+    if prev:
+        Bd[nx] = 1.0  # the previous sample <- this one
+        out_row[nx] = -design.d1 / period
+    line = nx + prev
+    if delay:
+        Ad[line], Bd[line] = out_row, out_b  # the line's first slot <- u_k
+        for j in range(1, delay):
+            Ad[line + j, line + j - 1] = 1.0
+        Ad[m - 1, line + delay - 1] = 1.0  # the hold <- the line's last
+    else:
+        Ad[m - 1], Bd[m - 1] = out_row, out_b  # the hold <- u_k
+    return Sampled(design, period, delay, Ad, Bd)
+
+
+def sample_period(rate_hz: float, speed: float, constant_speed: bool) -> float:
+    """The period [s] the kernel samples at: ``1 / rate``, or at a constant speed the nearest
+    to it that fits a whole number of samples in a revolution."""
+    period = 1.0 / rate_hz
+    if not constant_speed or speed <= 0.0:
+        return period
+    revolution = 2.0 * math.pi / speed
+    return revolution / max(1, round(revolution / period))
