@@ -109,6 +109,8 @@ def _stations(case) -> KernelModel:
             elif not r.pid and r.order:  # its states' sizes at the same corner
                 corner = mb.w_I if mb.w_I > 0.0 else model.speed
                 scales[o : o + r.order] = r.scales(c, corner)
+        if on and mb.amplifier is not None:  # its outputs lag the command: states of the loop
+            active += [int(off[SL.O_AMP]) + 2 * k, int(off[SL.O_AMP]) + 2 * k + 1]
     for b in range(na):
         if st.ctrl[b, L.C_LAW] != L.LAW_NONE:
             o = int(off[SL.O_P]) + SL.ACTUATOR_STATE * b

@@ -37,6 +37,7 @@ OFFSETS = (
     ("O_RACE", 1, "... of the first auxiliary bearing's race speed [rad/s]; -1: none"),
     ("O_SIZE", 1, "length of y"),
     ("O_NC", 1, "controller states per axis of every magnetic bearing (rotors.controller)"),
+    ("O_AMP", 1, "... of the first magnetic bearing's amplifier outputs (x, y) [V]; -1: none"),
 )
 BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
 INTEGRAL_STATE = 2  # the paper's PID: one integral per axis (a controller of order 1)
@@ -71,6 +72,8 @@ MAG = (  # one row per magnetic bearing
     ("MG_KI", 1, "[V/(m s)]"),
     ("MG_V_LIMIT", 1, "the largest |V_c| the amplifier gives [V]; inf: none"),
     ("MG_SAMPLE_PERIOD", 1, "a digital controller's sample period [s]; 0: continuous"),
+    ("MG_AMP_RATE", 1, "the amplifier's bandwidth [rad/s]; 0: none (its output is the command)"),
+    ("MG_SLEW", 1, "the amplifier output's largest rate [V/s]; inf: none"),
 )
 
 SHOCK = (  # the case's base shock (model.disturbance.BaseShock); duration 0: none
@@ -96,9 +99,9 @@ del _count, _spec
 
 
 def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool = False,
-                 n_ctrl: int = 1):  # fmt: skip
-    """``(name, width)`` of the state's blocks, in order; the spin and race blocks only
-    where the case has them (width 0 otherwise). ``n_ctrl`` states per axis of each
+                 n_ctrl: int = 1, amplifiers: bool = False):  # fmt: skip
+    """``(name, width)`` of the state's blocks, in order; the spin, race and amplifier blocks
+    only where the case has them (width 0 otherwise). ``n_ctrl`` states per axis of each
     magnetic bearing's controller (the PID's integral: 1)."""
     return (
         ("q", n),
@@ -110,19 +113,20 @@ def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool
         ("damper_work", 1),
         ("spin", 2 if spin else 0),
         ("races", n_aux if races else 0),
+        ("amplifiers", 2 * n_mag if amplifiers else 0),
     )
 
 
 def state_offsets(n: int, n_aux: int, n_mag: int, spin: bool = False,
-                  races: bool = False, n_ctrl: int = 1) -> list[int]:  # fmt: skip
+                  races: bool = False, n_ctrl: int = 1, amplifiers: bool = False) -> list[int]:  # fmt: skip
     """The ``OFFSETS`` slots of a case (an int array for the kernel)."""
     starts, at = [], 0
-    for _, width in state_blocks(n, n_aux, n_mag, spin, races, n_ctrl):
+    for _, width in state_blocks(n, n_aux, n_mag, spin, races, n_ctrl, amplifiers):
         starts.append(at if width else -1)
         at += width
     out = [0] * N_OFFSETS  # noqa: F821 (defined by define_slots)
     out[O_N], out[O_NA], out[O_NM] = n, n_aux, n_mag  # noqa: F821
-    blocks = ("O_Q", "O_V", "O_B", "O_I", "O_P", "O_WF", "O_WD", "O_TH", "O_RACE")
+    blocks = ("O_Q", "O_V", "O_B", "O_I", "O_P", "O_WF", "O_WD", "O_TH", "O_RACE", "O_AMP")
     for name, start in zip(blocks, starts, strict=True):  # in state_blocks' order
         out[globals()[name]] = start
     out[O_SIZE] = at  # noqa: F821

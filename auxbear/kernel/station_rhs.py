@@ -23,6 +23,10 @@ the gyroscopic term is ``AC0 + Omega AG`` at the spin of the moment, and the unb
 friction torque ``mu_eff f_c R_b`` and drag, and the slip is the journal's surface speed
 less the race's, as in ``rhs`` (friction law ``rhs.friction_coefficient`` per bearing).
 
+An amplifier (``MG_AMP_RATE`` > 0, states at ``O_AMP``) stands between the clipped command
+and eq. 3: its output follows the command as a first-order lag of that bandwidth, its rate
+at most ``MG_SLEW``.
+
 Tones injected at a magnetic bearing's controller output (``INJ``: ``station_layout.INJECTION``
 rows, none in a study's run) add to its control voltage: what ``rotors.sensitivity_measure``
 injects to measure the loop's sensitivity in the time domain, as at commissioning.
@@ -122,13 +126,15 @@ def _magnetic(s, t, y, dydt):
     """Eq. 3 per magnetic bearing (its sensor's displacement sets the voltage, its
     actuator's the gap) and the rates of its controller's states."""
     n, nm, nc = s.off[S.O_N], s.off[S.O_NM], s.off[S.O_NC]
-    oq, ov, oi = s.off[S.O_Q], s.off[S.O_V], s.off[S.O_I]
+    oq, ov, oi, oa = s.off[S.O_Q], s.off[S.O_V], s.off[S.O_I], s.off[S.O_AMP]
     MAG, MBS = s.MAG, s.MBS
     for k in range(nm):
         mb = mount_at(t, MBS[k])
         if MBS[k, mb, L.M_MB_ON] == 0.0:  # failed: no force, and nothing to integrate
             for i in range(2 * nc):
                 dydt[oi + 2 * nc * k + i] = 0.0
+            if oa >= 0:
+                dydt[oa + 2 * k] = dydt[oa + 2 * k + 1] = 0.0
             continue
         zsx, zsy, vsx, vsy = station_motion(s.SS, k, y, oq, ov, n)
         zax, zay, _, _ = station_motion(s.SM, k, y, oq, ov, n)
@@ -147,12 +153,29 @@ def _magnetic(s, t, y, dydt):
         limit = MAG[k, S.MG_V_LIMIT]  # the amplifier's current limit
         vx = min(max(vx, -limit), limit)
         vy = min(max(vy, -limit), limit)
+        if oa >= 0:  # the amplifier's output follows the command at its bandwidth and slew
+            vx = _amplifier(MAG, k, vx, y, dydt, oa + 2 * k)
+            vy = _amplifier(MAG, k, vy, y, dydt, oa + 2 * k + 1)
         c_m, v0 = MAG[k, S.MG_C_M], MAG[k, S.MG_V0]
         f_max, k_f = MBS[k, mb, L.M_F_MAX], MBS[k, mb, L.M_K_F]
         fx = magnetic_force_gap(zax, vx, c_m, f_max, k_f, v0)
         fy = magnetic_force_gap(zay, vy, c_m, f_max, k_f, v0)
         for i in range(n):
             dydt[ov + i] += s.BM[k, i, 0] * fx + s.BM[k, i, 1] * fy
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _amplifier(MAG, k, command, y, dydt, o):
+    """One axis's amplifier: its output ``a = y[o]`` [V] follows the ``command`` as a first
+    order lag, ``a' = w_a (command - a)``, at most the slew rate in size; returns ``a``, the
+    voltage eq. 3 sees. Without a bandwidth (another bearing has one) the command itself."""
+    rate = MAG[k, S.MG_AMP_RATE]
+    if rate <= 0.0:
+        dydt[o] = 0.0
+        return command
+    slew = MAG[k, S.MG_SLEW]
+    dydt[o] = min(max(rate * (command - y[o]), -slew), slew)
+    return y[o]
 
 
 @njit(cache=True, _nrt=False, inline="always")

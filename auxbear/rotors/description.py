@@ -304,6 +304,17 @@ class Digital(BaseModel):
     delay_samples: int = Field(0, ge=0, le=16, description="whole samples of computation delay")
 
 
+class Amplifier(BaseModel):
+    """The power amplifier between the controller's output and eq. 3's control voltage: its
+    output follows the command as a first-order lag of ``bandwidth_hz`` (the current loop's
+    bandwidth), and changes at most at ``slew_rate`` [V/s] (the supply voltage against the
+    coils' inductance). ``control_limit`` clips the command before it."""
+
+    model_config = _STRICT
+    bandwidth_hz: float = Field(gt=0, description="[Hz], first-order")
+    slew_rate: Optional[float] = Field(None, gt=0, description="[V/s]; none: unlimited")
+
+
 class MagneticBearingStation(MagneticBearing):
     """A magnetic bearing at ``position``. Gains are derived as for the paper's bearing
     (``System.gains``: ``w_n``, ``zeta``, ``w_I``) with the mass it carries, its share of the
@@ -317,6 +328,7 @@ class MagneticBearingStation(MagneticBearing):
     gains: Optional[Gains] = None
     controller: Optional[Controller] = None  # None: the PID (``PIDController``)
     digital: Optional[Digital] = None  # None: the controller is continuous (analogue)
+    amplifier: Optional[Amplifier] = None  # None: the command is eq. 3's voltage at once
     control_limit: Optional[float] = Field(
         None,
         gt=0,
@@ -420,6 +432,11 @@ class RotorSystem(BaseModel):
     @property
     def spin_state(self) -> bool:
         return self.rotor.spin != "constant"
+
+    @property
+    def amplifiers(self) -> bool:
+        """Whether any magnetic bearing has an amplifier with a bandwidth (its output a state)."""
+        return any(m.amplifier is not None for m in self.magnetic_bearings)
 
     @property
     def races(self) -> bool:

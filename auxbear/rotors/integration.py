@@ -97,6 +97,9 @@ def state_scales(model: StationModel) -> np.ndarray:
         s[off[SL.O_TH]], s[off[SL.O_TH] + 1] = 1.0, w
     if off[SL.O_RACE] >= 0:
         s[off[SL.O_RACE] : off[SL.O_RACE] + int(off[SL.O_NA])] = w
+    if off[SL.O_AMP] >= 0:  # the amplifiers' outputs: each bearing's bias voltage
+        for k, g in enumerate(model.gains):
+            s[off[SL.O_AMP] + 2 * k : off[SL.O_AMP] + 2 * k + 2] = g.V0
     return s
 
 

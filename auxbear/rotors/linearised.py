@@ -107,21 +107,33 @@ def _force_slopes(z: float, load: float, mb, g) -> tuple[float, float]:
     return ((f(z, v + hv) - f(z, v - hv)) / (2 * hv), (f(z + hz, v) - f(z - hz, v)) / (2 * hz))
 
 
+def amplifier_rows(model: StationModel) -> dict[int, int]:
+    """Where each magnetic bearing with an amplifier has its outputs' two states in
+    ``state_matrix``'s state (after the controllers'), by bearing."""
+    first = 2 * model.size + 2 * model.design_order * len(model.gains)
+    with_amp = [k for k, mb in enumerate(model.system.magnetic_bearings) if mb.amplifier]
+    return {k: first + 2 * i for i, k in enumerate(with_amp)}
+
+
 def state_matrix(model: StationModel, speed: float, contact: bool | None = None,
                  digital_open: bool = False) -> np.ndarray:  # fmt: skip
     """``A`` of ``x' = A x`` with the controllers' continuous designs; ``contact``: None leaves
     the auxiliary bearings out (the levitated rotor), False adds them free, True in contact.
+    The state: ``q``, ``q'``, the controllers' states, the amplifiers' outputs (a first-order
+    lag; the slew limit, a large-signal limit, left out), the auxiliary bearings.
     ``digital_open``: the digital controllers' loops left open, their states zero
     (``rotors.loop_stability`` closes them at the samples)."""
     n, nm, nc = model.size, len(model.gains), model.design_order
+    amps = amplifier_rows(model)
     na = 0 if contact is None else len(model.aux_out)
-    N = 2 * n + 2 * nc * nm + 4 * na
+    first_aux = 2 * n + 2 * nc * nm + 2 * len(amps)
+    N = first_aux + 4 * na
     A = np.zeros((N, N))
     Minv = np.linalg.inv(model.M)
     A[:n, n : 2 * n] = np.eye(n)
-    force_q = -model.K.copy()  # generalised force per q, q' and controller state
-    force_v = -(model.C + speed * model.G)
-    force_x = np.zeros((n, 2 * nc * nm))
+    force = np.zeros((n, N))  # generalised force per state
+    force[:, :n] = -model.K
+    force[:, n : 2 * n] = -(model.C + speed * model.G)
     slopes = model.once("loaded_slopes", loaded_slopes)
     for k in range(nm):
         if not model.system.magnetic_bearings[k].enabled:
@@ -129,29 +141,34 @@ def state_matrix(model: StationModel, speed: float, contact: bool | None = None,
         k_i, k_s = slopes[k]
         r = model.controllers[k]
         Ss, Sa = model.sensor_out[k], model.actuator_out[k]
-        if digital_open and model.digital_controllers[k] is not None:
-            force_q += Sa.T @ np.diag(k_s) @ Sa  # the voltage is an input: no feedback here
-            continue
-        force_q += Sa.T @ (np.diag(k_s) @ Sa - np.diag(r.d0 * k_i) @ Ss)
-        force_v += -Sa.T @ np.diag(r.d1 * k_i) @ Ss
-        for j in range(2):  # axis j's states: V_j = d0 z_j + d1 z_j' + C x_j, x_j' = A x_j + B z_j
-            o = (2 * k + j) * nc
-            force_x[:, o : o + r.order] = -np.outer(Sa[j], k_i[j] * r.C)
-            row = 2 * n + o
-            A[row : row + r.order, :n] = np.outer(r.B, Ss[j])
-            A[row : row + r.order, row : row + r.order] = r.A
-    rows = slice(n, 2 * n)
-    A[rows, :n] = Minv @ force_q
-    A[rows, n : 2 * n] = Minv @ force_v
-    A[rows, 2 * n : 2 * n + 2 * nc * nm] = Minv @ force_x
+        force[:, :n] += Sa.T @ np.diag(k_s) @ Sa
+        for j in range(2):  # axis j: V_j = d0 z_j + d1 z_j' + C x_j, x_j' = A x_j + B z_j
+            o = 2 * n + (2 * k + j) * nc
+            if k in amps:  # eq. 3 sees the amplifier's output a_j: a_j' = w_a (V_j - a_j)
+                a = amps[k] + j
+                w_a = 2 * math.pi * model.system.magnetic_bearings[k].amplifier.bandwidth_hz
+                force[:, a] -= Sa[j] * k_i[j]
+                A[a, a] = -w_a
+            if digital_open and model.digital_controllers[k] is not None:
+                continue  # the voltage is an input: no feedback here
+            volts = np.zeros(N)
+            volts[:n], volts[n : 2 * n] = r.d0 * Ss[j], r.d1 * Ss[j]
+            volts[o : o + r.order] = r.C
+            if k in amps:
+                A[amps[k] + j] += w_a * volts
+            else:
+                force -= np.outer(Sa[j] * k_i[j], volts)
+            A[o : o + r.order, :n] = np.outer(r.B, Ss[j])
+            A[o : o + r.order, o : o + r.order] = r.A
+    A[n : 2 * n] = Minv @ force
     for b in range(na):
         s = model.bearing_systems[b]
         kc = contact_stiffness(s, REFERENCE_CONTACT_FORCE) if contact else 0.0
-        o = 2 * n + 2 * nc * nm + 4 * b
+        o = first_aux + 4 * b
         Sb = model.aux_out[b]
         m_b, k_b, c_b = s.bearing.mass, s.mount.stiffness, s.mount.damping
-        A[rows, :n] += -kc * Minv @ Sb.T @ Sb
-        A[rows, o : o + 2] += kc * Minv @ Sb.T
+        A[n : 2 * n, :n] += -kc * Minv @ Sb.T @ Sb
+        A[n : 2 * n, o : o + 2] += kc * Minv @ Sb.T
         A[o : o + 2, o + 2 : o + 4] = np.eye(2)
         A[o + 2 : o + 4, :n] = kc / m_b * Sb
         A[o + 2 : o + 4, o : o + 2] = -(k_b + kc) / m_b * np.eye(2)
@@ -373,4 +390,6 @@ def levitated_state(model: StationModel) -> np.ndarray:
                 xs = d.initial(xs, z, z_rate)
             at = SL.controller_offset(off, k, j)
             y[at : at + len(xs)] = xs
+    for k, row in amplifier_rows(model).items():  # the amplifiers' outputs, on the same orbit
+        y[off[SL.O_AMP] + 2 * k : off[SL.O_AMP] + 2 * k + 2] = x[row : row + 2]
     return y

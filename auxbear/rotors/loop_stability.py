@@ -5,8 +5,8 @@ With continuous controllers the roots are the eigenvalues of the linearised levi
 (``linearised.state_matrix``), each controller's states among them (padded states, which
 feed nothing, left out). With digital controllers (``rotors.digital``) the loop is a
 sampled-data system, and its roots are found exactly at the samples: over one sample period
-``T`` the rotor with those loops open is the linear flow ``w <- Phi w + Gam h`` under the
-held voltages ``h`` (``Phi = e^{A T}``, the hold's ``Gam``), and each controller's map
+``T`` the rotor with those loops open (and any amplifiers) is the linear flow ``w <- Phi w
++ Gam h`` under the held voltages ``h`` (``Phi = e^{A T}``, the hold's ``Gam``), and each controller's map
 ``X <- Ad X + Bd z`` takes the sensors' ``z = C_z w`` at the instant. The one-period map of
 ``(w, X)`` has eigenvalues ``mu``; the roots are ``s = log(mu) / T`` (their frequencies
 folded into the Nyquist band; ``mu = 0``, the delay line's and the difference's own, has
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auxbear.rotors.linearised import loaded_slopes, modes, state_matrix
+from auxbear.rotors.linearised import amplifier_rows, loaded_slopes, modes, state_matrix
 from auxbear.rotors.model import StationModel
 
 
@@ -53,6 +53,8 @@ def _used_states(model: StationModel, digital_open: bool) -> np.ndarray:
         for j in range(2):
             o = 2 * n + (2 * k + j) * nc
             used += range(o, o + r.order)
+    for row in amplifier_rows(model).values():
+        used += [row, row + 1]
     return np.array(used)
 
 
@@ -77,14 +79,19 @@ def sample_map(model: StationModel, speed: float) -> np.ndarray:
     Minv = np.linalg.inv(model.M)
     slopes = model.once("loaded_slopes", loaded_slopes)
     inputs, sensors, Ads, Bds = [], [], [], []
+    amps = amplifier_rows(model)
+    where = {int(i): c for c, i in enumerate(keep)}  # state_matrix's index -> the kept one
     for k, (mb, d) in enumerate(zip(model.system.magnetic_bearings, model.digital_controllers,
                                     strict=True)):  # fmt: skip
         if d is None or not mb.enabled:
             continue
         k_i = slopes[k][0]
-        for j in range(2):  # the held voltage V pulls the rotor by -S_a^T k_i V
+        for j in range(2):  # the held voltage V pulls the rotor by -S_a^T k_i V ...
             col = np.zeros(N)
-            col[n : 2 * n] = -Minv @ model.actuator_out[k, j] * k_i[j]
+            if k in amps:  # ... or drives its amplifier: a' = w_a (V - a)
+                col[where[amps[k] + j]] = 2 * math.pi * mb.amplifier.bandwidth_hz
+            else:
+                col[n : 2 * n] = -Minv @ model.actuator_out[k, j] * k_i[j]
             inputs.append(col)
             row = np.zeros(N)
             row[:n] = model.sensor_out[k, j]
@@ -128,13 +135,13 @@ def stability(model: StationModel, speed: float) -> Stability:
 
 def check_controllers(model: StationModel, source: str) -> None:
     """A one-line error where a magnetic bearing's controller other than the continuous PID
-    leaves the levitated rotor unstable, with the unstable poles and the bearings whose
+    (or an amplifier with a bandwidth) leaves the levitated rotor unstable, with the unstable poles and the bearings whose
     controllers are given, or where a digital one samples below twice the levitated rotor's
     highest mode. The roots once per model: a map's cells share them."""
     from auxbear.errors import StudyError
 
     mbs = model.system.magnetic_bearings
-    given = [mb.name for mb in mbs if mb.digital is not None
+    given = [mb.name for mb in mbs if mb.digital is not None or mb.amplifier is not None
              or (mb.controller is not None and mb.controller.kind != "pid")]  # fmt: skip
     if not given:
         return

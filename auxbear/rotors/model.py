@@ -101,6 +101,7 @@ class StationModel:
                 self.system.spin_state,
                 self.system.races,
                 self.controller_order,
+                self.system.amplifiers,
             ),  # fmt: skip
             dtype=np.int64,
         )
@@ -127,6 +128,26 @@ class StationModel:
             y[off[SL.O_TH]], y[off[SL.O_TH] + 1] = 0.0, self.speed
         if off[SL.O_RACE] >= 0:
             y[off[SL.O_RACE] : off[SL.O_RACE] + len(self.aux_out)] = 0.0
+        return y
+
+    def outputs_at_command(self, y: np.ndarray) -> np.ndarray:
+        """``y`` (the design controllers' states zero, as eq. 15 starts them) with every
+        digital controller's samples and hold, and every amplifier's output, at what the
+        continuous design commands at ``y``: where a continuous controller's output is at
+        once. In place."""
+        off = self.offsets()
+        n, oq, ov = self.size, off[SL.O_Q], off[SL.O_V]
+        for k, (r, d) in enumerate(zip(self.controllers, self.digital_controllers, strict=True)):
+            amp = self.system.magnetic_bearings[k].amplifier
+            for j in range(2):
+                S = self.sensor_out[k, j]
+                z, z_rate = S @ y[oq : oq + n], S @ y[ov : ov + n]
+                o = SL.controller_offset(off, k, j)
+                if d is not None:
+                    y[o : o + d.order] = d.initial(np.zeros(r.order), z, z_rate)
+                if amp is not None:
+                    limit = self.system.magnetic_bearings[k].control_limit or math.inf
+                    y[off[SL.O_AMP] + 2 * k + j] = np.clip(r.d0 * z + r.d1 * z_rate, -limit, limit)
         return y
 
     def station(self, position: float) -> np.ndarray:
@@ -352,11 +373,14 @@ def kernel_arrays(model: StationModel) -> dict:
         # MG_KP and MG_KD: the controller's feedthrough of z and z' (a PID's K_p and K_d;
         # a digital one's voltage is its hold, a state)
         d0, d1, k_i = (c.d0, c.d1, g.K_i if c.pid else 0.0) if d is None else (0.0, 0.0, 0.0)
+        amp = mb.amplifier
         mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI,
-                SL.MG_V_LIMIT, SL.MG_SAMPLE_PERIOD]] = (
+                SL.MG_V_LIMIT, SL.MG_SAMPLE_PERIOD, SL.MG_AMP_RATE, SL.MG_SLEW]] = (
             mb.clearance, mb.F_max, g.k_f, g.V0, d0, d1, k_i,
             math.inf if mb.control_limit is None else mb.control_limit,
-            0.0 if d is None else d.period)  # fmt: skip
+            0.0 if d is None else d.period,
+            0.0 if amp is None else 2 * math.pi * amp.bandwidth_hz,
+            math.inf if amp is None or amp.slew_rate is None else amp.slew_rate)  # fmt: skip
         if d is None:
             ctl[k] = c.padded(nc)
         else:

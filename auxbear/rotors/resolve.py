@@ -168,7 +168,7 @@ def initial_state(case, model: StationModel, source: str, where: str) -> np.ndar
         if gap >= model.bearing_systems[b].hertz().delta_star:
             raise StudyError(f"{source}: {where}.initial: the rotor starts beyond the contact "
                              f"law's limit at auxiliary bearing {a.name}; start it closer in")  # fmt: skip
-    return model.set_speeds(y)
+    return model.outputs_at_command(model.set_speeds(y))
 
 
 def actuation_rows(case, model: StationModel, source: str, where: str) -> np.ndarray:

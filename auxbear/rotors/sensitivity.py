@@ -57,13 +57,14 @@ class Loop:
     k_i: np.ndarray  # (channels,) [N/V]
     controllers: list  # per channel
     channels: list[tuple[str, str]]  # (bearing, axis)
+    amplifiers: np.ndarray = None  # (channels,): each one's amplifier bandwidth [rad/s], 0: none
 
 
 def loop(model: StationModel, speed: float) -> Loop:
     """The loops of ``model``'s working magnetic bearings at ``speed`` [rad/s]."""
     slopes = model.once("loaded_slopes", loaded_slopes)
     K = model.K.astype(float).copy()
-    bu, cy, ki, ctl, channels = [], [], [], [], []
+    bu, cy, ki, ctl, channels, amps = [], [], [], [], [], []
     for k, mb in enumerate(model.system.magnetic_bearings):
         if not mb.enabled:
             continue  # a failed bearing has no loop
@@ -77,8 +78,9 @@ def loop(model: StationModel, speed: float) -> Loop:
             digital = model.digital_controllers[k]  # its sampled form, hold and delay
             ctl.append(model.controllers[k] if digital is None else digital)
             channels.append((mb.name, axis))
+            amps.append(0.0 if mb.amplifier is None else 2 * math.pi * mb.amplifier.bandwidth_hz)
     return Loop(model.M, K, model.C + speed * model.G, np.array(bu).T, np.array(cy),
-                np.array(ki), ctl, channels)  # fmt: skip
+                np.array(ki), ctl, channels, np.array(amps))  # fmt: skip
 
 
 def plant(lp: Loop, s: complex) -> np.ndarray:
@@ -94,10 +96,18 @@ def controller(lp: Loop, s: complex) -> np.ndarray:
     return lp.k_i * np.array([c.transfer(s) for c in lp.controllers])
 
 
+def amplifier(lp: Loop, s: complex) -> np.ndarray:
+    """Each channel's amplifier ``w_a / (s + w_a)`` at ``s`` (1 without one)."""
+    w = lp.amplifiers if lp.amplifiers is not None else np.zeros(len(lp.channels))
+    return np.where(w > 0, w / (s + np.where(w > 0, w, 1.0)), 1.0)
+
+
 def sensitivity_matrix(lp: Loop, s: complex) -> np.ndarray:
-    """``S(s) = (I + C(s) P(s))^-1`` over every channel."""
+    """``S(s) = (I + C(s) P(s) A(s))^-1`` over every channel, ``A`` the amplifiers between
+    the injection at the controllers' outputs and the force."""
     m = len(lp.channels)
-    return np.linalg.inv(np.eye(m) + controller(lp, s)[:, None] * plant(lp, s))
+    loop_gain = controller(lp, s)[:, None] * plant(lp, s) * amplifier(lp, s)[None, :]
+    return np.linalg.inv(np.eye(m) + loop_gain)
 
 
 def sensitivities(lp: Loop, freqs_hz: np.ndarray) -> np.ndarray:
