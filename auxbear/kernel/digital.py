@@ -1,7 +1,8 @@
 """Digital controllers in the multi-station kernel (``rotors.digital``): each one's sample
 instants ``k T`` (``MAG[k, MG_SAMPLE_PERIOD]``, 0 for a continuous controller) and the map
-``X <- Ad X + Bd z`` its states take there (``DCTL[k] = [Ad | Bd]``, from the sensor's
-displacement ``z`` at the instant). Between instants those states do not move, and the
+``X <- Ad X + Bd z + Bc o`` its states take there (``DCTL[k] = [Ad | Bd | Bc]``, from the
+sensor's displacement ``z`` at the instant and the other axis's ``o``, times the cross-axis
+sense's sign on y). Between instants those states do not move, and the
 right-hand side reads the held voltage as one of them (``station_rhs._controller``).
 
 The instants are in absolute time; a state at an instant is the state after its sample, so
@@ -53,8 +54,9 @@ def sample_at(off, SS, MAG, MBS, DCTL, t, y, work):
         for axis in range(2):
             o = off[S.O_I] + (2 * k + axis) * nc
             z = zx if axis == 0 else zy
+            other = zy if axis == 0 else MAG[k, S.MG_XSIGN] * zx  # the cross-axis terms' input
             for i in range(nc):
-                acc = DCTL[k, i, nc] * z
+                acc = DCTL[k, i, nc] * z + DCTL[k, i, nc + 1] * other
                 for j in range(nc):
                     acc += DCTL[k, i, j] * y[o + j]
                 work[i] = acc

@@ -74,6 +74,9 @@ MAG = (  # one row per magnetic bearing
     ("MG_SAMPLE_PERIOD", 1, "a digital controller's sample period [s]; 0: continuous"),
     ("MG_AMP_RATE", 1, "the amplifier's bandwidth [rad/s]; 0: none (its output is the command)"),
     ("MG_SLEW", 1, "the amplifier output's largest rate [V/s]; inf: none"),
+    ("MG_XKP", 1, "cross-axis gain: V_x += XKP z_y + XKD z_y', V_y += XSIGN (XKP z_x + ...)"),
+    ("MG_XKD", 1, "[V s/m]"),
+    ("MG_XSIGN", 1, "-1: skew, 1: symmetric (a digital controller's map reads it too)"),
 )
 
 SHOCK = (  # the case's base shock (model.disturbance.BaseShock); duration 0: none

@@ -141,6 +141,10 @@ def _magnetic(s, t, y, dydt):
         d0, d1 = MAG[k, S.MG_KP], MAG[k, S.MG_KD]
         vx = _controller(s.CTL, k, d0, d1, zsx, vsx, y, dydt, oi + 2 * nc * k, nc)
         vy = _controller(s.CTL, k, d0, d1, zsy, vsy, y, dydt, oi + (2 * k + 1) * nc, nc)
+        xkp, xkd = MAG[k, S.MG_XKP], MAG[k, S.MG_XKD]
+        if xkp != 0.0 or xkd != 0.0:  # cross-axis feedback
+            vx += xkp * zsy + xkd * vsy
+            vy += MAG[k, S.MG_XSIGN] * (xkp * zsx + xkd * vsx)
         for r in range(s.INJ.shape[0]):  # tones injected at the controller's output
             if s.INJ[r, S.IN_BEARING] == k:
                 tone = s.INJ[r, S.IN_AMPLITUDE] * math.sin(

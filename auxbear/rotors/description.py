@@ -304,6 +304,23 @@ class Digital(BaseModel):
     delay_samples: int = Field(0, ge=0, le=16, description="whole samples of computation delay")
 
 
+class CrossAxis(BaseModel):
+    """Cross-axis feedback: each axis's control voltage also takes the other axis's sensor,
+    ``V_x += K_p z_y + K_d z_y'`` and ``V_y += s (K_p z_x + K_d z_x')``, ``s = -1`` (``skew``:
+    it acts on forward and backward whirl with opposite signs, as the cross feedback that
+    damps a gyroscopic mode does) or ``+1`` (``symmetric``). A digital controller samples
+    it with its own terms (``rotors.digital``)."""
+
+    model_config = _STRICT
+    K_p: float = Field(0.0, description="[V/m]")
+    K_d: float = Field(0.0, description="[V s/m]")
+    sense: Literal["skew", "symmetric"] = "skew"
+
+    @property
+    def sign(self) -> float:
+        return -1.0 if self.sense == "skew" else 1.0
+
+
 class Amplifier(BaseModel):
     """The power amplifier between the controller's output and eq. 3's control voltage: its
     output follows the command as a first-order lag of ``bandwidth_hz`` (the current loop's
@@ -329,6 +346,7 @@ class MagneticBearingStation(MagneticBearing):
     controller: Optional[Controller] = None  # None: the PID (``PIDController``)
     digital: Optional[Digital] = None  # None: the controller is continuous (analogue)
     amplifier: Optional[Amplifier] = None  # None: the command is eq. 3's voltage at once
+    cross_axis: Optional[CrossAxis] = None  # None: each axis's controller sees its own sensor
     control_limit: Optional[float] = Field(
         None,
         gt=0,

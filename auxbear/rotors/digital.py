@@ -44,6 +44,8 @@ class Sampled:
     delay: int
     Ad: np.ndarray  # (m, m)
     Bd: np.ndarray  # (m,)
+    Bc: np.ndarray = None  # (m,): the other axis's sensor's column (cross-axis terms)
+    cross: tuple = (0.0, 0.0)  # the cross-axis K_p, K_d (``description.CrossAxis``)
 
     @property
     def order(self) -> int:
@@ -67,20 +69,36 @@ class Sampled:
             core = complex(np.dot(r.C, x))
         else:
             core = 0.0
-        digital = core + r.d0 + r.d1 * (1.0 - zinv) / T
-        hold = (1.0 - zinv) / (s * T) if s != 0 else 1.0
+        return self._hold_and_delay(s, core + r.d0 + r.d1 * (1.0 - zinv) / T)
+
+    def transfer_cross(self, s: complex) -> complex:
+        """``V_x(s) / z_y(s)`` [V/m] of the cross-axis terms, sampled as ``transfer``'s
+        (``V_y / z_x`` is the sense's sign times it)."""
+        kp, kd = self.cross
+        return self._hold_and_delay(s, kp + kd * (1.0 - np.exp(-s * self.period)) / self.period)
+
+    def _hold_and_delay(self, s: complex, digital: complex) -> complex:
+        zinv = np.exp(-s * self.period)
+        hold = (1.0 - zinv) / (s * self.period) if s != 0 else 1.0
         return digital * zinv**self.delay * hold
 
-    def initial(self, x: np.ndarray, z: float, z_rate: float) -> np.ndarray:
+    def initial(self, x: np.ndarray, z: float, z_rate: float, other: float = 0.0,
+                other_rate: float = 0.0) -> np.ndarray:  # fmt: skip
         """``X`` on a continuous steady state: the design's states ``x``, the sensor's
-        displacement ``z`` and velocity ``z_rate``; the previous sample on the same motion,
-        the delay line and the hold at the design's output."""
-        r = self.design
+        displacement ``z`` and velocity ``z_rate`` (``other``, ``other_rate``: the other
+        axis's, times the sense's sign on y); the previous samples on the same motion, the
+        delay line and the hold at the design's output."""
+        r, (kp, kd) = self.design, self.cross
         u = r.d0 * z + r.d1 * z_rate + (float(np.dot(r.C, x)) if r.order else 0.0)
+        u += kp * other + kd * other_rate
         X = np.full(self.order, u)
         X[: r.order] = x
+        at = r.order
         if self.has_previous:
-            X[r.order] = z - self.period * z_rate
+            X[at] = z - self.period * z_rate
+            at += 1
+        if kd != 0.0:
+            X[at] = other - self.period * other_rate
         return X
 
     def scales(self, c: float, w: float) -> np.ndarray:
@@ -98,13 +116,14 @@ class Sampled:
 
     def padded(self, nc: int) -> tuple[np.ndarray, np.ndarray]:
         """``(CTL row, DCTL row)`` padded to ``nc`` states: the continuous form ``[A | B |
-        C] = [0 | 0 | e_h]`` (the voltage is the hold) and the sample map ``[Ad | Bd]``."""
+        C] = [0 | 0 | e_h]`` (the voltage is the hold) and the sample map ``[Ad | Bd | Bc]``."""
         m = self.order
         ctl = np.zeros((nc, nc + 2))
         ctl[m - 1, nc + 1] = 1.0
-        dctl = np.zeros((nc, nc + 1))
+        dctl = np.zeros((nc, nc + 2))
         dctl[:m, :m] = self.Ad
         dctl[:m, nc] = self.Bd
+        dctl[:m, nc + 1] = self.Bc
         return ctl, dctl
 
 
@@ -120,14 +139,19 @@ def _zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray
     return F[:m, :m], F[:m, m]
 
 
-def sample(design, period: float, delay: int) -> Sampled:
+def sample(design, period: float, delay: int, cross: tuple = (0.0, 0.0)) -> Sampled:
     """The augmented sample map of ``design`` run every ``period`` [s] with ``delay``
-    samples of delay (the module's docstring)."""
+    samples of delay and the cross-axis terms ``cross = (K_p, K_d)`` (the module's
+    docstring): ``X = [x, z_{k-1}, o_{k-1}, line, h]``, ``o`` the other axis's sensor (times
+    the sense's sign on y), each previous sample only where a derivative needs it."""
+    kp_c, kd_c = cross
     nx = design.order
-    prev = 1 if design.d1 != 0.0 else 0
-    m = nx + prev + delay + 1
-    Ad, Bd = np.zeros((m, m)), np.zeros(m)
-    out_row, out_b = np.zeros(m), design.d0 + design.d1 / period  # u_k = out_row X + out_b z
+    prev, prev_o = int(design.d1 != 0.0), int(kd_c != 0.0)
+    line = nx + prev + prev_o
+    m = line + delay + 1
+    Ad, Bd, Bc = np.zeros((m, m)), np.zeros(m), np.zeros(m)
+    out_row = np.zeros(m)  # u_k = out_row X + out_b z_k + out_c o_k
+    out_b, out_c = design.d0 + design.d1 / period, kp_c + kd_c / period
     if nx:
         Phi, Gam = _zoh(design.A, design.B, period)
         Ad[:nx, :nx], Bd[:nx] = Phi, Gam
@@ -135,15 +159,16 @@ def sample(design, period: float, delay: int) -> Sampled:
     if prev:
         Bd[nx] = 1.0  # the previous sample <- this one
         out_row[nx] = -design.d1 / period
-    line = nx + prev
+    if prev_o:
+        Bc[nx + prev] = 1.0  # the other axis's previous sample <- its sample
+        out_row[nx + prev] = -kd_c / period
+    first = line if delay else m - 1  # the line's first slot, or the hold, <- u_k
+    Ad[first], Bd[first], Bc[first] = out_row, out_b, out_c
+    for j in range(1, delay):
+        Ad[line + j, line + j - 1] = 1.0
     if delay:
-        Ad[line], Bd[line] = out_row, out_b  # the line's first slot <- u_k
-        for j in range(1, delay):
-            Ad[line + j, line + j - 1] = 1.0
         Ad[m - 1, line + delay - 1] = 1.0  # the hold <- the line's last
-    else:
-        Ad[m - 1], Bd[m - 1] = out_row, out_b  # the hold <- u_k
-    return Sampled(design, period, delay, Ad, Bd)
+    return Sampled(design, period, delay, Ad, Bd, Bc, (kp_c, kd_c))
 
 
 def sample_period(rate_hz: float, speed: float, constant_speed: bool) -> float:

@@ -154,6 +154,11 @@ def state_matrix(model: StationModel, speed: float, contact: bool | None = None,
             volts = np.zeros(N)
             volts[:n], volts[n : 2 * n] = r.d0 * Ss[j], r.d1 * Ss[j]
             volts[o : o + r.order] = r.C
+            cross = model.system.magnetic_bearings[k].cross_axis
+            if cross is not None:  # the other axis's sensor, with the sense's sign on y
+                sign = cross.sign if j == 1 else 1.0
+                volts[:n] += sign * cross.K_p * Ss[1 - j]
+                volts[n : 2 * n] += sign * cross.K_d * Ss[1 - j]
             if k in amps:
                 A[amps[k] + j] += w_a * volts
             else:
@@ -386,8 +391,11 @@ def levitated_state(model: StationModel) -> np.ndarray:
             o = 2 * n + (2 * k + j) * nc
             xs = x[o : o + r.order]
             if d is not None:  # its samples, its delay line and its hold on the same motion
-                z, z_rate = model.sensor_out[k, j] @ x[:n], model.sensor_out[k, j] @ x[n : 2 * n]
-                xs = d.initial(xs, z, z_rate)
+                S, cross = model.sensor_out[k], model.system.magnetic_bearings[k].cross_axis
+                sign = cross.sign if cross is not None and j == 1 else 1.0
+                z, z_rate = S[j] @ x[:n], S[j] @ x[n : 2 * n]
+                o_, o_rate = sign * (S[1 - j] @ x[:n]), sign * (S[1 - j] @ x[n : 2 * n])
+                xs = d.initial(xs, z, z_rate, o_, o_rate)
             at = SL.controller_offset(off, k, j)
             y[at : at + len(xs)] = xs
     for k, row in amplifier_rows(model).items():  # the amplifiers' outputs, on the same orbit

@@ -97,17 +97,21 @@ def sample_map(model: StationModel, speed: float) -> np.ndarray:
             row[:n] = model.sensor_out[k, j]
             sensors.append(row)
             Ads.append(d.Ad)
-            Bds.append(d.Bd[:, None])
+            sign = mb.cross_axis.sign if mb.cross_axis is not None and j == 1 else 1.0
+            Bds.append((d.Bd, sign * d.Bc))  # its own sensor's column, the other axis's
     B, Cz = np.array(inputs).T, np.array(sensors)
     m = B.shape[1]
     E = np.zeros((N + m, N + m))
     E[:N, :N], E[:N, N:] = A * T, B * T
     F = expm(E)
     Phi, Gam = F[:N, :N], F[:N, N:]
-    Ad, Bd = block_diag(*Ads), block_diag(*Bds)
+    Ad = block_diag(*Ads)
+    Bd = np.zeros((Ad.shape[0], m))  # channel c's states take its sensor and its pair's
     hold = np.zeros((m, Ad.shape[0]))  # each channel's hold: the last of its states
     at = 0
-    for c, a in enumerate(Ads):
+    for c, (a, (own, other)) in enumerate(zip(Ads, Bds, strict=True)):
+        Bd[at : at + len(own), c] = own
+        Bd[at : at + len(own), c ^ 1] = other  # channels come in (x, y) pairs
         at += a.shape[0]
         hold[c, at - 1] = 1.0
     top = np.hstack([Phi + Gam @ hold @ Bd @ Cz, Gam @ hold @ Ad])
@@ -135,13 +139,14 @@ def stability(model: StationModel, speed: float) -> Stability:
 
 def check_controllers(model: StationModel, source: str) -> None:
     """A one-line error where a magnetic bearing's controller other than the continuous PID
-    (or an amplifier with a bandwidth) leaves the levitated rotor unstable, with the unstable poles and the bearings whose
+    (or an amplifier, or cross-axis terms) leaves the levitated rotor unstable, with the unstable poles and the bearings whose
     controllers are given, or where a digital one samples below twice the levitated rotor's
     highest mode. The roots once per model: a map's cells share them."""
     from auxbear.errors import StudyError
 
     mbs = model.system.magnetic_bearings
-    given = [mb.name for mb in mbs if mb.digital is not None or mb.amplifier is not None
+    given = [mb.name for mb in mbs
+             if mb.digital is not None or mb.amplifier is not None or mb.cross_axis is not None
              or (mb.controller is not None and mb.controller.kind != "pid")]  # fmt: skip
     if not given:
         return

@@ -136,19 +136,30 @@ class StationModel:
         continuous design commands at ``y``: where a continuous controller's output is at
         once. In place."""
         off = self.offsets()
-        n, oq, ov = self.size, off[SL.O_Q], off[SL.O_V]
         for k, (r, d) in enumerate(zip(self.controllers, self.digital_controllers, strict=True)):
-            amp = self.system.magnetic_bearings[k].amplifier
+            mb = self.system.magnetic_bearings[k]
+            kp_c, kd_c = (mb.cross_axis.K_p, mb.cross_axis.K_d) if mb.cross_axis else (0, 0)
             for j in range(2):
-                S = self.sensor_out[k, j]
-                z, z_rate = S @ y[oq : oq + n], S @ y[ov : ov + n]
+                z, z_rate, o_, o_rate = self.sensed(k, j, y)
                 o = SL.controller_offset(off, k, j)
                 if d is not None:
-                    y[o : o + d.order] = d.initial(np.zeros(r.order), z, z_rate)
-                if amp is not None:
-                    limit = self.system.magnetic_bearings[k].control_limit or math.inf
-                    y[off[SL.O_AMP] + 2 * k + j] = np.clip(r.d0 * z + r.d1 * z_rate, -limit, limit)
+                    y[o : o + d.order] = d.initial(np.zeros(r.order), z, z_rate, o_, o_rate)
+                if mb.amplifier is not None:
+                    u = r.d0 * z + r.d1 * z_rate + kp_c * o_ + kd_c * o_rate
+                    limit = mb.control_limit or math.inf
+                    y[off[SL.O_AMP] + 2 * k + j] = np.clip(u, -limit, limit)
         return y
+
+    def sensed(self, k: int, j: int, y: np.ndarray) -> tuple[float, float, float, float]:
+        """Magnetic bearing ``k``'s sensor on axis ``j`` at the kernel state ``y``: ``(z,
+        z', o, o')``, ``o`` the other axis's displacement times the cross-axis sense's sign
+        on y (``description.CrossAxis``: what axis ``j``'s cross terms take)."""
+        off = self.offsets()
+        q, v = y[off[SL.O_Q] : off[SL.O_Q] + self.size], y[off[SL.O_V] : off[SL.O_V] + self.size]
+        S = self.sensor_out[k]
+        cross = self.system.magnetic_bearings[k].cross_axis
+        sign = 1.0 if j == 0 or cross is None else cross.sign
+        return S[j] @ q, S[j] @ v, sign * (S[1 - j] @ q), sign * (S[1 - j] @ v)
 
     def station(self, position: float) -> np.ndarray:
         return self.physical.station(position) @ self.basis.T
@@ -325,7 +336,8 @@ def _sampled(system: RotorSystem, mb, design):
     from auxbear.rotors.digital import sample, sample_period
 
     period = sample_period(mb.digital.sample_rate, system.rotor.speed, not system.spin_state)
-    return sample(design, period, mb.digital.delay_samples)
+    cross = (mb.cross_axis.K_p, mb.cross_axis.K_d) if mb.cross_axis else (0.0, 0.0)
+    return sample(design, period, mb.digital.delay_samples, cross)
 
 
 def _check_reduced(basis: Basis, red) -> None:
@@ -366,21 +378,26 @@ def kernel_arrays(model: StationModel) -> dict:
     mag = np.empty((len(model.gains), SL.N_MAG))
     nc = model.controller_order
     ctl = np.zeros((len(model.gains), nc, nc + 2))
-    dctl = np.zeros((len(model.gains), nc, nc + 1))  # a digital controller's sample map
+    dctl = np.zeros((len(model.gains), nc, nc + 2))  # a digital controller's sample map
     for k, (mb, g, c, d) in enumerate(zip(model.system.magnetic_bearings, model.gains,
                                           model.controllers, model.digital_controllers,
                                           strict=True)):  # fmt: skip
         # MG_KP and MG_KD: the controller's feedthrough of z and z' (a PID's K_p and K_d;
         # a digital one's voltage is its hold, a state)
         d0, d1, k_i = (c.d0, c.d1, g.K_i if c.pid else 0.0) if d is None else (0.0, 0.0, 0.0)
-        amp = mb.amplifier
+        amp, cross = mb.amplifier, mb.cross_axis
+        # the cross-axis gains where the kernel adds them continuously (a digital
+        # controller samples them in its map); the sense's sign either way
+        kp_c, kd_c = (cross.K_p, cross.K_d) if cross and d is None else (0.0, 0.0)
         mag[k, [SL.MG_C_M, SL.MG_F_MAX, SL.MG_K_F, SL.MG_V0, SL.MG_KP, SL.MG_KD, SL.MG_KI,
-                SL.MG_V_LIMIT, SL.MG_SAMPLE_PERIOD, SL.MG_AMP_RATE, SL.MG_SLEW]] = (
+                SL.MG_V_LIMIT, SL.MG_SAMPLE_PERIOD, SL.MG_AMP_RATE, SL.MG_SLEW, SL.MG_XKP,
+                SL.MG_XKD, SL.MG_XSIGN]] = (
             mb.clearance, mb.F_max, g.k_f, g.V0, d0, d1, k_i,
             math.inf if mb.control_limit is None else mb.control_limit,
             0.0 if d is None else d.period,
             0.0 if amp is None else 2 * math.pi * amp.bandwidth_hz,
-            math.inf if amp is None or amp.slew_rate is None else amp.slew_rate)  # fmt: skip
+            math.inf if amp is None or amp.slew_rate is None else amp.slew_rate,
+            kp_c, kd_c, cross.sign if cross else 1.0)  # fmt: skip
         if d is None:
             ctl[k] = c.padded(nc)
         else:

@@ -58,13 +58,14 @@ class Loop:
     controllers: list  # per channel
     channels: list[tuple[str, str]]  # (bearing, axis)
     amplifiers: np.ndarray = None  # (channels,): each one's amplifier bandwidth [rad/s], 0: none
+    cross: list = None  # per channel: its bearing's cross-axis terms (``description.CrossAxis``)
 
 
 def loop(model: StationModel, speed: float) -> Loop:
     """The loops of ``model``'s working magnetic bearings at ``speed`` [rad/s]."""
     slopes = model.once("loaded_slopes", loaded_slopes)
     K = model.K.astype(float).copy()
-    bu, cy, ki, ctl, channels, amps = [], [], [], [], [], []
+    bu, cy, ki, ctl, channels, amps, cross = [], [], [], [], [], [], []
     for k, mb in enumerate(model.system.magnetic_bearings):
         if not mb.enabled:
             continue  # a failed bearing has no loop
@@ -79,8 +80,9 @@ def loop(model: StationModel, speed: float) -> Loop:
             ctl.append(model.controllers[k] if digital is None else digital)
             channels.append((mb.name, axis))
             amps.append(0.0 if mb.amplifier is None else 2 * math.pi * mb.amplifier.bandwidth_hz)
+            cross.append(mb.cross_axis)
     return Loop(model.M, K, model.C + speed * model.G, np.array(bu).T, np.array(cy),
-                np.array(ki), ctl, channels, np.array(amps))  # fmt: skip
+                np.array(ki), ctl, channels, np.array(amps), cross)  # fmt: skip
 
 
 def plant(lp: Loop, s: complex) -> np.ndarray:
@@ -91,9 +93,21 @@ def plant(lp: Loop, s: complex) -> np.ndarray:
 
 
 def controller(lp: Loop, s: complex) -> np.ndarray:
-    """Each channel's controller times ``k_i`` at ``s``: the control force per sensor
-    displacement [N/m]."""
-    return lp.k_i * np.array([c.transfer(s) for c in lp.controllers])
+    """The controllers times ``k_i`` at ``s`` over every channel: the control force per
+    sensor displacement [N/m], each channel's own controller on the diagonal and its
+    cross-axis terms against its bearing's other axis (channels come in (x, y) pairs)."""
+    m = len(lp.channels)
+    K = np.diag(np.array([c.transfer(s) for c in lp.controllers], dtype=complex))
+    for c in range(m):
+        cross = lp.cross[c] if lp.cross is not None else None
+        if cross is None:
+            continue
+        ctl = lp.controllers[c]
+        term = (
+            ctl.transfer_cross(s) if hasattr(ctl, "transfer_cross") else cross.K_p + cross.K_d * s
+        )
+        K[c, c ^ 1] = term * (cross.sign if lp.channels[c][1] == "y" else 1.0)
+    return lp.k_i[:, None] * K
 
 
 def amplifier(lp: Loop, s: complex) -> np.ndarray:
@@ -106,7 +120,7 @@ def sensitivity_matrix(lp: Loop, s: complex) -> np.ndarray:
     """``S(s) = (I + C(s) P(s) A(s))^-1`` over every channel, ``A`` the amplifiers between
     the injection at the controllers' outputs and the force."""
     m = len(lp.channels)
-    loop_gain = controller(lp, s)[:, None] * plant(lp, s) * amplifier(lp, s)[None, :]
+    loop_gain = controller(lp, s) @ (plant(lp, s) * amplifier(lp, s)[None, :])
     return np.linalg.inv(np.eye(m) + loop_gain)
 
 

@@ -104,6 +104,12 @@ def measure(stations, bearing: int, axis: int, freqs_hz=TONES_HZ) -> tuple[np.nd
     states = y[:, o : o + nc]
     d = sum(r[SL.IN_AMPLITUDE] * np.sin(r[SL.IN_FREQUENCY] * t + r[SL.IN_PHASE]) for r in rows)
     u = d0 * z + d1 * v + states @ arrays["CTL"][bearing, :, nc + 1] + d  # with the tones
+    mag = arrays["MAG"][bearing]
+    if mag[SL.MG_XKP] or mag[SL.MG_XKD]:  # continuous cross-axis terms, from the other axis
+        other = arrays["SS"][bearing, 1 - axis]
+        sign = mag[SL.MG_XSIGN] if axis == 1 else 1.0
+        u += sign * (mag[SL.MG_XKP] * (y[:, oq : oq + n] @ other)
+                     + mag[SL.MG_XKD] * (y[:, ov : ov + n] @ other))  # fmt: skip
     basis = np.exp(-2j * math.pi * np.outer(f, t))
     return f, (basis @ u) / (basis @ d)
 
