@@ -42,11 +42,16 @@ CASES = [{"name": "fig4", "initial": {"V": 0.3, "beta_deg": 135}},
          {"name": "fig3", "initial": {"V": 0.3, "beta_deg": -135}}]  # fmt: skip
 
 
-@pytest.mark.parametrize("controller", [PID_AS_TF, PID_AS_SS], ids=["tf", "ss"])
+PID_AS_ZPK = {"kind": "zero_pole_gain", "gain": GAINS.K_d, "poles": [0.0],
+              "zeros": [[float(z.real), float(z.imag)]
+                        for z in np.roots([GAINS.K_d, GAINS.K_p, GAINS.K_i])]}  # fmt: skip
+
+
+@pytest.mark.parametrize("controller", [PID_AS_TF, PID_AS_SS, PID_AS_ZPK], ids=["tf", "ss", "zpk"])
 def test_a_controller_equal_to_the_pid_reproduces_it(controller):
     """Figures 4 and 3 on the point description: the PID written as a transfer function
-    (realised by python-control) or as a state space gives the PID's outcomes, metrics and
-    orbits to rounding."""
+    (realised by python-control), as zeros, poles and gain, or as a state space gives the
+    PID's outcomes, metrics and orbits to rounding."""
     pid = run(POINT, CASES)
     other = run(with_controller(controller), CASES)
     for a, b in zip(pid, other, strict=True):
@@ -91,6 +96,10 @@ def test_a_pd_with_a_low_pass_has_its_closed_form_sensitivity():
         ({"kind": "transfer_function", "numerator": [1], "denominator": [0, 0]},
          "denominator is zero"),
         ({"kind": "state_space", "A": [[0, 1]], "B": [1], "C": [1]}, "mismatched state-space"),
+        ({"kind": "zero_pole_gain", "zeros": [[-10, 5]], "poles": [0], "gain": 1.0},
+         "has no conjugate"),
+        ({"kind": "zero_pole_gain", "zeros": [-1, -2, -3], "poles": [0], "gain": 1.0},
+         "improper: 3 zeros against 1 poles"),
         # a PD whose stiffness is below the bearing's negative stiffness: the rotor falls out
         ({"kind": "transfer_function", "numerator": [GAINS.K_d, 0.5 * GAINS.k_s / K_I],
           "denominator": [1]}, "unstable: poles"),

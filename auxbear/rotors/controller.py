@@ -1,5 +1,6 @@
 """Each magnetic bearing's controller as the kernel runs it, realised from its description
-(``rotors.description``: the paper's PID, a transfer function or a state space).
+(``rotors.description``: the paper's PID, a transfer function, zeros poles and gain, a state
+space or stages).
 
 Every controller is one form per axis, from the sensor displacement ``z`` and its velocity
 ``z'`` to the control voltage: ``V = d0 z + d1 z' + C x`` with ``x' = A x + B z``. ``A`` is
@@ -74,6 +75,8 @@ def realize(controller, gains) -> Realization:
         return Realization(controller.D, controller.D_velocity,
                            np.array(controller.A, dtype=float).reshape(len(controller.B), -1),
                            np.array(controller.B, float), np.array(controller.C, float))  # fmt: skip
+    if controller.kind == "zero_pole_gain":
+        return _from_transfer(*controller.polynomials())
     return _from_transfer(controller.numerator, controller.denominator)
 
 

@@ -205,6 +205,48 @@ class TransferFunctionController(BaseModel):
         return None
 
 
+Root = Union[float, tuple[float, float]]  # a real root, or (real, imaginary) [rad/s]
+
+
+class ZeroPoleGainController(BaseModel):
+    """``V_c(s) / z_s(s) = gain prod (s - zeros) / prod (s - poles)`` [V/m], the same on both
+    axes: each root a number or ``[re, im]`` [rad/s], complex ones in conjugate pairs. As a
+    transfer function's, the zeros may outnumber the poles by one (that derivative acts on
+    the sensor's velocity)."""
+
+    model_config = _STRICT
+    kind: Literal["zero_pole_gain"]
+    zeros: list[Root] = Field([], max_length=20)
+    poles: list[Root] = Field([], max_length=20)
+    gain: float
+
+    def polynomials(self) -> tuple[list[float], list[float]]:
+        """``(numerator, denominator)``, highest power first."""
+        import numpy as np
+
+        def poly(roots):
+            r = [complex(*x) if isinstance(x, tuple) else complex(x) for x in roots]
+            return np.poly(r) if r else np.ones(1)
+
+        return list((self.gain * poly(self.zeros)).real), list(poly(self.poles).real)
+
+    def problem(self) -> str | None:
+        for name in ("zeros", "poles"):
+            roots = [complex(*x) if isinstance(x, tuple) else complex(x)
+                     for x in getattr(self, name)]  # fmt: skip
+            for r in roots:
+                if r.imag != 0 and not any(abs(q - r.conjugate()) <= 1e-12 * abs(r) for q in roots):
+                    return (f"{name}: {r.real:g}{r.imag:+g}j has no conjugate; give complex "
+                            "roots in conjugate pairs (the controller's coefficients are real)")  # fmt: skip
+        if self.gain == 0.0:
+            return "gain is zero; give the transfer function's gain"
+        if len(self.zeros) > len(self.poles) + 1:
+            return (f"the transfer function is improper: {len(self.zeros)} zeros against "
+                    f"{len(self.poles)} poles, more than the one derivative the sensor's "
+                    "velocity gives; add poles (a low-pass) to it")  # fmt: skip
+        return None
+
+
 class StateSpaceController(BaseModel):
     """``x' = A x + B z_s``, ``V_c = C x + D z_s + D_velocity z_s'`` per axis [SI; V]."""
 
@@ -289,7 +331,13 @@ def _trimmed(coefficients: list[float]) -> list[float]:
 
 
 Controller = Annotated[
-    Union[PIDController, TransferFunctionController, StateSpaceController, StagesController],
+    Union[
+        PIDController,
+        TransferFunctionController,
+        ZeroPoleGainController,
+        StateSpaceController,
+        StagesController,
+    ],  # fmt: skip
     Field(discriminator="kind"),
 ]
 
