@@ -1,6 +1,7 @@
 """What a run will need, known before it starts: memory, disk and time.
 
-A case's history is ``rows = steps // save_every + 1`` rows, each the full state, the time
+A case's history is ``rows = steps // save_every + 1`` rows, at most ``integration.history_rows``
+(``kernel.pack.history_rows``), each the full state, the time
 and the contact force in the kernel (``(N_STATE + 2) * 8`` bytes), and in the stored file
 the time, two centres and the force (48 bytes). A worker holds its case's kernel arrays and
 a copy on the way to the parent; the parent holds the results in flight plus a batch not
@@ -126,7 +127,7 @@ def estimate(cases, workers: int, histories: bool = True) -> Budget:
 
     if not cases:
         return Budget(0, "", 0, 0, 0.0)
-    rows = [c.n_steps // c.save_every + 1 for c in cases] if histories else [2] * len(cases)
+    rows = [_rows(c) for c in cases] if histories else [2] * len(cases)
     big = max(range(len(cases)), key=rows.__getitem__)
     per_case = rows[big] * kernel_row_bytes(cases[big]) * IN_FLIGHT_COPIES
     in_flight = min(workers, len(cases)) + 1  # one more arriving at the parent
@@ -140,6 +141,12 @@ def estimate(cases, workers: int, histories: bool = True) -> Budget:
                   models)  # fmt: skip
 
 
+def _rows(case) -> int:
+    from auxbear.kernel.pack import history_rows
+
+    return history_rows(case.n_steps, case.save_every, case.history_rows)
+
+
 def estimate_map(case, cells: int, planned: int, workers: int, histories: bool) -> Budget:
     """A map's budget from its first cell (every cell integrates alike): memory for the
     planner and the trajectories in flight, disk for every cell's history at most
@@ -147,7 +154,7 @@ def estimate_map(case, cells: int, planned: int, workers: int, histories: bool) 
     coarse grid: refinement adds its boundaries)."""
     from auxbear.execution.checkpoint import FLUSH_BYTES
 
-    rows = case.n_steps // case.save_every + 1 if histories else 2
+    rows = _rows(case) if histories else 2
     per_case = rows * kernel_row_bytes(case) * IN_FLIGHT_COPIES
     processes = (workers + 1) * PROCESS_BYTES if workers > 1 else PROCESS_BYTES
     pending = min(FLUSH_BYTES, cells * rows * stored_row_bytes(case)) if histories else 0

@@ -11,7 +11,7 @@ import numpy as np
 from auxbear.analysis.metrics import metrics_from_accumulators
 from auxbear.execution.result import CaseResult
 from auxbear.kernel import layout as L
-from auxbear.kernel.pack import pack_parameters, pack_shock
+from auxbear.kernel.pack import history_rows, pack_parameters, pack_shock, pack_until
 from auxbear.study import ResolvedCase
 
 
@@ -92,7 +92,7 @@ def run(case: ResolvedCase) -> CaseResult:
         from auxbear.rotors.simulate import integrate_stations
 
         return integrate_stations(case)
-    n_save = case.n_steps // case.save_every + 1
+    n_save = history_rows(case.n_steps, case.save_every, case.history_rows)
     out_t = np.empty(n_save)
     out_y = np.empty((n_save, L.N_STATE))
     out_fc = np.empty(n_save)
@@ -107,6 +107,7 @@ def run(case: ResolvedCase) -> CaseResult:
     # A rub candidate that the orbit check rejects costs a rerun: take candidates only in
     # the first half of the run, so a rejection costs at most half a run again.
     P[L.P_EARLY_RUB] = 0.5 * case.t_end if case.early_exit_rub else -math.inf
+    pack_until(P, case.until_spin)
     common = (
         case.y0,
         P,

@@ -46,6 +46,7 @@ from auxbear.kernel.accumulate import (
     N_REV,
     N_STEADY,
     init_accumulators,
+    settle,
     supervise,
     track,
 )
@@ -90,8 +91,12 @@ from auxbear.kernel.per_bearing import (
 )
 from auxbear.kernel.sampling import (
     N_SAMPLER,
+    S_NEXT,
     S_SAVED,
+    S_STOP,
     S_T_END,
+    S_WIN_MID,
+    S_WIN_START,
     init_sampler,
     next_sample_time,
     take_sample,
@@ -226,6 +231,7 @@ def adaptive_run(
     free = np.zeros(nb, dtype=np.int64)
 
     t_sample = next_sample(system, 0.0)  # a digital controller's next instant (inf: none)
+    until = row(Pb, 0)[L.P_UNTIL] != 0.0  # the run ends where the spin falls to P_RUNDOWN_SPEED
     rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and mask == 0)  # Dormand-Prince now
     h = FIRST_STEP
     _restart(z, y, K[0], h)
@@ -368,6 +374,8 @@ def adaptive_run(
         copy_rows_of(diag, diag_new)
         stats[S_ACCEPTED] += 1
         set_slot(acc, L.A_STEPS, stats[S_ACCEPTED])
+        if until and smp[S_STOP] == n_samples and row(acc, 0)[L.A_RUNDOWN] >= 0.0:
+            _until_reached(smp, acc, t, sample_dt, n_samples, window_start, window_mid)
         status = state_status(system, y)
         if status != L.STATUS_OK:
             set_slot(acc, L.A_STATUS_TIME, t)
@@ -501,6 +509,21 @@ def _crossing_inside(system, z, el, acor, q, ys, union, common, full, h):
         if corrected_gap_mask(system, z, el, acor, q, s, ys) & ~union != 0:
             return True, union, common, end_mask
     return False, union, common, end_mask
+
+
+@njit(cache=True, _nrt=False)
+def _until_reached(smp, acc, t, sample_dt, n_samples, window_start, window_mid):
+    """The spin reached ``integration.until`` at ``t``: the run ends one final window on
+    (``accumulate.settle``), unless the window would end past t_end."""
+    k = smp[S_NEXT]
+    span = n_samples - round(window_start / sample_dt)
+    if k + span < n_samples:
+        smp[S_STOP] = k + span
+        smp[S_T_END] = (k + span) * sample_dt
+        for b in range(bearing_count(acc)):
+            smp[S_WIN_START], smp[S_WIN_MID] = settle(
+                row(acc, b), t, L.EARLY_UNTIL, window_start, window_mid, smp[S_T_END]
+            )
 
 
 @njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays

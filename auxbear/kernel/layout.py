@@ -93,6 +93,7 @@ PARAMS = (
     ("P_RACE_DRAG", 1, "race viscous drag torque per speed [N m s]"),
     ("P_R_B", 1, "auxiliary bearing bore radius R_b [m] (the race's contact radius)"),
     ("P_RUNDOWN_SPEED", 1, "spin speed whose first crossing is the run-down time [rad/s]"),
+    ("P_UNTIL", 1, "1: the run ends one final window after that crossing (integration.until)"),
 )
 SPIN_CONSTANT, SPIN_FREE, SPIN_DRIVEN = range(3)
 SPIN_NAMES = ("constant", "free", "driven")
@@ -242,8 +243,9 @@ ACCUM = (
     ("A_LAST_BW", 1, "last time in contact and whirling backward [s], -1 if never"),
 )
 BW_TURNS = 1.0  # backward turns in one contact interval that make a backward whirl
-EARLY_NONE, EARLY_RECOVERED, EARLY_RUB = range(3)
-EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub")
+EARLY_NONE, EARLY_RECOVERED, EARLY_RUB, EARLY_UNTIL = range(4)
+EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub",
+               "the spin reached integration.until")  # fmt: skip
 
 
 def define_slots(spec, namespace, count):

@@ -49,6 +49,7 @@ def pack_parameters(system: System) -> np.ndarray:
     P[L.P_RACE_DRAG] = system.bearing.race_drag
     P[L.P_R_B] = system.bearing.radius
     P[L.P_RUNDOWN_SPEED] = -1.0 if rotor.rundown_speed is None else rotor.rundown_speed
+    P[L.P_UNTIL] = 0.0
     return P
 
 
@@ -58,6 +59,21 @@ def pack_shock(P: np.ndarray, shock) -> None:
         return
     P[L.P_SHOCK_AX], P[L.P_SHOCK_AY] = shock.peak.real, shock.peak.imag
     P[L.P_SHOCK_START], P[L.P_SHOCK_DURATION] = shock.start, shock.duration
+
+
+def pack_until(P: np.ndarray, until_spin) -> None:
+    """A run that ends where the spin falls to ``until_spin`` [rad/s] (None: at t_end);
+    ``P`` one bearing's parameters or a row per bearing. Its crossing is the run-down time."""
+    if until_spin is not None:
+        P[..., L.P_RUNDOWN_SPEED] = until_spin
+        P[..., L.P_UNTIL] = 1.0
+
+
+def history_rows(n_steps: int, save_every: int, most: int) -> int:
+    """Rows to allocate for a run's history: every ``save_every``-th of ``n_steps`` steps (or
+    samples) and the start, at most ``most`` (even): the integrators keep every other row each
+    time the history fills, so a longer run keeps a coarser history in the same memory."""
+    return min(n_steps // save_every + 1, most)
 
 
 def mount_schedule(system: System, changes=()) -> np.ndarray:

@@ -96,3 +96,37 @@ def copy_rows_of(dst, src):
         d, s = row(dst, b), row(src, b)
         for k in range(s.shape[0]):
             d[k] = s[k]
+
+
+def move_forces(out_fc, dst, src):
+    """Row ``src`` of the saved contact forces into row ``dst``."""
+    raise NotImplementedError
+
+
+@overload(move_forces, inline="always", jit_options={"cache": True})
+def _move_forces(out_fc, dst, src):
+    if out_fc.ndim == 1:
+
+        def one(out_fc, dst, src):
+            out_fc[dst] = out_fc[src]
+
+        return one
+
+    def each(out_fc, dst, src):
+        for b in range(out_fc.shape[1]):
+            out_fc[dst, b] = out_fc[src, b]
+
+    return each
+
+
+@njit(cache=True, _nrt=False)
+def halve_history(out_t, out_y, out_fc, n):
+    """Keep rows 0, 2, 4, ... of the ``n`` (even) saved: the history at twice its interval,
+    in the first half of the arrays (``pack.history_rows``: memory bounded whatever the
+    duration). Returns the rows kept."""
+    for i in range(n // 2):
+        out_t[i] = out_t[2 * i]
+        for j in range(out_y.shape[1]):
+            out_y[i, j] = out_y[2 * i, j]
+        move_forces(out_fc, i, 2 * i)
+    return n // 2

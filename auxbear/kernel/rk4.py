@@ -28,7 +28,14 @@ from auxbear.kernel.accumulate import (
     track,
     window,
 )
-from auxbear.kernel.per_bearing import bearing_count, row, rows_like, save_forces, set_slot
+from auxbear.kernel.per_bearing import (
+    bearing_count,
+    halve_history,
+    row,
+    rows_like,
+    save_forces,
+    set_slot,
+)
 from auxbear.kernel.rhs import contact_force
 from auxbear.kernel.runge_kutta import failed, reaches, rk4_sampled_step, rk_stages, rk_update
 from auxbear.kernel.systems import (
@@ -99,6 +106,8 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
     for b in range(nb):
         supervised = supervised or row(ctrl, b)[L.C_SUP] != 0.0
     early = P0[L.P_EARLY_AFTER] < math.inf
+    until = P0[L.P_UNTIL] != 0.0  # the run ends where the spin falls to P_RUNDOWN_SPEED
+    every = save_every  # doubles each time the history fills (per_bearing.halve_history)
     memory = rows_like(Pb, N_STEADY)
     win_start = window_start
     win_mid = window_mid
@@ -151,11 +160,22 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
             return L.STATUS_CONTACT_LAW_LIMIT, n_saved
         _accumulate(system, acc, revs, Pb, room, xss, in_contact, t, y, fcv, diag, dt, omega,
                     early, win_start, win_mid)  # fmt: skip
-        if i % save_every == 0:
-            out_t[n_saved] = t
-            out_y[n_saved, :] = y
-            save_forces(out_fc, n_saved, fcv)
-            n_saved += 1
+        if until and n_stop == n_steps and row(acc, 0)[L.A_RUNDOWN] >= 0.0:
+            span = n_steps - round(window_start / dt)  # the spin reached it: a final window on
+            if i + span < n_steps:
+                n_stop = i + span
+                for b in range(nb):
+                    win_start, win_mid = settle(row(acc, b), t, L.EARLY_UNTIL, window_start,
+                                                window_mid, n_stop * dt)  # fmt: skip
+        if i % every == 0:
+            if n_saved == out_t.shape[0]:  # full: keep every other row, save half as often
+                n_saved = halve_history(out_t, out_y, out_fc, n_saved)
+                every *= 2
+            if i % every == 0:
+                out_t[n_saved] = t
+                out_y[n_saved, :] = y
+                save_forces(out_fc, n_saved, fcv)
+                n_saved += 1
         if i == n_stop:
             break
         if reaches(t_sample, t, dt):  # a digital controller samples in the step

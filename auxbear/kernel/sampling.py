@@ -14,7 +14,7 @@ from numba import njit
 
 from auxbear.kernel import layout as L
 from auxbear.kernel.accumulate import rev_add, settle, steady_all, window
-from auxbear.kernel.per_bearing import bearing_count, contact_mask, row, save_forces
+from auxbear.kernel.per_bearing import bearing_count, contact_mask, halve_history, row, save_forces
 from auxbear.kernel.systems import bearing_views, contact_forces
 
 # Sampler state slots.
@@ -128,8 +128,11 @@ def take_sample(smp, ts, system, ys, room, fcv, Pb, acc, revs, memory, out_t, ou
     smp[S_CONTACT] = mask
     smp[S_SAVE_IN] -= 1.0
     if smp[S_SAVE_IN] <= 0.0:
-        smp[S_SAVE_IN] = smp[S_SAVE_EVERY]
         n = int(smp[S_SAVED])
+        if n == out_t.shape[0]:  # full: keep every other row, save half as often
+            n = halve_history(out_t, out_y, out_fc, n)
+            smp[S_SAVE_EVERY] *= 2.0
+        smp[S_SAVE_IN] = smp[S_SAVE_EVERY]
         out_t[n] = ts
         for j in range(ys.shape[0]):
             out_y[n, j] = ys[j]

@@ -24,6 +24,7 @@ from auxbear.analysis.metrics import metrics_from_accumulators
 from auxbear.execution.result import CaseResult
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
+from auxbear.kernel.pack import history_rows, pack_until
 from auxbear.rotors.model import kernel_arrays
 
 # backward whirl first: a stator contact after a whirl's onset at one bearing is that whirl,
@@ -121,7 +122,7 @@ def integrate_stations(case) -> StationResult:
     arrays = st.model.once("kernel_arrays", kernel_arrays)
     off = arrays["off"]
     na = int(off[SL.O_NA])
-    n_save = case.n_steps // case.save_every + 1
+    n_save = history_rows(case.n_steps, case.save_every, case.history_rows)
     out_t = np.empty(n_save)
     out_y = np.empty((n_save, int(off[SL.O_SIZE])))
     out_fc = np.empty((n_save, na))
@@ -131,6 +132,7 @@ def integrate_stations(case) -> StationResult:
     # as the point rotor's (execution.trajectory.run): rub candidates in the first half only
     early_rub = 0.5 * case.t_end if case.early_exit_rub else -math.inf
     Pst = I.bearing_parameters(arrays, st.model, I.early_exit_after(case), early_rub)
+    pack_until(Pst, case.until_spin)
     ctrl, estimated = supervisor_rows(case)
     window = (case.n_steps, case.save_every, case.window_start, case.window_mid)
     if case.method == "rk4":

@@ -100,12 +100,14 @@ def resolved_parameters(system, stations=None) -> dict:
     return out
 
 
-def integration_record(case) -> dict:
+def integration_record(case, result=None) -> dict:
     """How a case is integrated, as it runs: the method, its step (rk4) or sampling
     interval (adaptive), the tolerances the adaptive methods use (``atol`` as the fraction
     of each state's scale, defaulting to ``rtol``), the early exit and the horizon; with
     digital controllers, the sample period and rate they ran at (a whole number of samples
-    a revolution at a constant speed: ``rotors.digital.sample_period``)."""
+    a revolution at a constant speed: ``rotors.digital.sample_period``); where the run ends
+    (``until``), the history's bound and, given the ``result`` of a run whose history filled
+    its bound, the coarser interval it kept."""
     adaptive = case.method != "rk4"
     record = {
         "method": case.method,
@@ -120,6 +122,12 @@ def integration_record(case) -> dict:
         "save_every": case.save_every,
         "final_window_start": case.window_start,
     }
+    record["until_spin_speed"] = case.until_spin
+    record["history_rows"] = case.history_rows
+    if result is not None and len(result.t) > 1:  # as it ran, where the history filled
+        interval = float(result.t[1] - result.t[0])
+        if interval > 1.5 * case.dt * case.save_every:
+            record["history_interval"] = interval
     period = case.stations.model.sample_period if case.stations is not None else None
     if period is not None:  # the digital controllers' clock as it ran (rotors.digital)
         record["controller_sample_period"] = period
@@ -155,7 +163,7 @@ class CaseRecord:
             attrs["units"] = to_json(units)
             attrs["parameters"] = to_json(resolved_parameters(case.system, case.stations))
             attrs["definition"] = to_json(case.definition)
-            attrs["integration"] = to_json(integration_record(case))
+            attrs["integration"] = to_json(integration_record(case, result))
         arrays = {}
         if history:
             arrays = {

@@ -95,6 +95,9 @@ class ResolvedCase:
     horizon: str = "asymptotic"  # "asymptotic" or "t_end" (Integration.horizon)
     asymptotic_limit: float = 30.0  # [s]
     early_exit_rub: bool = True  # the early exit may stop at a rub (then checked by its orbit)
+    until_spin: Optional[float] = None  # [rad/s]: the run ends a final window after the spin
+    # first falls to it (integration.until); None: at t_end
+    history_rows: int = 200_000  # the most rows of history kept (integration.history_rows)
     manifold_reuse: bool = False  # transient rubs' ends from their orbit's manifold (big maps)
     defer_follow_on: bool = False  # a transient rub's follow-on left to the caller (a map's
     # parent: attractors.asymptotic.follow_on), so each manifold is built once
@@ -233,6 +236,7 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
         overrides, source, f"{where}.parameters" if case.parameters else "parameters"
     )
     check_turning(system.rotor.speed, source, where)
+    check_until(study.integration, system.rotor, source)
     changes = mount_changes(system, case.events)
     schedule = mount_schedule(system, changes)
     mounts = [(row[L.M_C_B], row[L.M_K_B]) for row in schedule]
@@ -278,6 +282,32 @@ def check_turning(speed: float, source: str, where: str) -> None:
         )
 
 
+def check_until(integ: Integration, rotor, source: str) -> None:
+    """``integration.until`` needs a speed that can fall to it: a free (or driven) spin
+    starting above it, not a driven rotor told to stop (its drive turns it at rest), and not
+    0 itself, which a spin braked by regularised friction only approaches."""
+    if integ.until is None:
+        return
+    target = integ.until.spin_speed
+    where = f"{source}: integration.until.spin_speed ({target:g} rad/s)"
+    if rotor.spin == "constant":
+        raise StudyError(f"{where}: the rotor's speed is constant (rotor.spin: constant) and "
+                         "never falls; give rotor.spin: free for a coast-down")  # fmt: skip
+    if rotor.spin == "driven" and target == 0.0 and rotor.drive_torque >= 0.0:
+        raise StudyError(f"{where}: a driven rotor (drive_torque {rotor.drive_torque:g} N m) "
+                         "never comes to rest; give rotor.spin: free, or a speed above 0")  # fmt: skip
+    if target == 0.0:
+        raise StudyError(f"{where}: under the regularized friction law (every spin state has "
+                         "it) the friction vanishes with the slip, so the spin falls to 0 only "
+                         "asymptotically; give the speed you call rest (e.g. 1 rad/s)")  # fmt: skip
+    if target >= rotor.speed:
+        raise StudyError(f"{where}: the rotor starts at {rotor.speed:g} rad/s, at or below it; "
+                         "give a speed below rotor.speed")  # fmt: skip
+    if rotor.rundown_speed is not None and rotor.rundown_speed != target:
+        raise StudyError(f"{where}: rotor.rundown_speed ({rotor.rundown_speed:g} rad/s) differs; "
+                         "the run-down time is the time until's speed is reached: give one")  # fmt: skip
+
+
 def common_fields(study: Study, case: Case, system: System, n_steps: int, swept: dict) -> dict:
     """The ``ResolvedCase`` fields every kind of system fills alike: integration as asked,
     the final window, what the store records."""
@@ -289,6 +319,8 @@ def common_fields(study: Study, case: Case, system: System, n_steps: int, swept:
         "t_end": integ.t_end,
         "method": integ.method,
         "asymptotic_limit": integ.asymptotic_limit,
+        "until_spin": integ.until.spin_speed if integ.until is not None else None,
+        "history_rows": integ.history_rows - integ.history_rows % 2,  # halves evenly
         "rtol": integ.rtol,
         "atol": integ.atol,
         **final_window(system, integ, study.metrics.final_window),
@@ -328,6 +360,7 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         f"{where}.parameters: " if case.parameters else "",
     )  # fmt: skip
     check_turning(described.rotor.speed, source, where)
+    check_until(study.integration, described.rotor, source)
     model = station_model(described)
     from auxbear.rotors.loop_stability import check_controllers
 

@@ -33,6 +33,17 @@ DEFAULT_SAVE_EVERY = {"rk4": 5, "auto": 1}
 DEFAULT_T_END = 0.2  # the paper's Figures 3 to 8 and the built-in map base
 
 
+class Until(BaseModel):
+    """Where a run ends before ``t_end``: one final window after the rotor's spin first falls
+    to ``spin_speed`` (a coast-down: ``rotor.spin: free``). Not 0: regularised friction
+    brakes the spin to 0 only asymptotically."""
+
+    model_config = _STRICT
+    spin_speed: float = Field(
+        ge=0, description="[rad/s]: the speed called rest, or any below the start"
+    )
+
+
 class Integration(BaseModel):
     """``rk4``: fixed step ``dt``. Adaptive, to ``rtol``/``atol``: ``dopri5`` (Dormand-Prince
     5(4)), ``adams`` (variable-order Adams-Moulton) and ``auto`` (Dormand-Prince out of contact,
@@ -70,6 +81,17 @@ class Integration(BaseModel):
         ge=1,
         description="keep every n-th step (rk4) or sample (adaptive) in the history; default "
         "5 for rk4 (10 us), 1 otherwise (20 us)",
+    )
+
+    until: Optional[Until] = Field(
+        None, description="end the run where the spin reaches a speed; t_end is then a limit"
+    )
+    history_rows: int = Field(
+        200_000,
+        ge=16,
+        le=100_000_000,
+        description="the most rows a case's history keeps: a longer run keeps every other "
+        "row each time it fills, so memory stays bounded whatever the duration",
     )
 
     @model_validator(mode="after")
