@@ -89,7 +89,10 @@ METRIC_UNITS = {
 }
 # rotor descriptions (auxbear.rotors) add these; each bearing's own metrics are
 # "<name>.<metric>", in the unit of <metric>
-STATION_METRIC_UNITS = {"governing_bearing": "", "state_size": "1", "rotor_coordinates": "1"}
+STATION_METRIC_UNITS = {"governing_bearing": "", "state_size": "1", "rotor_coordinates": "1",
+                        # touchdown bearings' thermal networks (rotors.thermal), over them all
+                        "peak_temperature": "K", "min_clearance": "m",
+                        "clearance_closed_time": "s"}  # fmt: skip
 
 
 def wrap_deg(angle: float) -> float:

@@ -181,7 +181,7 @@ def check(budget: Budget, workers: int, out: Path) -> None:
             f"case '{budget.case}' keeps {budget.rows:,} history rows ({gib(per_case)} in "
             f"memory while it runs; the run {gib(budget.memory)} in all): more than the "
             f"{gib(limit)} this machine can give; raise integration.save_every, shorten "
-            "t_end, or use fewer workers (-j)"
+            "t_end, bound it (integration.history_rows), or use fewer workers (-j)"
         )
     try:
         free = shutil.disk_usage(out.parent).free

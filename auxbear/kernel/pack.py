@@ -69,11 +69,13 @@ def pack_until(P: np.ndarray, until_spin) -> None:
         P[..., L.P_UNTIL] = 1.0
 
 
-def history_rows(n_steps: int, save_every: int, most: int) -> int:
+def history_rows(n_steps: int, save_every: int, most: int | None) -> int:
     """Rows to allocate for a run's history: every ``save_every``-th of ``n_steps`` steps (or
-    samples) and the start, at most ``most`` (even): the integrators keep every other row each
-    time the history fills, so a longer run keeps a coarser history in the same memory."""
-    return min(n_steps // save_every + 1, most)
+    samples) and the start, at most ``most`` (even; None: no bound): the integrators keep
+    every other row each time the history fills, so a longer run keeps a coarser history in
+    the same memory."""
+    rows = n_steps // save_every + 1
+    return rows if most is None else min(rows, most)
 
 
 def mount_schedule(system: System, changes=()) -> np.ndarray:

@@ -12,8 +12,10 @@ State ``y``, in blocks: rotor coordinates q (n), their rates (n), per auxiliary 
 auxiliary bearing its closed-loop actuator state ``(x_p, y_p)``, the work against friction
 and the work dissipated in the mounts and races [J]; then, only where the case has them,
 the rotation angle and spin speed (a spin state: ``rotor.spin`` free or driven) and each
-auxiliary bearing's race speed (a race with inertia at any bearing). Their offsets are -1
-where the case has none.
+auxiliary bearing's race speed (a race with inertia at any bearing), each magnetic
+bearing's amplifier outputs ``(x, y)`` [V] (an amplifier with a bandwidth at any bearing),
+and each auxiliary bearing's five temperatures [K] (a thermal network at any bearing:
+``kernel.thermal``). Their offsets are -1 where the case has none.
 
 Each auxiliary bearing's actuator takes the point kernel's arrays (``layout``): its
 prescribed orbit's rows ``act[b]`` (``(rows, 5)``, padded with rows never on) and its
@@ -38,6 +40,7 @@ OFFSETS = (
     ("O_SIZE", 1, "length of y"),
     ("O_NC", 1, "controller states per axis of every magnetic bearing (rotors.controller)"),
     ("O_AMP", 1, "... of the first magnetic bearing's amplifier outputs (x, y) [V]; -1: none"),
+    ("O_TEMP", 1, "... of the first auxiliary bearing's five temperatures [K]; -1: none"),
 )
 BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
 INTEGRAL_STATE = 2  # the paper's PID: one integral per axis (a controller of order 1)
@@ -102,7 +105,7 @@ del _count, _spec
 
 
 def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool = False,
-                 n_ctrl: int = 1, amplifiers: bool = False):  # fmt: skip
+                 n_ctrl: int = 1, amplifiers: bool = False, thermal: bool = False):  # fmt: skip
     """``(name, width)`` of the state's blocks, in order; the spin, race and amplifier blocks
     only where the case has them (width 0 otherwise). ``n_ctrl`` states per axis of each
     magnetic bearing's controller (the PID's integral: 1)."""
@@ -117,19 +120,22 @@ def state_blocks(n: int, n_aux: int, n_mag: int, spin: bool = False, races: bool
         ("spin", 2 if spin else 0),
         ("races", n_aux if races else 0),
         ("amplifiers", 2 * n_mag if amplifiers else 0),
+        ("temperatures", 5 * n_aux if thermal else 0),
     )
 
 
 def state_offsets(n: int, n_aux: int, n_mag: int, spin: bool = False,
-                  races: bool = False, n_ctrl: int = 1, amplifiers: bool = False) -> list[int]:  # fmt: skip
+                  races: bool = False, n_ctrl: int = 1, amplifiers: bool = False,
+                  thermal: bool = False) -> list[int]:  # fmt: skip
     """The ``OFFSETS`` slots of a case (an int array for the kernel)."""
     starts, at = [], 0
-    for _, width in state_blocks(n, n_aux, n_mag, spin, races, n_ctrl, amplifiers):
+    for _, width in state_blocks(n, n_aux, n_mag, spin, races, n_ctrl, amplifiers, thermal):
         starts.append(at if width else -1)
         at += width
     out = [0] * N_OFFSETS  # noqa: F821 (defined by define_slots)
     out[O_N], out[O_NA], out[O_NM] = n, n_aux, n_mag  # noqa: F821
-    blocks = ("O_Q", "O_V", "O_B", "O_I", "O_P", "O_WF", "O_WD", "O_TH", "O_RACE", "O_AMP")
+    blocks = ("O_Q", "O_V", "O_B", "O_I", "O_P", "O_WF", "O_WD", "O_TH", "O_RACE", "O_AMP",
+              "O_TEMP")  # fmt: skip
     for name, start in zip(blocks, starts, strict=True):  # in state_blocks' order
         out[globals()[name]] = start
     out[O_SIZE] = at  # noqa: F821

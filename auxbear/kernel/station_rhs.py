@@ -45,6 +45,8 @@ from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.forces import hertz_force, magnetic_force_gap
 from auxbear.kernel.rhs import actuator, friction_coefficient, mount_at
+from auxbear.kernel.thermal import N_NODES as NODES
+from auxbear.kernel.thermal import clearance, heat_rates
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -206,7 +208,7 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
     the force -1.0 past a contact law's limit."""
     off, AUX = s.off, s.AUX
     n, na = off[S.O_N], off[S.O_NA]
-    oq, ov, ob, orace = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_RACE]
+    oq, ov, ob, orace, ot = off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_RACE], off[S.O_TEMP]
     total = 0.0
     torque = 0.0
     friction_work = 0.0
@@ -219,7 +221,7 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         dx = xr - xb
         dy = yr - yb
         dr = math.sqrt(dx * dx + dy * dy)
-        delta = dr - AUX[b, S.AX_C_R]
+        delta = dr - clearance(s.THM, AUX[b, S.AX_C_R], b, y, ot)
         f = 0.0
         fcx = fcy = 0.0
         power = 0.0
@@ -244,11 +246,15 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
             race_torque = mu_eff * f * AUX[b, S.AX_R_B]
         fc[b] = f
         total += f
+        drag_power = 0.0
         if orace >= 0:
             inertia = AUX[b, S.AX_RACE_INERTIA]
             drag = AUX[b, S.AX_RACE_DRAG] * race
             dydt[orace + b] = (race_torque - drag) / inertia if inertia > 0.0 else 0.0
-            damper_work += drag * race
+            drag_power = drag * race
+            damper_work += drag_power
+        if ot >= 0:  # the bearing's thermal network: friction and drag heat it
+            heat_rates(s.THM, b, y, ot + NODES * b, power, drag_power, f > 0.0, dydt)
         row = mount_at(t, s.MNT[b])
         k_b, c_b, m_b = s.MNT[b, row, L.M_K_B], s.MNT[b, row, L.M_C_B], AUX[b, S.AX_M_B]
         op = off[S.O_P] + S.ACTUATOR_STATE * b

@@ -26,13 +26,14 @@ from auxbear.kernel.forces import hertz_force
 from auxbear.kernel.per_bearing import bearing_count, row
 from auxbear.kernel.rhs import contact_force, rhs
 from auxbear.kernel.station_rhs import station_motion, station_rhs
+from auxbear.kernel.thermal import clearance
 from auxbear.kernel.vec import copy_into
 
 PointSystem = namedtuple("PointSystem", "P mount act")
 StationSystem = namedtuple(
     "StationSystem",
     "off AK AC AC0 AG SA BA SS SM BM UNB UNB1 GQ GXY TQ SHK AUX MAG CTL DCTL MNT MBS act SPN INJ "
-    "omega",
+    "THM omega",
 )
 
 
@@ -110,7 +111,9 @@ def _contact_forces(system, y, fcv):
 
         return point
     if _is(system, StationSystem):
-        return lambda system, y, fcv: _station_forces(system.off, system.SA, system.AUX, y, fcv)
+        return lambda system, y, fcv: _station_forces(
+            system.off, system.SA, system.AUX, system.THM, y, fcv
+        )
 
 
 def gap_mask(system, y):
@@ -123,7 +126,7 @@ def _gap_mask(system, y):
     if _is(system, PointSystem):
         return lambda system, y: 1 if gap(y, system.P[L.P_C_R]) > 0.0 else 0
     if _is(system, StationSystem):
-        return lambda system, y: _station_gap_mask(system.off, system.SA, system.AUX, y)
+        return lambda system, y: _station_gap_mask(system.off, system.SA, system.AUX, system.THM, y)
 
 
 def corrected_gap_mask(system, z, el, acor, q, s, work):
@@ -142,7 +145,7 @@ def _corrected_gap_mask(system, z, el, acor, q, s, work):
 
         def station(system, z, el, acor, q, s, work):
             _corrected(z, el, acor, q, s, work)
-            return _station_gap_mask(system.off, system.SA, system.AUX, work)
+            return _station_gap_mask(system.off, system.SA, system.AUX, system.THM, work)
 
         return station
 
@@ -193,18 +196,20 @@ def _take_controller_samples(system, t, y, work):
 
 
 @njit(cache=True, inline="always")
-def _gap_at(off, SA, AUX, y, b):
-    """Bearing ``b``'s contact gap |z_r - z_b| - c_r at ``y``: positive in contact."""
+def _gap_at(off, SA, AUX, THM, y, b):
+    """Bearing ``b``'s contact gap |z_r - z_b| - c_r at ``y``: positive in contact (the
+    clearance at the bearing's temperatures, ``kernel.thermal``)."""
     xr, yr, _, _ = station_motion(SA, b, y, off[S.O_Q], off[S.O_V], off[S.O_N])
     o = off[S.O_B] + S.BEARING_STATE * b
     dx, dy = xr - y[o], yr - y[o + 1]
-    return math.sqrt(dx * dx + dy * dy) - AUX[b, S.AX_C_R]  # as station_rhs has it
+    c_r = clearance(THM, AUX[b, S.AX_C_R], b, y, off[S.O_TEMP])
+    return math.sqrt(dx * dx + dy * dy) - c_r  # as station_rhs has it
 
 
 @njit(cache=True)
-def _station_forces(off, SA, AUX, y, fcv):
+def _station_forces(off, SA, AUX, THM, y, fcv):
     for b in range(off[S.O_NA]):
-        delta = _gap_at(off, SA, AUX, y, b)
+        delta = _gap_at(off, SA, AUX, THM, y, b)
         if delta <= 0.0:
             fcv[b] = 0.0
         elif delta >= AUX[b, S.AX_DELTA_STAR]:
@@ -214,10 +219,10 @@ def _station_forces(off, SA, AUX, y, fcv):
 
 
 @njit(cache=True)
-def _station_gap_mask(off, SA, AUX, y):
+def _station_gap_mask(off, SA, AUX, THM, y):
     m = 0
     for b in range(off[S.O_NA]):
-        if _gap_at(off, SA, AUX, y, b) > 0.0:
+        if _gap_at(off, SA, AUX, THM, y, b) > 0.0:
             m |= 1 << b
     return m
 

@@ -29,6 +29,7 @@ from auxbear.model.system import (
     Mount,
     Spin,
 )
+from auxbear.rotors.thermal import Thermal
 
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 # Counts are bounded here so that an absurd one (1e18) is a validation error, not an integer
@@ -420,6 +421,7 @@ class AuxiliaryBearingStation(BaseModel):
     bearing: AuxiliaryBearing = AuxiliaryBearing()
     mount: Mount = Mount()
     contact: Contact = Contact()
+    thermal: Optional[Thermal] = None  # its lumped thermal network (rotors.thermal); None: none
 
     @model_validator(mode="after")
     def _race(self) -> AuxiliaryBearingStation:
@@ -498,6 +500,11 @@ class RotorSystem(BaseModel):
     @property
     def spin_state(self) -> bool:
         return self.rotor.spin != "constant"
+
+    @property
+    def thermal(self) -> bool:
+        """Whether any auxiliary bearing has a thermal network (its temperatures states)."""
+        return any(a.thermal is not None for a in self.auxiliary_bearings)
 
     @property
     def amplifiers(self) -> bool:

@@ -28,7 +28,8 @@ def station_system(arrays: dict, stations, shock=None, injection=None) -> Statio
     return StationSystem(
         a["off"], a["AK"], a["AC"], a["AC0"], a["AG"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"],
         a["UNB"], a["UNB1"], a["GQ"], a["GXY"], a["TQ"], shock_row(shock), a["AUX"], a["MAG"],
-        a["CTL"], a["DCTL"], stations.mounts, stations.magnetic, stations.actuation, a["SPN"], inj, a["omega"],
+        a["CTL"], a["DCTL"], stations.mounts, stations.magnetic, stations.actuation, a["SPN"], inj,
+        a["THM"], a["omega"],
     )  # fmt: skip
 
 
@@ -97,6 +98,8 @@ def state_scales(model: StationModel) -> np.ndarray:
         s[off[SL.O_TH]], s[off[SL.O_TH] + 1] = 1.0, w
     if off[SL.O_RACE] >= 0:
         s[off[SL.O_RACE] : off[SL.O_RACE] + int(off[SL.O_NA])] = w
+    if off[SL.O_TEMP] >= 0:  # temperatures: 10 K
+        s[off[SL.O_TEMP] : off[SL.O_TEMP] + 5 * int(off[SL.O_NA])] = 10.0
     if off[SL.O_AMP] >= 0:  # the amplifiers' outputs: each bearing's bias voltage
         for k, g in enumerate(model.gains):
             s[off[SL.O_AMP] + 2 * k : off[SL.O_AMP] + 2 * k + 2] = g.V0

@@ -102,6 +102,7 @@ class StationModel:
                 self.system.races,
                 self.controller_order,
                 self.system.amplifiers,
+                self.system.thermal,
             ),  # fmt: skip
             dtype=np.int64,
         )
@@ -121,13 +122,18 @@ class StationModel:
         return np.linalg.solve(self.M, F.T).T
 
     def set_speeds(self, y: np.ndarray) -> np.ndarray:
-        """``y`` with its spin state at the start (angle 0, speed Omega) and its races at
-        rest, where the case has them; in place."""
+        """``y`` with its spin state at the start (angle 0, speed Omega), its races at rest
+        and its touchdown bearings' temperatures at their start, where the case has them;
+        in place."""
         off = self.offsets()
         if off[SL.O_TH] >= 0:
             y[off[SL.O_TH]], y[off[SL.O_TH] + 1] = 0.0, self.speed
         if off[SL.O_RACE] >= 0:
             y[off[SL.O_RACE] : off[SL.O_RACE] + len(self.aux_out)] = 0.0
+        if off[SL.O_TEMP] >= 0:  # every body at its start (a bearing without a network: 0)
+            for b, a in enumerate(self.system.auxiliary_bearings):
+                o = off[SL.O_TEMP] + 5 * b
+                y[o : o + 5] = a.thermal.start if a.thermal is not None else 0.0
         return y
 
     def outputs_at_command(self, y: np.ndarray) -> np.ndarray:
@@ -355,6 +361,30 @@ def _check_reduced(basis: Basis, red) -> None:
         )
 
 
+def thermal_rows(model: StationModel) -> np.ndarray:
+    """``kernel.thermal.THERMAL`` rows, one per auxiliary bearing (zeros: no network)."""
+    from auxbear.kernel import thermal as T
+
+    rows = np.zeros((len(model.aux_out), T.N_THERMAL))
+    for b, (a, s) in enumerate(zip(model.system.auxiliary_bearings, model.bearing_systems,
+                                   strict=True)):  # fmt: skip
+        th = a.thermal
+        if th is None:
+            continue
+        r = rows[b]
+        r[[T.TH_ON, T.TH_AMBIENT, T.TH_SHARE, T.TH_GROWTH_J, T.TH_GROWTH_I]] = (
+            1.0, th.ambient, th.journal_share, th.journal_expansion * s.rotor.radius,
+            th.race_expansion * s.bearing.radius)  # fmt: skip
+        bodies = th.bodies()
+        r[T.TH_C : T.TH_C + 5] = [x.capacity for x in bodies]
+        r[T.TH_CONV : T.TH_CONV + 5] = [x.convection for x in bodies]
+        r[T.TH_RAD : T.TH_RAD + 5] = [x.radiation for x in bodies]
+        links = th.links
+        r[T.TH_G : T.TH_G + 4] = (links.journal_inner_race, links.inner_race_elements,
+                                  links.elements_outer_race, links.outer_race_housing)  # fmt: skip
+    return rows
+
+
 def kernel_arrays(model: StationModel) -> dict:
     """The kernel's arrays by name (``rotors.integration.station_system`` makes the
     ``kernel.systems.StationSystem`` of them), and each bearing's point-layout parameters."""
@@ -428,6 +458,7 @@ def kernel_arrays(model: StationModel) -> dict:
         "MAG": mag,
         "CTL": ctl,
         "DCTL": dctl,
+        "THM": thermal_rows(model),
         "SPN": spin,
         "omega": float(w),
         "Pst": Pst,

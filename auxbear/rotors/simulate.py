@@ -54,6 +54,7 @@ class StationResult(CaseResult):
     station_rotor: np.ndarray = field(default_factory=lambda: np.empty((0, 0, 2)))
     station_bearing: np.ndarray = field(default_factory=lambda: np.empty((0, 0, 2)))
     station_force: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
+    station_temperature: np.ndarray | None = None  # (N, na, 5) [K] with thermal networks
 
     @property
     def rotor(self) -> np.ndarray:
@@ -172,8 +173,48 @@ def integrate_stations(case) -> StationResult:
     rings = y[:, ob : ob + SL.BEARING_STATE * na].reshape(len(y), na, SL.BEARING_STATE)
     bearing = rings[:, :, :2]
     ok = status == L.STATUS_OK
+    temperatures = None
+    if off[SL.O_TEMP] >= 0:
+        temperatures = y[:, off[SL.O_TEMP] : off[SL.O_TEMP] + 5 * na].reshape(len(y), na, 5)
+        metrics.update(thermal_metrics(st.model, out_t[:n_saved], temperatures))
     return StationResult(
         case.name, out_t[:n_saved], y, out_fc[:n_saved, 0], metrics,
         float(acc[0, L.A_FINAL_T]) if ok else -1.0, final,
         station_rotor=rotor, station_bearing=bearing, station_force=out_fc[:n_saved],
+        station_temperature=temperatures,
     )  # fmt: skip
+
+
+def thermal_metrics(model, t: np.ndarray, temperatures: np.ndarray) -> dict:
+    """Each thermal network's metrics, from the saved history (temperatures change over
+    seconds, the history's interval is far finer): every body's peak temperature [K] and
+    time above the network's ``temperature_limit`` [s], the least clearance [m] and when it
+    first closed (nan: never); and over every bearing the peak, the least clearance and the
+    first closing."""
+    from auxbear.rotors.thermal import NODES
+
+    out, closed, peaks, least = {}, [], [], []
+    dt = np.diff(t, append=t[-1]) if len(t) else t  # each row's share of the time
+    for b, (a, s) in enumerate(zip(model.system.auxiliary_bearings, model.bearing_systems,
+                                   strict=True)):  # fmt: skip
+        th = a.thermal
+        if th is None:
+            continue
+        T = temperatures[:, b]
+        for i, node in enumerate(NODES):
+            out[f"{a.name}.peak_temperature_{node}"] = float(T[:, i].max())
+            if th.temperature_limit is not None:
+                above = float(dt[T[:, i] > th.temperature_limit].sum())
+                out[f"{a.name}.time_above_limit_{node}"] = above
+        c = (s.bearing.clearance - th.journal_expansion * s.rotor.radius * (T[:, 0] - th.ambient)
+             + th.race_expansion * s.bearing.radius * (T[:, 1] - th.ambient))  # fmt: skip
+        shut = np.flatnonzero(c <= 0.0)
+        out[f"{a.name}.min_clearance"] = float(c.min())
+        out[f"{a.name}.clearance_closed_time"] = float(t[shut[0]]) if shut.size else math.nan
+        peaks.append(float(T.max()))
+        least.append(float(c.min()))
+        closed.append(out[f"{a.name}.clearance_closed_time"])
+    out["peak_temperature"] = max(peaks)
+    out["min_clearance"] = min(least)
+    out["clearance_closed_time"] = _nan_reduce(closed, min)
+    return out

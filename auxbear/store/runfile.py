@@ -178,6 +178,8 @@ class CaseRecord:
                 arrays["station_rotor"] = result.station_rotor
                 arrays["station_bearing"] = result.station_bearing
                 arrays["station_contact_force"] = result.station_force
+                if getattr(result, "station_temperature", None) is not None:
+                    arrays["station_temperature"] = result.station_temperature
             elif case.system.bearing.race_inertia > 0:
                 arrays["race_speed"] = result.state[:, L.RACE]
         return cls(result.name, attrs, arrays)

@@ -97,7 +97,7 @@ class ResolvedCase:
     early_exit_rub: bool = True  # the early exit may stop at a rub (then checked by its orbit)
     until_spin: Optional[float] = None  # [rad/s]: the run ends a final window after the spin
     # first falls to it (integration.until); None: at t_end
-    history_rows: int = 200_000  # the most rows of history kept (integration.history_rows)
+    history_rows: Optional[int] = None  # the most rows of history kept (None: every saved one)
     manifold_reuse: bool = False  # transient rubs' ends from their orbit's manifold (big maps)
     defer_follow_on: bool = False  # a transient rub's follow-on left to the caller (a map's
     # parent: attractors.asymptotic.follow_on), so each manifold is built once
@@ -166,8 +166,8 @@ def speeds_fixed(system) -> bool:
     orbits (the asymptotic horizon); a spinning-down rotor or a race spinning up has none,
     and its class is that of the final window before t_end. ``system``: the paper's
     ``System`` or a ``RotorSystem`` description (any of its races)."""
-    if hasattr(system, "auxiliary_bearings"):
-        return not (system.spin_state or system.races)
+    if hasattr(system, "auxiliary_bearings"):  # a heating bearing drifts: no orbit either
+        return not (system.spin_state or system.races or system.thermal)
     return system.rotor.spin == "constant" and system.bearing.race_inertia == 0
 
 
@@ -320,7 +320,9 @@ def common_fields(study: Study, case: Case, system: System, n_steps: int, swept:
         "method": integ.method,
         "asymptotic_limit": integ.asymptotic_limit,
         "until_spin": integ.until.spin_speed if integ.until is not None else None,
-        "history_rows": integ.history_rows - integ.history_rows % 2,  # halves evenly
+        "history_rows": None
+        if integ.history_rows is None
+        else integ.history_rows - integ.history_rows % 2,  # halves evenly
         "rtol": integ.rtol,
         "atol": integ.atol,
         **final_window(system, integ, study.metrics.final_window),

@@ -86,12 +86,13 @@ class Integration(BaseModel):
     until: Optional[Until] = Field(
         None, description="end the run where the spin reaches a speed; t_end is then a limit"
     )
-    history_rows: int = Field(
-        200_000,
+    history_rows: Optional[int] = Field(
+        None,
         ge=16,
         le=100_000_000,
         description="the most rows a case's history keeps: a longer run keeps every other "
-        "row each time it fills, so memory stays bounded whatever the duration",
+        "row each time it fills, so memory stays bounded whatever the duration; none: every "
+        "saved row (a run too big for memory is then refused)",
     )
 
     @model_validator(mode="after")
