@@ -730,6 +730,7 @@ def sensitivity(
 
         from auxbear.errors import StudyError
         from auxbear.rotors.campbell import load_description
+        from auxbear.rotors.loop_stability import stability
         from auxbear.rotors.model import station_model
         from auxbear.rotors.sensitivity import loop, peaks
 
@@ -740,13 +741,27 @@ def sensitivity(
             rotor = system.rotor.model_copy(update={"speed": speed})
             system = system.model_copy(update={"rotor": rotor})
         w = system.rotor.speed
-        lp = loop(station_model(system), w)
+        model = station_model(system)
+        lp = loop(model, w)
         if not lp.channels:
             raise StudyError(f"{file}: no working magnetic bearing, so no loop to measure")
         found = [p.as_dict() for p in peaks(lp, f_min, f_max)]
+        # an unstable loop has no steady response to an injection: |S| on the jw axis is
+        # then no measured sensitivity, and ISO 14839-3's zones grade nothing
+        margin = stability(model, w)
+        if not margin.stable:
+            for p in found:
+                p["zone"] = "unstable"
         measured = _measured(system, lp) if measure else None
         if as_json:
-            report = {"speed": w, "f_min_hz": f_min, "f_max_hz": f_max, "channels": found}
+            report = {
+                "speed": w,
+                "f_min_hz": f_min,
+                "f_max_hz": f_max,
+                "stable": margin.stable,
+                "largest_real_part": margin.largest_real_part,
+                "channels": found,
+            }
             typer.echo(json.dumps(report | ({"measured": measured} if measure else {}),
                                   indent=1))  # fmt: skip
         else:
@@ -755,12 +770,18 @@ def sensitivity(
             for p in found:
                 typer.echo(f"{p['bearing']:>8} {p['axis']:>4} {p['peak']:9.3f} "
                            f"{p['peak_db']:6.1f} {p['frequency_hz']:9.2f}  {p['zone']}")  # fmt: skip
+            if not margin.stable:
+                typer.echo(f"the closed loop is UNSTABLE at {w:g} rad/s (largest real part "
+                           f"{margin.largest_real_part:.2f} 1/s, auxbear modes): |S| on the "
+                           "jw axis is no sensitivity a measurement would see, and no zone "
+                           "applies")  # fmt: skip
             if measure:
                 _print_measured(measured)
         if plot is not None:
             from auxbear.report.sensitivity import sensitivity_figure
 
-            out = sensitivity_figure(lp, f_min, f_max, plot, f"{file.stem} at {w:g} rad/s")
+            title = f"{file.stem} at {w:g} rad/s" + ("" if margin.stable else ": UNSTABLE loop")
+            out = sensitivity_figure(lp, f_min, f_max, plot, title)
             typer.echo(f"wrote {out}", err=True)
 
     _guard(go)

@@ -344,7 +344,13 @@ def print_orbit(summary: dict) -> None:
     s = summary
     mults = [complex(re, im) for re, im in s.get("floquet_multipliers", [])]
     trivial = s.get("trivial_multipliers", [])
-    verdict = "stable" if s.get("stable") else "UNSTABLE"
+    # an orbit Newton did not converge on has multipliers of its last iterate, no verdict
+    # (as print_orbit_table says)
+    verdict = (
+        ("stable" if s.get("stable") else "UNSTABLE")
+        if s.get("converged")
+        else "not converged (multipliers at the last iterate)"
+    )
     print(f"case {s['case']}: periodic orbit of {s['periods']} period(s), T = {s['period']:.6g} s")
     print(
         f"  converged {s['converged']} in {s['iterations']} Newton iterations "

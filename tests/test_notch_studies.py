@@ -1,0 +1,55 @@
+"""The notch studies (docs/guide/notch.md): what the commands say about a loop that a notch
+leaves unstable, and about an orbit Newton did not converge on."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from auxbear.cli import app
+from auxbear.cli.show import print_orbit
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize(
+    ("study", "stable", "zone"),
+    [
+        # a notch at the flexible rotor's first bending mode, which the bearings damp
+        ("studies/flexible-notch.yaml", False, "unstable"),
+        # the paper rotor's PD with a notch at the rub's 3 Omega line: stable, zone D
+        ("studies/controller-pd-notch.yaml", True, "D"),
+    ],
+)
+def test_sensitivity_grades_only_a_stable_loop(study, stable, zone):
+    """An unstable loop has no steady response to an injection, so |S| on the j w axis is
+    no sensitivity that commissioning would measure: the command says the loop is unstable
+    instead of giving it an ISO 14839-3 zone."""
+    r = CliRunner().invoke(app, ["sensitivity", str(ROOT / study), "--json"])
+    assert r.exit_code == 0, r.output
+    data = json.loads(r.stdout)
+    assert data["stable"] is stable
+    assert (data["largest_real_part"] < 0) is stable
+    assert {c["zone"] for c in data["channels"]} == {zone}
+    text = CliRunner().invoke(app, ["sensitivity", str(ROOT / study)]).output
+    assert ("the closed loop is UNSTABLE" in text) is not stable
+
+
+def test_an_unconverged_orbit_is_not_called_unstable(capsys):
+    """``auxbear orbit`` on an orbit Newton did not converge on gives no verdict, as
+    ``--all``'s table does: its multipliers are the last iterate's."""
+    summary = {"case": "c", "periods": 1, "period": 0.00628, "converged": False,
+               "iterations": 12, "newton_step": 2.8e-9, "residual": 7.9e-10,
+               "mean_contact_force": 2081.6, "peak_contact_force": 2486.0,
+               "contact_fraction": 1.0, "whirl": "forward", "sync_amplitude": 5.4e-4,
+               "sync_phase_lag_deg": 29.1, "floquet_multipliers": [[0.5, 0.1]],
+               "trivial_multipliers": [False], "stable": False, "max_multiplier": 0.51,
+               "growth_rate": -107.0}  # fmt: skip
+    print_orbit(summary)
+    out = capsys.readouterr().out
+    assert "not converged" in out and "UNSTABLE" not in out
+    print_orbit(summary | {"converged": True})
+    assert "UNSTABLE: max |mu|" in capsys.readouterr().out
