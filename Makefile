@@ -199,6 +199,61 @@ controllers: $(CONTROLLERS)
 	$(AUXBEAR) show $(RUNS)/controller-zone-a.h5
 	$(AUXBEAR) show $(RUNS)/map-controller-zone-a.h5
 
+# Notch studies (issue 29, docs/guide/notch.md), in lines of their own. The paper rotor's PD
+# with a notch at its rub's 3 Omega line (its map to 0.4 s: at 0.2 s 33 of its rubs are still
+# settling onto their stable orbit, unresolved), beside the PD's own basin (the same at 0.2
+# and 0.4 s). The flexible rotor with a notch at its first bending mode is unstable, so auxbear
+# run refuses studies/flexible-notch.yaml and only modes and sensitivity read it; with a
+# phase lead there instead (studies/flexible-lead.yaml), its knocks and beta x V maps.
+$(RUNS)/orbit-controller-pd-notch.h5: studies/controller-pd-notch.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	rm -f $@
+	$(AUXBEAR) orbit $< -o $@
+
+$(RUNS)/map-controller-pd-notch.h5: studies/controller-pd-notch.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --beta-range -180:175:72 --v-range 0.05:0.5:10 --t-end 0.4 -o $@ --force -j 2
+
+$(RUNS)/map-controller-pd.h5: studies/controller-pd.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --beta-range -180:175:72 --v-range 0.05:0.5:10 -o $@ --force -j 2
+
+$(RUNS)/flexible-lead.h5: studies/systems/flexible-shaft.yaml
+
+$(RUNS)/map-flexible-lead.h5: studies/flexible-lead.yaml studies/systems/flexible-shaft.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case conical --beta-range -180:165:24 --v-range 0.1:1.0:10 -o $@ --force -j 2
+
+$(RUNS)/map-flexible-lead-cylindrical.h5: studies/flexible-lead.yaml studies/systems/flexible-shaft.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case cylindrical --beta-range -180:165:24 --v-range 0.1:1.0:10 -o $@ --force -j 2
+
+NOTCH := $(RUNS)/controller-pd-notch.h5 $(RUNS)/orbit-controller-pd-notch.h5 \
+         $(RUNS)/map-controller-pd-notch.h5 $(RUNS)/map-controller-pd.h5 $(RUNS)/flexible-lead.h5 \
+         $(RUNS)/map-flexible-lead.h5 $(RUNS)/map-flexible-lead-cylindrical.h5
+
+.PHONY: controllers-notch
+controllers: controllers-notch
+
+controllers-notch: $(NOTCH)
+	@mkdir -p $(FIGS)
+	$(AUXBEAR) sensitivity studies/controller-pd-notch.yaml --plot $(FIGS)/sensitivity-pd-notch.png
+	$(AUXBEAR) basin $(RUNS)/map-controller-pd-notch.h5 -o $(FIGS)/map-controller-pd-notch.png
+	$(AUXBEAR) basin $(RUNS)/map-controller-pd.h5 -o $(FIGS)/map-controller-pd.png
+	$(AUXBEAR) show $(RUNS)/controller-pd-notch.h5
+	$(AUXBEAR) show $(RUNS)/map-controller-pd-notch.h5
+	$(AUXBEAR) show $(RUNS)/map-controller-pd.h5
+	$(AUXBEAR) modes studies/systems/flexible-shaft.yaml
+	$(AUXBEAR) modes studies/flexible-notch.yaml --static-correction
+	$(AUXBEAR) sensitivity studies/flexible-notch.yaml
+	$(AUXBEAR) modes studies/flexible-lead.yaml
+	$(AUXBEAR) sensitivity studies/systems/flexible-shaft.yaml --plot $(FIGS)/sensitivity-flexible.png
+	$(AUXBEAR) sensitivity studies/flexible-lead.yaml --plot $(FIGS)/sensitivity-flexible-lead.png
+	$(AUXBEAR) figure forces $(RUNS)/flexible-lead.h5 -o $(FIGS)/flexible-lead.png
+	$(AUXBEAR) basin $(RUNS)/map-flexible-lead.h5 -o $(FIGS)/map-flexible-lead.png
+	$(AUXBEAR) basin $(RUNS)/map-flexible-lead-cylindrical.h5 -o $(FIGS)/map-flexible-lead-cylindrical.png
+	$(AUXBEAR) show $(RUNS)/flexible-lead.h5
+
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
          $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS) \
          $(STATISTICS) $(DROPS) $(ROTORS) controllers
