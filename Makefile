@@ -9,7 +9,7 @@ RUNS   := results/runs
 FIGS   := results/figures
 AUXBEAR := $(BIN)/auxbear
 
-.PHONY: env figures controllers test test-fast fuzz lint bench clean
+.PHONY: env figures controllers digital-delay digital-start test test-fast fuzz lint bench clean
 
 env: $(STAMP)
 
@@ -186,8 +186,21 @@ $(RUNS)/map-controller-zone-a.h5: studies/controller-zone-a.yaml $(MAPS_DEPS)
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) map --base $< --beta-range -180:175:72 --v-range 0.05:0.5:10 -o $@ --force -j 2
 
+# Digital control (issue 29): the zone-A PID at 10 kHz with one sample of delay, its orbit and
+# its basin (docs/guide/digital.md).
+$(RUNS)/orbit-controller-digital.h5: studies/controller-digital.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	rm -f $@
+	$(AUXBEAR) orbit $< -o $@
+
+$(RUNS)/map-controller-digital.h5: studies/controller-digital.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --beta-range -180:175:72 --v-range 0.05:0.5:10 -o $@ --force -j 2
+
 CONTROLLERS := $(RUNS)/controller-pd.h5 $(RUNS)/controller-zone-a.h5 \
-               $(RUNS)/orbit-controller-pd.h5 $(RUNS)/map-controller-zone-a.h5
+               $(RUNS)/orbit-controller-pd.h5 $(RUNS)/map-controller-zone-a.h5 \
+               $(RUNS)/controller-digital.h5 $(RUNS)/orbit-controller-digital.h5 \
+               $(RUNS)/map-controller-digital.h5
 
 controllers: $(CONTROLLERS)
 	@mkdir -p $(FIGS)
@@ -198,6 +211,22 @@ controllers: $(CONTROLLERS)
 	$(AUXBEAR) show $(RUNS)/controller-pd.h5
 	$(AUXBEAR) show $(RUNS)/controller-zone-a.h5
 	$(AUXBEAR) show $(RUNS)/map-controller-zone-a.h5
+	$(AUXBEAR) sensitivity studies/controller-digital.yaml --f-max 5000 --plot $(FIGS)/sensitivity-digital.png
+	$(AUXBEAR) basin $(RUNS)/map-controller-digital.h5 -o $(FIGS)/map-controller-digital.png
+	$(AUXBEAR) show $(RUNS)/controller-digital.h5
+	$(AUXBEAR) show $(RUNS)/map-controller-digital.h5
+
+# How much computation delay turns the paper's transient rubs persistent (issue 29): the
+# levitated loop's margin, the rub orbit's multipliers and Figure 4's class over the delay,
+# one table (about 2 minutes; docs/guide/digital.md).
+digital-delay: $(STAMP)
+	$(BIN)/python studies/digital_delay.py
+
+# Whether the digital zone-A PID's basin differs from the continuous one's by its sampling or
+# by its start (its states at zero at eq. 15): the map's grid started tracking, cell by cell
+# against both maps (about 2.5 minutes; docs/guide/digital.md).
+digital-start: $(RUNS)/map-controller-digital.h5 $(RUNS)/map-controller-zone-a.h5
+	$(BIN)/python studies/digital_start.py
 
 figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUNS)/paper-fig7.h5 \
          $(RUNS)/map-beta-v.h5 $(RUNS)/map-damping-beta.h5 $(RUNS)/map-phase.h5 $(CONTROL) $(ATTRACTORS) \
