@@ -694,6 +694,10 @@ def modes(
                            f"{m['least_damping_ratio']:.4f}; {roots}")  # fmt: skip
         if note is not None:
             typer.echo(note, err=as_json)  # beside the JSON, not in it
+        if not free_free and any(mb.digital is not None for mb in system.magnetic_bearings):
+            typer.echo("note: the modes listed are the digital controllers' continuous designs'; "
+                       "the stability line is the sampled loop's (its exact roots at the "
+                       "samples, with the hold and the delay)", err=as_json)  # fmt: skip
         if plot is not None:
             from auxbear.report.campbell import campbell_figure
 
@@ -740,9 +744,11 @@ def sensitivity(
             rotor = system.rotor.model_copy(update={"speed": speed})
             system = system.model_copy(update={"rotor": rotor})
         w = system.rotor.speed
-        lp = loop(station_model(system), w)
+        model = station_model(system)
+        lp = loop(model, w)
         if not lp.channels:
             raise StudyError(f"{file}: no working magnetic bearing, so no loop to measure")
+        _warn_unstable(model, w, file)
         found = [p.as_dict() for p in peaks(lp, f_min, f_max)]
         measured = _measured(system, lp) if measure else None
         if as_json:
@@ -764,6 +770,21 @@ def sensitivity(
             typer.echo(f"wrote {out}", err=True)
 
     _guard(go)
+
+
+def _warn_unstable(model, speed: float, file: Path) -> None:
+    """``auxbear sensitivity``: a warning, beside the output, where the levitated loop is
+    unstable: S = 1 / (1 + G C) is then no sensitivity, and its zone means nothing."""
+    from auxbear.rotors.loop_stability import stability
+
+    st = stability(model, speed)
+    if not st.stable:
+        typer.echo(
+            f"warning: {file}: the levitated loop is UNSTABLE at {speed:g} rad/s (largest real "
+            f"part {st.largest_real_part:.3g} 1/s; auxbear modes): the S of an unstable loop "
+            "is not its sensitivity, and the zone below does not apply",
+            err=True,
+        )
 
 
 def _measured(system, lp) -> list[dict]:
