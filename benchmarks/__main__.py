@@ -8,7 +8,7 @@ from benchmarks import bench
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
     "rotors", "rotors-adaptive", "worker-memory", "map-cost", "rotor-orbits", "cold-compile",
-    "all",
+    "controllers", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -19,8 +19,9 @@ parser.add_argument(
     help=(
         "one part; 'all' runs every part but runners (pool vs Dask), scale (10^6 maps) and "
         "worker-memory (10^5 to 10^7 maps), map-cost (maps against plain RK4) and "
-        "rotor-orbits (orbit checks against trajectories on each rotor) and cold-compile "
-        "(the first run's compile on a fresh cache)"
+        "rotor-orbits (orbit checks against trajectories on each rotor), cold-compile "
+        "(the first run's compile on a fresh cache) and controllers (a 6-state transfer "
+        "function against the PID, a 10 kHz digital controller against the continuous one)"
     ),
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
@@ -47,6 +48,10 @@ elif args.what == "rotor-orbits":
     from benchmarks.rotor_orbits import rotor_orbits
 
     rotor_orbits()
+elif args.what == "controllers":
+    from benchmarks.controllers import controllers
+
+    controllers()
 elif args.what == "rotors-adaptive":
     from benchmarks.rotors_adaptive import rotors_adaptive
 
