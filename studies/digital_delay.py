@@ -1,6 +1,6 @@
 """How much computation delay turns the paper's transient rubs persistent? (issue 29;
-``make digital-delay``, docs/guide/digital.md). Prints one table; about 2 minutes on one
-core.
+``make digital-delay``, docs/guide/digital.md). Prints one table; about 2.5 minutes on
+one core.
 
 The paper rotor as the point description (``studies/controller-digital.yaml``'s system) and
 Figure 4's disturbance (V = 0.3 m/s, beta = +135 deg), under two PIDs run digitally with a
@@ -18,7 +18,8 @@ Each row, the continuous design first:
   (``rotors.loop_stability.stability``: the exact sampled-data roots), and its sensitivity
   peak, where and its zone (``rotors.sensitivity``; stable loops only);
 - ``levitated``: the class of the rotor started on its levitated unbalance orbit
-  (``initial: {levitated: true}``): whether that orbit fits in the clearance;
+  (``initial: {levitated: true}``), and that orbit's largest radius [c_r]: whether it fits
+  in the clearance;
 - Figure 4's case at the asymptotic horizon (``execution.simulate``, as ``auxbear run``):
   its class and its last contact; where it ends in contact, the orbit it settles on
   (``auxbear orbit``'s ``case_orbit``: its largest Floquet multiplier and contact fraction);
@@ -27,7 +28,8 @@ Each row, the continuous design first:
 
 A delay that leaves the loop unstable is refused by auxbear, as here. Last, the effective
 delay at which the paper PID's levitated loop loses stability, by bisection over the sample
-rate at 8 samples of delay (``threshold``).
+rate at 8 samples of delay (``threshold``), and Figure 4's case under the zone-A PID with 4
+samples of delay followed to 30 s (``followed``; auto, ``horizon: t_end``).
 """
 
 from __future__ import annotations
@@ -118,7 +120,8 @@ def row(gains: dict, rate: float | None, delay: int) -> dict:
         out |= {"tracking": t["outcome"], "tracking_last": _last(t)}
     lev = study(gains, rate, delay, initial={"levitated": True})
     (still,) = load_study_text(yaml.safe_dump(lev), "levitated").cases()
-    out["levitated"] = simulate(still).metrics["outcome"]
+    m = simulate(still).metrics
+    out["levitated"] = f"{m['outcome']} {m['max_orbit_cr']:.2f}"
     return out
 
 
@@ -140,8 +143,36 @@ def threshold(gains: dict, delay: int, lo: float, hi: float) -> tuple[float, flo
     return hi, (delay + 0.5) * margin(hi)[1]
 
 
+def followed(gains: dict, rate: float, delay: int, t_end: float = 30.0) -> str:
+    """Figure 4's case followed to ``t_end`` [s] by the fast path (auto) at ``horizon: t_end``:
+    its class there and its share of time in contact over the last 10 s."""
+    doc = study(gains, rate, delay)
+    doc["integration"] = {"method": "auto", "dt": 2e-5, "rtol": 1e-6, "t_end": t_end,
+                          "horizon": "t_end", "save_every": 1}  # fmt: skip
+    (case,) = load_study_text(yaml.safe_dump(doc), "followed").cases()
+    r = simulate(case)
+    late = r.t >= t_end - 10.0
+    touching = (r.contact_force.reshape(len(r.t), -1) > 0).any(axis=1)
+    return (f"{r.metrics['outcome']} ({r.metrics['whirl']}) at {t_end:g} s, last contact "
+            f"{r.metrics['last_contact_time']:.2f} s, in contact {100 * touching[late].mean():.0f} % "
+            f"of the samples of the last 10 s")  # fmt: skip
+
+
+def margins(gains: dict, rate: float, delays) -> str:
+    """The levitated loop's largest real part [1/s] under ``gains`` at ``rate`` [Hz] for
+    each of ``delays`` [samples] (no trajectories)."""
+    out = []
+    for d in delays:
+        system = study(gains, rate, d)["system"]
+        model = station_model(RotorSystem.model_validate(system))
+        out.append(f"d = {d}: {stability(model, model.speed).largest_real_part:+.2f}")
+    return f"{rate / 1e3:g} kHz " + ", ".join(out)
+
+
 def main() -> None:
     t0 = time.perf_counter()
+    print("paper PID, the levitated loop's largest real part [1/s]: "
+          f"{margins({}, 1e4, (0, 1))}; {margins({}, 5e4, (0, 1, 2))}")  # fmt: skip
     print(f"{'controller':<10} {'d':>2} {'T [us]':>7} {'eff [us]':>8} {'margin':>7} "
           f"{'zeta':>7} {'peak |S|':>8} {'at [Hz]':>7} {'zone':>4} {'levitated':>12}  "
           "Figure 4 at the asymptotic horizon; tracking: the controller started on its motion")  # fmt: skip
@@ -164,6 +195,7 @@ def main() -> None:
     rate, eff = threshold({}, 8, 150_000.0, 200_000.0)
     print(f"paper PID: the levitated loop is stable up to an effective delay of {eff * 1e6:.2f} "
           f"us (8 samples at {rate / 1e3:.2f} kHz, the last stable rate)")  # fmt: skip
+    print(f"zone-A PID, 4 samples, Figure 4's case followed: {followed(SWEEPS[1][1], 1e4, 4)}")
     print(f"d: delay [samples]; eff: (d + 1/2) T; margin: the levitated loop's largest real "
           f"part [1/s]; zeta: its least damping ratio; {time.perf_counter() - t0:.0f} s",
           file=sys.stderr)  # fmt: skip
