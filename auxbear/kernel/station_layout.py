@@ -59,6 +59,9 @@ AUX = (  # one row per auxiliary bearing; its mount is its schedule's (MNT)
     ("AX_V_EPS", 1, "slip velocity scale of the regularised law [m/s]"),
     ("AX_RACE_INERTIA", 1, "race polar inertia [kg m^2]; 0: the race does not turn"),
     ("AX_RACE_DRAG", 1, "race viscous drag torque per speed [N m s]"),
+    ("AX_BALLS", 1, "a ball bearing's ball count Z (model.ball_bearing); 0: the paper's ring"),
+    ("AX_BALL_K", 1, "K_n of one ball between both races [N/m^1.5]"),
+    ("AX_BALL_GAP", 1, "half the diametral internal clearance P_d / 2 [m]"),
 )
 SPIN = (  # the rotor's spin (a state where SP_MODE is not layout.SPIN_CONSTANT)
     ("SP_MODE", 1, "layout.SPIN_* code"),

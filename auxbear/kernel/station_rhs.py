@@ -27,6 +27,9 @@ An amplifier (``MG_AMP_RATE`` > 0, states at ``O_AMP``) stands between the clipp
 and eq. 3: its output follows the command as a first-order lag of that bandwidth, its rate
 at most ``MG_SLEW``.
 
+A ball bearing at an auxiliary bearing (``AX_BALLS`` > 0) carries its ring, the inner race,
+on its balls (``ball_set``) in place of the mount's spring; the mount's damping stays.
+
 Tones injected at a magnetic bearing's controller output (``INJ``: ``station_layout.INJECTION``
 rows, none in a study's run) add to its control voltage: what ``rotors.sensitivity_measure``
 injects to measure the loop's sensitivity in the time domain, as at commissioning.
@@ -202,6 +205,26 @@ def _controller(CTL, k, d0, d1, z, v, y, dydt, o, nc):
 
 
 @njit(cache=True, _nrt=False, inline="always")
+def ball_set(AUX, b, xb, yb):
+    """A ball bearing's force on its inner race at ``(xb, yb)`` in the outer race (complex
+    x + i y): ``sum_j K_n (d_j)^1.5 (cos psi_j, sin psi_j)``, ``d_j = xb cos psi_j + yb sin
+    psi_j - P_d / 2`` where positive, the balls fixed at ``psi_j = 2 pi j / Z``
+    (``model.ball_bearing``)."""
+    z = int(AUX[b, S.AX_BALLS])
+    k, gap = AUX[b, S.AX_BALL_K], AUX[b, S.AX_BALL_GAP]
+    fx = fy = 0.0
+    for j in range(z):
+        psi = 2.0 * math.pi * j / z
+        c, s = math.cos(psi), math.sin(psi)
+        d = xb * c + yb * s - gap
+        if d > 0.0:
+            q = k * d * math.sqrt(d)
+            fx += q * c
+            fy += q * s
+    return complex(fx, fy)
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
     """Eqs. 4-7 at every auxiliary bearing, with its ring, mount, actuator and race, and
     the work sums. Returns ``(total contact force, friction torque on the rotor [N m])``,
@@ -264,7 +287,8 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         if ctrl[b, L.C_LAW] == 0.0 and ctrl[b, L.C_SUP] == 0.0 and act[b, 0, L.ACT_ON] == math.inf:
             # a passive mount (no orbit, law or supervisor): the actuator's arithmetic, without
             # its loops, cost 15 % of a step of the flexible rotor
-            coupling, zp, vp, law_rate, saturated = -k_b * zb - c_b * vb, 0j, 0j, 0j, False
+            spring = -k_b * zb if AUX[b, S.AX_BALLS] == 0.0 else -ball_set(AUX, b, xb, yb)
+            coupling, zp, vp, law_rate, saturated = spring - c_b * vb, 0j, 0j, 0j, False
         else:
             coupling, zp, vp, law_rate, saturated = actuator(
                 t, omega, m_b, c_b, k_b, act[b], ctrl[b], complex(xr, yr), complex(vxr, vyr),

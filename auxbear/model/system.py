@@ -57,10 +57,40 @@ class Environment(BaseModel):
     gravity_direction_deg: float = Field(-90.0, description="direction of g in x-y [deg]")
 
 
-class AuxiliaryBearing(BaseModel):
-    """Nominally rigid auxiliary (touchdown) bearing ring (Table 1)."""
+class BallSet(BaseModel):
+    """A radial ball bearing's balls and races (``model.ball_bearing``): the ring is its
+    inner race, and the balls carry it in the outer race, fixed in the housing."""
 
     model_config = _STRICT
+    count: int = Field(ge=3, le=100, description="balls Z")
+    ball_diameter: float = Field(gt=0, description="D [m]")
+    pitch_diameter: float = Field(gt=0, description="d_m [m]")
+    inner_conformity: float = Field(0.52, gt=0.5, le=0.6, description="groove radius / D")
+    outer_conformity: float = Field(0.53, gt=0.5, le=0.6, description="groove radius / D")
+    internal_clearance: float = Field(0.0, ge=0, description="diametral P_d [m]")
+    youngs_modulus: float = Field(2.08e11, gt=0, description="balls and races [Pa]")
+    poisson_ratio: float = Field(0.3, ge=0, lt=0.5, description="[-]")
+
+    @model_validator(mode="after")
+    def _geometry(self) -> BallSet:
+        D, dm = self.ball_diameter, self.pitch_diameter
+        if dm <= D:
+            raise ValueError(f"balls: pitch_diameter ({dm:g} m) must exceed ball_diameter "
+                             f"({D:g} m), or the inner race has no room; give a larger pitch")  # fmt: skip
+        if self.count * D >= math.pi * dm:
+            raise ValueError(f"balls: {self.count} balls of {D:g} m do not fit on a pitch circle "
+                             f"of {dm:g} m (at most {math.floor(math.pi * dm / D - 1e-9)}); "
+                             "give fewer or smaller balls")  # fmt: skip
+        return self
+
+
+class AuxiliaryBearing(BaseModel):
+    """Nominally rigid auxiliary (touchdown) bearing ring (Table 1); ``kind: ball``: the ring is
+    the inner race of a radial ball bearing (``balls``, ``model.ball_bearing``)."""
+
+    model_config = _STRICT
+    kind: Literal["ring", "ball"] = Field("ring", description="ring: the paper's, on its mount")
+    balls: Optional[BallSet] = None
     mass: float = Field(0.18, gt=0, description="m_b [kg]")
     radius: float = Field(15.4e-3, gt=0, description="R_b [m]")
     length: float = Field(10.0e-3, gt=0, description="l_b [m]")
@@ -73,6 +103,13 @@ class AuxiliaryBearing(BaseModel):
         description="inner race polar inertia [kg m^2]; 0: the race does not turn (paper)",
     )
     race_drag: float = Field(0.0, ge=0, description="race viscous drag torque per speed [N m s]")
+
+    @model_validator(mode="after")
+    def _kind(self) -> AuxiliaryBearing:
+        if (self.kind == "ball") != (self.balls is not None):
+            raise ValueError("bearing: kind ball takes balls (count, ball_diameter, "
+                             "pitch_diameter, ...); kind ring takes none")  # fmt: skip
+        return self
 
 
 class Mount(BaseModel):

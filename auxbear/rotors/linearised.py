@@ -172,6 +172,10 @@ def state_matrix(model: StationModel, speed: float, contact: bool | None = None,
         o = first_aux + 4 * b
         Sb = model.aux_out[b]
         m_b, k_b, c_b = s.bearing.mass, s.mount.stiffness, s.mount.damping
+        if s.bearing.kind == "ball":  # its balls carry the ring: their stiffness there
+            from auxbear.model.ball_bearing import tangent_stiffness
+
+            k_b = tangent_stiffness(s.bearing.balls, REFERENCE_CONTACT_FORCE)
         A[n : 2 * n, :n] += -kc * Minv @ Sb.T @ Sb
         A[n : 2 * n, o : o + 2] += kc * Minv @ Sb.T
         A[o : o + 2, o + 2 : o + 4] = np.eye(2)

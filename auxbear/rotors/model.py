@@ -361,6 +361,16 @@ def _check_reduced(basis: Basis, red) -> None:
         )
 
 
+def _ball_row(bearing) -> tuple[float, float, float]:
+    """``(Z, K_n, P_d / 2)`` of a ball bearing (``model.ball_bearing``); zeros for the ring."""
+    if bearing.kind != "ball":
+        return 0.0, 0.0, 0.0
+    from auxbear.model.ball_bearing import series_constant
+
+    balls = bearing.balls
+    return float(balls.count), series_constant(balls), balls.internal_clearance / 2
+
+
 def thermal_rows(model: StationModel) -> np.ndarray:
     """``kernel.thermal.THERMAL`` rows, one per auxiliary bearing (zeros: no network)."""
     from auxbear.kernel import thermal as T
@@ -396,10 +406,11 @@ def kernel_arrays(model: StationModel) -> dict:
         h = s.hertz()
         aux[b, [SL.AX_M_B, SL.AX_C_R, SL.AX_MU, SL.AX_HZ_K, SL.AX_HZ_C, SL.AX_DELTA_STAR,
                 SL.AX_R_R, SL.AX_R_B, SL.AX_FRICTION_LAW, SL.AX_V_EPS, SL.AX_RACE_INERTIA,
-                SL.AX_RACE_DRAG]] = (
+                SL.AX_RACE_DRAG, SL.AX_BALLS, SL.AX_BALL_K, SL.AX_BALL_GAP]] = (
             s.bearing.mass, s.bearing.clearance, s.contact.friction, h.K, h.C, h.delta_star,
             s.rotor.radius, s.bearing.radius, L.FRICTION_NAMES.index(a.contact.friction_law),
-            a.contact.slip_velocity, a.bearing.race_inertia, a.bearing.race_drag)  # fmt: skip
+            a.contact.slip_velocity, a.bearing.race_inertia, a.bearing.race_drag,
+            *_ball_row(a.bearing))  # fmt: skip
     r = model.system.rotor
     spin = np.zeros(SL.N_SPIN)
     spin[SL.SP_MODE] = L.SPIN_NAMES.index(r.spin)

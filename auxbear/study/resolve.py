@@ -237,6 +237,10 @@ def resolve_case(study: Study, raw_case: dict, source: str, where: str, swept: d
     )
     check_turning(system.rotor.speed, source, where)
     check_until(study.integration, system.rotor, source)
+    if system.bearing.kind == "ball":
+        raise StudyError(f"{source}: {where}: bearing.kind ball is for rotor descriptions; the "
+                         "paper's kernel has its ring (write the rotor as system: {rotor: {kind: "
+                         "point}, ...})")  # fmt: skip
     changes = mount_changes(system, case.events)
     schedule = mount_schedule(system, changes)
     mounts = [(row[L.M_C_B], row[L.M_K_B]) for row in schedule]
@@ -392,11 +396,27 @@ def resolve_station_case(study: Study, case: Case, source: str, where: str, swep
         supervisor=case.supervisor,
         levitated=case.initial.levitated,  # y0: the linearised orbit, refined before the run
         shock=case.disturbance,
-        stations=R.StationCase(
-            model,
-            R.actuation_rows(case, model, source, where),
-            R.control_rows(case, model, source, where),
-            mounts,
-            magnetic,
+        stations=check_ball_bearings(
+            R.StationCase(
+                model,
+                R.actuation_rows(case, model, source, where),
+                R.control_rows(case, model, source, where),
+                mounts,
+                magnetic,
+            ),
+            f"{source}: {where}",
         ),
     )
+
+
+def check_ball_bearings(stations, where: str):
+    """``stations``, unless a ball bearing (``bearing.kind: ball``) is actuated: its inner
+    race rides on its balls, not on a mount an actuator moves."""
+    for b, a in enumerate(stations.model.system.auxiliary_bearings):
+        actuated = (stations.ctrl[b, L.C_LAW] != 0.0 or stations.ctrl[b, L.C_SUP] != 0.0
+                    or np.isfinite(stations.actuation[b, :, L.ACT_ON]).any())  # fmt: skip
+        if a.bearing.kind == "ball" and actuated:
+            raise StudyError(f"{where}: auxiliary bearing {a.name} is a ball bearing (its inner "
+                             "race rides on its balls) and cannot be actuated; actuate a ring "
+                             "(bearing.kind: ring)")  # fmt: skip
+    return stations
