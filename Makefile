@@ -9,7 +9,7 @@ RUNS   := results/runs
 FIGS   := results/figures
 AUXBEAR := $(BIN)/auxbear
 
-.PHONY: env figures controllers digital-delay digital-start test test-fast fuzz lint bench clean
+.PHONY: env figures controllers digital-delay test test-fast fuzz lint bench clean
 
 env: $(STAMP)
 
@@ -222,11 +222,6 @@ controllers: $(CONTROLLERS)
 digital-delay: $(STAMP)
 	$(BIN)/python studies/digital_delay.py
 
-# Whether the digital zone-A PID's basin differs from the continuous one's by its sampling or
-# by its start (its states at zero at eq. 15): the map's grid started tracking, cell by cell
-# against both maps (about 2.5 minutes; docs/guide/digital.md).
-digital-start: $(RUNS)/map-controller-digital.h5 $(RUNS)/map-controller-zone-a.h5
-	$(BIN)/python studies/digital_start.py
 
 # Notch studies (issue 29, docs/guide/notch.md), in lines of their own. The paper rotor's PD
 # with a notch at its rub's 3 Omega line (its map to 0.4 s: at 0.2 s 33 of its rubs are still

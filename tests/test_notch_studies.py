@@ -53,3 +53,15 @@ def test_an_unconverged_orbit_is_not_called_unstable(capsys):
     assert "not converged" in out and "UNSTABLE" not in out
     print_orbit(summary | {"converged": True})
     assert "UNSTABLE: max |mu|" in capsys.readouterr().out
+
+
+def test_a_notchs_poles_are_not_taken_for_the_static_correction():
+    """``auxbear modes --static-correction`` on the notched flexible rotor: the notch adds an
+    oscillatory pole pair per axis, so the kept roots are the shaft's coordinates and those;
+    only the static correction's six roots (its six shapes) are marked, as under the PID."""
+    r = CliRunner().invoke(app, ["modes", "studies/flexible-notch.yaml", "--static-correction",
+                                 "--json"])  # fmt: skip
+    text = r.output  # the JSON list, whatever notes stderr adds around it
+    rows = json.loads(text[text.index("[") : text.rindex("]") + 1])
+    marked = [m for m in rows if m.get("static_correction")]
+    assert len(marked) == 6 and min(m["frequency_hz"] for m in marked) > 2000

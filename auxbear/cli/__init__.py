@@ -686,8 +686,8 @@ def modes(
         if not as_json:
             for m in margins.values():
                 roots = ", ".join(f"{r:.1f}" for r in m["real_roots"])
-                roots = (f"real roots {roots} 1/s (a PID's integrals among them)" if roots
-                         else "no real roots")  # fmt: skip
+                roots = (f"real roots {roots} 1/s (the controllers' and the rotor's: a PID's "
+                         "integrals, a low-pass's poles)" if roots else "no real roots")  # fmt: skip
                 typer.echo(f"at {m['speed']:g} rad/s the closed loop is "
                            f"{'stable' if m['stable'] else 'UNSTABLE'}: largest real part "
                            f"{m['largest_real_part']:.2f} 1/s, least damping ratio "

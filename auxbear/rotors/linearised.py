@@ -247,12 +247,16 @@ def kept_share(model: StationModel, q: np.ndarray) -> float:
 
 def _static_correction(model: StationModel, shares: list[float]) -> list[bool]:
     """Which roots (their ``kept_share``) are the static correction's: those with less than
-    ``KEPT_SHARE`` in the kept modes, and, where more roots than the kept coordinates pass
-    (a kept forward whirl, stiffened by the spin, veering through a static-correction root:
-    the two mix), the ones with the smaller shares beyond that count."""
+    ``KEPT_SHARE`` in the kept modes, and, where more roots than the kept coordinates (and
+    the controllers' oscillatory poles, on both axes) pass (a kept forward whirl, stiffened
+    by the spin, veering through a static-correction root: the two mix), the ones with the
+    smaller shares beyond that count."""
     if model.basis.static_shapes <= 0:
         return [False] * len(shares)
     kept = model.size - model.basis.static_shapes
+    for r, mb in zip(model.controllers, model.system.magnetic_bearings, strict=True):
+        if mb.enabled and r.order:  # a controller's oscillatory poles (a notch's) pass too
+            kept += 2 * int(np.sum(np.linalg.eigvals(r.A).imag > 0))
     order = sorted(range(len(shares)), key=lambda i: -shares[i])
     chosen = {i for i in order[:kept] if shares[i] >= KEPT_SHARE}
     return [i not in chosen for i in range(len(shares))]
