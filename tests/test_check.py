@@ -202,7 +202,19 @@ def _run_until_started(monkeypatch, study, out) -> dict:
     return seen
 
 
-STUDIES = sorted((Path(__file__).resolve().parents[1] / "studies").glob("*.yaml"))
+# studies that show a design auxbear refuses (docs/guide/notch.md: a notch at the flexible
+# rotor's bending mode leaves it unstable); every other one runs
+REFUSED = {"flexible-notch": "leave the levitated rotor unstable"}
+ALL_STUDIES = sorted((Path(__file__).resolve().parents[1] / "studies").glob("*.yaml"))
+STUDIES = [p for p in ALL_STUDIES if p.stem not in REFUSED]
+
+
+@pytest.mark.parametrize("study", [p for p in ALL_STUDIES if p.stem in REFUSED],
+                         ids=lambda p: p.stem)  # fmt: skip
+def test_check_refuses_the_studies_that_show_a_refusal(study, tmp_path):
+    code, report = check_json(study, "-o", tmp_path / "out.h5")
+    assert code == 2 and not report["ok"] and REFUSED[study.stem] in report["error"], report
+    assert not (tmp_path / "out.h5").exists()
 
 
 @pytest.mark.parametrize("study", STUDIES, ids=lambda p: p.stem)

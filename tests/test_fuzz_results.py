@@ -622,7 +622,7 @@ def test_a_file_that_hangs_hdf5_gives_one_line(files, tmp_path):
     stops it after READ_STALL_SECONDS without progress and reports it in one line. (That
     the unguarded read hangs is checked by the long profile only: it costs its timeout.)"""
     data = bytearray(files["run"].data)
-    at = data.index(b'"t_end": 0.02}') + len(b'"t_end"')
+    at = data.index(b'"until_spin_speed": null}') + len(b'"until_spin_speed"')  # its last key
     data[at : at + 28] = bytes(28)
     path = tmp_path / "hangs.h5"
     path.write_bytes(bytes(data))

@@ -12,13 +12,13 @@ from auxbear.kernel import layout as L
 
 # Offsets as the hand-numbered layout had them before it was generated (commit 19686e6):
 # the kernels, the stored files and the tests all index with these. New slots are appended:
-# N_PARAMS grew from 22 by the base shock's four (P_SHOCK_*) and the drop issue's twelve
-# (gravity, spin, friction law, race); N_STATE from 12 by five (TH, SPIN, RACE, W_FRIC,
+# N_PARAMS grew from 22 by the base shock's four (P_SHOCK_*), the drop issue's twelve
+# (gravity, spin, friction law, race) and the coast-down's P_UNTIL; N_STATE from 12 by five (TH, SPIN, RACE, W_FRIC,
 # W_DAMP), which widens A_FINAL_STATE; N_ACCUM by that and eight whirl and spin slots.
 HAND_NUMBERED = {
     "XR": 0, "VXR": 2, "XB": 4, "IX": 8, "XP": 10, "YP": 11, "TH": 12, "N_STATE": 17,
     "P_M_R": 0, "P_OMEGA": 3, "P_C_R": 5, "P_DELTA_STAR": 9, "P_KI": 16, "P_R_R": 17,
-    "P_XSS_RE": 18, "P_EARLY_RUB": 21, "P_SHOCK_AX": 22, "P_GX": 26, "N_PARAMS": 38,
+    "P_XSS_RE": 18, "P_EARLY_RUB": 21, "P_SHOCK_AX": 22, "P_GX": 26, "N_PARAMS": 39,
     "C_LAW": 0, "C_G3": 3, "C_SUP": 7, "C_SUP_ON": 13, "C_LAW_START": 14, "N_CTRL": 15,
     "D_STROKE": 0, "D_SATURATED": 3, "N_DIAG": 4,
     "A_PEAK_FORCE": 0, "A_STEPS": 7, "A_WIN_REL_ANGMOM": 15, "A_WIN_SYNC": 16,
