@@ -13,10 +13,10 @@ from auxbear.execution.simulate import simulate
 from auxbear.kernel import station_layout as SL
 from auxbear.model.system import System
 from auxbear.rotors.description import RotorSystem
-from auxbear.rotors.loop_stability import sample_map, stability
+from auxbear.rotors.loop_stability import stability
 from auxbear.rotors.model import station_model
 from auxbear.study import load_study_text
-from tests.test_digital import SPEED, ZONE_A, case_of, digital, knocked
+from tests.test_digital import ZONE_A, case_of, digital, sample_map_error
 from tests.test_rotors import POINT, study
 
 GAINS = System().gains()
@@ -114,27 +114,7 @@ def test_the_sampled_loop_with_an_amplifier_follows_the_kernel():
     at the sample instants is the sampled loop's one-sample map (the held voltage now drives
     the amplifier's lag, not the force), as without one (``test_digital``)."""
     system = with_amplifier(2000.0, rate=10_000.0, delay=1, unbalance=False)
-    model = station_model(RotorSystem.model_validate(system))
-    T = model.sample_period
-    r = simulate(knocked(system, 1e-4, t_end=200 * T, dt=T / 50, save_every=50))
-    off = model.offsets()
-    n, m = model.size, model.digital_controllers[0].order
-
-    def pre_sample(k):
-        w = np.concatenate([r.state[k, off[SL.O_Q] : off[SL.O_Q] + n],
-                            r.state[k, off[SL.O_V] : off[SL.O_V] + n],
-                            r.state[k, off[SL.O_AMP] : off[SL.O_AMP] + 2]])  # fmt: skip
-        X = [r.state[k - 1, SL.controller_offset(off, 0, j) :][:m] for j in range(2)]
-        return np.concatenate([w, *X])
-
-    M = sample_map(model, SPEED)
-    state = pre_sample(1)
-    scale = np.abs(np.array([pre_sample(k) for k in range(1, 200)])).max(axis=0)
-    worst = 0.0
-    for k in range(2, 200):
-        state = M @ state
-        worst = max(worst, (np.abs(pre_sample(k) - state) / scale).max())
-    assert worst < 1e-3, worst
+    assert sample_map_error(system, 200) < 1e-3
 
 
 def test_a_slow_amplifier_that_destabilises_the_loop_is_refused():

@@ -10,13 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from auxbear.execution.simulate import simulate
-from auxbear.kernel import station_layout as SL
 from auxbear.model.system import System
 from auxbear.rotors.description import RotorSystem
-from auxbear.rotors.loop_stability import closed_loop_roots, sample_map
+from auxbear.rotors.loop_stability import closed_loop_roots
 from auxbear.rotors.model import station_model
-from tests.test_digital import SPEED, digital, knocked
+from tests.test_digital import SPEED, digital, sample_map_error
 
 GAINS = System().gains()
 CROSS = {"K_p": 4000.0, "K_d": 0.3}  # [V/m], [V s/m]: a quarter of K_p, a fifth of K_d
@@ -93,23 +91,5 @@ def test_a_digital_controller_samples_its_cross_terms():
     the sample instants is the sampled loop's one-sample map, as without them."""
     system = with_cross(rate=10_000.0, delay=1, unbalance=False)
     model = station_model(RotorSystem.model_validate(system))
-    T = model.sample_period
-    r = simulate(knocked(system, 1e-4, t_end=200 * T, dt=T / 50, save_every=50))
-    off = model.offsets()
-    n, m = model.size, model.digital_controllers[0].order
-    assert m == 5  # the PID's integral, both previous samples, one of delay, the hold
-
-    def pre_sample(k):
-        w = np.concatenate([r.state[k, off[SL.O_Q] : off[SL.O_Q] + n],
-                            r.state[k, off[SL.O_V] : off[SL.O_V] + n]])  # fmt: skip
-        X = [r.state[k - 1, SL.controller_offset(off, 0, j) :][:m] for j in range(2)]
-        return np.concatenate([w, *X])
-
-    M = sample_map(model, SPEED)
-    state = pre_sample(1)
-    scale = np.abs(np.array([pre_sample(k) for k in range(1, 200)])).max(axis=0)
-    worst = 0.0
-    for k in range(2, 200):
-        state = M @ state
-        worst = max(worst, (np.abs(pre_sample(k) - state) / scale).max())
-    assert worst < 1e-3, worst
+    assert model.digital_controllers[0].order == 5  # integral, both previous samples, delay, hold
+    assert sample_map_error(system, 200) < 1e-3

@@ -58,36 +58,49 @@ def knocked(system, speed, t_end, dt, **integration):
     return dataclasses.replace(case, y0=y0, levitated=False)
 
 
+def sample_map_error(system, samples: int) -> float:
+    """``system`` (a one-bearing description with a digital controller, balanced) knocked
+    by 1e-4 m/s, RK4 at a fiftieth of the sample period for ``samples`` periods: the worst
+    distance, per state scale, between the kernel's state just before each instant (``q``,
+    ``q'``, any amplifier's outputs, then each axis's controller states as the last sample
+    left them) and the linear one-sample map (``loop_stability.sample_map``: matrix
+    exponentials, nothing of the kernel) applied to the first."""
+    model = station_model(RotorSystem.model_validate(system))
+    T = model.sample_period
+    r = simulate(knocked(system, 1e-4, t_end=samples * T, dt=T / 50, save_every=50))
+    assert np.allclose(r.t[1:4] / T, [1, 2, 3], rtol=1e-12)  # the saved rows are the instants
+    off = model.offsets()
+    n, m = model.size, model.digital_controllers[0].order
+    amps = off[SL.O_AMP] >= 0
+
+    def pre_sample(k):
+        y = r.state[k]
+        w = [y[off[SL.O_Q] : off[SL.O_Q] + n], y[off[SL.O_V] : off[SL.O_V] + n]]
+        if amps:
+            w.append(y[off[SL.O_AMP] : off[SL.O_AMP] + 2])
+        X = [r.state[k - 1, SL.controller_offset(off, 0, j) :][:m] for j in range(2)]
+        return np.concatenate([*w, *X])
+
+    M = sample_map(model, SPEED)
+    state = pre_sample(1)
+    scale = np.abs(np.array([pre_sample(k) for k in range(1, samples)])).max(axis=0)
+    worst = 0.0
+    for k in range(2, samples):
+        state = M @ state
+        worst = max(worst, (np.abs(pre_sample(k) - state) / scale).max())
+    return worst
+
+
 def test_the_kernel_follows_the_sampled_loops_exact_map():
     """A small knock of the balanced rotor under a 10 kHz PID with one sample of delay: at
-    every sample instant for 30 ms the nonlinear kernel's state (RK4 at a fiftieth of the
-    period) is the linear one-sample map (``loop_stability.sample_map``: matrix exponentials,
-    nothing of the kernel) applied to its first, to the magnetic force's nonlinearity at a
+    every sample instant for 30 ms the nonlinear kernel's state is the linear one-sample map
+    applied to its first (``sample_map_error``), to the magnetic force's nonlinearity at a
     tenth of a micrometre."""
     system = digital(10_000.0, delay=1, unbalance=False)
     model = station_model(RotorSystem.model_validate(system))
-    T = model.sample_period
-    assert T == pytest.approx(2 * math.pi / SPEED / 63)  # 63 samples a revolution: 10.03 kHz
-    r = simulate(knocked(system, 1e-4, t_end=300 * T, dt=T / 50, save_every=50))
-    off = model.offsets()
-    n, m = model.size, model.digital_controllers[0].order
-
-    def pre_sample(k):  # (q, q', X_x, X_y) just before instant k: X as the last sample left it
-        w = np.concatenate([r.state[k, off[SL.O_Q] : off[SL.O_Q] + n],
-                            r.state[k, off[SL.O_V] : off[SL.O_V] + n]])  # fmt: skip
-        X = [r.state[k - 1, SL.controller_offset(off, 0, j) :][:m] for j in range(2)]
-        return np.concatenate([w, *X])
-
-    assert np.allclose(r.t[1:4] / T, [1, 2, 3], rtol=1e-12)
-    M = sample_map(model, SPEED)
-    state = pre_sample(1)
-    scale = np.abs(np.array([pre_sample(k) for k in range(1, 300)])).max(axis=0)
-    worst = 0.0
-    for k in range(2, 300):
-        state = M @ state
-        worst = max(worst, (np.abs(pre_sample(k) - state) / scale).max())
-    assert worst < 1e-3, worst
-    assert abs(np.linalg.eigvals(M)).max() < 1.0  # the loop is stable (zone A at 10 kHz)
+    assert model.sample_period == pytest.approx(2 * math.pi / SPEED / 63)  # 10.03 kHz
+    assert sample_map_error(system, 300) < 1e-3
+    assert abs(np.linalg.eigvals(sample_map(model, SPEED))).max() < 1.0  # stable (zone A)
 
 
 def test_a_sampled_controller_converges_to_the_continuous_at_first_order():
