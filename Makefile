@@ -126,7 +126,7 @@ $(RUNS)/map-drop-race.h5: studies/drop.yaml $(MAPS_DEPS)
 	$(AUXBEAR) map --base $< --case drop --axis rotor.speed=200:1400:7 $(DROP_FRICTION) --refine 0 -o $@ --force -j 2
 
 DROPS := $(RUNS)/drop.h5 $(RUNS)/map-drop-speed-friction.h5 $(RUNS)/map-drop-damping-friction.h5 \
-         $(RUNS)/map-drop-race.h5
+         $(RUNS)/map-drop-race.h5 $(RUNS)/drop-to-rest.h5
 
 # Rotor systems: the two-bearing rigid rotor's tilting rub and its open-loop recovery; the
 # flexible shaft above its first bending critical. (rigid-conical.h5 and flexible-shaft.h5

@@ -69,7 +69,8 @@ def test_the_inner_race_rides_on_its_balls():
     """Figure 4's knock onto a ball bearing: where the journal is apart, the ring's (inner
     race's) acceleration, by central differences of its saved velocity, is the ball set's
     force plus the mount's damping over its mass, to the differences' O(dt^2) (3e-3 of it);
-    the mount's spring is not in it. The outputs: the largest ball load and its stress, against ISO 76."""
+    the mount's spring is not in it. The outputs: the largest ball load (the kernel's, at
+    every step) and its stress, against ISO 76."""
     case = ball_case()
     r = simulate(case)
     model = case.stations.model
@@ -93,6 +94,9 @@ def test_the_inner_race_rides_on_its_balls():
     assert np.abs(accel - spring).max() > 0.1 * np.abs(want).max()
     m = r.metrics
     assert m["AB.peak_ball_load"] > 0 and 1 <= m["AB.loaded_balls_at_peak"] <= 5
+    # the kernel tracks it at every step: at least the saved history's largest
+    saved = BB.ball_loads(x[:, 0], x[:, 1], balls).max()
+    assert saved * (1 - 1e-12) <= m["AB.peak_ball_load"] < 1.05 * saved
     inner, _ = BB.contacts(balls)
     assert m["AB.peak_ball_stress"] == pytest.approx(float(inner.stress(m["AB.peak_ball_load"])))
     assert m["AB.ball_stress_over_iso76"] == pytest.approx(m["AB.peak_ball_stress"] / 4.2e9)

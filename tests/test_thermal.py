@@ -147,3 +147,20 @@ def test_bad_networks_are_one_line(change, words):
     with pytest.raises(StudyError) as e:
         case_with(th, LEVITATED)
     assert words in str(e.value) and "\n" not in str(e.value)
+
+
+def test_the_file_holds_the_temperatures_with_their_bodies(tmp_path):
+    """The run file's ``station_temperature`` (t, station, body) [K], its scales named."""
+    import h5py
+
+    from auxbear.store.runfile import CaseRecord, write_record
+
+    case = case_with(network(initial=400.0), LEVITATED, t_end=0.01)
+    r = simulate(case)
+    with h5py.File(tmp_path / "run.h5", "w") as h5:
+        write_record(h5, CaseRecord.from_result(case, r))
+    with h5py.File(tmp_path / "run.h5") as h5:
+        d = h5["levitated/station_temperature"]
+        assert d.shape == (len(r.t), 1, 5) and d.attrs["units"] == "K"
+        assert [b.decode() for b in h5["levitated/body"][()]] == list(NODES)
+        assert np.array_equal(d[:, 0, :], temperatures(case, r))

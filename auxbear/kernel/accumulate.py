@@ -36,6 +36,9 @@ def track(acc, t, y, fc, in_contact_before, diag, dt, P):
     acc[L.A_FRICTION_ENERGY] += diag[L.D_FRICTION_POWER] * dt
     if diag[L.D_STROKE] > acc[L.A_STROKE_PEAK]:
         acc[L.A_STROKE_PEAK] = diag[L.D_STROKE]
+    if diag[L.D_BALL_LOAD] > acc[L.A_PEAK_BALL]:  # a ball bearing's most loaded ball
+        acc[L.A_PEAK_BALL] = diag[L.D_BALL_LOAD]
+        acc[L.A_PEAK_BALL_X], acc[L.A_PEAK_BALL_Y] = y[L.XB], y[L.YB]
     if diag[L.D_SATURATED] > 0.0:
         acc[L.A_SAT_STEPS] += 1.0
     if in_contact:

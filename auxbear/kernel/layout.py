@@ -155,6 +155,7 @@ DIAG = (
     ("D_ACT_POWER", 1, "actuator power: the coupling force . z_p' [W]"),
     ("D_FRICTION_POWER", 1, "friction power at the contact, mu f_c |slip speed| [W]"),
     ("D_SATURATED", 1, "1 if the actuator is at its stroke or force limit"),
+    ("D_BALL_LOAD", 1, "a ball bearing's largest ball load [N]; 0: a ring (model.ball_bearing)"),
 )
 
 # --- kernel status codes --------------------------------------------------------------------
@@ -241,6 +242,9 @@ ACCUM = (
     ("A_RUNDOWN", 1, "first time the spin speed fell to P_RUNDOWN_SPEED [s], -1 if never"),
     ("A_MIN_SPIN", 1, "lowest spin speed [rad/s]"),
     ("A_LAST_BW", 1, "last time in contact and whirling backward [s], -1 if never"),
+    ("A_PEAK_BALL", 1, "a ball bearing's largest ball load over the run [N]"),
+    ("A_PEAK_BALL_X", 1, "its inner race's displacement then, x [m]"),
+    ("A_PEAK_BALL_Y", 1, "... y [m]"),
 )
 BW_TURNS = 1.0  # backward turns in one contact interval that make a backward whirl
 EARLY_NONE, EARLY_RECOVERED, EARLY_RUB, EARLY_UNTIL = range(4)

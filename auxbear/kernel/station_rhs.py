@@ -209,10 +209,10 @@ def ball_set(AUX, b, xb, yb):
     """A ball bearing's force on its inner race at ``(xb, yb)`` in the outer race (complex
     x + i y): ``sum_j K_n (d_j)^1.5 (cos psi_j, sin psi_j)``, ``d_j = xb cos psi_j + yb sin
     psi_j - P_d / 2`` where positive, the balls fixed at ``psi_j = 2 pi j / Z``
-    (``model.ball_bearing``)."""
+    (``model.ball_bearing``); and the largest ball load [N]."""
     z = int(AUX[b, S.AX_BALLS])
     k, gap = AUX[b, S.AX_BALL_K], AUX[b, S.AX_BALL_GAP]
-    fx = fy = 0.0
+    fx = fy = most = 0.0
     for j in range(z):
         psi = 2.0 * math.pi * j / z
         c, s = math.cos(psi), math.sin(psi)
@@ -221,7 +221,8 @@ def ball_set(AUX, b, xb, yb):
             q = k * d * math.sqrt(d)
             fx += q * c
             fy += q * s
-    return complex(fx, fy)
+            most = max(most, q)
+    return complex(fx, fy), most
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -287,9 +288,13 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         if ctrl[b, L.C_LAW] == 0.0 and ctrl[b, L.C_SUP] == 0.0 and act[b, 0, L.ACT_ON] == math.inf:
             # a passive mount (no orbit, law or supervisor): the actuator's arithmetic, without
             # its loops, cost 15 % of a step of the flexible rotor
-            spring = -k_b * zb if AUX[b, S.AX_BALLS] == 0.0 else -ball_set(AUX, b, xb, yb)
+            spring, ball = -k_b * zb, 0.0
+            if AUX[b, S.AX_BALLS] != 0.0:  # its balls carry the ring
+                force, ball = ball_set(AUX, b, xb, yb)
+                spring = -force
             coupling, zp, vp, law_rate, saturated = spring - c_b * vb, 0j, 0j, 0j, False
         else:
+            ball = 0.0
             coupling, zp, vp, law_rate, saturated = actuator(
                 t, omega, m_b, c_b, k_b, act[b], ctrl[b], complex(xr, yr), complex(vxr, vyr),
                 zb, vb, complex(y[op], y[op + 1]),
@@ -310,6 +315,7 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         diag[b, L.D_ACT_POWER] = cx * vp.real + cy * vp.imag
         diag[b, L.D_FRICTION_POWER] = power
         diag[b, L.D_SATURATED] = 1.0 if saturated else 0.0
+        diag[b, L.D_BALL_LOAD] = ball
     dydt[off[S.O_WF]] = friction_work
     dydt[off[S.O_WD]] = damper_work
     return total, torque

@@ -177,7 +177,7 @@ def integrate_stations(case) -> StationResult:
     if off[SL.O_TEMP] >= 0:
         temperatures = y[:, off[SL.O_TEMP] : off[SL.O_TEMP] + 5 * na].reshape(len(y), na, 5)
         metrics.update(thermal_metrics(st.model, out_t[:n_saved], temperatures))
-    metrics.update(ball_metrics(st.model, bearing, metrics))
+    metrics.update(ball_metrics(st.model, acc, metrics))
     return StationResult(
         case.name, out_t[:n_saved], y, out_fc[:n_saved, 0], metrics,
         float(acc[0, L.A_FINAL_T]) if ok else -1.0, final,
@@ -186,29 +186,28 @@ def integrate_stations(case) -> StationResult:
     )  # fmt: skip
 
 
-def ball_metrics(model, rings: np.ndarray, metrics: dict) -> dict:
-    """Each ball bearing's loads from its inner race's saved displacements ``rings`` (N,
-    na, 2) (``model.ball_bearing``; an impact lasts about 0.1 ms, the history's interval is
-    10 to 20 us): the largest ball load [N] and inner-race Hertz stress [Pa], against ISO
-    76's 4200 MPa; how many balls carried load then and the most loaded one's share of their
-    loads; the static load rating C_0 [N] and the peak contact force over it."""
+def ball_metrics(model, acc: np.ndarray, metrics: dict) -> dict:
+    """Each ball bearing's loads, its largest ball load tracked by the kernel at every step
+    (``acc``: (na, N_ACCUM); ``layout.A_PEAK_BALL`` and the inner race's displacement then):
+    that load [N] and its inner-race Hertz stress [Pa], against ISO 76's 4200 MPa; how many
+    balls carried load then and the most loaded one's share of their loads; the static load
+    rating C_0 [N] and the peak contact force over it."""
     from auxbear.model import ball_bearing as BB
 
     out = {}
     for b, a in enumerate(model.system.auxiliary_bearings):
-        if a.bearing.kind != "ball" or not len(rings):
+        if a.bearing.kind != "ball":
             continue
         balls = a.bearing.balls
-        Q = BB.ball_loads(rings[:, b, 0], rings[:, b, 1], balls)
-        i = int(np.argmax(Q.max(axis=1)))
+        Q = BB.ball_loads(acc[b, L.A_PEAK_BALL_X], acc[b, L.A_PEAK_BALL_Y], balls)
         inner, _ = BB.contacts(balls)
-        peak = float(Q[i].max())
+        peak = float(acc[b, L.A_PEAK_BALL])
         c0 = BB.static_rating(balls)
         out[f"{a.name}.peak_ball_load"] = peak
         out[f"{a.name}.peak_ball_stress"] = float(inner.stress(peak))
         out[f"{a.name}.ball_stress_over_iso76"] = float(inner.stress(peak)) / BB.ISO76_STRESS
-        out[f"{a.name}.loaded_balls_at_peak"] = int((Q[i] > 0).sum())
-        out[f"{a.name}.ball_load_share_at_peak"] = peak / float(Q[i].sum()) if peak > 0 else 0.0
+        out[f"{a.name}.loaded_balls_at_peak"] = int((Q > 0).sum())
+        out[f"{a.name}.ball_load_share_at_peak"] = peak / float(Q.sum()) if peak > 0 else 0.0
         out[f"{a.name}.static_load_rating"] = c0
         force = float(metrics.get(f"{a.name}.peak_contact_force", math.nan))
         out[f"{a.name}.peak_force_over_c0"] = force / c0

@@ -57,6 +57,11 @@ OPTIONAL_HISTORY = {  # written where the case has them
     "station_rotor": ("m", "rotor at each auxiliary bearing (t, bearing, xy)"),
     "station_bearing": ("m", "each auxiliary bearing centre (t, bearing, xy)"),
     "station_contact_force": ("N", "contact force at each auxiliary bearing (t, bearing)"),
+    # its thermal networks (rotors.thermal; "body" scale: journal to housing)
+    "station_temperature": (
+        "K",
+        "each auxiliary bearing's bodies' temperatures (t, bearing, body)",
+    ),
 }
 
 
@@ -242,12 +247,23 @@ def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
         ds.attrs["long_name"] = long_name
         if name != "t":
             ds.dims[0].attach_scale(t)
-            if name.startswith("station_"):  # (t, station[, xy])
+            if name.startswith("station_"):  # (t, station[, xy or body])
                 ds.dims[1].attach_scale(stations)
-                if ds.ndim == 3:
+                if name == "station_temperature":
+                    ds.dims[2].attach_scale(_bodies(g))
+                elif ds.ndim == 3:
                     ds.dims[2].attach_scale(xy)
             elif ds.ndim == 2:
                 ds.dims[1].attach_scale(xy)
+
+
+def _bodies(g: h5py.Group) -> h5py.Dataset:
+    """The "body" scale of a thermal network's temperatures (``rotors.thermal.NODES``)."""
+    from auxbear.rotors.thermal import NODES
+
+    body = create_dataset(g, "body", data=np.array([n.encode() for n in NODES]))
+    body.make_scale("body")
+    return body
 
 
 def copy_cases(h5: h5py.File, records: list[CaseRecord]) -> None:
