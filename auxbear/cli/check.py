@@ -61,9 +61,13 @@ def print_report(report: dict) -> None:
     i = report["integration"]
     if i is not None:
         tol = f", rtol {i['rtol']:g}" if i["rtol"] is not None else ""
+        until = (f", until the spin falls to {i['until_spin_speed']:g} rad/s"
+                 if i.get("until_spin_speed") is not None else "")  # fmt: skip
+        rows = (f", history bounded to {i['history_rows']:,} rows"
+                if i.get("history_rows") is not None else "")  # fmt: skip
         typer.echo(f"  integration: {i['method']}, {i['dt_meaning']} {i['dt']:g} s{tol}, t_end "
-                   f"{i['t_end']:g} s, horizon {i['horizon']}, early exit "
-                   f"{'on' if i['early_exit'] else 'off'}")  # fmt: skip
+                   f"{i['t_end']:g} s{until}, horizon {i['horizon']}, early exit "
+                   f"{'on' if i['early_exit'] else 'off'}{rows}")  # fmt: skip
     b = report["budget"]
     t = b["expected_seconds"]
     when = "unknown" if t is None else (f"{t / 60:.0f} min" if t >= 120 else f"{t:.0f} s")
