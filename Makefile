@@ -303,6 +303,7 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-modes.h5 -o $(FIGS)/map-supervisor-modes.png
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-phase-error.h5 -o $(FIGS)/map-supervisor-phase-error.png
 	$(AUXBEAR) figure drop $(RUNS)/drop.h5 -o $(FIGS)/drop.png
+	$(AUXBEAR) figure drop $(RUNS)/drop-to-rest.h5 -o $(FIGS)/drop-to-rest.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-speed-friction.h5 -o $(FIGS)/map-drop-speed-friction.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-damping-friction.h5 -o $(FIGS)/map-drop-damping-friction.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-race.h5 -o $(FIGS)/map-drop-race.png

@@ -164,3 +164,31 @@ def test_the_file_holds_the_temperatures_with_their_bodies(tmp_path):
         assert d.shape == (len(r.t), 1, 5) and d.attrs["units"] == "K"
         assert [b.decode() for b in h5["levitated/body"][()]] == list(NODES)
         assert np.array_equal(d[:, 0, :], temperatures(case, r))
+
+
+def test_the_drop_figure_draws_a_descriptions_speeds_and_temperatures(tmp_path):
+    """``auxbear figure drop`` on a rotor description's run file with a spin, a turning race
+    and a thermal network: the file holds ``spin_speed`` and ``station_race_speed``, and the
+    figure draws them and the temperatures (a fourth panel)."""
+    import h5py
+
+    from auxbear.execution.pipeline import run_study
+    from auxbear.report.drop import drop_figure
+
+    aux = {"name": "AB", "thermal": network(),
+           "bearing": {"race_inertia": 1.2e-5, "race_drag": 1e-5},
+           "contact": {"friction_law": "regularized"}}  # fmt: skip
+    system = {**POINT, "rotor": {"kind": "point", "spin": "free", "spin_inertia": 5e-3},
+              "auxiliary_bearings": [aux]}  # fmt: skip
+    fig4 = [{"name": "fig4", "initial": {"V": 0.3, "beta_deg": 135}}]
+    study_path = tmp_path / "drop.yaml"
+    study_path.write_text(study(system, fig4, t_end=0.02))
+    path = tmp_path / "run.h5"
+    run_study(study_path, path, workers=1)
+    with h5py.File(path) as h5:
+        g = h5["cases/fig4"]
+        rows = len(g["t"])
+        assert g["spin_speed"][0] == 1000.0 and g["station_race_speed"].shape == (rows, 1)
+        assert g["station_race_speed"][-1, 0] > 0  # the friction spun it up
+    out = drop_figure(path, tmp_path / "drop.png")
+    assert out.exists() and out.stat().st_size > 10_000

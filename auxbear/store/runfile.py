@@ -62,6 +62,7 @@ OPTIONAL_HISTORY = {  # written where the case has them
         "K",
         "each auxiliary bearing's bodies' temperatures (t, bearing, body)",
     ),
+    "station_race_speed": ("rad/s", "each auxiliary bearing's race speed (t, bearing)"),
 }
 
 
@@ -185,6 +186,7 @@ class CaseRecord:
                 arrays["station_contact_force"] = result.station_force
                 if getattr(result, "station_temperature", None) is not None:
                     arrays["station_temperature"] = result.station_temperature
+                arrays.update(_speeds(case.stations.model.offsets(), result.state))
             elif case.system.bearing.race_inertia > 0:
                 arrays["race_speed"] = result.state[:, L.RACE]
         return cls(result.name, attrs, arrays)
@@ -255,6 +257,19 @@ def write_record(parent: h5py.Group, rec: CaseRecord) -> None:
                     ds.dims[2].attach_scale(xy)
             elif ds.ndim == 2:
                 ds.dims[1].attach_scale(xy)
+
+
+def _speeds(off, state: np.ndarray) -> dict:
+    """A rotor description's spin speed and each bearing's race speed, where they are
+    states (``station_layout.O_TH``, ``O_RACE``)."""
+    from auxbear.kernel import station_layout as SL
+
+    out = {}
+    if off[SL.O_TH] >= 0:
+        out["spin_speed"] = state[:, off[SL.O_TH] + 1]
+    if off[SL.O_RACE] >= 0:
+        out["station_race_speed"] = state[:, off[SL.O_RACE] : off[SL.O_RACE] + off[SL.O_NA]]
+    return out
 
 
 def _bodies(g: h5py.Group) -> h5py.Dataset:
