@@ -169,7 +169,8 @@ def test_the_file_holds_the_temperatures_with_their_bodies(tmp_path):
 def test_the_drop_figure_draws_a_descriptions_speeds_and_temperatures(tmp_path):
     """``auxbear figure drop`` on a rotor description's run file with a spin, a turning race
     and a thermal network: the file holds ``spin_speed`` and ``station_race_speed``, and the
-    figure draws them and the temperatures (a fourth panel)."""
+    figure draws them and the temperatures (a fourth panel); ``auxbear show`` adds the
+    drop-test table."""
     import h5py
 
     from auxbear.execution.pipeline import run_study
@@ -192,3 +193,9 @@ def test_the_drop_figure_draws_a_descriptions_speeds_and_temperatures(tmp_path):
         assert g["station_race_speed"][-1, 0] > 0  # the friction spun it up
     out = drop_figure(path, tmp_path / "drop.png")
     assert out.exists() and out.stat().st_size > 10_000
+    from typer.testing import CliRunner
+
+    from auxbear.cli import app
+
+    shown = CliRunner().invoke(app, ["show", str(path)], terminal_width=240)
+    assert shown.exit_code == 0 and "drop test" in shown.output and "peak T [K]" in shown.output
