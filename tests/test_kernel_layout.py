@@ -15,18 +15,19 @@ from auxbear.kernel import layout as L
 # N_PARAMS grew from 22 by the base shock's four (P_SHOCK_*), the drop issue's twelve
 # (gravity, spin, friction law, race) and the coast-down's P_UNTIL; N_STATE from 12 by five (TH, SPIN, RACE, W_FRIC,
 # W_DAMP), which widens A_FINAL_STATE; N_ACCUM by that, eight whirl and spin slots and the
-# ball bearing's three; N_DIAG by the ball bearing's largest ball load.
+# ball bearing's three and a thermal network's twelve; N_DIAG by the ball bearing's largest
+# ball load and a network's temperatures and clearance; N_PARAMS by its temperature limit.
 HAND_NUMBERED = {
     "XR": 0, "VXR": 2, "XB": 4, "IX": 8, "XP": 10, "YP": 11, "TH": 12, "N_STATE": 17,
     "P_M_R": 0, "P_OMEGA": 3, "P_C_R": 5, "P_DELTA_STAR": 9, "P_KI": 16, "P_R_R": 17,
-    "P_XSS_RE": 18, "P_EARLY_RUB": 21, "P_SHOCK_AX": 22, "P_GX": 26, "N_PARAMS": 39,
+    "P_XSS_RE": 18, "P_EARLY_RUB": 21, "P_SHOCK_AX": 22, "P_GX": 26, "N_PARAMS": 40,
     "C_LAW": 0, "C_G3": 3, "C_SUP": 7, "C_SUP_ON": 13, "C_LAW_START": 14, "N_CTRL": 15,
-    "D_STROKE": 0, "D_SATURATED": 3, "N_DIAG": 5,
+    "D_STROKE": 0, "D_SATURATED": 3, "N_DIAG": 11,
     "A_PEAK_FORCE": 0, "A_STEPS": 7, "A_WIN_REL_ANGMOM": 15, "A_WIN_SYNC": 16,
     "A_WIN_ANTI": 18, "A_WIN_P5": 20, "A_WIN_M3": 22, "A_WIN_REL_FWD": 24,
     "A_WIN_REL_BWD": 26, "A_WIN_FORCE_4X": 28, "A_ACT_ENERGY": 30, "A_SUP_DETECT": 35,
     "A_EARLY_REASON": 41, "A_FINAL_T": 42, "A_FINAL_STATE": 43, "A_MAX_ORBIT": 60,
-    "N_ACCUM": 71, "M_K_B": 2, "N_MOUNT": 6,
+    "N_ACCUM": 83, "M_K_B": 2, "N_MOUNT": 6,
 }  # fmt: skip
 
 

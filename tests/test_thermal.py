@@ -199,3 +199,20 @@ def test_the_drop_figure_draws_a_descriptions_speeds_and_temperatures(tmp_path):
 
     shown = CliRunner().invoke(app, ["show", str(path)], terminal_width=240)
     assert shown.exit_code == 0 and "drop test" in shown.output and "peak T [K]" in shown.output
+
+
+def test_the_thermal_metrics_do_not_depend_on_the_history_kept():
+    """The peaks, the least clearance and the time above a limit are tracked by the kernel at
+    every step: a run that keeps every 5000th step (as a map keeps none) gives the same as
+    one that keeps them all."""
+    fig4 = [{"name": "fig4", "initial": {"V": 0.3, "beta_deg": 135}}]
+    th = network(convection=(0, 0, 0, 0, 0), journal_share=1.0, temperature_limit=AMBIENT + 1.0)
+    every = simulate(case_with(th, fig4, save_every=1))
+    sparse = simulate(case_with(th, fig4, save_every=5000))
+    assert len(sparse.t) < len(every.t) / 1000
+    keys = [k for k in every.metrics if "temperature" in k or "clearance" in k or "above" in k]
+    assert len(keys) >= 12 and every.metrics["AB.time_above_limit_journal"] > 0
+    for k in keys:
+        assert sparse.metrics[k] == every.metrics[k] or (
+            np.isnan(sparse.metrics[k]) and np.isnan(every.metrics[k])
+        ), k

@@ -89,6 +89,16 @@ METRIC_UNITS = {
 }
 # rotor descriptions (auxbear.rotors) add these; each bearing's own metrics are
 # "<name>.<metric>", in the unit of <metric>
+# each auxiliary bearing's thermal network and ball bearing metrics (``<name>.<metric>``;
+# rotors.simulate.thermal_metrics and ball_metrics), where a bearing has them
+_BODIES = ("journal", "inner_race", "elements", "outer_race", "housing")
+BEARING_METRIC_UNITS = {
+    **{f"peak_temperature_{b}": "K" for b in _BODIES},
+    **{f"time_above_limit_{b}": "s" for b in _BODIES},
+    "min_clearance": "m", "clearance_closed_time": "s", "peak_ball_load": "N",
+    "peak_ball_stress": "Pa", "ball_stress_over_iso76": "1", "loaded_balls_at_peak": "1",
+    "ball_load_share_at_peak": "1", "static_load_rating": "N", "peak_force_over_c0": "1",
+}  # fmt: skip
 STATION_METRIC_UNITS = {"governing_bearing": "", "state_size": "1", "rotor_coordinates": "1",
                         # touchdown bearings' thermal networks (rotors.thermal), over them all
                         "peak_temperature": "K", "min_clearance": "m",

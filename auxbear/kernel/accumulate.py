@@ -20,6 +20,23 @@ def add_c(acc, k, z):
     acc[k + 1] += z.imag
 
 
+@njit(cache=True, inline="always")
+def heat(acc, t, diag, dt, limit):
+    """A thermal network's whole-run quantities at ``t`` (its temperatures and clearance in
+    ``diag``): each body's peak and time above ``limit``, the least clearance, when it closed."""
+    for i in range(5):
+        T = diag[L.D_TEMP + i]
+        if T > acc[L.A_PEAK_TEMP + i]:
+            acc[L.A_PEAK_TEMP + i] = T
+        if T > limit:
+            acc[L.A_HOT_TIME + i] += dt
+    c = diag[L.D_CLEARANCE]
+    if c < acc[L.A_MIN_CLEARANCE]:
+        acc[L.A_MIN_CLEARANCE] = c
+    if c <= 0.0 and acc[L.A_CLOSED_TIME] < 0.0:
+        acc[L.A_CLOSED_TIME] = t
+
+
 @njit(cache=True)
 def track(acc, t, y, fc, in_contact_before, diag, dt, P):
     """Whole-run quantities at time ``t``; ``diag`` holds over the following ``dt``.
@@ -36,6 +53,8 @@ def track(acc, t, y, fc, in_contact_before, diag, dt, P):
     acc[L.A_FRICTION_ENERGY] += diag[L.D_FRICTION_POWER] * dt
     if diag[L.D_STROKE] > acc[L.A_STROKE_PEAK]:
         acc[L.A_STROKE_PEAK] = diag[L.D_STROKE]
+    if diag[L.D_TEMP] > 0.0:  # a thermal network (kernel.thermal)
+        heat(acc, t, diag, dt, P[L.P_T_LIMIT])
     if diag[L.D_BALL_LOAD] > acc[L.A_PEAK_BALL]:  # a ball bearing's most loaded ball
         acc[L.A_PEAK_BALL] = diag[L.D_BALL_LOAD]
         acc[L.A_PEAK_BALL_X], acc[L.A_PEAK_BALL_Y] = y[L.XB], y[L.YB]
@@ -138,6 +157,8 @@ def init_accumulators(acc):
     acc[L.A_RUNDOWN] = -1.0
     acc[L.A_LAST_BW] = -1.0
     acc[L.A_MIN_SPIN] = math.inf
+    acc[L.A_MIN_CLEARANCE] = math.inf
+    acc[L.A_CLOSED_TIME] = -1.0
 
 
 @njit(cache=True)

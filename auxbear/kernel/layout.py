@@ -94,6 +94,7 @@ PARAMS = (
     ("P_R_B", 1, "auxiliary bearing bore radius R_b [m] (the race's contact radius)"),
     ("P_RUNDOWN_SPEED", 1, "spin speed whose first crossing is the run-down time [rad/s]"),
     ("P_UNTIL", 1, "1: the run ends one final window after that crossing (integration.until)"),
+    ("P_T_LIMIT", 1, "a thermal network's temperature limit [K]; inf: none"),
 )
 SPIN_CONSTANT, SPIN_FREE, SPIN_DRIVEN = range(3)
 SPIN_NAMES = ("constant", "free", "driven")
@@ -156,6 +157,8 @@ DIAG = (
     ("D_FRICTION_POWER", 1, "friction power at the contact, mu f_c |slip speed| [W]"),
     ("D_SATURATED", 1, "1 if the actuator is at its stroke or force limit"),
     ("D_BALL_LOAD", 1, "a ball bearing's largest ball load [N]; 0: a ring (model.ball_bearing)"),
+    ("D_TEMP", 5, "a thermal network's temperatures [K], journal to housing; 0: none"),
+    ("D_CLEARANCE", 1, "the clearance at them [m] (kernel.thermal.clearance)"),
 )
 
 # --- kernel status codes --------------------------------------------------------------------
@@ -245,6 +248,10 @@ ACCUM = (
     ("A_PEAK_BALL", 1, "a ball bearing's largest ball load over the run [N]"),
     ("A_PEAK_BALL_X", 1, "its inner race's displacement then, x [m]"),
     ("A_PEAK_BALL_Y", 1, "... y [m]"),
+    ("A_PEAK_TEMP", 5, "a thermal network's peak temperatures [K], journal to housing"),
+    ("A_HOT_TIME", 5, "... each body's time above P_T_LIMIT [s]"),
+    ("A_MIN_CLEARANCE", 1, "... the least clearance [m]"),
+    ("A_CLOSED_TIME", 1, "... when the clearance first closed [s], -1 if never"),
 )
 BW_TURNS = 1.0  # backward turns in one contact interval that make a backward whirl
 EARLY_NONE, EARLY_RECOVERED, EARLY_RUB, EARLY_UNTIL = range(4)

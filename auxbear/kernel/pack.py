@@ -50,6 +50,7 @@ def pack_parameters(system: System) -> np.ndarray:
     P[L.P_R_B] = system.bearing.radius
     P[L.P_RUNDOWN_SPEED] = -1.0 if rotor.rundown_speed is None else rotor.rundown_speed
     P[L.P_UNTIL] = 0.0
+    P[L.P_T_LIMIT] = math.inf
     return P
 
 

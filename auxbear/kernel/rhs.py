@@ -265,5 +265,6 @@ def rhs(t, y, P, mount, act, ctrl, dydt, diag):
     diag[L.D_ACT_POWER] = (coupling.conjugate() * vp).real
     diag[L.D_FRICTION_POWER] = friction_power
     diag[L.D_SATURATED] = 1.0 if saturated else 0.0
-    diag[L.D_BALL_LOAD] = 0.0  # the paper's ring
+    diag[L.D_BALL_LOAD] = 0.0  # the paper's ring, without a thermal network
+    diag[L.D_TEMP] = 0.0
     return fc

@@ -245,7 +245,8 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         dx = xr - xb
         dy = yr - yb
         dr = math.sqrt(dx * dx + dy * dy)
-        delta = dr - clearance(s.THM, AUX[b, S.AX_C_R], b, y, ot)
+        c_r = clearance(s.THM, AUX[b, S.AX_C_R], b, y, ot)
+        delta = dr - c_r
         f = 0.0
         fcx = fcy = 0.0
         power = 0.0
@@ -316,6 +317,9 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         diag[b, L.D_FRICTION_POWER] = power
         diag[b, L.D_SATURATED] = 1.0 if saturated else 0.0
         diag[b, L.D_BALL_LOAD] = ball
+        diag[b, L.D_CLEARANCE] = c_r
+        for i in range(NODES):  # a thermal network's temperatures (0: none)
+            diag[b, L.D_TEMP + i] = y[ot + NODES * b + i] if ot >= 0 else 0.0
     dydt[off[S.O_WF]] = friction_work
     dydt[off[S.O_WD]] = damper_work
     return total, torque

@@ -447,6 +447,9 @@ def kernel_arrays(model: StationModel) -> dict:
 
     Pst = np.array([pack_parameters(s) for s in model.bearing_systems]).reshape(-1, L.N_PARAMS)
     Pst[:, L.P_RUNDOWN_SPEED] = -1.0 if r.rundown_speed is None else r.rundown_speed
+    for b, a in enumerate(model.system.auxiliary_bearings):  # a thermal network's limit
+        if a.thermal is not None and a.thermal.temperature_limit is not None:
+            Pst[b, L.P_T_LIMIT] = a.thermal.temperature_limit
     return {
         "off": model.offsets(),
         "AK": Minv @ model.K,

@@ -176,7 +176,7 @@ def integrate_stations(case) -> StationResult:
     temperatures = None
     if off[SL.O_TEMP] >= 0:
         temperatures = y[:, off[SL.O_TEMP] : off[SL.O_TEMP] + 5 * na].reshape(len(y), na, 5)
-        metrics.update(thermal_metrics(st.model, out_t[:n_saved], temperatures))
+        metrics.update(thermal_metrics(st.model, acc))
     metrics.update(ball_metrics(st.model, acc, metrics))
     return StationResult(
         case.name, out_t[:n_saved], y, out_fc[:n_saved, 0], metrics,
@@ -214,34 +214,27 @@ def ball_metrics(model, acc: np.ndarray, metrics: dict) -> dict:
     return out
 
 
-def thermal_metrics(model, t: np.ndarray, temperatures: np.ndarray) -> dict:
-    """Each thermal network's metrics, from the saved history (temperatures change over
-    seconds, the history's interval is far finer): every body's peak temperature [K] and
-    time above the network's ``temperature_limit`` [s], the least clearance [m] and when it
-    first closed (nan: never); and over every bearing the peak, the least clearance and the
-    first closing."""
+def thermal_metrics(model, acc: np.ndarray) -> dict:
+    """Each thermal network's metrics, tracked by the kernel at every step (``acc``: (na,
+    N_ACCUM); ``accumulate.heat``): every body's peak temperature [K] and time above the
+    network's ``temperature_limit`` [s], the least clearance [m] and when it first closed
+    (nan: never); and over every bearing the peak, the least clearance and the first closing."""
     from auxbear.rotors.thermal import NODES
 
     out, closed, peaks, least = {}, [], [], []
-    dt = np.diff(t, append=t[-1]) if len(t) else t  # each row's share of the time
-    for b, (a, s) in enumerate(zip(model.system.auxiliary_bearings, model.bearing_systems,
-                                   strict=True)):  # fmt: skip
+    for b, a in enumerate(model.system.auxiliary_bearings):
         th = a.thermal
         if th is None:
             continue
-        T = temperatures[:, b]
         for i, node in enumerate(NODES):
-            out[f"{a.name}.peak_temperature_{node}"] = float(T[:, i].max())
+            out[f"{a.name}.peak_temperature_{node}"] = float(acc[b, L.A_PEAK_TEMP + i])
             if th.temperature_limit is not None:
-                above = float(dt[T[:, i] > th.temperature_limit].sum())
-                out[f"{a.name}.time_above_limit_{node}"] = above
-        c = (s.bearing.clearance - th.journal_expansion * s.rotor.radius * (T[:, 0] - th.ambient)
-             + th.race_expansion * s.bearing.radius * (T[:, 1] - th.ambient))  # fmt: skip
-        shut = np.flatnonzero(c <= 0.0)
-        out[f"{a.name}.min_clearance"] = float(c.min())
-        out[f"{a.name}.clearance_closed_time"] = float(t[shut[0]]) if shut.size else math.nan
-        peaks.append(float(T.max()))
-        least.append(float(c.min()))
+                out[f"{a.name}.time_above_limit_{node}"] = float(acc[b, L.A_HOT_TIME + i])
+        shut = float(acc[b, L.A_CLOSED_TIME])
+        out[f"{a.name}.min_clearance"] = float(acc[b, L.A_MIN_CLEARANCE])
+        out[f"{a.name}.clearance_closed_time"] = shut if shut >= 0 else math.nan
+        peaks.append(float(acc[b, L.A_PEAK_TEMP : L.A_PEAK_TEMP + 5].max()))
+        least.append(out[f"{a.name}.min_clearance"])
         closed.append(out[f"{a.name}.clearance_closed_time"])
     out["peak_temperature"] = max(peaks)
     out["min_clearance"] = min(least)

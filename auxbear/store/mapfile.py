@@ -97,7 +97,19 @@ def station_metrics(records: dict) -> tuple[str, ...]:
     if "auxiliary_bearings" not in first:
         return ()
     names = json.loads(first["auxiliary_bearings"])
-    return tuple(f"{n}.{m}" for n in names for m in STATION_GRID_METRICS)
+    from auxbear.analysis.metrics import BEARING_METRIC_UNITS
+
+    kept = STATION_GRID_METRICS + tuple(
+        m for m in BEARING_METRIC_UNITS if f"{names[0]}.{m}" in first
+    )
+    return tuple(f"{n}.{m}" for n in names for m in kept if f"{n}.{m}" in first)
+
+
+def optional_metrics(records: dict) -> tuple[str, ...]:
+    """The case metrics a map keeps a grid of where some cell has them: the run-down time
+    of a spinning-down rotor (``integration.until``, ``rotor.rundown_speed``)."""
+    return tuple(m for m in ("rundown_time",)
+                 if any(np.isfinite(float(r.get(m, np.nan))) for r in records.values()))  # fmt: skip
 
 
 def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np.ndarray,
@@ -146,13 +158,14 @@ def write_map(h5: h5py.File, axes: list[Axis], labels: np.ndarray, simulated: np
         grid = np.full(shape, -1, dtype=np.int8)
         grid.reshape(-1)[flat] = [CLASS_CODES[c] if c else -1 for c in at_t_end]
         grid_dataset("outcome_at_t_end", grid, missing_value=np.int8(-1), **class_flags)
-    from auxbear.analysis.metrics import METRIC_UNITS
+    from auxbear.analysis.metrics import BEARING_METRIC_UNITS, METRIC_UNITS
 
-    metrics = GRID_METRICS + station_metrics(records)
+    metrics = GRID_METRICS + optional_metrics(records) + station_metrics(records)
+    units = {**METRIC_UNITS, **BEARING_METRIC_UNITS}
     values = {m: np.array([records[f][m] for f in flat], dtype=float) for m in metrics}
     first_axis = np.unravel_index(flat, shape)[0] if len(flat) else flat
     for m in metrics:
-        unit = METRIC_UNITS[m.split(".", 1)[-1]]
+        unit = units[m.split(".", 1)[-1]]
         ds = grid_dataset(m, dtype=np.float64, units=unit)
         for rows in _slabs(shape):
             inside = (first_axis >= rows.start) & (first_axis < rows.stop)

@@ -40,7 +40,7 @@ import h5py
 import numpy as np
 import yaml
 
-from auxbear.analysis.metrics import METRIC_UNITS, STATION_METRIC_UNITS
+from auxbear.analysis.metrics import BEARING_METRIC_UNITS, METRIC_UNITS, STATION_METRIC_UNITS
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 
@@ -164,7 +164,9 @@ class CaseRecord:
             )
         if describe:
             units = (
-                METRIC_UNITS if case.stations is None else {**METRIC_UNITS, **STATION_METRIC_UNITS}
+                METRIC_UNITS
+                if case.stations is None
+                else {**METRIC_UNITS, **STATION_METRIC_UNITS, **BEARING_METRIC_UNITS}
             )
             attrs["units"] = to_json(units)
             attrs["parameters"] = to_json(resolved_parameters(case.system, case.stations))
