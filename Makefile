@@ -125,8 +125,14 @@ $(RUNS)/map-drop-race.h5: studies/drop.yaml $(MAPS_DEPS)
 	@mkdir -p $(RUNS)
 	$(AUXBEAR) map --base $< --case drop --axis rotor.speed=200:1400:7 $(DROP_FRICTION) --refine 0 -o $@ --force -j 2
 
+# The drop to rest over friction and mount damping (issue 28): each cell followed to 10 rad/s
+# on the paper's ring, its time to rest and its peak race temperature.
+$(RUNS)/map-drop-to-rest.h5: studies/drop-to-rest.yaml $(MAPS_DEPS)
+	@mkdir -p $(RUNS)
+	$(AUXBEAR) map --base $< --case ring --axis auxiliary_bearings.AB.contact.friction=0.05:0.3:6 --axis auxiliary_bearings.AB.mount.damping=500:20000:6 --refine 0 -o $@ --force -j 2
+
 DROPS := $(RUNS)/drop.h5 $(RUNS)/map-drop-speed-friction.h5 $(RUNS)/map-drop-damping-friction.h5 \
-         $(RUNS)/map-drop-race.h5 $(RUNS)/drop-to-rest.h5
+         $(RUNS)/map-drop-race.h5 $(RUNS)/drop-to-rest.h5 $(RUNS)/map-drop-to-rest.h5
 
 # Rotor systems: the two-bearing rigid rotor's tilting rub and its open-loop recovery; the
 # flexible shaft above its first bending critical. (rigid-conical.h5 and flexible-shaft.h5
@@ -304,6 +310,9 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-phase-error.h5 -o $(FIGS)/map-supervisor-phase-error.png
 	$(AUXBEAR) figure drop $(RUNS)/drop.h5 -o $(FIGS)/drop.png
 	$(AUXBEAR) figure drop $(RUNS)/drop-to-rest.h5 -o $(FIGS)/drop-to-rest.png
+	$(AUXBEAR) basin $(RUNS)/map-drop-to-rest.h5 --metric AB.peak_temperature_inner_race -o $(FIGS)/map-drop-to-rest-temperature.png
+	$(AUXBEAR) basin $(RUNS)/map-drop-to-rest.h5 --metric rundown_time -o $(FIGS)/map-drop-to-rest-time.png
+	$(AUXBEAR) basin $(RUNS)/map-drop-to-rest.h5 -o $(FIGS)/map-drop-to-rest.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-speed-friction.h5 -o $(FIGS)/map-drop-speed-friction.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-damping-friction.h5 -o $(FIGS)/map-drop-damping-friction.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-race.h5 -o $(FIGS)/map-drop-race.png
