@@ -45,17 +45,14 @@ def test_the_most_loaded_ball_carries_stribecks_share(count):
 
 
 def test_the_static_rating_is_where_the_stress_reaches_iso_76():
-    """``C_0`` along a ball: the inner contact's stress there is 4200 MPa; for a 6205's
-    geometry it is 8.7 kN (catalogues give 7.8 kN by ISO 76's own factor f_0)."""
+    """``C_0 = Z Q / 5`` with the ball load ``Q`` at which the inner contact's stress is
+    4200 MPa (ISO 76's definition and load distribution): for a 6205's geometry 7.6 kN, where
+    catalogues give 7.8 kN."""
     balls = BallSet(**BALLS)
     c0 = BB.static_rating(balls)
-    delta = 1e-6
-    while BB.radial_force(delta, balls) < c0:
-        delta *= 1.0001
     inner, _ = BB.contacts(balls)
-    stress = float(inner.stress(BB.ball_loads(delta, 0.0, balls).max()))
-    assert stress == pytest.approx(BB.ISO76_STRESS, rel=1e-3)
-    assert 7e3 < c0 < 1e4
+    assert float(inner.stress(5 * c0 / balls.count)) == pytest.approx(BB.ISO76_STRESS, rel=1e-9)
+    assert 7.3e3 < c0 < 8.1e3
 
 
 def ball_case(t_end=0.05, **bearing):

@@ -210,3 +210,37 @@ def test_the_adaptive_methods_step_to_the_instants():
     assert auto.metrics["outcome"] == rk4.metrics["outcome"]
     c_r = case_of(system, fig4).stations.model.bearing_systems[0].bearing.clearance
     assert np.abs(rk4.rotor - auto.rotor).max() < 1e-4 * c_r
+
+
+def test_an_eq_15_start_holds_what_the_design_commands():
+    """Figure 4's knock under the zone-A PID at 10 kHz without delay: the state at t = 0 is
+    the one just after a sample there, so the voltage held over the first period is the
+    continuous design's at its instant to O(T) (measured 0.9 %; a previous sample taken a
+    period back doubled the first difference, 20 % off)."""
+    fig4 = [{"name": "fig4", "initial": {"V": 0.3, "beta_deg": 135}}]
+    system = digital(10_000.0)
+    case = case_of(system, fig4, t_end=0.002)
+    model = case.stations.model
+    T = model.sample_period
+    r = simulate(case)
+    off, g = model.offsets(), model.gains[0]
+    hold = SL.controller_offset(off, 0, 0) + model.digital_controllers[0].order - 1
+    k = int(np.argmin(np.abs(r.t - 1.5 * T)))  # inside the first period after the instant T
+    i = int(np.argmin(np.abs(r.t - T)))
+    x, v, integral = (r.state[i, off[SL.O_Q]], r.state[i, off[SL.O_V]],
+                      r.state[i - 1, SL.controller_offset(off, 0, 0)])  # fmt: skip
+    continuous = g.K_p * x + g.K_d * v + g.K_i * integral
+    assert r.state[k, hold] == pytest.approx(continuous, rel=0.03)
+
+
+@pytest.mark.parametrize("extra", [{"digital": {"sample_rate": 10_000.0}},
+                                   {"amplifier": {"bandwidth_hz": 5000.0}},
+                                   {"cross_axis": {"K_p": 100.0}}], ids=["digital", "amp", "cross"])  # fmt: skip
+def test_a_pid_without_integral_action_is_not_refused(extra):
+    """``w_I: 0`` (the zone-A PD): its integral state feeds nothing, so its root at 0 is no
+    root of the loop; the case resolves, starts levitated and runs."""
+    doc = {**POINT, "magnetic_bearings": [{"name": "MB", **ZONE_A, "w_I": 0.0, **extra}]}
+    model = station_model(RotorSystem.model_validate(doc))
+    assert stability(model, SPEED).stable
+    case = case_of(doc, LEVITATED, t_end=0.01)
+    assert simulate(case).metrics["outcome"] == "no_contact"

@@ -94,9 +94,7 @@ def _stations(case) -> KernelModel:
                                        model.digital_controllers, strict=True)):  # fmt: skip
         held = st.magnetic[k, :, L.M_T_FROM] < math.inf  # the schedule's rows, unpadded
         on = st.magnetic[k, held][-1, L.M_MB_ON] != 0.0
-        fed = [i for i in range(r.order) if r.C[i] != 0.0 or np.any(r.A[:, i] != 0.0)]
-        if d is not None:  # a digital controller: every state of its map feeds the hold
-            fed = list(range(d.order))
+        fed = r.fed_states() if d is None else d.fed_states()  # the others feed nothing
         for axis in range(2):
             o = SL.controller_offset(off, k, axis)
             if on:  # the states that feed the voltage (a PID's: its integral, if K_i > 0)

@@ -20,7 +20,9 @@ restart anyway, so switching there costs nothing extra.
   right-hand side there at its left limit; after one the right-hand side is evaluated anew
   and Adams restarts at order 1. A digital controller's sample instants (``kernel.digital``)
   are breakpoints the driver finds itself: its sample map is applied there, and the held
-  voltage's jump restarts the step as any breakpoint's.
+  voltage's jump restarts the step as any breakpoint's. A history row that falls on an
+  instant is taken from the step before it, so it holds the state just before that sample
+  (RK4's rows hold the state just after).
 - The supervisor (``accumulate.supervise``), when enabled, decides at each revolution
   boundary k 2 pi / Omega, as in fixed-step RK4 but exactly there: the boundaries are
   breakpoints too, and when the decision switches the supervisor's orbit the step after

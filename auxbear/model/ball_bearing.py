@@ -22,8 +22,10 @@ slowly against the contact loads of an impact), and the contact angle is 0 (a de
 bearing under radial load).
 
 ISO 76's static load rating ``C_0`` is the radial load at which the most loaded contact
-reaches 4200 MPa for such a bearing; here it is computed from the same contacts
-(``static_rating``), so the metrics compare the run's peak against it.
+reaches 4200 MPa, with ISO 76's own load distribution ``Q_max = 5 C_0 / Z`` (Stribeck's
+factor with an allowance for clearance, where the exact distribution at zero clearance
+gives 4.37); here the contact stress is the same Hertz contact's (``static_rating``), so the
+metrics compare the run's peak against it.
 """
 
 from __future__ import annotations
@@ -103,13 +105,15 @@ def radial_force(delta: float, balls) -> float:
     return float((ball_loads(delta, 0.0, balls) * np.cos(psi)).sum())
 
 
+ISO76_DISTRIBUTION = 5.0  # ISO 76's Q_max Z / F_r for radial ball bearings
+
+
 def static_rating(balls) -> float:
-    """ISO 76's ``C_0`` [N] as defined: the radial load along a ball at which its inner
-    contact (the more conformal pressure's) reaches 4200 MPa, from these contacts."""
+    """ISO 76's ``C_0`` [N] as it defines it: ``Z Q_limit / 5``, ``Q_limit`` the ball load at
+    which the inner contact (the more conformal one's pressure is higher) reaches 4200 MPa."""
     inner, _ = contacts(balls)
     Q_limit = brentq(lambda Q: float(inner.stress(Q)) - ISO76_STRESS, 1e-6, 1e9, xtol=1e-9)
-    delta = (Q_limit / series_constant(balls)) ** (2 / 3) + balls.internal_clearance / 2
-    return radial_force(delta, balls)
+    return balls.count * Q_limit / ISO76_DISTRIBUTION
 
 
 def tangent_stiffness(balls, load: float) -> float:

@@ -48,6 +48,13 @@ class Realization:
         x = np.abs(np.linalg.solve(1j * max(w, 1.0) * np.eye(self.order) - self.A, self.B)) * c
         return np.maximum(x, 1e-6 * x.max()) if x.size and x.max() > 0 else np.full(self.order, c)
 
+    def fed_states(self) -> list[int]:
+        """The states the voltage depends on, through any chain of ``A`` (a PID's integral at
+        K_i = 0 feeds nothing: its root is no root of the loop)."""
+        from auxbear.rotors.digital import _feeding
+
+        return _feeding(self.A, C=self.C) if self.order else []
+
     def padded(self, nc: int) -> np.ndarray:
         """``(nc, nc + 2)``: ``[A | B | C]`` padded with zeros to ``nc`` states (padded
         states stay at zero and feed nothing)."""

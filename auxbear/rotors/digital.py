@@ -86,8 +86,10 @@ class Sampled:
                 other_rate: float = 0.0) -> np.ndarray:  # fmt: skip
         """``X`` on a continuous steady state: the design's states ``x``, the sensor's
         displacement ``z`` and velocity ``z_rate`` (``other``, ``other_rate``: the other
-        axis's, times the sense's sign on y); the previous samples on the same motion, the
-        delay line and the hold at the design's output."""
+        axis's, times the sense's sign on y): the state just after a sample at this instant
+        (the kernels' convention: ``kernel.digital``), of a controller that had been
+        sampling the same motion, its previous samples a period back and its delay line and
+        hold at the design's output."""
         r, (kp, kd) = self.design, self.cross
         u = r.d0 * z + r.d1 * z_rate + (float(np.dot(r.C, x)) if r.order else 0.0)
         u += kp * other + kd * other_rate
@@ -99,7 +101,12 @@ class Sampled:
             at += 1
         if kd != 0.0:
             X[at] = other - self.period * other_rate
-        return X
+        return self.Ad @ X + self.Bd * z + self.Bc * other  # this instant's sample taken
+
+    def fed_states(self) -> list[int]:
+        """The states the held voltage depends on, through any chain of the map (a PID's
+        integral at K_i = 0 feeds nothing: its root is no root of the loop)."""
+        return _feeding(self.Ad, self.order - 1)
 
     def scales(self, c: float, w: float) -> np.ndarray:
         """The augmented states' typical sizes for a sensor displacement ``c`` at ``w``: the
@@ -125,6 +132,18 @@ class Sampled:
         dctl[:m, nc] = self.Bd
         dctl[:m, nc + 1] = self.Bc
         return ctl, dctl
+
+
+def _feeding(A: np.ndarray, *outputs: int, C: np.ndarray | None = None) -> list[int]:
+    """Indices of the states that reach the ``outputs`` (or any state with ``C != 0``)
+    through ``A``'s nonzero entries, in order."""
+    fed = set(outputs) | (set(np.flatnonzero(C)) if C is not None else set())
+    grown = True
+    while grown:
+        more = {j for i in fed for j in np.flatnonzero(A[i])}
+        grown = not more <= fed
+        fed |= more
+    return sorted(int(i) for i in fed)
 
 
 def _zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:

@@ -388,7 +388,11 @@ def levitated_state(model: StationModel) -> np.ndarray:
     b_u[n : 2 * n] = U[0] - 1j * U[1]
     b_g = np.zeros(A.shape[0])
     b_g[n : 2 * n] = model.gravity_acceleration()
-    x = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b_u).real - np.linalg.solve(A, b_g)
+    try:
+        sag = np.linalg.solve(A, b_g)
+    except np.linalg.LinAlgError:  # a state that feeds nothing (a PID's integral at K_i = 0)
+        sag = np.linalg.lstsq(A, b_g, rcond=None)[0]
+    x = np.linalg.solve(1j * w * np.eye(A.shape[0]) - A, b_u).real - sag
     off = model.offsets()
     y = np.zeros(off[SL.O_SIZE])
     y[off[SL.O_Q] : off[SL.O_Q] + n] = x[:n]

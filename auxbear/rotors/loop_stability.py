@@ -52,7 +52,7 @@ def _used_states(model: StationModel, digital_open: bool) -> np.ndarray:
             continue
         for j in range(2):
             o = 2 * n + (2 * k + j) * nc
-            used += range(o, o + r.order)
+            used += [o + i for i in r.fed_states()]
     for row in amplifier_rows(model).values():
         used += [row, row + 1]
     return np.array(used)
@@ -96,9 +96,10 @@ def sample_map(model: StationModel, speed: float) -> np.ndarray:
             row = np.zeros(N)
             row[:n] = model.sensor_out[k, j]
             sensors.append(row)
-            Ads.append(d.Ad)
+            fed = d.fed_states()  # the states the hold depends on (the hold last)
+            Ads.append(d.Ad[np.ix_(fed, fed)])
             sign = mb.cross_axis.sign if mb.cross_axis is not None and j == 1 else 1.0
-            Bds.append((d.Bd, sign * d.Bc))  # its own sensor's column, the other axis's
+            Bds.append((d.Bd[fed], sign * d.Bc[fed]))  # its own sensor's column, the other axis's
     B, Cz = np.array(inputs).T, np.array(sensors)
     m = B.shape[1]
     E = np.zeros((N + m, N + m))
