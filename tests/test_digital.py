@@ -244,3 +244,19 @@ def test_a_pid_without_integral_action_is_not_refused(extra):
     assert stability(model, SPEED).stable
     case = case_of(doc, LEVITATED, t_end=0.01)
     assert simulate(case).metrics["outcome"] == "no_contact"
+
+
+def test_sensitivity_stops_at_the_nyquist_frequency():
+    """``auxbear sensitivity`` of a digital loop seeks its peak only below the Nyquist
+    frequency (above it ``S(jw)`` is no sampled loop's response), and says so."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from auxbear.cli import app
+
+    r = CliRunner().invoke(app, ["sensitivity", "studies/controller-digital.yaml", "--json"])
+    assert r.exit_code == 0 and "Nyquist frequency, 5013.38 Hz" in r.output
+    text = r.output[r.output.index("{") :]
+    report = json.loads(text)
+    assert report["f_max_hz"] == pytest.approx(0.5 / (2 * math.pi / SPEED / 63))

@@ -750,7 +750,15 @@ def sensitivity(
         if not lp.channels:
             raise StudyError(f"{file}: no working magnetic bearing, so no loop to measure")
         _warn_unstable(model, w, file)
-        found = [p.as_dict() for p in peaks(lp, f_min, f_max)]
+        top = f_max
+        if model.sample_period is not None and f_max > 0.5 / model.sample_period:
+            top = 0.5 / model.sample_period  # past Nyquist S(jw) is no sampled loop's response
+            typer.echo(f"note: the peak is sought up to the digital controllers' Nyquist "
+                       f"frequency, {top:.6g} Hz (--f-max {f_max:g} Hz is above it)", err=True)  # fmt: skip
+        if not f_min < top:
+            raise StudyError(f"--f-min {f_min:g} Hz must be below the Nyquist frequency "
+                             f"{top:.6g} Hz of the digital controllers")  # fmt: skip
+        found = [p.as_dict() for p in peaks(lp, f_min, top)]
         # an unstable loop has no steady response to an injection: |S| on the jw axis is
         # then no measured sensitivity, and ISO 14839-3's zones grade nothing
         margin = stability(model, w)
@@ -762,7 +770,7 @@ def sensitivity(
             report = {
                 "speed": w,
                 "f_min_hz": f_min,
-                "f_max_hz": f_max,
+                "f_max_hz": top,
                 "stable": margin.stable,
                 "largest_real_part": margin.largest_real_part,
                 "channels": found,
@@ -770,7 +778,7 @@ def sensitivity(
             typer.echo(json.dumps(report | ({"measured": measured} if measure else {}),
                                   indent=1))  # fmt: skip
         else:
-            typer.echo(f"sensitivity at {w:g} rad/s, {f_min:g} to {f_max:g} Hz (ISO 14839-3)")
+            typer.echo(f"sensitivity at {w:g} rad/s, {f_min:g} to {top:g} Hz (ISO 14839-3)")
             typer.echo(f"{'bearing':>8} {'axis':>4} {'peak |S|':>9} {'dB':>6} {'f [Hz]':>9}  zone")
             for p in found:
                 typer.echo(f"{p['bearing']:>8} {p['axis']:>4} {p['peak']:9.3f} "
@@ -786,7 +794,7 @@ def sensitivity(
             from auxbear.report.sensitivity import sensitivity_figure
 
             title = f"{file.stem} at {w:g} rad/s" + ("" if margin.stable else ": UNSTABLE loop")
-            out = sensitivity_figure(lp, f_min, f_max, plot, title)
+            out = sensitivity_figure(lp, f_min, top, plot, title)
             typer.echo(f"wrote {out}", err=True)
 
     _guard(go)
