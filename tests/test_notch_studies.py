@@ -65,3 +65,26 @@ def test_a_notchs_poles_are_not_taken_for_the_static_correction():
     rows = json.loads(text[text.index("[") : text.rindex("]") + 1])
     marked = [m for m in rows if m.get("static_correction")]
     assert len(marked) == 6 and min(m["frequency_hz"] for m in marked) > 2000
+
+
+@pytest.mark.parametrize("horizon, outcome", [("asymptotic", "persistent_rub"),
+                                              ("t_end", "unresolved")])  # fmt: skip
+def test_a_rub_still_approaching_its_stable_orbit_is_followed_to_it(horizon, outcome):
+    """``controller-pd-notch``'s knock at V 0.2 m/s, beta 30 deg is 0.2 state scales from its
+    stable rub orbit (max |mu| 0.656) at t_end = 0.2 s. At the asymptotic horizon it is
+    integrated on (the early exit ends it once steady) and reaches the orbit by 0.4 s: a
+    persistent rub; at the t_end horizon it stays unresolved, as before."""
+    import yaml
+
+    from auxbear.execution.simulate import simulate
+    from auxbear.study import load_study_text
+
+    doc = yaml.safe_load(Path("studies/controller-pd-notch.yaml").read_text())
+    doc["cases"] = [{"name": "knock", "initial": {"V": 0.2, "beta_deg": 30}}]
+    doc["integration"]["horizon"] = horizon
+    (case,) = load_study_text(yaml.safe_dump(doc)).cases()
+    m = simulate(case).metrics
+    assert m["outcome_at_t_end"] == "persistent_rub" and m["outcome"] == outcome
+    assert m["orbit_distance"] > 0.1  # not yet in the orbit's neighbourhood at t_end
+    if horizon == "asymptotic":
+        assert m["destination"] == "persistent_rub" and "reaching its stable" in m["outcome_reason"]

@@ -258,6 +258,31 @@ def _follow(case, check: OrbitCheck, result) -> None:
         follow_on([(case, result)])
 
 
+def _approach(case, check: OrbitCheck, result) -> None:
+    """A rub near a stable orbit but not yet within its neighbourhood at t_end: integrated on
+    from the orbit's start, for as long again as the run (the early exit ends it once it
+    looks steady), at most to ``asymptotic_limit``, and classed where it is then: a
+    persistent rub if it reached the orbit, else unresolved. In place on ``result``."""
+    m = result.metrics
+    t0 = check.orbit.t0
+    end = min(case.asymptotic_limit, t0 + case.t_end)
+    if end > t0:
+        more = continued(case, check.start, t0, end)
+        res = settle(more, run(more))
+        if res.metrics["outcome"] == RUB and res.metrics.get("orbit_stable") is True:
+            mu = check.orbit.floquet.max_multiplier
+            m["outcome_reason"] = (f"continuous contact, reaching its stable periodic orbit by "
+                                   f"t = {t0 + more.t_end:.4g} s (max |mu| = {mu:.4f})")  # fmt: skip
+            m["destination"] = RUB
+            m["destination_found"] = "by integrating on"
+            return
+    m["outcome"] = "unresolved"
+    m["outcome_reason"] = (
+        f"the rub is {check.distance:.2g} state scales from its stable orbit at t_end and "
+        f"not within reach by t = {end:.4g} s; lengthen t_end or asymptotic_limit"
+    )
+
+
 def settle(case, result):
     """``result`` with its class at the case's horizon (module docstring); in place.
     ``case`` is the case as it ran (started: ``execution.simulate.with_levitated_start``)."""
@@ -293,7 +318,9 @@ def settle(case, result):
     elif not check.found:
         m["outcome"] = "unresolved"
         m["outcome_reason"] = f"no periodic orbit found near the rub: {check.reason}"
-    elif check.orbit.floquet.stable:  # stable orbit, but the trajectory is not yet near it
+    elif check.orbit.floquet.stable and case.horizon == "asymptotic":
+        _approach(case, check, result)  # stable, the trajectory not yet near it: follow on
+    elif check.orbit.floquet.stable:
         m["outcome"] = "unresolved"
         m["outcome_reason"] = (
             f"the rub is {check.distance:.2g} state scales from its stable orbit; lengthen t_end"
