@@ -16,7 +16,7 @@ from auxbear.rotors.description import RotorSystem
 from auxbear.rotors.loop_stability import stability
 from auxbear.rotors.model import station_model
 from auxbear.study import load_study_text
-from tests.test_digital import ZONE_A, case_of, digital, sample_map_error
+from tests.test_digital import case_of, digital, sample_map_error
 from tests.test_rotors import POINT, study
 
 GAINS = System().gains()
@@ -125,4 +125,3 @@ def test_a_slow_amplifier_that_destabilises_the_loop_is_refused():
     doc = {**POINT, "magnetic_bearings": [{"name": "MB", "amplifier": {"bandwidth_hz": 1000.0}}]}
     with pytest.raises(StudyError, match="leave the levitated rotor unstable"):
         load_study_text(study(doc, FIG4)).cases()
-    assert ZONE_A  # the zone-A PID takes the same amplifier (test above)

@@ -24,7 +24,7 @@ def add_c(acc, k, z):
 def heat(acc, t, diag, dt, limit):
     """A thermal network's whole-run quantities at ``t`` (its temperatures and clearance in
     ``diag``): each body's peak and time above ``limit``, the least clearance, when it closed."""
-    for i in range(5):
+    for i in range(L.THERMAL_BODIES):
         T = diag[L.D_TEMP + i]
         if T > acc[L.A_PEAK_TEMP + i]:
             acc[L.A_PEAK_TEMP + i] = T

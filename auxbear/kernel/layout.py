@@ -151,13 +151,14 @@ CTRL = (
 )
 
 # --- per-call diagnostics the right-hand side writes into ``diag`` ------------------------------
+THERMAL_BODIES = 5  # a touchdown bearing's thermal network: journal to housing (kernel.thermal)
 DIAG = (
     ("D_STROKE", 1, "|z_p| [m]"),
     ("D_ACT_POWER", 1, "actuator power: the coupling force . z_p' [W]"),
     ("D_FRICTION_POWER", 1, "friction power at the contact, mu f_c |slip speed| [W]"),
     ("D_SATURATED", 1, "1 if the actuator is at its stroke or force limit"),
     ("D_BALL_LOAD", 1, "a ball bearing's largest ball load [N]; 0: a ring (model.ball_bearing)"),
-    ("D_TEMP", 5, "a thermal network's temperatures [K], journal to housing; 0: none"),
+    ("D_TEMP", THERMAL_BODIES, "a thermal network's temperatures [K], journal to housing; 0: none"),
     ("D_CLEARANCE", 1, "the clearance at them [m] (kernel.thermal.clearance)"),
 )
 
@@ -248,8 +249,12 @@ ACCUM = (
     ("A_PEAK_BALL", 1, "a ball bearing's largest ball load over the run [N]"),
     ("A_PEAK_BALL_X", 1, "its inner race's displacement then, x [m]"),
     ("A_PEAK_BALL_Y", 1, "... y [m]"),
-    ("A_PEAK_TEMP", 5, "a thermal network's peak temperatures [K], journal to housing"),
-    ("A_HOT_TIME", 5, "... each body's time above P_T_LIMIT [s]"),
+    (
+        "A_PEAK_TEMP",
+        THERMAL_BODIES,
+        "a thermal network's peak temperatures [K], journal to housing",
+    ),
+    ("A_HOT_TIME", THERMAL_BODIES, "... each body's time above P_T_LIMIT [s]"),
     ("A_MIN_CLEARANCE", 1, "... the least clearance [m]"),
     ("A_CLOSED_TIME", 1, "... when the clearance first closed [s], -1 if never"),
 )

@@ -43,7 +43,6 @@ OFFSETS = (
     ("O_TEMP", 1, "... of the first auxiliary bearing's five temperatures [K]; -1: none"),
 )
 BEARING_STATE = 4  # x_b, y_b, x_b', y_b'
-INTEGRAL_STATE = 2  # the paper's PID: one integral per axis (a controller of order 1)
 ACTUATOR_STATE = 2  # x_p, y_p of a closed-loop law (layout.XP, YP)
 
 AUX = (  # one row per auxiliary bearing; its mount is its schedule's (MNT)

@@ -318,8 +318,10 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         diag[b, L.D_SATURATED] = 1.0 if saturated else 0.0
         diag[b, L.D_BALL_LOAD] = ball
         diag[b, L.D_CLEARANCE] = c_r
-        for i in range(NODES):  # a thermal network's temperatures (0: none)
-            diag[b, L.D_TEMP + i] = y[ot + NODES * b + i] if ot >= 0 else 0.0
+        diag[b, L.D_TEMP] = 0.0  # a thermal network's temperatures (0: none)
+        if ot >= 0:
+            for i in range(NODES):
+                diag[b, L.D_TEMP + i] = y[ot + NODES * b + i]
     dydt[off[S.O_WF]] = friction_work
     dydt[off[S.O_WD]] = damper_work
     return total, torque

@@ -5,6 +5,7 @@ clearance they set."""
 
 from numba import njit
 
+from auxbear.kernel import layout as L
 from auxbear.kernel.layout import define_slots
 
 THERMAL = (
@@ -22,7 +23,7 @@ THERMAL = (
     ("TH_CONV", 5, "convection to the ambient [W/K]"),
     ("TH_RAD", 5, "eps A sigma [W/K^4]"),
 )
-N_NODES = 5
+N_NODES = L.THERMAL_BODIES
 define_slots(THERMAL, globals(), "N_THERMAL")
 
 

@@ -51,9 +51,7 @@ class Realization:
     def fed_states(self) -> list[int]:
         """The states the voltage depends on, through any chain of ``A`` (a PID's integral at
         K_i = 0 feeds nothing: its root is no root of the loop)."""
-        from auxbear.rotors.digital import _feeding
-
-        return _feeding(self.A, C=self.C) if self.order else []
+        return feeding(self.A, C=self.C) if self.order else []
 
     def padded(self, nc: int) -> np.ndarray:
         """``(nc, nc + 2)``: ``[A | B | C]`` padded with zeros to ``nc`` states (padded
@@ -64,6 +62,18 @@ class Realization:
         out[:m, nc] = self.B
         out[:m, nc + 1] = self.C
         return out
+
+
+def feeding(A: np.ndarray, *outputs: int, C: np.ndarray | None = None) -> list[int]:
+    """Indices of the states that reach the ``outputs`` (or any state with ``C != 0``)
+    through ``A``'s nonzero entries, in order."""
+    fed = set(outputs) | (set(np.flatnonzero(C)) if C is not None else set())
+    grown = True
+    while grown:
+        more = {j for i in fed for j in np.flatnonzero(A[i])}
+        grown = not more <= fed
+        fed |= more
+    return sorted(int(i) for i in fed)
 
 
 def pid(K_p: float, K_d: float, K_i: float) -> Realization:

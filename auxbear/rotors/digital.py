@@ -33,6 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auxbear.rotors.controller import feeding
+
 
 @dataclass(frozen=True)
 class Sampled:
@@ -63,8 +65,8 @@ class Sampled:
         T, r = self.period, self.design
         zinv = np.exp(-s * T)
         m = r.order
-        if m:
-            Phi, Gam = _zoh(r.A, r.B, T)
+        if m:  # the design's zero-order-hold map is Ad's and Bd's first block
+            Phi, Gam = self.Ad[:m, :m], self.Bd[:m]
             x = np.linalg.solve(np.eye(m) / zinv - Phi, Gam)  # (z I - Phi)^-1 Gam
             core = complex(np.dot(r.C, x))
         else:
@@ -106,7 +108,7 @@ class Sampled:
     def fed_states(self) -> list[int]:
         """The states the held voltage depends on, through any chain of the map (a PID's
         integral at K_i = 0 feeds nothing: its root is no root of the loop)."""
-        return _feeding(self.Ad, self.order - 1)
+        return feeding(self.Ad, self.order - 1)
 
     def scales(self, c: float, w: float) -> np.ndarray:
         """The augmented states' typical sizes for a sensor displacement ``c`` at ``w``: the
@@ -134,28 +136,17 @@ class Sampled:
         return ctl, dctl
 
 
-def _feeding(A: np.ndarray, *outputs: int, C: np.ndarray | None = None) -> list[int]:
-    """Indices of the states that reach the ``outputs`` (or any state with ``C != 0``)
-    through ``A``'s nonzero entries, in order."""
-    fed = set(outputs) | (set(np.flatnonzero(C)) if C is not None else set())
-    grown = True
-    while grown:
-        more = {j for i in fed for j in np.flatnonzero(A[i])}
-        grown = not more <= fed
-        fed |= more
-    return sorted(int(i) for i in fed)
-
-
-def _zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
-    """``(e^{AT}, int_0^T e^{As} ds B)``: one matrix exponential of ``[[A, B], [0, 0]] T``."""
+def zoh(A: np.ndarray, B: np.ndarray, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(e^{AT}, int_0^T e^{As} ds B)`` of a zero-order-held input (``B``: one column or
+    several): one matrix exponential of ``[[A, B], [0, 0]] T``."""
     from scipy.linalg import expm
 
-    m = len(B)
-    E = np.zeros((m + 1, m + 1))
-    E[:m, :m] = A * T
-    E[:m, m] = B * T
+    n, columns = A.shape[0], np.reshape(B, (A.shape[0], -1))
+    m = columns.shape[1]
+    E = np.zeros((n + m, n + m))
+    E[:n, :n], E[:n, n:] = A * T, columns * T
     F = expm(E)
-    return F[:m, :m], F[:m, m]
+    return F[:n, :n], F[:n, n:].reshape(np.shape(B))
 
 
 def sample(design, period: float, delay: int, cross: tuple = (0.0, 0.0)) -> Sampled:
@@ -172,7 +163,7 @@ def sample(design, period: float, delay: int, cross: tuple = (0.0, 0.0)) -> Samp
     out_row = np.zeros(m)  # u_k = out_row X + out_b z_k + out_c o_k
     out_b, out_c = design.d0 + design.d1 / period, kp_c + kd_c / period
     if nx:
-        Phi, Gam = _zoh(design.A, design.B, period)
+        Phi, Gam = zoh(design.A, design.B, period)
         Ad[:nx, :nx], Bd[:nx] = Phi, Gam
         out_row[:nx] = design.C
     if prev:

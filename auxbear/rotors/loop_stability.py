@@ -70,7 +70,9 @@ def closed_loop_roots(model: StationModel, speed: float) -> np.ndarray:
 def sample_map(model: StationModel, speed: float) -> np.ndarray:
     """The one-sample map of ``(w, X)``: the rotor and continuous controllers ``w``, then
     every working digital controller's states ``X`` per axis (the module's docstring)."""
-    from scipy.linalg import block_diag, expm
+    from scipy.linalg import block_diag
+
+    from auxbear.rotors.digital import zoh
 
     T = model.sample_period
     keep = _used_states(model, True)
@@ -102,10 +104,7 @@ def sample_map(model: StationModel, speed: float) -> np.ndarray:
             Bds.append((d.Bd[fed], sign * d.Bc[fed]))  # its own sensor's column, the other axis's
     B, Cz = np.array(inputs).T, np.array(sensors)
     m = B.shape[1]
-    E = np.zeros((N + m, N + m))
-    E[:N, :N], E[:N, N:] = A * T, B * T
-    F = expm(E)
-    Phi, Gam = F[:N, :N], F[:N, N:]
+    Phi, Gam = zoh(A, B, T)
     Ad = block_diag(*Ads)
     Bd = np.zeros((Ad.shape[0], m))  # channel c's states take its sensor and its pair's
     hold = np.zeros((m, Ad.shape[0]))  # each channel's hold: the last of its states
