@@ -339,3 +339,35 @@ def embedded_payload(page_path: Path) -> dict:
     text = page_path.read_text()
     packed = re.search(r'id="payload-gz">([^<]*)<', text).group(1)
     return json.loads(gzip.decompress(base64.b64decode(packed)))
+
+
+def test_drop_page_draws_speeds_temperatures_and_the_summary(browser, tmp_path):
+    """A drop sequence's page (issue 28): the drop summary table, one row per case, and for
+    a case its spin and temperature panels, the journal's the file's history at the drawn
+    rows (within the quantisation)."""
+    from auxbear.execution.pipeline import run_study
+    from tests.test_drop_sequence import sequence_study
+
+    study = tmp_path / "seq.yaml"
+    study.write_text(sequence_study(5.0, cases=2))
+    results = run_study(study, tmp_path / "seq.h5", workers=1)
+    out = tmp_path / "seq.html"
+    write_page(payload(results, points=300), out)
+    page, errors, _ = open_offline(browser, out)
+    assert errors == []
+    cases = page.eval_on_selector_all(
+        "#drop-summary tbody tr", "rows => rows.map(r => r.cells[0].textContent)"
+    )
+    assert cases == ["drop-1", "drop-2"]
+    page.click("tr.case-row[data-case='drop-2']")
+    page.wait_for_selector("#detail[data-cell='drop-2']")
+    journal = np.array(page.evaluate("document.getElementById('panel-temperature').data[0].y"))
+    spin = np.array(page.evaluate("document.getElementById('panel-speed').data[0].y"))
+    with h5py.File(results) as h5:
+        g = h5["cases"]["drop-2"]
+        rows, _ = downsample_rows(g["t"].shape[0], 300)
+        T = g["station_temperature"][:, 0, 0][rows]
+        w = g["spin_speed"][()][rows]
+    assert np.max(np.abs(journal - T)) <= np.max(np.abs(T)) / QUANT
+    assert np.max(np.abs(spin - w)) <= np.max(np.abs(w)) / QUANT
+    assert errors == []

@@ -95,6 +95,7 @@ _BODIES = ("journal", "inner_race", "elements", "outer_race", "housing")
 BEARING_METRIC_UNITS = {
     **{f"peak_temperature_{b}": "K" for b in _BODIES},
     **{f"time_above_limit_{b}": "s" for b in _BODIES},
+    **{f"{when}_temperature_{b}": "K" for when in ("start", "final") for b in _BODIES},
     "min_clearance": "m", "clearance_closed_time": "s", "peak_ball_load": "N",
     "peak_ball_stress": "Pa", "ball_stress_over_iso76": "1", "loaded_balls_at_peak": "1",
     "ball_load_share_at_peak": "1", "static_load_rating": "N", "peak_force_over_c0": "1",
@@ -102,7 +103,9 @@ BEARING_METRIC_UNITS = {
 STATION_METRIC_UNITS = {"governing_bearing": "", "state_size": "1", "rotor_coordinates": "1",
                         # touchdown bearings' thermal networks (rotors.thermal), over them all
                         "peak_temperature": "K", "min_clearance": "m",
-                        "clearance_closed_time": "s"}  # fmt: skip
+                        "clearance_closed_time": "s",
+                        # a sequence's cooling before the case (execution.sequence)
+                        "cooling_before": "s"}  # fmt: skip
 
 
 def wrap_deg(angle: float) -> float:

@@ -256,47 +256,20 @@ def _station_table(records, escape, Table):
     return table
 
 
-def _drop_rows(records) -> list[tuple]:
-    """The drop-test summary (issue 28) of every rotor-description case with a spin, a
-    thermal network or a ball bearing: per auxiliary bearing, what a drop test is judged by."""
-    rows = []
-    for rec in records:
-        names = rec.get("auxiliary_bearings") or []
-        names = json.loads(names) if isinstance(names, str) else names
-        for name in names:
-            m = {k.split(".", 1)[1]: v for k, v in rec.items() if k.startswith(f"{name}.")}
-            temps = [v for k, v in m.items() if k.startswith("peak_temperature_")]
-            drop = temps or "peak_ball_load" in m or rec.get("rundown_time") is not None
-            if not drop:
-                continue
-            rows.append((
-                rec["case"], name, _fmt(rec.get("rundown_time"), "{:.2f}"),
-                _fmt(m.get("peak_contact_force"), "{:.0f}"), _fmt(m.get("peak_force_over_c0"), "{:.2f}"),
-                _fmt(m.get("peak_ball_stress", None) and m["peak_ball_stress"] / 1e6, "{:.0f}"),
-                _fmt(m.get("ball_stress_over_iso76"), "{:.2f}"), _fmt(m.get("max_orbit_cr"), "{:.3f}"),
-                _fmt(m.get("whirl_onset_time"), "{:.4f}"), _fmt(rec.get("peak_whirl_frequency"), "{:.0f}"),
-                _fmt(m.get("friction_energy"), "{:.1f}"), _fmt(max(temps) if temps else None, "{:.1f}"),
-            ))  # fmt: skip
-    return rows
-
-
-_DROP_COLUMNS = ("time to rest [s]", "peak f_c [N]", "f_c / C_0", "ball stress [MPa]",
-                 "/ ISO 76", "max orbit/c_r", "whirl onset [s]", "peak whirl [rad/s]",
-                 "friction heat [J]", "peak T [K]")  # fmt: skip
-
-
 def _drop_table(records, escape, Table):
-    rows = _drop_rows(records)
+    from auxbear.analysis.drop_summary import COLUMNS, drop_rows, formatted
+
+    rows = drop_rows(records)
     if not rows:
         return None
     table = Table(title="drop test: per auxiliary bearing (time to rest: to integration.until's "
                   "speed or rotor.rundown_speed)")  # fmt: skip
     table.add_column("case")
     table.add_column("bearing")
-    for title in _DROP_COLUMNS:
+    for _, title, _ in COLUMNS:
         table.add_column(title, justify="right")
     for row in rows:
-        table.add_row(*(escape(str(v)) for v in row))
+        table.add_row(*(escape(v) for v in formatted(row)))
     return table
 
 

@@ -70,6 +70,10 @@ def plan_run(study, output=None, workers: int | None = None) -> Plan:
     loaded = as_loaded(study)
     workers = workers or default_workers()
     cases = loaded.cases()  # every case validated before anything runs or is written
+    if loaded.study.sequence is not None:
+        from auxbear.execution import sequence
+
+        sequence.check(loaded, cases)
     # the default output is in the working folder whatever the name holds (names are
     # checked to hold no path separators, and .name keeps only the last part regardless)
     out = Path(output) if output is not None else Path.cwd() / Path(f"{loaded.study.name}.h5").name
@@ -79,6 +83,29 @@ def plan_run(study, output=None, workers: int | None = None) -> Plan:
     return Plan("run", loaded, cases, out, identity("run", loaded.raw),
                 file_root("run", loaded, study_file=loaded.source), need, workers, len(cases),
                 len(cases))  # fmt: skip
+
+
+def _results(loaded, cases, finished: dict, todo: list, runner):
+    """``(case, result)`` of every case still to run: as they finish, or, in a study's
+    ``sequence``, one after another, each from the temperatures the one before left."""
+    chain = loaded.study.sequence
+    if chain is None:
+        yield from runner.run(todo)
+        return
+    from auxbear.execution.sequence import carried
+
+    previous = None
+    for k, case in enumerate(cases):
+        if case.name in finished:  # --resume: a saved case's metrics carry on
+            previous = finished[case.name]
+            continue
+        if k > 0:
+            case = carried(case, previous, chain.cooling)
+        ((case, result),) = runner.run([case])
+        if k > 0:
+            result.metrics["cooling_before"] = chain.cooling
+        previous = result.metrics
+        yield case, result
 
 
 def run_study(
@@ -111,7 +138,7 @@ def run_study(
         todo = [c for c in cases if c.name not in finished]
         progress.start(loaded.study.name, len(cases), len(finished))
         try:
-            for case, result in runner.run(todo):
+            for case, result in _results(loaded, cases, finished, todo, runner):
                 sink.add(CaseRecord.from_result(case, result))
                 progress.advance()
                 interrupt.check()

@@ -69,3 +69,10 @@ def heat_rates(THM, b, y, o, friction_power, drag_power, touching, dydt):
         T4 = T * T * T * T
         q -= THM[b, TH_CONV + i] * (T - amb) + THM[b, TH_RAD + i] * (T4 - amb4)  # noqa: F821
         dydt[o + i] = q / THM[b, cc + i]
+
+
+@njit(cache=True)
+def cooling_rates(THM, b, T, dTdt):
+    """The rates of bearing ``b``'s temperatures ``T`` (5,) into ``dTdt`` with no heat input
+    and the journal apart from the race (``rotors.cooling``: between drops)."""
+    heat_rates(THM, b, T, 0, 0.0, 0.0, False, dTdt)

@@ -129,10 +129,53 @@ function drawPanels(traj, container) {
     showlegend: false,
     margin: { l: 60, r: 20, t: 40, b: 50 },
   }, CONFIG);
+  if (traj.spin || traj.race || traj.temperature) drawDropPanels(traj, container);
   const note = traj.stride > 1
     ? `Drawn from every ${traj.stride}th of ${traj.rows} saved rows (downsampled for display).`
     : `All ${traj.rows} saved rows drawn.`;
   container.append(el("p", { class: "note", id: "panel-note" }, note));
+}
+
+const BODIES = ["journal", "inner race", "elements", "outer race", "housing"];
+
+function timeLayout(title, ylabel) {
+  return {
+    title: { text: title, font: { size: 13 } },
+    xaxis: { title: { text: "t [s]" } },
+    yaxis: { title: { text: ylabel } },
+    margin: { l: 60, r: 20, t: 40, b: 50 },
+  };
+}
+
+function drawDropPanels(traj, container) { // a drop: speeds and temperatures against time
+  const box = el("div", { class: "panels" });
+  box.append(el("div", { id: "panel-speed", class: "panel" }),
+    el("div", { id: "panel-temperature", class: "panel" }));
+  container.append(box);
+  const t = series(traj.t);
+  const speeds = [];
+  if (traj.spin) speeds.push({ x: t, y: series(traj.spin), mode: "lines", name: "rotor spin", line: { color: "#111" } });
+  if (traj.race) speeds.push({ x: t, y: series(traj.race), mode: "lines", name: "race", line: { color: "#1f77b4" } });
+  Plotly.newPlot("panel-speed", speeds, timeLayout("(e) spin and race speeds", "speed [rad/s]"), CONFIG);
+  const heat = (traj.temperature || []).map((s, i) => ({ x: t, y: series(s), mode: "lines", name: BODIES[i] }));
+  Plotly.newPlot("panel-temperature", heat,
+    timeLayout("(f) touchdown bearing temperatures", "T [K]"), CONFIG);
+}
+
+function dropTable(drops) { // analysis.drop_summary: per auxiliary bearing of every drop case
+  const table = el("table", { id: "drop-summary" });
+  const head = el("tr");
+  for (const title of ["case", "bearing", ...drops.columns.map((c) => c[1])]) head.append(el("th", {}, title));
+  const thead = el("thead");
+  thead.append(head);
+  const body = el("tbody");
+  for (const row of drops.rows) {
+    const tr = el("tr");
+    for (const key of ["case", "bearing", ...drops.columns.map((c) => c[0])]) tr.append(el("td", {}, fmt(row[key])));
+    body.append(tr);
+  }
+  table.append(thead, body);
+  return table;
 }
 
 // --- maps --------------------------------------------------------------------------------
@@ -361,6 +404,9 @@ function renderRun(data) {
   table.append(thead, body);
   fill(data.cases);
   sec.append(el("h2", {}, `${data.cases.length} cases (click a column to sort, a row for its panels)`), table);
+  if (data.drops && data.drops.rows.length) {
+    sec.append(el("h2", {}, "Drop test, per auxiliary bearing"), dropTable(data.drops));
+  }
   if (data.cases.length) showCase(data, data.cases[0].case);
 }
 

@@ -88,8 +88,24 @@ def trajectory(g, points: int) -> dict:
     t = g["t"][()][rows]
     rotor = g["rotor"][()][rows]
     bearing = g["bearing"][()][rows]
-    return panels(t, rotor, bearing, g["contact_force"][()][rows], omega,
-                  float(params["bearing"]["clearance"]), stride, n)  # fmt: skip
+    out = panels(t, rotor, bearing, g["contact_force"][()][rows], omega,
+                 float(params["bearing"]["clearance"]), stride, n)  # fmt: skip
+    return {**out, **drop_series(g, rows)}
+
+
+def drop_series(g, rows: np.ndarray) -> dict:
+    """A drop's speeds [rad/s] and its first touchdown bearing's five temperatures [K] at
+    ``rows``, quantised, where the case has them (the drop panels)."""
+    out = {}
+    if "spin_speed" in g:
+        out["spin"] = quantise(g["spin_speed"][()][rows])
+    race = g["race_speed"] if "race_speed" in g else g.get("station_race_speed")
+    if race is not None:
+        out["race"] = quantise((race[()] if race.ndim == 1 else race[:, 0])[rows])
+    if "station_temperature" in g:
+        T = g["station_temperature"][:, 0, :][rows]
+        out["temperature"] = [quantise(T[:, i]) for i in range(T.shape[1])]
+    return out
 
 
 def panels(t, rotor, bearing, force, omega: float, clearance, stride: int, rows: int) -> dict:
@@ -178,7 +194,10 @@ def run_part(h5, points: int) -> dict:
         g = h5["cases"][rec["case"]]
         if "t" in g:
             trajectories[rec["case"]] = trajectory(g, points)
-    return {"cases": records, "trajectories": trajectories}
+    from auxbear.analysis.drop_summary import COLUMNS, drop_rows
+
+    drops = {"columns": [[k, title] for k, title, _ in COLUMNS], "rows": drop_rows(records)}
+    return {"cases": records, "trajectories": trajectories, "drops": drops}
 
 
 def map_part(h5, path) -> dict:

@@ -34,6 +34,30 @@ def _rotor_description(results):
     return RotorSystem.model_validate({k: params[k] for k in RotorSystem.model_fields})
 
 
+def drop_summary(results, outdir: Path) -> list[Path]:
+    """A file of drop cases (``analysis.drop_summary``): its summary table as CSV and the
+    drop figure (orbit, contact force, speeds, temperatures against time); none otherwise."""
+    import csv
+
+    from auxbear.analysis.drop_summary import COLUMNS, drop_rows
+    from auxbear.report.drop import drop_figure
+    from auxbear.store.runfile import case_records
+
+    with open_results(results) as h5:
+        rows = drop_rows(case_records(h5)) if "cases" in h5 and len(h5["cases"]) else []
+    if not rows:
+        return []
+    stem = Path(results).stem
+    table = outdir / f"{stem}-drop-summary.csv"
+    with open(table, "w", newline="") as f:
+        out = csv.writer(f)
+        out.writerow(["case", "bearing", *(title for _, title, _ in COLUMNS)])
+        for row in rows:
+            out.writerow([row["case"], row["bearing"],
+                          *("" if row[k] is None else f"{row[k]:.10g}" for k, _, _ in COLUMNS)])  # fmt: skip
+    return [table, drop_figure(results, outdir / f"{stem}-drop.png")]
+
+
 def report_run(results, outdir) -> list[Path]:
     """Figures for any results file: per case the paper's four panels (run files, and map
     files with histories), and for map files the basin map with class fractions."""
@@ -64,6 +88,7 @@ def report_run(results, outdir) -> list[Path]:
         title = f"{Path(results).stem}: Campbell diagram of the levitated rotor"
         out = outdir / f"{Path(results).stem}-campbell.png"
         paths.append(campbell_figure(mode_table(description, speeds), out, title))
+    paths += drop_summary(results, outdir)
     for tr in load_traces(results):
         fig, axes = plt.subplots(2, 2, figsize=(9, 8.5), layout="constrained")
         orbit_panels(axes[0], tr)

@@ -176,7 +176,7 @@ def integrate_stations(case) -> StationResult:
     temperatures = None
     if off[SL.O_TEMP] >= 0:
         temperatures = y[:, off[SL.O_TEMP] : off[SL.O_TEMP] + 5 * na].reshape(len(y), na, 5)
-        metrics.update(thermal_metrics(st.model, acc))
+        metrics.update(thermal_metrics(st.model, acc, case.y0, final))
     metrics.update(ball_metrics(st.model, acc, metrics))
     return StationResult(
         case.name, out_t[:n_saved], y, out_fc[:n_saved, 0], metrics,
@@ -214,20 +214,26 @@ def ball_metrics(model, acc: np.ndarray, metrics: dict) -> dict:
     return out
 
 
-def thermal_metrics(model, acc: np.ndarray) -> dict:
+def thermal_metrics(model, acc: np.ndarray, y0: np.ndarray, final: np.ndarray) -> dict:
     """Each thermal network's metrics, tracked by the kernel at every step (``acc``: (na,
     N_ACCUM); ``accumulate.heat``): every body's peak temperature [K] and time above the
     network's ``temperature_limit`` [s], the least clearance [m] and when it first closed
-    (nan: never); and over every bearing the peak, the least clearance and the first closing."""
+    (nan: never); each body's temperature at the start (``y0``) and where the run ended
+    (``final``; nan if it failed), which a sequence carries to its next case; and over every
+    bearing the peak, the least clearance and the first closing."""
     from auxbear.rotors.thermal import NODES
 
     out, closed, peaks, least = {}, [], [], []
+    ot = int(model.offsets()[SL.O_TEMP])
     for b, a in enumerate(model.system.auxiliary_bearings):
         th = a.thermal
         if th is None:
             continue
+        o = ot + 5 * b
         for i, node in enumerate(NODES):
             out[f"{a.name}.peak_temperature_{node}"] = float(acc[b, L.A_PEAK_TEMP + i])
+            out[f"{a.name}.start_temperature_{node}"] = float(y0[o + i])
+            out[f"{a.name}.final_temperature_{node}"] = float(final[o + i])
             if th.temperature_limit is not None:
                 out[f"{a.name}.time_above_limit_{node}"] = float(acc[b, L.A_HOT_TIME + i])
         shut = float(acc[b, L.A_CLOSED_TIME])

@@ -22,7 +22,7 @@ preloaded, outside the point-contact model (its metric says when; the run goes o
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 _STRICT = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 SIGMA = 5.670374419e-8  # Stefan-Boltzmann [W/(m^2 K^4)]
@@ -53,12 +53,25 @@ class Links(BaseModel):
     outer_race_housing: float = Field(gt=0, description="[W/K]")
 
 
+class Temperatures(BaseModel):
+    """Each body's temperature [K]; a body left out starts at the ambient."""
+
+    model_config = _STRICT
+    journal: float | None = Field(None, gt=0)
+    inner_race: float | None = Field(None, gt=0)
+    elements: float | None = Field(None, gt=0)
+    outer_race: float | None = Field(None, gt=0)
+    housing: float | None = Field(None, gt=0)
+
+
 class Thermal(BaseModel):
     """A touchdown bearing's thermal network (the module's docstring)."""
 
     model_config = _STRICT
     ambient: float = Field(293.15, gt=0, description="[K]")
-    initial: float | None = Field(None, gt=0, description="every body's start [K]; default ambient")
+    initial: float | Temperatures | None = Field(
+        None, description="the bodies' start [K]: one for all, or per body; default ambient"
+    )
     journal: Body
     inner_race: Body
     elements: Body
@@ -76,5 +89,16 @@ class Thermal(BaseModel):
         return [getattr(self, n) for n in NODES]
 
     @property
-    def start(self) -> float:
-        return self.ambient if self.initial is None else self.initial
+    def start(self) -> tuple[float, ...]:
+        """Each body's temperature at the start [K], journal to housing."""
+        if self.initial is None or isinstance(self.initial, float | int):
+            return (self.ambient if self.initial is None else float(self.initial),) * len(NODES)
+        given = (getattr(self.initial, n) for n in NODES)
+        return tuple(self.ambient if t is None else t for t in given)
+
+    @model_validator(mode="after")
+    def _positive_start(self) -> Thermal:
+        if isinstance(self.initial, float | int) and self.initial <= 0:
+            raise ValueError(f"initial: {self.initial:g} K is not a temperature; give it in "
+                             "kelvin, above 0")  # fmt: skip
+        return self

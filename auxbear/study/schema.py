@@ -275,6 +275,16 @@ class SweepRange(BaseModel):
         return [float(v) for v in np.linspace(self.start, self.stop, self.num)]
 
 
+class Sequence(BaseModel):
+    """Cases run one after another, each from where the case before left its touchdown
+    bearings' temperatures, cooled in between (``execution.sequence``): repeated drop tests."""
+
+    model_config = _STRICT
+    cooling: float = Field(
+        ge=0, description="[s] between two cases: the networks cool with the journal apart"
+    )
+
+
 class Study(BaseModel):
     model_config = _STRICT
     name: Name
@@ -292,6 +302,9 @@ class Study(BaseModel):
     metrics: MetricsSettings = MetricsSettings()
     cases: list[Case] = Field(min_length=1)
     sweep: dict[str, Union[SweepRange, list[float]]] = {}
+    sequence: Sequence | None = Field(
+        None, description="run the cases in order, carrying the bearings' temperatures"
+    )
 
     @model_validator(mode="after")
     def _checks(self) -> Study:
