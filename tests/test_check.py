@@ -229,7 +229,8 @@ def test_check_agrees_with_what_run_decides_on_every_study(study, tmp_path, monk
     b = report["budget"]
     assert (b["memory_bytes"], b["disk_bytes"], b["largest_history_rows"]) == (
         need.memory, need.disk, need.rows)  # fmt: skip
-    assert b["expected_seconds"] == pytest.approx(need.wall_seconds(2), rel=1e-12)
+    assert b["workers"] == (1 if report.get("sequence") else 2)  # a sequence: one at a time
+    assert b["expected_seconds"] == pytest.approx(need.wall_seconds(b["workers"]), rel=1e-12)
     assert [c["name"] for c in report["cases"]] == [c.name for c in cases]
     assert report["integration"] == integration_record(cases[0])
     assert [c["system"]["states"] for c in report["cases"]] == [len(c.y0) for c in cases]

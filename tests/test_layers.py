@@ -14,6 +14,7 @@ from tests.test_import_graph import import_graph
 LAYERS = (  # bottom first; a module belongs to the longest prefix that names it
     ("kernel", ("auxbear.kernel",)),
     ("trajectory", ("auxbear.execution.trajectory", "auxbear.execution.result",
+                    "auxbear.execution.watch",
                     "auxbear.rotors.simulate", "auxbear.rotors.integration",
                     "auxbear.rotors.phase_estimate", "auxbear.rotors.sensitivity_measure")),
     ("attractors", ("auxbear.attractors", "auxbear.attractors.periodic",

@@ -58,6 +58,9 @@ def print_report(report: dict) -> None:
                    f"{c['start']} {c['initial'] or ''}".rstrip())  # fmt: skip
     if len(cases) > SHOWN_CASES:
         typer.echo(f"    ... and {len(cases) - SHOWN_CASES} more")
+    if report.get("sequence") is not None:
+        typer.echo(f"  sequence: the cases in order, one at a time, each from the temperatures "
+                   f"the one before left, cooled {report['sequence']['cooling']:g} s between")  # fmt: skip
     i = report["integration"]
     if i is not None:
         tol = f", rtol {i['rtol']:g}" if i["rtol"] is not None else ""

@@ -36,13 +36,15 @@ class RichProgress(Progress):
             BarColumn(),
             MofNCompleteColumn(),
             TextColumn("{task.fields[rate]}"),
+            TextColumn("{task.fields[within]}"),
             TimeElapsedColumn(),
             TextColumn("eta"),
             TimeRemainingColumn(),
             console=self._console(),
         )
         self.bar.start()
-        self.task = self.bar.add_task(description, total=total, completed=completed, rate="")
+        self.task = self.bar.add_task(description, total=total, completed=completed, rate="",
+                                      within="")  # fmt: skip
         self.started = time.perf_counter()
 
     def advance(self) -> None:
@@ -50,7 +52,11 @@ class RichProgress(Progress):
             return
         self.count += 1
         rate = self.count / max(time.perf_counter() - self.started, 1e-9)
-        self.bar.update(self.task, advance=1, rate=f"{rate:.1f} traj/s")
+        self.bar.update(self.task, advance=1, rate=f"{rate:.1f} traj/s", within="")
+
+    def trajectory(self, t: float, t_end: float, spin: float) -> None:
+        if self.bar is not None:  # the trajectory running now, within the count
+            self.bar.update(self.task, within=f"t {t:.4g} of {t_end:.4g} s, spin {spin:.0f} rad/s")
 
     def set_total(self, total: int) -> None:
         if self.bar is not None:

@@ -70,10 +70,11 @@ def plan_run(study, output=None, workers: int | None = None) -> Plan:
     loaded = as_loaded(study)
     workers = workers or default_workers()
     cases = loaded.cases()  # every case validated before anything runs or is written
-    if loaded.study.sequence is not None:
+    if loaded.study.sequence is not None:  # one case after another, in this process
         from auxbear.execution import sequence
 
         sequence.check(loaded, cases)
+        workers = 1
     # the default output is in the working folder whatever the name holds (names are
     # checked to hold no path separators, and .name keeps only the last part regardless)
     out = Path(output) if output is not None else Path.cwd() / Path(f"{loaded.study.name}.h5").name
@@ -133,7 +134,9 @@ def run_study(
         ensure_compiled(cases[0], progress)
     budget.announce_if_long(need, workers, progress)
     warm = {"warm_case": cases[0], "parent_fds": (sink.lock_file.fileno(),)} if cases else {}
-    with sink, make_runner(workers, cluster, **warm) as runner:
+    from auxbear.execution.watch import watching
+
+    with sink, make_runner(workers, cluster, **warm) as runner, watching(progress.trajectory):
         finished = sink.done()
         todo = [c for c in cases if c.name not in finished]
         progress.start(loaded.study.name, len(cases), len(finished))

@@ -59,6 +59,9 @@ def describe(plan: Plan, output: str, compile_state: dict) -> dict:
         "output": {"path": str(plan.out), "action": output},
         "compile": compile_state,
     }
+    chain = plan.loaded.study.sequence if plan.kind == "run" else None
+    if chain is not None:
+        report["sequence"] = {"cooling": chain.cooling}
     if plan.kind == "map":
         report["map"] = {"axes": [{"path": p, "count": len(v), "first": v[0], "last": v[-1]}
                                   for p, v in plan.axes],

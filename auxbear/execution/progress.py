@@ -20,6 +20,10 @@ class Progress:
     def set_total(self, total: int) -> None:
         """The total grew (a map's refinement planned more points)."""
 
+    def trajectory(self, t: float, t_end: float, spin: float) -> None:
+        """A long trajectory in this process is at time ``t`` of ``t_end`` [s], its rotor
+        spinning at ``spin`` [rad/s] (called about four times a second while it runs)."""
+
     def note(self, message: str) -> None:
         """A one-line message worth showing while it happens (e.g. compiling the kernel)."""
 

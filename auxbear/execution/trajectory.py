@@ -10,6 +10,7 @@ import numpy as np
 
 from auxbear.analysis.metrics import metrics_from_accumulators
 from auxbear.execution.result import CaseResult
+from auxbear.execution.watch import run_watched
 from auxbear.kernel import layout as L
 from auxbear.kernel.pack import history_rows, pack_parameters, pack_shock, pack_until
 from auxbear.study import ResolvedCase
@@ -126,12 +127,14 @@ def run(case: ResolvedCase) -> CaseResult:
 
         atol = (case.atol if case.atol is not None else case.rtol) * state_scales(case.system)
         stats = np.empty(N_STATS)
-        status, n_saved = integrate_adaptive(
+        status, n_saved = run_watched(lambda watch: integrate_adaptive(
             *common, case.rtol, atol, breakpoints(case), out_t, out_y, out_fc, acc, stats,
-            MODES[case.method],
-        )  # fmt: skip
+            MODES[case.method], watch=watch,
+        ), case.t_end)  # fmt: skip
     else:
-        status, n_saved = integrate_rk4(*common, out_t, out_y, out_fc, acc)
+        status, n_saved = run_watched(
+            lambda watch: integrate_rk4(*common, out_t, out_y, out_fc, acc, watch), case.t_end
+        )
     metrics = {**metrics_from_accumulators(acc, status, case), **extra}
     final = acc[L.A_FINAL_STATE : L.A_FINAL_STATE + L.N_STATE].copy()
     return CaseResult(

@@ -116,12 +116,13 @@ from auxbear.kernel.systems import (
 )
 from auxbear.kernel.tableaux import ADAMS_L, ADAMS_MAX_ORDER, ADAMS_TEST, DOPRI5_C
 from auxbear.kernel.vec import copy_into, copy_rows
+from auxbear.kernel.watch import EVERY, report
 
 MODE_DOPRI5, MODE_ADAMS, MODE_AUTO = range(3)
 MODES = {"dopri5": MODE_DOPRI5, "adams": MODE_ADAMS, "auto": MODE_AUTO}
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_adaptive(
     y0,
     P,
@@ -143,6 +144,7 @@ def integrate_adaptive(
     stats,
     mode=MODE_AUTO,
     max_order=ADAMS_MAX_ORDER,
+    watch=None,
 ):
     """Integrate the paper's rotor from ``y0`` at t = 0 to ``n_samples * sample_dt`` with the
     ``MODE_*`` method, at Adams orders up to ``max_order`` (``adaptive_run`` on a
@@ -151,25 +153,27 @@ def integrate_adaptive(
     Rows ``k`` of the history (``out_t``, ``out_y``, ``out_fc``) hold the samples at
     ``k * save_every * sample_dt``; ``acc`` receives the accumulators, ``stats`` (N_STATS,)
     step counts and RHS calls; ``atol`` is a vector of per-state absolute tolerances.
-    Returns ``(status, n_saved)`` like ``integrate_rk4``.
+    Returns ``(status, n_saved)`` like ``integrate_rk4``, and reports to ``watch`` as it.
     """
     final = np.empty(y0.shape[0])
+    w = np.zeros(L.N_WATCH) if watch is None else watch
     return adaptive_run(
         PointSystem(P, mount, act), y0, ctrl_in, P, sample_dt, n_samples, save_every,
         window_start, window_mid, rtol, atol, breakpoints, out_t, out_y, out_fc, acc, stats,
-        final, mode, max_order,
+        final, mode, max_order, w,
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def adaptive_run(
     system, y0, ctrl_in, Pb, sample_dt, n_samples, save_every, window_start, window_mid, rtol,
-    atol, breakpoints, out_t, out_y, out_fc, acc, stats, final, mode, max_order,
+    atol, breakpoints, out_t, out_y, out_fc, acc, stats, final, mode, max_order, watch,
 ):  # fmt: skip
     """``integrate_adaptive`` for either model (``systems``): ``ctrl_in``, ``Pb`` (each
     bearing's point-layout parameters: speed, clearance, steady orbit, early exit) and
     ``acc`` are per-bearing arrays (``per_bearing``), ``out_fc`` is (n_save,) for one
-    bearing or (n_save, na); ``final`` receives the state where the run ended."""
+    bearing or (n_save, na); ``final`` receives the state where the run ended. Every
+    ``kernel.watch.EVERY`` accepted steps it reports to ``watch``, and stops if asked."""
     n = y0.shape[0]
     nb = bearing_count(Pb)
     maxq = max_order
@@ -245,6 +249,7 @@ def adaptive_run(
     failures = 0  # consecutive error-test failures of this step
     dsm = 0.0
     h_next = h
+    accepted = 0  # steps, for the watch's reports
     while t < smp[S_T_END] * (1 - 1e-15):
         t_break = breakpoints[bp] if bp < breakpoints.shape[0] else math.inf
         t_break = min(t_break, rev_end, t_sample)
@@ -376,6 +381,11 @@ def adaptive_run(
         copy_rows_of(diag, diag_new)
         stats[S_ACCEPTED] += 1
         set_slot(acc, L.A_STEPS, stats[S_ACCEPTED])
+        accepted += 1
+        if accepted % EVERY == 0 and report(watch, system, t, y):  # asked to stop
+            set_slot(acc, L.A_STATUS_TIME, t)
+            keep_finals(system, acc, t, y, room, final)
+            return L.STATUS_INTERRUPTED, int(smp[S_SAVED])
         if until and smp[S_STOP] == n_samples and row(acc, 0)[L.A_RUNDOWN] >= 0.0:
             _until_reached(smp, acc, t, sample_dt, n_samples, window_start, window_mid)
         status = state_status(system, y)

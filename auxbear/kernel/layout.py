@@ -167,12 +167,14 @@ STATUS_OK = 0
 STATUS_NONFINITE = 1
 STATUS_CONTACT_LAW_LIMIT = 2
 STATUS_STATOR_CONTACT = 3
+STATUS_INTERRUPTED = 4  # asked to stop through its watch array (kernel.watch)
 
 STATUS_NAMES = {
     STATUS_OK: "ok",
     STATUS_NONFINITE: "nonfinite",
     STATUS_CONTACT_LAW_LIMIT: "contact_law_limit",
     STATUS_STATOR_CONTACT: "stator_contact",
+    STATUS_INTERRUPTED: "interrupted",
 }
 STATUS_REASONS = {
     STATUS_OK: "",
@@ -182,6 +184,7 @@ STATUS_REASONS = {
         "has no solution"
     ),
     STATUS_STATOR_CONTACT: "rotor reached the magnetic bearing clearance c_m (stator contact)",
+    STATUS_INTERRUPTED: "stopped on request (Ctrl-C or SIGTERM) before its end",
 }
 
 # --- per-trajectory accumulators filled by the kernel ---------------------------------------
@@ -258,6 +261,12 @@ ACCUM = (
     ("A_MIN_CLEARANCE", 1, "... the least clearance [m]"),
     ("A_CLOSED_TIME", 1, "... when the clearance first closed [s], -1 if never"),
 )
+# --- what a running trajectory tells a watcher (kernel.watch, execution.watch) -------------
+WATCH = (
+    ("W_TIME", 1, "the run's time [s], at the last report"),
+    ("W_SPIN", 1, "the rotor's spin speed then [rad/s]"),
+    ("W_STOP", 1, "set to 1 by the watcher: the run stops at its next report"),
+)
 BW_TURNS = 1.0  # backward turns in one contact interval that make a backward whirl
 EARLY_NONE, EARLY_RECOVERED, EARLY_RUB, EARLY_UNTIL = range(4)
 EARLY_NAMES = ("", "contact-free and decaying well inside the clearance", "converged periodic rub",
@@ -284,6 +293,7 @@ LAYOUTS = {
     "N_ACCUM": ACCUM,
     "N_MOUNT": MOUNT,
     "N_ACT": ACT,
+    "N_WATCH": WATCH,
 }
 for _count, _spec in LAYOUTS.items():
     define_slots(_spec, globals(), _count)

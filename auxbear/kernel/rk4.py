@@ -47,9 +47,10 @@ from auxbear.kernel.systems import (
     system_rhs,
 )
 from auxbear.kernel.tableaux import RK4_B_DENOMINATOR, RK4_NODES, RK4_ROWS, RK4_WEIGHTS
+from auxbear.kernel.watch import EVERY, report
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def integrate_rk4(
     y0,
     P,
@@ -65,6 +66,7 @@ def integrate_rk4(
     out_y,
     out_fc,
     acc,
+    watch=None,
 ):
     """Integrate the paper's rotor ``n_steps`` RK4 steps of size ``dt`` [s] from ``y0`` at
     t = 0 (``rk4_run`` on a ``PointSystem``).
@@ -75,22 +77,25 @@ def integrate_rk4(
     over the final window ``[window_start, t_end]``, split at ``window_mid``.
 
     Returns ``(status, n_saved)``; on failure the history holds the rows saved before it and
-    ``acc[A_STATUS_TIME]`` the time at which the failure was detected.
+    ``acc[A_STATUS_TIME]`` the time at which the failure was detected. ``watch``: the
+    ``kernel.watch`` array a watcher reads (none: a private one).
     """
     final = np.empty(y0.shape[0])
+    w = np.zeros(L.N_WATCH) if watch is None else watch
     return rk4_run(PointSystem(P, mount, act), y0, ctrl_in, P, dt, n_steps, save_every,
-                   window_start, window_mid, out_t, out_y, out_fc, acc, final)  # fmt: skip
+                   window_start, window_mid, out_t, out_y, out_fc, acc, final, w)  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, window_mid, out_t,
-            out_y, out_fc, acc, final):  # fmt: skip
+            out_y, out_fc, acc, final, watch):  # fmt: skip
     """``integrate_rk4`` for either model: ``ctrl_in``, ``Pb`` (each bearing's point-layout
     parameters: speed, clearance, steady orbit, early exit) and ``acc`` are per-bearing
     arrays (``per_bearing``), ``out_fc`` (n_save,) for one bearing or (n_save, na); ``final``
     receives the state where the run ended. A supervisor decides per bearing at each
     revolution boundary, on that bearing's own contact; the steady-state detector decides on
-    every bearing's (``accumulate.steady_all``). Returns ``(status, n_saved)``."""
+    every bearing's (``accumulate.steady_all``). Every ``kernel.watch.EVERY`` steps it reports
+    to ``watch``, and stops there if asked. Returns ``(status, n_saved)``."""
     n = y0.shape[0]
     nb = bearing_count(Pb)
     y = y0.copy()
@@ -178,6 +183,10 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
                 n_saved += 1
         if i == n_stop:
             break
+        if i % EVERY == 0 and report(watch, system, t, y):  # asked to stop: keep the work
+            set_slot(acc, L.A_STATUS_TIME, t)
+            keep_finals(system, acc, t, y, room, final)
+            return L.STATUS_INTERRUPTED, n_saved
         if reaches(t_sample, t, dt):  # a digital controller samples in the step
             fs, t_sample = rk4_sampled_step(
                 system, t, y, dt, t_sample, ctrl, K, tmp, fc_stage, scratch

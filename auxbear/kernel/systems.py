@@ -96,6 +96,30 @@ def _forcing_speed(system):
         return lambda system: system.omega
 
 
+def spin_speed(system, y):
+    """The rotor's spin speed [rad/s] at ``y``: its spin state, or the constant speed."""
+    raise NotImplementedError
+
+
+@overload(spin_speed, jit_options=NO_REFCOUNT)
+def _spin_speed(system, y):
+    if _is(system, PointSystem):
+
+        def point(system, y):
+            if system.P[L.P_SPIN_MODE] == L.SPIN_CONSTANT:
+                return system.P[L.P_OMEGA]
+            return y[L.SPIN]
+
+        return point
+    if _is(system, StationSystem):
+
+        def station(system, y):
+            ot = system.off[S.O_TH]
+            return y[ot + 1] if ot >= 0 else system.omega
+
+        return station
+
+
 def contact_forces(system, y, fcv):
     """Each bearing's contact force at ``y`` into ``fcv`` (0 apart, -1.0 past the law's
     limit), without the rest of the right-hand side: for interpolated states."""

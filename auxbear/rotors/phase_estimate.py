@@ -46,7 +46,7 @@ def _estimate(model, stations, sensor_noise, duration, seed) -> list[PhaseEstima
     rk4_run(I.station_system(arrays, bare), model.set_speeds(levitated_state(model)), bare.ctrl,
             I.bearing_parameters(arrays, model, math.inf), dt, n_steps, save_every, 0.0, 0.0,
             out_t, out_y, np.empty((n_save, na)), np.empty((na, L.N_ACCUM)),
-            np.empty(out_y.shape[1]))  # fmt: skip
+            np.empty(out_y.shape[1]), np.zeros(L.N_WATCH))  # fmt: skip
     t, q = out_t[:-1], out_y[:-1, int(off[SL.O_Q]) : int(off[SL.O_Q]) + n]  # whole revolutions
     rng = np.random.default_rng(seed)  # one draw per bearing, in order
     return [

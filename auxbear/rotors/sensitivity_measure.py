@@ -88,7 +88,7 @@ def measure(stations, bearing: int, axis: int, freqs_hz=TONES_HZ) -> tuple[np.nd
         I.station_system(arrays, bare, injection=rows), model.set_speeds(levitated_state(model)),
         bare.ctrl, I.bearing_parameters(arrays, model, math.inf), DT, n_steps, SAVE_EVERY, 0.0,
         0.0, out_t, out_y, np.empty((n_save, na)), np.empty((na, L.N_ACCUM)),
-        np.empty(out_y.shape[1]),
+        np.empty(out_y.shape[1]), np.zeros(L.N_WATCH),
     )  # fmt: skip
     if status != L.STATUS_OK or saved != n_save:
         raise RuntimeError(f"the measurement's run ended early (status {status})")

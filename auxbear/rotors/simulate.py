@@ -22,6 +22,7 @@ import numpy as np
 
 from auxbear.analysis.metrics import metrics_from_accumulators
 from auxbear.execution.result import CaseResult
+from auxbear.execution.watch import run_watched
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
 from auxbear.kernel.pack import history_rows, pack_until
@@ -139,9 +140,9 @@ def integrate_stations(case) -> StationResult:
     if case.method == "rk4":
         from auxbear.kernel.rk4 import rk4_run
 
-        status, n_saved = rk4_run(
-            system, case.y0, ctrl, Pst, case.dt, *window, out_t, out_y, out_fc, acc, final
-        )
+        status, n_saved = run_watched(lambda watch: rk4_run(
+            system, case.y0, ctrl, Pst, case.dt, *window, out_t, out_y, out_fc, acc, final, watch
+        ), case.t_end)  # fmt: skip
     else:
         from auxbear.kernel.adaptive import MODES, adaptive_run
         from auxbear.kernel.dopri5 import N_STATS
@@ -149,11 +150,11 @@ def integrate_stations(case) -> StationResult:
 
         scales = st.model.once("state_scales", I.state_scales)
         atol = (case.atol if case.atol is not None else case.rtol) * scales
-        status, n_saved = adaptive_run(
+        status, n_saved = run_watched(lambda watch: adaptive_run(
             system, case.y0, ctrl, Pst, case.dt, *window, case.rtol, atol,
             I.breakpoints(st, case.t_end, case.shock), out_t, out_y, out_fc, acc, np.empty(N_STATS), final,
-            MODES[case.method], ADAMS_MAX_ORDER,
-        )  # fmt: skip
+            MODES[case.method], ADAMS_MAX_ORDER, watch,
+        ), case.t_end)  # fmt: skip
     names = [b.name for b in st.model.system.auxiliary_bearings]
     per = [
         metrics_from_accumulators(acc[b], status, SimpleNamespace(
