@@ -132,7 +132,8 @@ $(RUNS)/map-drop-to-rest.h5: studies/drop-to-rest.yaml $(MAPS_DEPS)
 	$(AUXBEAR) map --base $< --case ring --axis auxiliary_bearings.AB.contact.friction=0.05:0.3:6 --axis auxiliary_bearings.AB.mount.damping=500:20000:6 --refine 0 -o $@ --force -j 2
 
 DROPS := $(RUNS)/drop.h5 $(RUNS)/map-drop-speed-friction.h5 $(RUNS)/map-drop-damping-friction.h5 \
-         $(RUNS)/map-drop-race.h5 $(RUNS)/drop-to-rest.h5 $(RUNS)/map-drop-to-rest.h5
+         $(RUNS)/map-drop-race.h5 $(RUNS)/drop-to-rest.h5 $(RUNS)/map-drop-to-rest.h5 \
+         $(RUNS)/drop-sequence.h5 $(RUNS)/flywheel-coast.h5
 
 # Rotor systems: the two-bearing rigid rotor's tilting rub and its open-loop recovery; the
 # flexible shaft above its first bending critical. (rigid-conical.h5 and flexible-shaft.h5
@@ -310,6 +311,10 @@ figures: $(RUNS)/paper-fig3.h5 $(RUNS)/paper-fig4.h5 $(RUNS)/paper-fig6.h5 $(RUN
 	$(AUXBEAR) basin $(RUNS)/map-supervisor-phase-error.h5 -o $(FIGS)/map-supervisor-phase-error.png
 	$(AUXBEAR) figure drop $(RUNS)/drop.h5 -o $(FIGS)/drop.png
 	$(AUXBEAR) figure drop $(RUNS)/drop-to-rest.h5 -o $(FIGS)/drop-to-rest.png
+	$(AUXBEAR) figure drop $(RUNS)/drop-sequence.h5 -o $(FIGS)/drop-sequence.png
+	$(AUXBEAR) figure drop $(RUNS)/flywheel-coast.h5 -o $(FIGS)/flywheel-coast.png
+	$(AUXBEAR) show $(RUNS)/drop-sequence.h5
+	$(AUXBEAR) show $(RUNS)/flywheel-coast.h5
 	$(AUXBEAR) basin $(RUNS)/map-drop-to-rest.h5 --metric AB.peak_temperature_inner_race -o $(FIGS)/map-drop-to-rest-temperature.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-to-rest.h5 --metric rundown_time -o $(FIGS)/map-drop-to-rest-time.png
 	$(AUXBEAR) basin $(RUNS)/map-drop-to-rest.h5 -o $(FIGS)/map-drop-to-rest.png
