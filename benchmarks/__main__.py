@@ -8,7 +8,7 @@ from benchmarks import bench
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
     "rotors", "rotors-adaptive", "worker-memory", "map-cost", "rotor-orbits", "cold-compile",
-    "controllers", "all",
+    "controllers", "drops", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -21,7 +21,8 @@ parser.add_argument(
         "worker-memory (10^5 to 10^7 maps), map-cost (maps against plain RK4) and "
         "rotor-orbits (orbit checks against trajectories on each rotor), cold-compile "
         "(the first run's compile on a fresh cache) and controllers (a 6-state transfer "
-        "function against the PID, a 10 kHz digital controller against the continuous one)"
+        "function against the PID, a 10 kHz digital controller against the continuous one) "
+        "and drops (a drop to rest and an hour's coast-down, simulated seconds per wall second)"
     ),
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
@@ -52,6 +53,10 @@ elif args.what == "controllers":
     from benchmarks.controllers import controllers
 
     controllers()
+elif args.what == "drops":
+    from benchmarks.drops import drops
+
+    drops()
 elif args.what == "rotors-adaptive":
     from benchmarks.rotors_adaptive import rotors_adaptive
 

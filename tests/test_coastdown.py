@@ -10,6 +10,7 @@ import yaml
 from auxbear.errors import StudyError
 from auxbear.execution.simulate import simulate
 from auxbear.kernel import layout as L
+from auxbear.kernel import station_layout as SL
 from auxbear.study import load_study_text
 
 # studies/drop.yaml's dry drop, lighter (I_p 5e-4 kg m^2) and at friction 0.1: the magnetic
@@ -111,3 +112,64 @@ def test_an_until_a_case_cannot_reach_is_refused(rotor, until, words):
     with pytest.raises(StudyError) as e:
         load_study_text(yaml.safe_dump(doc)).cases()
     assert words in str(e.value) and "\n" not in str(e.value)
+
+
+def test_a_coast_down_under_a_constant_friction_torque_is_linear():
+    """The rotor resting in the ring at its friction angle (tan phi = mu), the magnetic
+    bearing off, no unbalance, spinning down on the ring's friction: the torque is ``mu N
+    R_r`` with ``N = m_r g / sqrt(1 + mu^2)``, so the speed falls linearly, and the time
+    from 200 to 10 rad/s is ``I_p / T`` times the integral of ``1 / tanh(R_r Omega /
+    v_eps)`` (the regularised law, a 4e-5 correction here), to 1e-6 over 30 s."""
+    import math
+
+    from scipy.integrate import quad
+
+    mu, I_p, r_r, v_eps, c_r, m_r, g = 0.05, 5e-3, 0.015, 0.05, 5e-4, 4.25, 9.81
+    phi = math.atan(mu)  # friction pushes the journal up the side the surface runs from
+    doc = {
+        "name": "linear", "system": "paper-table1", "metrics": {"final_window": 0.1},
+        "parameters": {
+            "rotor": {"spin": "free", "polar_inertia": I_p, "speed": 200.0, "eccentricity": 0.0},
+            "magnetic_bearing": {"enabled": False},
+            "contact": {"friction": mu, "friction_law": "regularized", "slip_velocity": v_eps},
+            "environment": {"gravity": g, "gravity_direction_deg": -90},
+        },
+        "integration": {"method": "auto", "t_end": 60.0, "until": {"spin_speed": 10.0}},
+        "cases": [{"name": "rest", "initial": {
+            "rotor_position": [-c_r * math.sin(phi), -c_r * math.cos(phi)],
+            "rotor_velocity": [0.0, 0.0]}}],
+    }  # fmt: skip
+    (case,) = load_study_text(yaml.safe_dump(doc)).cases()
+    r = simulate(case)
+    torque = mu * m_r * g * r_r / math.sqrt(1 + mu**2)
+    integral, _ = quad(lambda w: 1.0 / math.tanh(r_r * w / v_eps), 10.0, 200.0, epsabs=1e-13)
+    assert r.metrics["rundown_time"] == pytest.approx(I_p * integral / torque, rel=1e-6)
+    spin, t = r.state[:, L.SPIN], r.t
+    mid = (t > 5.0) & (t < 25.0)  # well above v_eps: the decay rate is T / I_p
+    rate = np.polyfit(t[mid], spin[mid], 1)[0]
+    assert rate == pytest.approx(-torque / I_p, rel=1e-5)
+
+
+def test_a_long_coast_down_holds_at_a_tenth_of_the_tolerance():
+    """Ten simulated seconds of the flywheel-like coast-down (a 20 kg rotor rolling on a
+    ball bearing at 3770 rad/s, its race turning against drag, a thermal network) at rtol
+    1e-6 against 1e-7: the spin agrees to 1e-7 of itself, every temperature to 0.01 K, the
+    friction heat to 1 %."""
+    from tests.test_watch import ROLLING
+
+    thermal = yaml.safe_load(open("studies/flywheel-coast.yaml"))["system"]["auxiliary_bearings"]
+    finals = []
+    for rtol in (1e-6, 1e-7):
+        doc = yaml.safe_load(yaml.safe_dump(ROLLING))
+        doc["integration"].update(t_end=10.0, rtol=rtol)
+        doc["system"]["auxiliary_bearings"][0]["thermal"] = thermal[0]["thermal"]
+        (case,) = load_study_text(yaml.safe_dump(doc)).cases()
+        r = simulate(case)
+        off = case.stations.model.offsets()
+        f = r.final_state
+        finals.append((f[off[SL.O_TH] + 1], f[off[SL.O_TEMP] : off[SL.O_TEMP] + 5],
+                       r.metrics["AB.friction_energy"]))  # fmt: skip
+    (spin, temps, heat), (spin_ref, temps_ref, heat_ref) = finals
+    assert spin == pytest.approx(spin_ref, rel=1e-7) and spin_ref < 3769.0  # it ran down
+    assert np.abs(temps - temps_ref).max() < 0.01 and temps_ref.max() > 300.0  # it heated
+    assert heat == pytest.approx(heat_ref, rel=0.01)

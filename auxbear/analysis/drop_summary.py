@@ -9,6 +9,8 @@ import json
 import math
 
 # (key, title, format); the values are the file's metrics, per bearing where they are its own
+# (the backward whirl's span, from its onset to its last backward turn, and its peak speed;
+# the energy dissipated, friction and mount damping and race drag, over every bearing)
 COLUMNS = (
     ("time_to_rest", "time to rest [s]", "{:.2f}"),
     ("peak_contact_force", "peak f_c [N]", "{:.0f}"),
@@ -17,8 +19,10 @@ COLUMNS = (
     ("ball_stress_over_iso76", "/ ISO 76", "{:.2f}"),
     ("max_orbit_cr", "max orbit/c_r", "{:.3f}"),
     ("whirl_onset_time", "whirl onset [s]", "{:.4f}"),
+    ("last_backward_whirl_time", "whirl until [s]", "{:.4f}"),
     ("peak_whirl_frequency", "peak whirl [rad/s]", "{:.0f}"),
     ("friction_energy", "friction heat [J]", "{:.1f}"),
+    ("dissipated_energy", "dissipated [J]", "{:.1f}"),
     ("start_temperature", "start T [K]", "{:.1f}"),
     ("peak_temperature", "peak T [K]", "{:.1f}"),
 )
@@ -49,6 +53,9 @@ def drop_rows(records) -> list[dict]:
                    "time_to_rest": rec.get("rundown_time"),
                    "peak_ball_stress_mpa": None if stress is None else stress / 1e6,
                    "peak_whirl_frequency": rec.get("peak_whirl_frequency"),
+                   "last_backward_whirl_time": m.get("last_backward_whirl_time",
+                                                     rec.get("last_backward_whirl_time")),
+                   "dissipated_energy": rec.get("dissipated_energy"),
                    "start_temperature": max(starts) if starts else None,
                    "peak_temperature": max(peaks) if peaks else None}  # fmt: skip
             for key in ("peak_contact_force", "peak_force_over_c0", "ball_stress_over_iso76",
