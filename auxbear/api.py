@@ -531,7 +531,7 @@ class MapResults:
         The class of every grid point (filled by refinement where not simulated).
     destination : numpy.ndarray of str or None
         Where each trajectory ends up (asymptotic horizon; "" for a cell without one, such
-        as a supervised rub), or None.
+        as a rub whose supervisor would switch), or None.
     simulated : numpy.ndarray of bool
     grids : dict
         Metric name to its float grid (NaN where not simulated).

@@ -170,9 +170,13 @@ def test_supervisor_recovers_the_figure4_rub(reference):
 
 @pytest.mark.slow
 def test_supervisor_with_a_wrong_phase_does_not_recover():
+    """120 deg off the unbalance phase, the supervisor's orbit keeps the rub going at t_end:
+    an unstable orbit with the orbit running, which it then drives into the stator."""
     _, res = run_one(SUPERVISED % ", phase_error_deg: 120", t_end=0.25)
-    assert res.metrics["outcome"] == "persistent_rub"
-    assert res.metrics["supervisor_starts"] == 1
+    m = res.metrics
+    assert m["outcome"] == "transient_rub" and m["orbit_converged"] is True
+    assert m["destination"] == "diverged" and "stator" in m["outcome_reason"]
+    assert m["supervisor_starts"] == 1
 
 
 def test_control_sections_validate():

@@ -271,3 +271,37 @@ def test_bad_drop_inputs_are_one_line():
         case = one_case("    initial: {levitated: true}\n",
                         "parameters: {environment: {gravity: 9.81}, magnetic_bearing: {enabled: false}}\n")  # fmt: skip
         levitated_state(case)
+
+
+def test_backward_whirl_episodes_are_the_historys():
+    """The issue's high-friction case under RK4, saved at every step: the kernel's
+    backward whirl episodes (their count, start, last backward turn in contact and peak
+    speed) are those the history gives step by step (``metrics.accumulate_history``), the
+    first one starts at the whirl's onset, and the episode list says so."""
+    from auxbear.analysis.metrics import accumulate_history
+
+    case = one_case(
+        "    initial: {V: 0.4, beta_deg: 90}\n", "parameters: {contact: {friction: 0.15}}\n",
+        t_end=0.06,
+    )  # fmt: skip
+    r = simulate(case)
+    m = r.metrics
+    assert m["whirl_episodes"] >= 1 and m["status"] == "stator_contact"
+    acc = np.empty(L.N_ACCUM)
+    n = case.n_steps + 1
+    from auxbear.kernel.rk4 import integrate_rk4
+
+    integrate_rk4(
+        case.y0, pack_parameters(case.system), case.mount, case.actuation, case.ctrl, case.dt,
+        case.n_steps, 1, case.window_start, case.window_mid, np.empty(n),
+        np.empty((n, L.N_STATE)), np.empty(n), acc,
+    )  # fmt: skip
+    again = accumulate_history(r.t, r.state, r.contact_force, case.window_start,
+                               case.window_mid, case.system.rotor.speed)  # fmt: skip
+    assert acc[L.A_EPISODES] == again[L.A_EPISODES]
+    episodes = slice(L.A_EPISODE, L.A_EPISODE + 3 * L.MAX_EPISODES)
+    np.testing.assert_allclose(acc[episodes], again[episodes], rtol=1e-9, atol=0)
+    assert acc[L.A_EPISODE] == pytest.approx(m["whirl_onset_time"])
+    first = m["whirl_episode_list"].split(";")[0]
+    assert first.startswith(f"{m['whirl_onset_time']:.4g}-")
+    assert acc[L.A_EPISODE + 1] <= m["status_time"] and acc[L.A_EPISODE + 2] > 0

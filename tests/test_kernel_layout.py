@@ -15,7 +15,9 @@ from auxbear.kernel import layout as L
 # N_PARAMS grew from 22 by the base shock's four (P_SHOCK_*), the drop issue's twelve
 # (gravity, spin, friction law, race) and the coast-down's P_UNTIL; N_STATE from 12 by five (TH, SPIN, RACE, W_FRIC,
 # W_DAMP), which widens A_FINAL_STATE; N_ACCUM by that, eight whirl and spin slots and the
-# ball bearing's three and a thermal network's twelve; N_DIAG by the ball bearing's largest
+# ball bearing's three, a thermal network's twelve, the supervisor's state at the end and
+# the backward whirl episodes' fifteen;
+# N_DIAG by the ball bearing's largest
 # ball load and a network's temperatures and clearance; N_PARAMS by its temperature limit.
 HAND_NUMBERED = {
     "XR": 0, "VXR": 2, "XB": 4, "IX": 8, "XP": 10, "YP": 11, "TH": 12, "N_STATE": 17,
@@ -27,7 +29,7 @@ HAND_NUMBERED = {
     "A_WIN_ANTI": 18, "A_WIN_P5": 20, "A_WIN_M3": 22, "A_WIN_REL_FWD": 24,
     "A_WIN_REL_BWD": 26, "A_WIN_FORCE_4X": 28, "A_ACT_ENERGY": 30, "A_SUP_DETECT": 35,
     "A_EARLY_REASON": 41, "A_FINAL_T": 42, "A_FINAL_STATE": 43, "A_MAX_ORBIT": 60,
-    "N_ACCUM": 83, "M_K_B": 2, "N_MOUNT": 6,
+    "N_ACCUM": 99, "M_K_B": 2, "N_MOUNT": 6,
 }  # fmt: skip
 
 

@@ -18,7 +18,7 @@ ADAPTIVE = ("auto", "dopri5", "adams")
 # (name, lines added to the supervisor section, outcome)
 SCENARIOS = [
     ("estimated phase", "", "recovered"),
-    ("wrong phase", "      phase_error_deg: 120\n", "persistent_rub"),
+    ("wrong phase", "      phase_error_deg: 120\n", "transient_rub"),  # into the stator
 ]
 
 

@@ -275,7 +275,9 @@ def test_where_the_rub_is_an_attractor_sharing_and_the_5_us_map_keep_every_verdi
     assert_same_map(shared, own, ORBIT_METRICS)
     check = asymptotic.check_orbit
     monkeypatch.setattr(
-        asymptotic, "check_orbit", lambda c, r, periods=1: check(c, r, periods, DEFAULT_MAX_DT)
+        asymptotic,
+        "check_orbit",
+        lambda c, r, periods=1, max_dt=None: check(c, r, periods, DEFAULT_MAX_DT),
     )
     monkeypatch.setattr(asymptotic, "orbit_near", orbit_cache.orbit_near)
     forget_orbits()

@@ -150,11 +150,16 @@ def test_orbit_command_on_a_description_writes_every_bearing(tmp_path):
                                     summary["B.mean_contact_force"]], rel=1e-9)  # fmt: skip
 
 
-def test_a_supervised_description_has_no_orbit_and_says_why():
+def test_a_supervised_description_is_solved_as_its_supervisors_stood():
+    """The rigid rotor under the supervisor at both bearings (tests/test_supervised_orbits.py
+    checks the orbit itself against the open-loop actuation): solved with each supervisor as
+    it stood at the end, not deciding; the follow-on's case has them live."""
     cases = [{**FIG4[0], "supervisor": {"amplitude": 1.05e-4, "phase_deg": 180,
                                         "unbalance_phase": "true"}}]  # fmt: skip
-    with pytest.raises(StudyError, match="supervisor switches its orbit"):
-        orbit_of(rigid(), cases)
+    summary, check = orbit_of(rigid(), cases)
+    assert summary["converged"] and check.orbit.system.case.supervisor is None
+    live = check.going_on(None)
+    assert live.supervisor is not None and live.stations.ctrl[:, L.C_SUP].all()
 
 
 def test_orbit_of_a_description_is_not_the_one_of_the_paper_system_cached():

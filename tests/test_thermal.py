@@ -197,8 +197,8 @@ def test_the_drop_figure_draws_a_descriptions_speeds_and_temperatures(tmp_path):
 
     from auxbear.cli import app
 
-    shown = CliRunner().invoke(app, ["show", str(path)], terminal_width=240)
-    assert shown.exit_code == 0 and "drop test" in shown.output and "peak T [K]" in shown.output
+    shown = CliRunner().invoke(app, ["show", str(path)], terminal_width=320)
+    assert shown.exit_code == 0 and "drop test" in shown.output and "peak T" in shown.output
 
 
 def test_the_thermal_metrics_do_not_depend_on_the_history_kept():

@@ -18,6 +18,7 @@ COLUMNS = (
     ("peak_ball_stress_mpa", "ball stress [MPa]", "{:.0f}"),
     ("ball_stress_over_iso76", "/ ISO 76", "{:.2f}"),
     ("max_orbit_cr", "max orbit/c_r", "{:.3f}"),
+    ("whirl_episodes", "whirl episodes", "{:.0f}"),
     ("whirl_onset_time", "whirl onset [s]", "{:.4f}"),
     ("last_backward_whirl_time", "whirl until [s]", "{:.4f}"),
     ("peak_whirl_frequency", "peak whirl [rad/s]", "{:.0f}"),
@@ -36,8 +37,9 @@ def _number(value):
 
 
 def drop_rows(records) -> list[dict]:
-    """``{"case", "bearing", <column key>: value or None}`` per bearing of every drop case
-    among ``records`` (``store.runfile.case_records``), in their order."""
+    """``{"case", "bearing", <column key>: value or None, "episodes": text}`` per bearing of
+    every drop case among ``records`` (``store.runfile.case_records``), in their order; the
+    text lists the backward whirl episodes (``analysis.metrics.episode_list``)."""
     rows = []
     for rec in records:
         names = rec.get("auxiliary_bearings") or []
@@ -61,7 +63,10 @@ def drop_rows(records) -> list[dict]:
             for key in ("peak_contact_force", "peak_force_over_c0", "ball_stress_over_iso76",
                         "max_orbit_cr", "whirl_onset_time", "friction_energy"):  # fmt: skip
                 row[key] = m.get(key)
-            rows.append({k: v if k in ("case", "bearing") else _number(v) for k, v in row.items()})
+            row["whirl_episodes"] = m.get("whirl_episodes", rec.get("whirl_episodes"))
+            out = {k: v if k in ("case", "bearing") else _number(v) for k, v in row.items()}
+            out["episodes"] = str(m.get("whirl_episode_list", rec.get("whirl_episode_list", "")))
+            rows.append(out)
     return rows
 
 

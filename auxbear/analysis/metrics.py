@@ -51,6 +51,7 @@ METRIC_UNITS = {
     "supervisor_detect_time": "s",
     "supervisor_stop_time": "s",
     "supervisor_starts": "1",
+    "supervisor_on_at_end": "",
     "time_to_recover": "s",
     "unbalance_phase_estimate_deg": "deg",
     "unbalance_phase_estimate_std_deg": "deg",
@@ -63,6 +64,8 @@ METRIC_UNITS = {
     "max_orbit_cr": "1 (fraction of c_r)",
     "whirl_onset_time": "s",
     "last_backward_whirl_time": "s",
+    "whirl_episodes": "1",
+    "whirl_episode_list": "",
     "peak_whirl_frequency": "rad/s",
     "whirl_frequency_ratio": "1 (of the dry-whirl limit Omega R_r / c_r)",
     "rundown_time": "s",
@@ -209,6 +212,7 @@ def metrics_from_accumulators(acc: np.ndarray, status: int, case) -> dict:
         "supervisor_detect_time": detect,
         "supervisor_stop_time": float(acc[L.A_SUP_STOP]) if acc[L.A_SUP_STOP] >= 0 else nan,
         "supervisor_starts": int(acc[L.A_SUP_STARTS]),
+        "supervisor_on_at_end": bool(acc[L.A_SUP_ON] != 0.0),
         # from the supervisor's start to the last contact, when that ended in recovery
         "time_to_recover": last - detect
         if outcome == "recovered" and not math.isnan(detect)
@@ -263,6 +267,8 @@ def drop_metrics(acc: np.ndarray, case) -> dict:
         "max_orbit_cr": math.sqrt(acc[L.A_MAX_ORBIT]) / c_r,
         "whirl_onset_time": when(L.A_WHIRL_ONSET),
         "last_backward_whirl_time": when(L.A_LAST_BW),
+        "whirl_episodes": int(acc[L.A_EPISODES]),
+        "whirl_episode_list": episode_list(acc),
         "peak_whirl_frequency": peak,
         "whirl_frequency_ratio": peak / dry_whirl,
         "rundown_time": when(L.A_RUNDOWN),
@@ -278,6 +284,18 @@ def drop_metrics(acc: np.ndarray, case) -> dict:
         if known and not math.isnan(first) and end > first
         else (0.0 if known else nan),
     }
+
+
+def episode_list(acc: np.ndarray) -> str:
+    """The backward whirl episodes as text: "start-end s (peak rad/s)" for each of the first
+    ``layout.MAX_EPISODES`` (end: its last backward turn in contact), "; " between them."""
+    n = int(acc[L.A_EPISODES])
+    shown = []
+    for k in range(min(n, L.MAX_EPISODES)):
+        a, b, p = acc[L.A_EPISODE + 3 * k : L.A_EPISODE + 3 * k + 3]
+        shown.append(f"{a:.4g}-{b:.4g} s ({p:.0f} rad/s)")
+    more = f"; and {n - L.MAX_EPISODES} more" if n > L.MAX_EPISODES else ""
+    return "; ".join(shown) + more
 
 
 def accumulate_history(t, state, force, window_start, window_mid, omega) -> np.ndarray:
@@ -345,18 +363,31 @@ def _history_whirl(acc, t, state, contact, starts, gap) -> None:
         w_all = (np.conj(rel) * rel_dot).imag / np.abs(rel) ** 2
     dt = np.diff(t, append=t[-1])
     angle, start, onset, last_bw, last_contact, peak = 0.0, -1.0, -1.0, -1.0, -1.0, 0.0
+    episodes, run_peak, current = [], 0.0, None  # [start, last backward turn, peak]
     for k in range(t.size):
         if starts[k] and (last_contact < 0 or t[k] - last_contact > gap):
-            angle, start = 0.0, t[k]
+            angle, start, run_peak, current = 0.0, t[k], 0.0, None
         if start >= 0 and (contact[k] or t[k] - last_contact <= gap):
             angle -= w_all[k] * dt[k]
             if angle < 0:
-                angle, start = 0.0, t[k]
-            if contact[k] and w[k] < 0:
-                last_bw, peak = t[k], max(peak, -w[k])
-            if onset < 0 and angle >= 2 * np.pi * L.BW_TURNS:
-                onset = start
+                angle, start, run_peak, current = 0.0, t[k], 0.0, None
+            backward = contact[k] and w[k] < 0
+            if backward:
+                last_bw, peak, run_peak = t[k], max(peak, -w[k]), max(run_peak, -w[k])
+            if angle >= 2 * np.pi * L.BW_TURNS:
+                onset = start if onset < 0 else onset
+                if current is None:
+                    current = [start, last_bw if last_bw >= start else t[k], 0.0]
+                    episodes.append(current)
+            if current is not None:
+                current[1] = t[k] if backward else current[1]
+                current[2] = run_peak
         if contact[k]:
             last_contact = t[k]
     acc[L.A_WHIRL_ONSET], acc[L.A_LAST_BW], acc[L.A_PEAK_WHIRL] = onset, last_bw, peak
     acc[L.A_BW_ANGLE], acc[L.A_BW_START] = angle, start
+    acc[L.A_EPISODES] = len(episodes)
+    acc[L.A_EPISODE : L.A_EPISODE + 3 * L.MAX_EPISODES : 3] = -1.0
+    acc[L.A_EPISODE + 1 : L.A_EPISODE + 3 * L.MAX_EPISODES : 3] = -1.0
+    for k, (a, b, p) in enumerate(episodes[: L.MAX_EPISODES]):
+        acc[L.A_EPISODE + 3 * k : L.A_EPISODE + 3 * k + 3] = a, b, p

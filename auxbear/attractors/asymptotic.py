@@ -16,8 +16,11 @@ from the final state:
   to its caller (``defer_follow_on``: ``follow_on`` in a map's or sample's parent, so that
   each manifold is built once). At horizon ``t_end`` it is not followed;
 - no orbit found near the rub: ``unresolved``;
-- the system is not periodic (a supervisor, a detuned orbit): the rub cannot be checked and
-  keeps ``persistent_rub`` with that reason (``orbit_converged`` false).
+- a supervised rub is checked on the system with each supervisor as it stood at the end
+  (no longer deciding: ``rub_check``), and followed on with the supervisors live;
+- the system is not periodic (a detuned orbit, a supervisor that would switch):
+  the rub cannot be checked and keeps ``persistent_rub`` with that reason
+  (``orbit_converged`` false).
 
 Other classes are asymptotic already: a recovery's final window is contact-free and the
 levitated orbit is stable (the early exit's recovery rule bounds its decaying transient).
@@ -37,7 +40,12 @@ import numpy as np
 
 from auxbear.attractors.floquet import ESCAPE_RADIUS
 from auxbear.attractors.orbit_cache import orbit_near
-from auxbear.attractors.periodic import periodic_system, shifted
+from auxbear.attractors.periodic import (
+    periodic_system,
+    shifted,
+    supervised,
+    supervisors_as_at_end,
+)
 from auxbear.attractors.shooting import PeriodicOrbit
 from auxbear.errors import StudyError
 from auxbear.execution.trajectory import run
@@ -79,6 +87,12 @@ class OrbitCheck:
     orbit: PeriodicOrbit | None
     start: np.ndarray | None  # the trajectory's state at orbit.t0
     reason: str  # why there is no orbit, or ""
+    resume: object = None  # the case a follow-on goes on as (a supervised one's supervisors
+    # as they stood at the end: ``rub_check``); None: the case itself
+
+    def going_on(self, case):
+        """The case the trajectory goes on as after ``orbit.t0``."""
+        return case if self.resume is None else self.resume
 
     @property
     def distance(self) -> float:
@@ -138,10 +152,40 @@ def check_orbit(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) 
     return OrbitCheck(orbit, start, reason)
 
 
+def rub_check(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) -> OrbitCheck:
+    """``check_orbit`` of a rub. A supervised rub's is on the case with each supervisor as it
+    stood at the end (``supervisors_as_at_end``), not deciding: an orbit of that system is
+    one of the supervised system while no supervisor would switch, that is where each one
+    that is on sees contact in its revolutions (it stops only after contact-free ones) and
+    each one that is off sees less than its detection fraction. Where the final window says
+    one would switch, the rub is no orbit's and cannot be checked. The follow-on goes on with
+    the supervisors live, as they stood (``OrbitCheck.resume``)."""
+    if not supervised(case):
+        return check_orbit(case, result, periods, max_dt)
+    m = result.metrics
+    if case.stations is None:
+        rows, keys = [case.ctrl], [""]
+    else:
+        rows, keys = case.stations.ctrl, [f"{a.name}." for a in
+                                          case.stations.model.system.auxiliary_bearings]  # fmt: skip
+    on = [bool(m[f"{k}supervisor_on_at_end"]) for k in keys]
+    for row, k, running in zip(rows, keys, on, strict=True):
+        contact = m[f"{k}final_contact_fraction"]
+        if row[L.C_SUP] and (contact == 0.0 if running else contact >= row[L.C_SUP_DETECT_FRAC]):
+            why = ("on, but the final window is free of contact: it would stop" if running else
+                   "off, but the final window's contact would start it")  # fmt: skip
+            return OrbitCheck(None, None, f"a supervisor's orbit was {why}, so the rub is "
+                              "no periodic system's")  # fmt: skip
+    check = check_orbit(supervisors_as_at_end(case, on, deciding=False), result, periods, max_dt)
+    return dataclasses.replace(check, resume=supervisors_as_at_end(case, on))
+
+
 def continued(case, y: np.ndarray, t0: float, t_end: float):
     """``case`` from state ``y`` at ``t0`` (a period boundary, past every breakpoint) to
     ``t_end``, as a case starting at t = 0 (``shifted``). Early exit on, the same
-    final-window length."""
+    final-window length. A supervised case goes on with its supervisors as the case says
+    (``OrbitCheck.going_on``: as they stood at the end); their counts of revolutions start
+    again at t0, a revolution boundary."""
     dt = case.dt
     n = max(1, math.ceil((t_end - t0) / dt - 1e-9))
     n_win = min(n, round((case.t_end - case.window_start) / dt))
@@ -238,12 +282,13 @@ def follow_on(pairs: list, follow_all=follow_each) -> None:
     checks = [result.follow_on for _, result in pairs]
     reusing = [k for k, (case, _) in enumerate(pairs) if case.manifold_reuse]
     near = [k for k in reusing if manifold.applies(checks[k])]
-    manifold.build_all([(pairs[k][0], checks[k].orbit) for k in near], follow_all)
+    going = [check.going_on(case) for (case, _), check in zip(pairs, checks, strict=True)]
+    manifold.build_all([(going[k], checks[k].orbit) for k in near], follow_all)
     guesses = [None] * len(pairs)
     for k in near:
-        guesses[k] = manifold.predict(pairs[k][0], checks[k], follow_all)
+        guesses[k] = manifold.predict(going[k], checks[k], follow_all)
     rest = [k for k, g in enumerate(guesses) if g is None]
-    ends = follow_all([(pairs[k][0], checks[k].start, checks[k].orbit.t0) for k in rest])
+    ends = follow_all([(going[k], checks[k].start, checks[k].orbit.t0) for k in rest])
     followed = dict(zip(rest, ends, strict=True))
     for k, (_, result) in enumerate(pairs):
         result.metrics.update(_destination(checks[k], guesses[k], followed.get(k)))
@@ -267,7 +312,7 @@ def _approach(case, check: OrbitCheck, result) -> None:
     t0 = check.orbit.t0
     end = min(case.asymptotic_limit, t0 + case.t_end)
     if end > t0:
-        more = continued(case, check.start, t0, end)
+        more = continued(check.going_on(case), check.start, t0, end)
         res = settle(more, run(more))
         if res.metrics["outcome"] == RUB and res.metrics.get("orbit_stable") is True:
             mu = check.orbit.floquet.max_multiplier
@@ -303,7 +348,7 @@ def settle(case, result):
         m["destination"] = m["outcome"]  # every other class is where it ends (docstring)
     if not is_rub and not rub_exit:
         return result
-    check = check_orbit(case, result) if is_rub else None
+    check = rub_check(case, result) if is_rub else None
     if rub_exit and not (check is not None and check.attractor):
         # the steady look was not enough: run to t_end without the rub exit
         again = dataclasses.replace(case, early_exit_rub=False)

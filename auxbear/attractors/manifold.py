@@ -81,10 +81,12 @@ def _orbit_key(case, orbit) -> tuple:
 
 
 def _plan(case, orbit) -> _Plan | None:
-    """The samples of ``orbit``'s manifold, or None where the manifold does not apply."""
+    """The samples of ``orbit``'s manifold, or None where the manifold does not apply. The
+    orbit is its own system's (``orbit.system.case``: a supervised rub's with the supervisors
+    as they stood, not deciding); the samples go on as ``case`` (the supervisors live)."""
     from auxbear.attractors.periodic import shifted
 
-    canon = orbit_cache.canonical(case, orbit)
+    canon = orbit_cache.canonical(orbit.system.case, orbit)
     if not canon.converged or canon.floquet is None or canon.floquet.stable:
         return None
     fl = canon.floquet

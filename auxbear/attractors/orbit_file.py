@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auxbear.attractors.asymptotic import check_orbit
+from auxbear.attractors.asymptotic import rub_check
 from auxbear.attractors.kernel_model import bearing_tracks
 from auxbear.attractors.periodic import DEFAULT_MAX_DT
 from auxbear.errors import StudyError
@@ -53,7 +53,7 @@ def case_orbit(loaded, case_name: str | None, periods: int = 1, case=None):
             f"case {case.name}: the trajectory diverged ({result.metrics['status_reason']}) "
             f"at t = {result.metrics['status_time']:g} s, so it settles on no orbit"
         )
-    check = check_orbit(case, result, periods, max_dt=DEFAULT_MAX_DT)  # the orbit to 2 us
+    check = rub_check(case, result, periods, max_dt=DEFAULT_MAX_DT)  # the orbit to 2 us
     if check.orbit is None:
         raise StudyError(f"case {case.name}: {check.reason}")
     summary = check.orbit.summary()

@@ -270,6 +270,13 @@ def _drop_table(records, escape, Table):
         table.add_column(title, justify="right")
     for row in rows:
         table.add_row(*(escape(v) for v in formatted(row)))
+    listed = [
+        f"{row['case']} {row['bearing']}: {row['episodes']}" for row in rows if row["episodes"]
+    ]
+    if listed:  # under the table: each bearing's backward whirl episodes
+        table.caption = (
+            "backward whirl episodes (start-last backward turn, peak speed): " + "; ".join(listed)
+        )
     return table
 
 

@@ -90,8 +90,7 @@ def track_whirl(acc, t, y, in_contact, in_contact_before, dt, gap):
         return
     last = acc[L.A_LAST_CONTACT]
     if in_contact and not in_contact_before and (last < 0.0 or t - last > gap):
-        acc[L.A_BW_ANGLE] = 0.0
-        acc[L.A_BW_START] = t
+        _new_run(acc, t)
     if acc[L.A_BW_START] < 0.0 or not (in_contact or t - last <= gap):
         return
     rel = complex(y[L.XR] - y[L.XB], y[L.YR] - y[L.YB])
@@ -99,14 +98,43 @@ def track_whirl(acc, t, y, in_contact, in_contact_before, dt, gap):
     w = (rel.conjugate() * rel_dot).imag / (rel.real * rel.real + rel.imag * rel.imag)
     acc[L.A_BW_ANGLE] -= w * dt
     if acc[L.A_BW_ANGLE] < 0.0:  # forward on balance: no backward run under way
-        acc[L.A_BW_ANGLE] = 0.0
-        acc[L.A_BW_START] = t
-    if in_contact and w < 0.0:
+        _new_run(acc, t)
+    backward = in_contact and w < 0.0
+    if backward:
         acc[L.A_LAST_BW] = t
-        if -w > acc[L.A_PEAK_WHIRL]:
-            acc[L.A_PEAK_WHIRL] = -w
-    if acc[L.A_WHIRL_ONSET] < 0.0 and acc[L.A_BW_ANGLE] >= 2.0 * math.pi * L.BW_TURNS:
-        acc[L.A_WHIRL_ONSET] = acc[L.A_BW_START]
+        acc[L.A_PEAK_WHIRL] = max(acc[L.A_PEAK_WHIRL], -w)
+        acc[L.A_RUN_PEAK] = max(acc[L.A_RUN_PEAK], -w)
+    if acc[L.A_BW_ANGLE] >= 2.0 * math.pi * L.BW_TURNS:
+        if acc[L.A_WHIRL_ONSET] < 0.0:
+            acc[L.A_WHIRL_ONSET] = acc[L.A_BW_START]
+        if acc[L.A_IN_EPISODE] == 0.0:  # the run has turned far enough: an episode
+            acc[L.A_IN_EPISODE] = 1.0
+            acc[L.A_EPISODES] += 1.0
+            _episode(acc, 0, acc[L.A_BW_START])
+            _episode(acc, 1, acc[L.A_LAST_BW] if acc[L.A_LAST_BW] >= acc[L.A_BW_START] else t)
+    if acc[L.A_IN_EPISODE] != 0.0:
+        if backward:
+            _episode(acc, 1, t)
+        _episode(acc, 2, acc[L.A_RUN_PEAK])
+
+
+@njit(cache=True, inline="always")
+def _new_run(acc, t):
+    """A run of contacts starts at ``t`` (after a gap, or after turning forward on balance):
+    any backward whirl episode under way has ended."""
+    acc[L.A_BW_ANGLE] = 0.0
+    acc[L.A_BW_START] = t
+    acc[L.A_IN_EPISODE] = 0.0
+    acc[L.A_RUN_PEAK] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _episode(acc, field, value):
+    """Field 0 (start), 1 (last backward turn in contact) or 2 (peak speed) of the current
+    episode, where it is one of the first MAX_EPISODES."""
+    k = int(acc[L.A_EPISODES]) - 1
+    if k < L.MAX_EPISODES:
+        acc[L.A_EPISODE + 3 * k + field] = value
 
 
 @njit(cache=True)
@@ -159,6 +187,9 @@ def init_accumulators(acc):
     acc[L.A_MIN_SPIN] = math.inf
     acc[L.A_MIN_CLEARANCE] = math.inf
     acc[L.A_CLOSED_TIME] = -1.0
+    for k in range(L.MAX_EPISODES):
+        acc[L.A_EPISODE + 3 * k] = -1.0
+        acc[L.A_EPISODE + 3 * k + 1] = -1.0
 
 
 @njit(cache=True)
@@ -178,6 +209,7 @@ def supervise(ctrl, acc, t, rev_fraction, persist, free):
         ctrl[L.C_SUP_ON] = 0.0
         acc[L.A_SUP_STOP] = t
         persist = 0
+    acc[L.A_SUP_ON] = ctrl[L.C_SUP_ON]
     return persist, free
 
 

@@ -200,6 +200,7 @@ def adaptive_run(
     room = rows_like(Pb, L.N_STATE)  # the bearings' views (systems.bearing_views)
     for b in range(nb):
         init_accumulators(row(acc, b))
+        row(acc, b)[L.A_SUP_ON] = row(ctrl, b)[L.C_SUP_ON]  # a supervisor's orbit may start on
     stats[:] = 0.0
     set_slot(acc, L.A_WIN_START, window_start)
     set_slot(acc, L.A_WIN_END, n_samples * sample_dt)

@@ -191,6 +191,7 @@ STATUS_REASONS = {
 # Sums over the final window are taken at every step (RK4) or sample (adaptive). The window
 # spans a whole number of revolutions, so the harmonic sums are free of leakage between
 # multiples of Omega.
+MAX_EPISODES = 4  # backward whirl episodes whose times the accumulators keep (all are counted)
 ACCUM = (
     ("A_PEAK_FORCE", 1, "largest contact force seen at any step [N]"),
     ("A_PEAK_TIME", 1, "time of that peak [s]"),
@@ -260,6 +261,16 @@ ACCUM = (
     ("A_HOT_TIME", THERMAL_BODIES, "... each body's time above P_T_LIMIT [s]"),
     ("A_MIN_CLEARANCE", 1, "... the least clearance [m]"),
     ("A_CLOSED_TIME", 1, "... when the clearance first closed [s], -1 if never"),
+    ("A_SUP_ON", 1, "1 while the supervisor's orbit runs (its C_SUP_ON): at the end, its state"),
+    ("A_EPISODES", 1, "backward whirl episodes: runs of contact that turned BW_TURNS backward"),
+    ("A_IN_EPISODE", 1, "1 while one is under way"),
+    ("A_RUN_PEAK", 1, "the current run's largest backward whirl speed in contact [rad/s]"),
+    (
+        "A_EPISODE",
+        3 * MAX_EPISODES,
+        "the first MAX_EPISODES episodes' start, last backward turn in contact [s] and peak "
+        "backward whirl speed [rad/s]",
+    ),
 )
 # --- what a running trajectory tells a watcher (kernel.watch, execution.watch) -------------
 WATCH = (

@@ -129,6 +129,7 @@ def rk4_run(system, y0, ctrl_in, Pb, dt, n_steps, save_every, window_start, wind
     xss = np.empty(nb, dtype=np.complex128)  # each bearing's steady orbit (the early exit's)
     for b in range(nb):
         init_accumulators(row(acc, b))
+        row(acc, b)[L.A_SUP_ON] = row(ctrl, b)[L.C_SUP_ON]  # a supervisor's orbit may start on
         xss[b] = complex(row(Pb, b)[L.P_XSS_RE], row(Pb, b)[L.P_XSS_IM])
     set_slot(acc, L.A_WIN_START, window_start)
     set_slot(acc, L.A_WIN_END, n_steps * dt)

@@ -286,9 +286,10 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
         zb = complex(xb, yb)
         vb = complex(vxb, vyb)
         act = s.act
-        if ctrl[b, L.C_LAW] == 0.0 and ctrl[b, L.C_SUP] == 0.0 and act[b, 0, L.ACT_ON] == math.inf:
-            # a passive mount (no orbit, law or supervisor): the actuator's arithmetic, without
-            # its loops, cost 15 % of a step of the flexible rotor
+        if (ctrl[b, L.C_LAW] == 0.0 and ctrl[b, L.C_SUP] == 0.0 and ctrl[b, L.C_SUP_ON] == 0.0
+                and act[b, 0, L.ACT_ON] == math.inf):  # fmt: skip
+            # a passive mount (no orbit, law or supervisor's orbit): the actuator's arithmetic,
+            # without its loops, cost 15 % of a step of the flexible rotor
             spring, ball = -k_b * zb, 0.0
             if AUX[b, S.AX_BALLS] != 0.0:  # its balls carry the ring
                 force, ball = ball_set(AUX, b, xb, yb)

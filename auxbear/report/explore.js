@@ -165,13 +165,14 @@ function drawDropPanels(traj, container) { // a drop: speeds and temperatures ag
 function dropTable(drops) { // analysis.drop_summary: per auxiliary bearing of every drop case
   const table = el("table", { id: "drop-summary" });
   const head = el("tr");
-  for (const title of ["case", "bearing", ...drops.columns.map((c) => c[1])]) head.append(el("th", {}, title));
+  const keys = ["case", "bearing", ...drops.columns.map((c) => c[0]), "episodes"];
+  for (const title of ["case", "bearing", ...drops.columns.map((c) => c[1]), "backward whirl episodes"]) head.append(el("th", {}, title));
   const thead = el("thead");
   thead.append(head);
   const body = el("tbody");
   for (const row of drops.rows) {
     const tr = el("tr");
-    for (const key of ["case", "bearing", ...drops.columns.map((c) => c[0])]) tr.append(el("td", {}, fmt(row[key])));
+    for (const key of keys) tr.append(el("td", {}, fmt(row[key])));
     body.append(tr);
   }
   table.append(thead, body);

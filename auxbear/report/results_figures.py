@@ -51,10 +51,11 @@ def drop_summary(results, outdir: Path) -> list[Path]:
     table = outdir / f"{stem}-drop-summary.csv"
     with open(table, "w", newline="") as f:
         out = csv.writer(f)
-        out.writerow(["case", "bearing", *(title for _, title, _ in COLUMNS)])
+        out.writerow(["case", "bearing", *(title for _, title, _ in COLUMNS), "whirl episodes"])
         for row in rows:
             out.writerow([row["case"], row["bearing"],
-                          *("" if row[k] is None else f"{row[k]:.10g}" for k, _, _ in COLUMNS)])  # fmt: skip
+                          *("" if row[k] is None else f"{row[k]:.10g}" for k, _, _ in COLUMNS),
+                          row["episodes"]])  # fmt: skip
     return [table, drop_figure(results, outdir / f"{stem}-drop.png")]
 
 

@@ -38,12 +38,13 @@ LATEST = ("last_contact_time", "recovery_time", "max_bearing_deflection_cr", "ma
           "saturation_fraction", "last_backward_whirl_time")  # fmt: skip
 EARLIEST = ("first_contact_time", "whirl_onset_time")
 SUMMED = ("contact_events", "final_contact_events", "friction_energy", "actuator_energy",
-          "actuator_net_energy", "supervisor_starts")  # fmt: skip
+          "actuator_net_energy", "supervisor_starts", "whirl_episodes")  # fmt: skip
 PER_BEARING = (
     "outcome", "whirl", "peak_contact_force", "final_mean_contact_force",
     "final_contact_fraction", "first_contact_time", "last_contact_time", "contact_events",
     "friction_energy", "max_bearing_deflection_cr", "max_orbit_cr", "whirl_onset_time",
-    "supervisor_starts", "supervisor_detect_time",
+    "supervisor_starts", "supervisor_detect_time", "supervisor_on_at_end", "whirl_episodes",
+    "whirl_episode_list",
 )  # fmt: skip
 
 

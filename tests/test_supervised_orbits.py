@@ -1,0 +1,131 @@
+"""Supervised rubs at the asymptotic horizon (issue #25: "a supervised rub is orbit-checked
+like any other"): the orbit of a rub under a supervisor is the orbit of the system with the
+supervisor's orbit running, written independently as an open-loop actuation; the rub goes
+on from t_end with the supervisor live, as the whole trajectory integrated on does; and
+the point description's supervised rub is the paper rotor's."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from auxbear.attractors.asymptotic import rub_check
+from auxbear.attractors.periodic import periodic_system, supervisors_as_at_end
+from auxbear.attractors.shooting import find_orbit
+from auxbear.execution.simulate import integrate, simulate
+from auxbear.kernel import layout as L
+from auxbear.study import load_study_text
+from tests.test_rotors import POINT
+
+# Figure 4's case with a supervisor too weak to free it: its orbit (0.04 c_r, phase 180 deg)
+# starts after five revolutions of contact and runs to the end; the rub stays a transient
+SUPERVISOR = {"amplitude": 2.0e-5, "phase_deg": 180, "detect_revolutions": 5,
+              "detect_fraction": 0.9, "stop_revolutions": 10, "unbalance_phase": "true"}  # fmt: skip
+
+
+def supervised(t_end=0.25, horizon="t_end", system=None, **integration) -> str:
+    doc = {"name": "sup", "integration": {"method": "rk4", "dt": 2e-6, "t_end": t_end,
+                                          "save_every": 50, "horizon": horizon, **integration},
+           "cases": [{"name": "rub", "initial": {"V": 0.3, "beta_deg": 135},
+                      "supervisor": SUPERVISOR}]}  # fmt: skip
+    if system is not None:
+        doc["system"] = system
+    return yaml.safe_dump(doc)
+
+
+@pytest.fixture(scope="module")
+def rub():
+    (case,) = load_study_text(supervised()).cases()
+    return case, integrate(case)
+
+
+def test_the_supervised_rub_is_checked_on_its_running_orbit(rub):
+    """The rub's orbit (the supervisor's orbit on, no longer deciding) against the same
+    system written as a circular actuation of the same amplitude and phase from t = 0, no
+    supervisor: the same orbit from the same start (1e-8 in every state's scale) and the same
+    multipliers (1e-7: the monodromy's finite differences, from two solves)."""
+    case, result = rub
+    assert result.metrics["supervisor_on_at_end"] is True
+    check = rub_check(case, result)
+    assert check.found and not check.orbit.floquet.stable  # a transient rub still
+    doc = yaml.safe_load(supervised())
+    doc["cases"][0].pop("supervisor")
+    doc["cases"][0]["actuation"] = {"kind": "circular", "amplitude": 2.0e-5, "phase_deg": 180,
+                                    "sign": 1, "start": 0.0}  # fmt: skip
+    (actuated,) = load_study_text(yaml.safe_dump(doc)).cases()
+    o = check.orbit
+    ps = periodic_system(actuated, max_dt=o.system.max_dt, t_from=o.t0)
+    other = find_orbit(ps, check.start, o.t0)
+    assert other.converged
+    assert np.abs(o.scaled_deviation(other.state)).max() < 1e-8
+    mu, nu = np.sort_complex(o.floquet.multipliers), np.sort_complex(other.floquet.multipliers)
+    assert np.abs(mu - nu).max() < 1e-7
+
+
+def test_the_rub_goes_on_with_the_supervisor_live(rub):
+    """At the asymptotic horizon the transient rub is followed on from t_end with the
+    supervisor running (it stops its orbit ten contact-free revolutions after the rub ends):
+    its rub end is the last contact of the same case integrated straight to 3 s, to a
+    step."""
+    case, _ = rub
+    (asymptotic,) = load_study_text(supervised(horizon="asymptotic")).cases()
+    m = simulate(asymptotic).metrics
+    assert m["outcome"] == "transient_rub" and m["destination"] == "recovered"
+    (straight,) = load_study_text(supervised(t_end=3.0, save_every=5000)).cases()
+    s = simulate(straight).metrics
+    assert s["outcome"] == "recovered" and s["supervisor_stop_time"] > s["last_contact_time"]
+    assert m["rub_end_time"] == pytest.approx(s["last_contact_time"], abs=4e-6)
+    assert m["rub_end_time"] > 1.0  # long after t_end, the supervisor's orbit on throughout
+
+
+def test_the_point_descriptions_supervised_rub_is_the_papers(rub):
+    """The ``kind: point`` description under the same supervisor: its rub's multipliers are
+    the paper rotor's (1e-7)."""
+    case, result = rub
+    (point,) = load_study_text(supervised(system=POINT)).cases()
+    described = integrate(point)
+    assert described.metrics["AB.supervisor_on_at_end"] is True
+    a, b = rub_check(case, result), rub_check(point, described)
+    assert b.found
+    assert b.orbit.floquet.max_multiplier == pytest.approx(a.orbit.floquet.max_multiplier, abs=1e-7)
+
+
+def test_a_supervisor_that_would_switch_is_not_checked():
+    """A supervisor whose orbit is on while the final window is free of contact (it would
+    stop), or off while the window's contact would start it: the rub is no periodic
+    system's, and keeps its class at t_end, saying why."""
+    (case,) = load_study_text(supervised()).cases()
+    result = integrate(case)
+    result.metrics["final_contact_fraction"] = 0.0
+    check = rub_check(case, result)
+    assert check.orbit is None and "it would stop" in check.reason
+    result.metrics.update(final_contact_fraction=1.0, supervisor_on_at_end=False)
+    check = rub_check(case, result)
+    assert check.orbit is None and "would start it" in check.reason
+    frozen = supervisors_as_at_end(case, [True], deciding=False)
+    assert frozen.supervisor is None and frozen.ctrl[L.C_SUP] == 0 and frozen.ctrl[L.C_SUP_ON] == 1
+
+
+@pytest.mark.slow
+def test_a_maps_supervised_rubs_share_a_manifold_and_agree_with_integrating_on(tmp_path):
+    """Three disturbances into the same supervised rub, mapped (the map's parent builds each
+    orbit's unstable manifold once, its samples going on with the supervisor live): every
+    cell's destination is the one its case finds alone, integrating on without the
+    manifold."""
+    import dataclasses
+
+    import auxbear
+
+    base = yaml.safe_load(supervised(horizon="asymptotic"))
+    axes = {"initial.beta_deg": [130.0, 135.0, 140.0]}
+    result = auxbear.run_map(axes, base=base, output=tmp_path / "m.h5", workers=2, refine=0)
+    mapped = list(result.destination)
+    alone = []
+    for beta in axes["initial.beta_deg"]:
+        doc = yaml.safe_load(supervised(horizon="asymptotic"))
+        doc["cases"][0]["initial"]["beta_deg"] = beta
+        (case,) = load_study_text(yaml.safe_dump(doc)).cases()
+        alone.append(simulate(dataclasses.replace(case, manifold_reuse=False)).metrics)
+    assert [m["destination"] for m in alone] == mapped
+    assert all(m["outcome"] == "transient_rub" for m in alone)
