@@ -63,19 +63,19 @@ def test_the_supervised_rub_is_checked_on_its_running_orbit(rub):
     assert np.abs(mu - nu).max() < 1e-7
 
 
-def test_the_rub_goes_on_with_the_supervisor_live(rub):
+def test_the_rub_goes_on_with_the_supervisor_live():
     """At the asymptotic horizon the transient rub is followed on from t_end with the
     supervisor running (it stops its orbit ten contact-free revolutions after the rub ends):
-    its rub end is the last contact of the same case integrated straight to 3 s, to a
-    step."""
-    case, _ = rub
-    (asymptotic,) = load_study_text(supervised(horizon="asymptotic")).cases()
+    its rub end is the last contact of the same case integrated straight to 3 s, to 1e-5 s
+    (under auto, rtol 1e-6)."""
+    fast = {"method": "auto", "dt": 2e-5}
+    (asymptotic,) = load_study_text(supervised(horizon="asymptotic", **fast)).cases()
     m = simulate(asymptotic).metrics
     assert m["outcome"] == "transient_rub" and m["destination"] == "recovered"
-    (straight,) = load_study_text(supervised(t_end=3.0, save_every=5000)).cases()
+    (straight,) = load_study_text(supervised(t_end=3.0, save_every=5000, **fast)).cases()
     s = simulate(straight).metrics
     assert s["outcome"] == "recovered" and s["supervisor_stop_time"] > s["last_contact_time"]
-    assert m["rub_end_time"] == pytest.approx(s["last_contact_time"], abs=4e-6)
+    assert m["rub_end_time"] == pytest.approx(s["last_contact_time"], abs=1e-5)
     assert m["rub_end_time"] > 1.0  # long after t_end, the supervisor's orbit on throughout
 
 
@@ -107,25 +107,22 @@ def test_a_supervisor_that_would_switch_is_not_checked():
     assert frozen.supervisor is None and frozen.ctrl[L.C_SUP] == 0 and frozen.ctrl[L.C_SUP_ON] == 1
 
 
-@pytest.mark.slow
-def test_a_maps_supervised_rubs_share_a_manifold_and_agree_with_integrating_on(tmp_path):
-    """Three disturbances into the same supervised rub, mapped (the map's parent builds each
-    orbit's unstable manifold once, its samples going on with the supervisor live): every
-    cell's destination is the one its case finds alone, integrating on without the
-    manifold."""
+def test_a_supervised_rub_goes_through_its_manifold_as_integrating_on_does():
+    """Where many cases share the system (a map's parent, ``manifold_reuse``), the rub's end
+    comes from its orbit's unstable manifold: built on the orbit with the supervisor's orbit
+    running, its samples going on with the supervisor live. Its destination is the one the
+    case finds alone, integrating on, and its rub end within 0.02 s of it."""
     import dataclasses
 
-    import auxbear
+    from auxbear.attractors.asymptotic import follow_on
 
-    base = yaml.safe_load(supervised(horizon="asymptotic"))
-    axes = {"initial.beta_deg": [130.0, 135.0, 140.0]}
-    result = auxbear.run_map(axes, base=base, output=tmp_path / "m.h5", workers=2, refine=0)
-    mapped = list(result.destination)
-    alone = []
-    for beta in axes["initial.beta_deg"]:
-        doc = yaml.safe_load(supervised(horizon="asymptotic"))
-        doc["cases"][0]["initial"]["beta_deg"] = beta
-        (case,) = load_study_text(yaml.safe_dump(doc)).cases()
-        alone.append(simulate(dataclasses.replace(case, manifold_reuse=False)).metrics)
-    assert [m["destination"] for m in alone] == mapped
-    assert all(m["outcome"] == "transient_rub" for m in alone)
+    (case,) = load_study_text(supervised(horizon="asymptotic", method="auto", dt=2e-5)).cases()
+    shared = dataclasses.replace(case, manifold_reuse=True, defer_follow_on=True)
+    result = simulate(shared)
+    assert result.follow_on is not None  # left to the caller, as in a map
+    follow_on([(shared, result)])
+    m, alone = result.metrics, simulate(case).metrics
+    assert m["destination_found"] == "from the unstable manifold of its orbit"
+    assert alone["destination_found"] == "by integrating on"
+    assert m["destination"] == alone["destination"] == "recovered"
+    assert m["rub_end_time"] == pytest.approx(alone["rub_end_time"], abs=0.02)

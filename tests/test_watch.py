@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 import auxbear.kernel.adaptive as adaptive_module
+from auxbear.execution.progress import Progress
 from auxbear.execution.simulate import simulate
 from auxbear.execution.watch import watching
 from auxbear.kernel import layout as L
@@ -155,3 +156,38 @@ def test_sigterm_stops_a_long_run_from_the_command_line(tmp_path):
     assert time.monotonic() - sent < 20.0  # not the minutes the trajectory would take
     assert proc.returncode != 0 and "interrupted" in err
     assert not out.exists()
+
+
+class Seen(Progress):
+    def __init__(self):
+        self.calls = []
+
+    def trajectory(self, t, t_end, spin):
+        self.calls.append((t, t_end, spin))
+
+
+def test_a_pools_workers_report_to_the_parent(tmp_path):
+    """Two long trajectories on a pool of two workers: each worker's kernel reports into its
+    row of the pool's shared board, and the parent's thread calls the watcher with the
+    least advanced one's time and spin; the file is the one-worker run's, bit for bit."""
+    import h5py
+
+    from auxbear.execution.pipeline import run_study
+
+    doc = yaml.safe_load(yaml.safe_dump(ROLLING))
+    doc["integration"]["t_end"] = 12.0
+    doc["cases"] = [{**doc["cases"][0], "name": name} for name in ("a", "b")]
+    study = tmp_path / "two.yaml"
+    study.write_text(yaml.safe_dump(doc))
+    seen = Seen()
+    pooled = run_study(study, tmp_path / "pooled.h5", workers=2, progress=seen)
+    alone = run_study(study, tmp_path / "alone.h5", workers=1)
+    assert len(seen.calls) >= 2
+    t = np.array([c[0] for c in seen.calls])
+    assert ((t >= 0) & (t < 12.0)).all() and t.max() > 0 and all(c[1] == 12.0 for c in seen.calls)
+    assert all(3700 < c[2] <= 3770 for c in seen.calls if c[0] > 0)
+    with h5py.File(pooled) as p, h5py.File(alone) as a:
+        for name in ("a", "b"):
+            assert np.array_equal(
+                p["cases"][name]["spin_speed"][()], a["cases"][name]["spin_speed"][()]
+            )

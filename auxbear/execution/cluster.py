@@ -146,11 +146,12 @@ class DaskRunner:
             raise
 
 
-def make_runner(workers: int, cluster: str | None, warm_case=None, parent_fds=()):
+def make_runner(workers: int, cluster: str | None, warm_case=None, parent_fds=(),
+                watcher=None):  # fmt: skip
     """The runner a command asked for: a local pool (``executors.CaseRunner``, with its warm
-    start), or a Dask cluster."""
+    start; ``watcher`` sees its workers' trajectories as they run), or a Dask cluster."""
     if cluster is None:
         from auxbear.execution.executors import CaseRunner
 
-        return CaseRunner(workers, warm_case, parent_fds)
+        return CaseRunner(workers, warm_case, parent_fds, watcher)
     return DaskRunner(cluster)

@@ -49,9 +49,14 @@ def short_case(case: ResolvedCase, **changes) -> ResolvedCase:
     )
 
 
-def _worker_init(parent_fds: tuple[int, ...] = ()) -> None:
+def _worker_init(parent_fds: tuple[int, ...] = (), board=None) -> None:
     import os
     import signal
+
+    if board is not None:  # this worker's row of the pool's watch board
+        from auxbear.execution.watch import claim
+
+        claim(*board)
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the parent's handler sets a flag only
@@ -71,11 +76,14 @@ class CaseRunner:
         workers: int = 1,
         warm_case: ResolvedCase | None = None,
         parent_fds: tuple[int, ...] = (),
+        watcher=None,
     ):
         self.workers = workers
         self.warm_case = warm_case
         self.parent_fds = parent_fds
+        self.watcher = watcher  # callback(t, t_end, spin) for the trajectories running
         self.pool = None
+        self._watching = None  # the board's reader: (thread, stop event)
 
     def __enter__(self):
         if self.workers > 1:
@@ -84,12 +92,29 @@ class CaseRunner:
                 simulate(short_case(self.warm_case))  # loads the kernel, for the workers to inherit
                 method = "fork"
             ctx = multiprocessing.get_context(method)
+            board = None
+            if self.watcher is not None:  # the workers' kernels report to the parent
+                import threading
+
+                from auxbear.execution.watch import WatchBoard, poll_board
+
+                board = WatchBoard(ctx, self.workers)
+                stop = threading.Event()
+                thread = threading.Thread(target=poll_board, args=(board, self.watcher, stop),
+                                          name="auxbear-watch", daemon=True)  # fmt: skip
+                thread.start()
+                self._watching = (thread, stop)
+            shared = None if board is None else (board.raw, board.counter)
             self.pool = ctx.Pool(
-                self.workers, initializer=_worker_init, initargs=(self.parent_fds,)
+                self.workers, initializer=_worker_init, initargs=(self.parent_fds, shared)
             )
         return self
 
     def __exit__(self, exc_type, exc, tb):
+        if self._watching is not None:
+            thread, stop = self._watching
+            stop.set()
+            thread.join()
         if self.pool is not None:
             if exc_type is None:
                 self.pool.close()

@@ -134,6 +134,7 @@ def run_study(
         ensure_compiled(cases[0], progress)
     budget.announce_if_long(need, workers, progress)
     warm = {"warm_case": cases[0], "parent_fds": (sink.lock_file.fileno(),)} if cases else {}
+    warm["watcher"] = progress.trajectory
     from auxbear.execution.watch import watching
 
     with sink, make_runner(workers, cluster, **warm) as runner, watching(progress.trajectory):
