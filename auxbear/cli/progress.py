@@ -55,8 +55,9 @@ class RichProgress(Progress):
         self.bar.update(self.task, advance=1, rate=f"{rate:.1f} traj/s", within="")
 
     def trajectory(self, t: float, t_end: float, spin: float) -> None:
-        if self.bar is not None:  # the trajectory running now, within the count
-            self.bar.update(self.task, within=f"t {t:.4g} of {t_end:.4g} s, spin {spin:.0f} rad/s")
+        bar = self.bar  # read once: a watching thread calls this while close() may run
+        if bar is not None:  # the trajectory running now, within the count
+            bar.update(self.task, within=f"t {t:.4g} of {t_end:.4g} s, spin {spin:.0f} rad/s")
 
     def set_total(self, total: int) -> None:
         if self.bar is not None:

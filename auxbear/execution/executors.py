@@ -94,20 +94,23 @@ class CaseRunner:
             ctx = multiprocessing.get_context(method)
             board = None
             if self.watcher is not None:  # the workers' kernels report to the parent
-                import threading
-
-                from auxbear.execution.watch import WatchBoard, poll_board
+                from auxbear.execution.watch import WatchBoard
 
                 board = WatchBoard(ctx, self.workers)
+            shared = None if board is None else (board.raw, board.counter)
+            self.pool = ctx.Pool(
+                self.workers, initializer=_worker_init, initargs=(self.parent_fds, shared)
+            )
+            if board is not None:  # its reader, started after the fork
+                import threading
+
+                from auxbear.execution.watch import poll_board
+
                 stop = threading.Event()
                 thread = threading.Thread(target=poll_board, args=(board, self.watcher, stop),
                                           name="auxbear-watch", daemon=True)  # fmt: skip
                 thread.start()
                 self._watching = (thread, stop)
-            shared = None if board is None else (board.raw, board.counter)
-            self.pool = ctx.Pool(
-                self.workers, initializer=_worker_init, initargs=(self.parent_fds, shared)
-            )
         return self
 
     def __exit__(self, exc_type, exc, tb):

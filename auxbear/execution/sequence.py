@@ -29,10 +29,12 @@ def check(loaded, cases) -> None:
             raise StudyError(f"{where}: case '{case.name}' has no touchdown bearing with a "
                              "thermal network to carry from one drop to the next; give its "
                              "auxiliary bearings a thermal: block, or drop sequence:")  # fmt: skip
-    names = {tuple(a.name for a in c.stations.model.system.auxiliary_bearings) for c in cases}
+    names = {tuple((a.name, a.thermal is not None)
+                   for a in c.stations.model.system.auxiliary_bearings) for c in cases}  # fmt: skip
     if len(names) > 1:
-        raise StudyError(f"{where}: the cases' auxiliary bearings differ ({sorted(names)}); a "
-                         "sequence carries each bearing's temperatures to the same bearing")  # fmt: skip
+        raise StudyError(f"{where}: the cases' auxiliary bearings or their thermal networks "
+                         f"differ ({sorted(names)}); a sequence carries each bearing's "
+                         "temperatures to the same bearing, network to network")  # fmt: skip
 
 
 def final_temperatures(case, metrics: dict) -> np.ndarray:

@@ -48,7 +48,8 @@ def claim(raw, counter) -> None:
     with counter.get_lock():
         k = counter.value
         counter.value += 1
-    _row = np.frombuffer(raw, dtype=np.float64).reshape(-1, ROW)[k]
+    rows = np.frombuffer(raw, dtype=np.float64).reshape(-1, ROW)
+    _row = rows[k] if k < len(rows) else None  # a worker the pool replaced: unwatched
 
 
 def poll_board(board: WatchBoard, callback, stop: threading.Event) -> None:

@@ -44,7 +44,7 @@ PER_BEARING = (
     "final_contact_fraction", "first_contact_time", "last_contact_time", "contact_events",
     "friction_energy", "max_bearing_deflection_cr", "max_orbit_cr", "whirl_onset_time",
     "supervisor_starts", "supervisor_detect_time", "supervisor_on_at_end", "whirl_episodes",
-    "whirl_episode_list",
+    "whirl_episode_list", "last_backward_whirl_time", "peak_whirl_frequency",
 )  # fmt: skip
 
 
