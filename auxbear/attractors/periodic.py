@@ -187,31 +187,32 @@ def supervised(case) -> bool:
 
 def supervisors_as_at_end(case, on, deciding: bool = True):
     """``case`` with each supervisor's orbit on or off from t = 0 as ``on`` says (one flag
-    per auxiliary bearing; a bearing without a supervisor keeps its row), at the phase its
-    run gives it (the true or estimated unbalance phase): a supervised trajectory as it
-    stands at the end of a run. With ``deciding`` False the supervisors no longer switch:
-    each orbit that is on is an open-loop actuation at Omega, and the case a periodic system
+    per auxiliary bearing; a bearing without a supervisor keeps its row): a supervised
+    trajectory as it stands at the end of a run. Deciding, the case is still supervised,
+    and its run phases each orbit as the case's own run did. With ``deciding`` False the
+    supervisors no longer switch: each orbit that is on is an open-loop actuation at Omega,
+    phased here (the true or estimated unbalance phase), and the case a periodic system
     whose orbits are the supervised rub's while no supervisor would switch."""
     if case.stations is None:
-        from auxbear.execution.trajectory import supervisor_reference
-
         ctrl = case.ctrl.copy()
-        ctrl[L.C_SUP_PHASE], _ = supervisor_reference(case)
         ctrl[L.C_SUP_ON] = 1.0 if on[0] else 0.0
-        if not deciding:
-            ctrl[L.C_SUP] = 0.0
-        return dataclasses.replace(
-            case, ctrl=ctrl, supervisor=case.supervisor if deciding else None
-        )
-    from auxbear.rotors.simulate import supervisor_rows
+    else:
+        ctrl = case.stations.ctrl.copy()
+        for b, running in enumerate(on):
+            if ctrl[b, L.C_SUP] != 0.0:
+                ctrl[b, L.C_SUP_ON] = 1.0 if running else 0.0
+    if not deciding:  # the phase the run would give it, once, and no more decisions
+        if case.stations is None:
+            from auxbear.execution.trajectory import supervisor_reference
 
-    ctrl, _ = supervisor_rows(case)
-    ctrl = ctrl.copy()
-    for b, running in enumerate(on):
-        if ctrl[b, L.C_SUP] != 0.0:
-            ctrl[b, L.C_SUP_ON] = 1.0 if running else 0.0
-    if not deciding:
-        ctrl[:, L.C_SUP] = 0.0
+            ctrl[L.C_SUP_PHASE], _ = supervisor_reference(case)
+        else:
+            from auxbear.rotors.simulate import supervisor_rows
+
+            ctrl[:, L.C_SUP_PHASE] = supervisor_rows(case)[0][:, L.C_SUP_PHASE]
+        ctrl[..., L.C_SUP] = 0.0
+    supervisor = case.supervisor if deciding else None
+    if case.stations is None:
+        return dataclasses.replace(case, ctrl=ctrl, supervisor=supervisor)
     stations = dataclasses.replace(case.stations, ctrl=ctrl)
-    return dataclasses.replace(case, stations=stations,
-                               supervisor=case.supervisor if deciding else None)  # fmt: skip
+    return dataclasses.replace(case, stations=stations, supervisor=supervisor)
