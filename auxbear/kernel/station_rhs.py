@@ -34,7 +34,8 @@ Tones injected at a magnetic bearing's controller output (``INJ``: ``station_lay
 rows, none in a study's run) add to its control voltage: what ``rotors.sensitivity_measure``
 injects to measure the loop's sensitivity in the time domain, as at commissioning.
 
-Layouts: ``station_layout``. ``s`` is the ``systems.StationSystem``. Like ``rhs.rhs``, it
+Layouts: ``station_layout``. ``system`` is the ``systems.StationSystem``, its arrays
+``s = packed.unpack(system)``. Like ``rhs.rhs``, it
 allocates nothing (``_nrt=False``), writes ``dy/dt`` into ``dydt``, each bearing's contact
 force into ``fc`` (na,) and its diagnostics into ``diag`` (na, N_DIAG), and returns the
 total contact force, or -1.0 past a contact law's limit.
@@ -47,6 +48,7 @@ from numba import njit
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.forces import hertz_force, magnetic_force_gap
+from auxbear.kernel.packed import unpack
 from auxbear.kernel.rhs import actuator, friction_coefficient, mount_at
 from auxbear.kernel.thermal import N_NODES as NODES
 from auxbear.kernel.thermal import clearance, heat_rates
@@ -82,7 +84,8 @@ def housing_acceleration(t, SHK):
 # tuple as arguments, and the one-station rotor's right-hand side measured 1.7 times its
 # inlined time (free flight; 1.4 times in contact).
 @njit(cache=True, _nrt=False)
-def station_rhs(s, t, y, ctrl, dydt, fc, diag):
+def station_rhs(system, t, y, ctrl, dydt, fc, diag):
+    s = unpack(system)  # the arrays, as views: the system passes as three values
     off = s.off
     n, ov, ot = off[S.O_N], off[S.O_V], off[S.O_TH]
     spin_state = ot >= 0

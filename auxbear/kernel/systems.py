@@ -23,6 +23,7 @@ from auxbear.kernel import station_layout as S
 from auxbear.kernel.accumulate import check_state, keep_final
 from auxbear.kernel.digital import next_instant, sample_at
 from auxbear.kernel.forces import hertz_force
+from auxbear.kernel.packed import unpack
 from auxbear.kernel.per_bearing import bearing_count, row
 from auxbear.kernel.rhs import contact_force, rhs
 from auxbear.kernel.station_rhs import station_motion, station_rhs
@@ -30,11 +31,9 @@ from auxbear.kernel.thermal import clearance
 from auxbear.kernel.vec import copy_into
 
 PointSystem = namedtuple("PointSystem", "P mount act")
-StationSystem = namedtuple(
-    "StationSystem",
-    "off AK AC AC0 AG SA BA SS SM BM UNB UNB1 GQ GXY TQ SHK AUX MAG CTL DCTL MNT MBS act SPN INJ "
-    "THM omega",
-)
+# A description's arrays packed in one buffer (``packed``: passed as three values, not 25
+# arrays); ``packed.unpack`` gives them back by name.
+StationSystem = namedtuple("StationSystem", "off F omega")
 
 
 # The operations compile as functions of their own without reference counting (as ``rhs``,
@@ -135,9 +134,7 @@ def _contact_forces(system, y, fcv):
 
         return point
     if _is(system, StationSystem):
-        return lambda system, y, fcv: _station_forces(
-            system.off, system.SA, system.AUX, system.THM, y, fcv
-        )
+        return lambda system, y, fcv: _station_forces(system, y, fcv)
 
 
 def gap_mask(system, y):
@@ -150,7 +147,7 @@ def _gap_mask(system, y):
     if _is(system, PointSystem):
         return lambda system, y: 1 if gap(y, system.P[L.P_C_R]) > 0.0 else 0
     if _is(system, StationSystem):
-        return lambda system, y: _station_gap_mask(system.off, system.SA, system.AUX, system.THM, y)
+        return lambda system, y: _station_gap_mask(system, y)
 
 
 def corrected_gap_mask(system, z, el, acor, q, s, work):
@@ -169,7 +166,7 @@ def _corrected_gap_mask(system, z, el, acor, q, s, work):
 
         def station(system, z, el, acor, q, s, work):
             _corrected(z, el, acor, q, s, work)
-            return _station_gap_mask(system.off, system.SA, system.AUX, system.THM, work)
+            return _station_gap_mask(system, work)
 
         return station
 
@@ -184,7 +181,7 @@ def _state_status(system, y):
     if _is(system, PointSystem):
         return lambda system, y: check_state(y, system.P)
     if _is(system, StationSystem):
-        return lambda system, y: _station_status(system.off, system.SM, system.MAG, y)
+        return lambda system, y: _station_status(system, y)
 
 
 def next_sample(system, t):
@@ -198,7 +195,7 @@ def _next_sample(system, t):
     if _is(system, PointSystem):
         return lambda system, t: math.inf
     if _is(system, StationSystem):
-        return lambda system, t: next_instant(system.MAG, system.off[S.O_NM], t)
+        return lambda system, t: next_instant(unpack(system).MAG, system.off[S.O_NM], t)
 
 
 def take_controller_samples(system, t, y, work):
@@ -211,29 +208,35 @@ def _take_controller_samples(system, t, y, work):
     if _is(system, PointSystem):
         return lambda system, t, y, work: None
     if _is(system, StationSystem):
-        return lambda system, t, y, work: sample_at(
-            system.off, system.SS, system.MAG, system.MBS, system.DCTL, t, y, work
-        )
+
+        def station(system, t, y, work):
+            s = unpack(system)
+            sample_at(s.off, s.SS, s.MAG, s.MBS, s.DCTL, t, y, work)
+
+        return station
 
 
 # --- the station system's work (plain functions: the overloads above only dispatch) --------
 
 
 @njit(cache=True, inline="always")
-def _gap_at(off, SA, AUX, THM, y, b):
+def _gap_at(s, y, b):
     """Bearing ``b``'s contact gap |z_r - z_b| - c_r at ``y``: positive in contact (the
     clearance at the bearing's temperatures, ``kernel.thermal``)."""
-    xr, yr, _, _ = station_motion(SA, b, y, off[S.O_Q], off[S.O_V], off[S.O_N])
+    off = s.off
+    xr, yr, _, _ = station_motion(s.SA, b, y, off[S.O_Q], off[S.O_V], off[S.O_N])
     o = off[S.O_B] + S.BEARING_STATE * b
     dx, dy = xr - y[o], yr - y[o + 1]
-    c_r = clearance(THM, AUX[b, S.AX_C_R], b, y, off[S.O_TEMP])
+    c_r = clearance(s.THM, s.AUX[b, S.AX_C_R], b, y, off[S.O_TEMP])
     return math.sqrt(dx * dx + dy * dy) - c_r  # as station_rhs has it
 
 
-@njit(cache=True)
-def _station_forces(off, SA, AUX, THM, y, fcv):
-    for b in range(off[S.O_NA]):
-        delta = _gap_at(off, SA, AUX, THM, y, b)
+@njit(**NO_REFCOUNT)
+def _station_forces(system, y, fcv):
+    s = unpack(system)
+    AUX = s.AUX
+    for b in range(s.off[S.O_NA]):
+        delta = _gap_at(s, y, b)
         if delta <= 0.0:
             fcv[b] = 0.0
         elif delta >= AUX[b, S.AX_DELTA_STAR]:
@@ -242,11 +245,12 @@ def _station_forces(off, SA, AUX, THM, y, fcv):
             fcv[b] = hertz_force(delta, AUX[b, S.AX_HZ_K], AUX[b, S.AX_HZ_C])
 
 
-@njit(cache=True)
-def _station_gap_mask(off, SA, AUX, THM, y):
+@njit(**NO_REFCOUNT)
+def _station_gap_mask(system, y):
+    s = unpack(system)
     m = 0
-    for b in range(off[S.O_NA]):
-        if _gap_at(off, SA, AUX, THM, y, b) > 0.0:
+    for b in range(s.off[S.O_NA]):
+        if _gap_at(s, y, b) > 0.0:
             m |= 1 << b
     return m
 
@@ -272,8 +276,10 @@ def _point_corrected_gap_mask(P, z, el, acor, q, s):
     return 1 if math.sqrt(dx * dx + dy * dy) - P[L.P_C_R] > 0.0 else 0
 
 
-@njit(cache=True)
-def _station_status(off, SM, MAG, y):
+@njit(**NO_REFCOUNT)
+def _station_status(system, y):
+    s = unpack(system)
+    off, SM, MAG = s.off, s.SM, s.MAG
     for k in range(y.shape[0]):
         if not math.isfinite(y[k]):
             return L.STATUS_NONFINITE
@@ -303,16 +309,17 @@ def _bearing_views(system, y, room):
     if _is(system, StationSystem):
 
         def station(system, y, room):
-            _fill_motion(system.off, system.SA, system.omega, y, room)
+            _fill_motion(system, y, room)
             return room
 
         return station
 
 
 @njit(**NO_REFCOUNT)
-def _fill_motion(off, SA, omega, y, room):
+def _fill_motion(system, y, room):
     """The slots of each bearing's view that move at every step (measured: filling the
     whole view at every step cost 10 % of an RK4 step of the one-station rotor)."""
+    off, SA, omega = system.off, unpack(system).SA, system.omega
     n, oq, ov, ob, ot = off[S.O_N], off[S.O_Q], off[S.O_V], off[S.O_B], off[S.O_TH]
     for b in range(off[S.O_NA]):
         xr, yr, vxr, vyr = station_motion(SA, b, y, oq, ov, n)
@@ -349,7 +356,7 @@ def _full_views(system, y, room):
     if _is(system, StationSystem):
 
         def station(system, y, room):
-            _fill_motion(system.off, system.SA, system.omega, y, room)
+            _fill_motion(system, y, room)
             _fill_rest(system.off, y, room)
             return room
 

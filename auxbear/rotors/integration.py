@@ -14,6 +14,7 @@ import numpy as np
 
 from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as SL
+from auxbear.kernel.packed import pack
 from auxbear.kernel.systems import StationSystem
 from auxbear.rotors.linearised import forward_orbits
 from auxbear.rotors.model import StationModel
@@ -23,14 +24,11 @@ def station_system(arrays: dict, stations, shock=None, injection=None) -> Statio
     """The kernel's tuple from ``model.kernel_arrays``, a case's ``StationCase``, its base
     shock (``model.disturbance.BaseShock`` or None) and the tones injected at the magnetic
     bearings' controller outputs (``station_layout.INJECTION`` rows; None: none)."""
-    a = arrays
     inj = np.zeros((0, SL.N_INJECTION)) if injection is None else np.asarray(injection, float)
-    return StationSystem(
-        a["off"], a["AK"], a["AC"], a["AC0"], a["AG"], a["SA"], a["BA"], a["SS"], a["SM"], a["BM"],
-        a["UNB"], a["UNB1"], a["GQ"], a["GXY"], a["TQ"], shock_row(shock), a["AUX"], a["MAG"],
-        a["CTL"], a["DCTL"], stations.mounts, stations.magnetic, stations.actuation, a["SPN"], inj,
-        a["THM"], a["omega"],
-    )  # fmt: skip
+    case = {"SHK": shock_row(shock), "MNT": stations.mounts, "MBS": stations.magnetic,
+            "act": stations.actuation, "INJ": inj}  # fmt: skip
+    off, F = pack(arrays["off"], {**arrays, **case})
+    return StationSystem(off, F, float(arrays["omega"]))
 
 
 def shock_row(shock) -> np.ndarray:
