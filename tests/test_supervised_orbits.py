@@ -126,3 +126,53 @@ def test_a_supervised_rub_goes_through_its_manifold_as_integrating_on_does():
     assert alone["destination_found"] == "by integrating on"
     assert m["destination"] == alone["destination"] == "recovered"
     assert m["rub_end_time"] == pytest.approx(alone["rub_end_time"], abs=0.02)
+
+
+def _branch(text: str, stop: float = 9.0):
+    from auxbear.attractors.branch import continue_case
+
+    return continue_case(load_study_text(text), None, "magnetic_bearing.w_I", 10.0, stop,
+                         step=0.1, max_step=0.3, max_points=6)  # fmt: skip
+
+
+def test_a_supervised_rub_is_continued_as_its_running_orbit():
+    """``auxbear continue`` of the supervised rub: its branch over w_I is the branch of the
+    same system written as a circular actuation from t = 0 without a supervisor, continued
+    from the same orbit, point for point (the parameter to 1e-9, each orbit to 1e-7 in its
+    scales, the multipliers to 1e-6)."""
+    from auxbear.attractors.branch import RotorBranch
+    from auxbear.attractors.continuation import continue_branch
+
+    problem, branch = _branch(supervised())
+    assert problem.supervisors_on == [True] and branch.stop == "reached 9"
+    assert branch.info[0]["contact_fraction"] == 1.0  # the rub's orbit
+    free = {**branch.info[0], "contact_fraction": 0.0}  # where the supervisor would stop
+    assert "it would stop, so the branch leaves" in problem.stop_reason(branch.info[0], free)
+    doc = yaml.safe_load(supervised())
+    doc["cases"][0].pop("supervisor")
+    doc["cases"][0]["actuation"] = {"kind": "circular", "amplitude": 2.0e-5, "phase_deg": 180,
+                                    "sign": 1, "start": 0.0}  # fmt: skip
+    loaded = load_study_text(yaml.safe_dump(doc))
+    actuated = RotorBranch(loaded, loaded.raw["cases"][0], "cases[0]", problem.path,
+                           problem.t0, 10.0, problem.p_scale)  # fmt: skip
+    other = continue_branch(actuated, branch.x[0], 10.0, 9.0, step=0.1, max_step=0.3,
+                            max_points=6)  # fmt: skip
+    assert len(branch.p) == len(other.p) >= 3
+    assert np.abs(np.array(branch.p) - np.array(other.p)).max() < 1e-9
+    for x, z in zip(branch.x, other.x, strict=True):
+        assert np.abs((x - z) / problem.scales).max() < 1e-7
+    for mu, nu in zip(branch.multipliers, other.multipliers, strict=True):
+        assert np.abs(np.sort_complex(mu) - np.sort_complex(nu)).max() < 1e-6
+
+
+def test_a_supervised_case_whose_supervisor_would_switch_is_not_continued():
+    """A supervisor that would switch at the end (still off, as it waits for more
+    revolutions of contact than the run has): no periodic orbit to continue, and the
+    one-line error says why."""
+    from auxbear.errors import StudyError
+
+    doc = yaml.safe_load(supervised())
+    doc["cases"][0]["supervisor"]["detect_revolutions"] = 10_000
+    with pytest.raises(StudyError, match="no periodic orbit at magnetic_bearing.w_I = 10.*"
+                                         "would start it"):  # fmt: skip
+        _branch(yaml.safe_dump(doc))

@@ -44,7 +44,9 @@ from auxbear.attractors.periodic import (
     periodic_system,
     shifted,
     supervised,
+    supervisor_rows,
     supervisors_as_at_end,
+    switching_supervisor,
 )
 from auxbear.attractors.shooting import PeriodicOrbit
 from auxbear.errors import StudyError
@@ -162,22 +164,20 @@ def rub_check(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) ->
     the supervisors live, as they stood (``OrbitCheck.resume``)."""
     if not supervised(case):
         return check_orbit(case, result, periods, max_dt)
-    m = result.metrics
-    if case.stations is None:
-        rows, keys = [case.ctrl], [""]
-    else:
-        rows, keys = case.stations.ctrl, [f"{a.name}." for a in
-                                          case.stations.model.system.auxiliary_bearings]  # fmt: skip
-    on = [bool(m[f"{k}supervisor_on_at_end"]) for k in keys]
-    for row, k, running in zip(rows, keys, on, strict=True):
-        contact = m[f"{k}final_contact_fraction"]
-        if row[L.C_SUP] and (contact == 0.0 if running else contact >= row[L.C_SUP_DETECT_FRAC]):
-            why = ("on, but the final window is free of contact: it would stop" if running else
-                   "off, but the final window's contact would start it")  # fmt: skip
-            return OrbitCheck(None, None, f"a supervisor's orbit was {why}, so the rub is "
-                              "no periodic system's")  # fmt: skip
+    on = supervisors_at_end(case, result.metrics)
+    keys = [key for key, _ in supervisor_rows(case)]
+    why = switching_supervisor(case, on, [result.metrics[f"{k}final_contact_fraction"]
+                                          for k in keys])  # fmt: skip
+    if why:
+        return OrbitCheck(None, None, f"in the final window {why}, so the rub is no periodic "
+                          "system's")  # fmt: skip
     check = check_orbit(supervisors_as_at_end(case, on, deciding=False), result, periods, max_dt)
     return dataclasses.replace(check, resume=supervisors_as_at_end(case, on))
+
+
+def supervisors_at_end(case, metrics: dict) -> list[bool]:
+    """Whether each auxiliary bearing's supervisor had its orbit on where the run ended."""
+    return [bool(metrics[f"{key}supervisor_on_at_end"]) for key, _ in supervisor_rows(case)]
 
 
 def continued(case, y: np.ndarray, t0: float, t_end: float):

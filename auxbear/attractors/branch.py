@@ -32,7 +32,14 @@ from pathlib import Path
 import numpy as np
 
 from auxbear.attractors.continuation import MapPoint, MapProblem, continue_branch
-from auxbear.attractors.periodic import DEFAULT_MAX_DT, periodic_system
+from auxbear.attractors.periodic import (
+    DEFAULT_MAX_DT,
+    periodic_system,
+    supervised,
+    supervisor_rows,
+    supervisors_as_at_end,
+    switching_supervisor,
+)
 from auxbear.errors import StudyError
 from auxbear.kernel import layout as L
 
@@ -49,9 +56,13 @@ P_STEP = 1e-7  # finite-difference step in the parameter, relative to its scale
 class RotorBranch(MapProblem):
     """The orbit of ``raw_case`` (a case mapping of ``loaded``) over study path ``path``."""
 
-    def __init__(self, loaded, raw_case, where, path, t0: float, p0: float, p_scale: float):
+    def __init__(self, loaded, raw_case, where, path, t0: float, p0: float, p_scale: float,
+                 supervisors_on=None):  # fmt: skip
         self.loaded, self.raw, self.where, self.path, self.t0 = loaded, raw_case, where, path, t0
         self.p_scale = p_scale
+        # a supervised rub's: each supervisor's orbit as it stood, no longer deciding
+        self.supervisors_on = supervisors_on
+        self._first = None  # the case at the first value (its supervisors' rows)
         self._systems: dict = {}
         self._failure = ""
         ps = self.system_at(p0)
@@ -67,6 +78,10 @@ class RotorBranch(MapProblem):
             raw = copy.deepcopy(self.raw)
             set_path(raw, self.path, p)
             case = resolve_case(self.loaded.study, raw, self.loaded.source, self.where, {})
+            if self._first is None:
+                self._first = case
+            if self.supervisors_on is not None:
+                case = supervisors_as_at_end(case, self.supervisors_on, deciding=False)
             if len(self._systems) > 64:
                 self._systems.clear()
             self._systems[p] = periodic_system(shifted(case, self.t0), t_from=0.0)
@@ -109,6 +124,13 @@ class RotorBranch(MapProblem):
         return self._failure
 
     def stop_reason(self, prev: dict, this: dict) -> str:
+        if self.supervisors_on is not None:  # the branch is the supervised system's only here
+            keys = [key for key, _ in supervisor_rows(self._first)]
+            why = switching_supervisor(self._first, self.supervisors_on,
+                                       [this.get(f"{k}contact_fraction", this["contact_fraction"])
+                                        for k in keys])  # fmt: skip
+            if why:
+                return f"on this orbit {why}, so the branch leaves the supervised system"
         a, b = prev["contact_fraction"], this["contact_fraction"]
         if a == 1.0 and b < 1.0:
             return (
@@ -142,7 +164,7 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     Returns ``(problem, branch)``."""
     import dataclasses
 
-    from auxbear.attractors.asymptotic import check_orbit
+    from auxbear.attractors.asymptotic import rub_check, supervisors_at_end
     from auxbear.execution.simulate import integrate
     from auxbear.study import check_path, resolve_case, set_path
 
@@ -160,14 +182,17 @@ def continue_case(loaded, case_name: str | None, path: str, start: float, stop: 
     where = f"cases[{k}]"
     case = resolve_case(loaded.study, raw, loaded.source, where, {})
     case = dataclasses.replace(case, early_exit=False, save_every=case.n_steps)
-    check = check_orbit(case, integrate(case), max_dt=DEFAULT_MAX_DT)  # the branch's step
+    result = integrate(case)
+    # a supervised rub's orbit has each supervisor as it stood at the end (rub_check)
+    check = rub_check(case, result, max_dt=DEFAULT_MAX_DT)  # the branch's step
+    on = supervisors_at_end(case, result.metrics) if supervised(case) else None
     if not check.found:
         raise StudyError(
             f"case {case.name}: no periodic orbit at {path} = {start:g} "
             f"({check.reason or 'Newton shooting did not converge'})"
         )
     scale = abs(stop - start) or abs(start) or 1.0
-    problem = RotorBranch(loaded, raw, where, path, check.orbit.t0, start, scale)
+    problem = RotorBranch(loaded, raw, where, path, check.orbit.t0, start, scale, on)
     x0 = check.orbit.state[problem.active]
     branch = continue_branch(problem, x0, start, stop, **kw)
     return problem, branch

@@ -185,6 +185,30 @@ def supervised(case) -> bool:
     return bool(np.any(np.asarray(rows)[..., L.C_SUP] != 0.0))
 
 
+def supervisor_rows(case) -> list[tuple[str, np.ndarray]]:
+    """``(metric prefix, control row)`` of each auxiliary bearing of ``case``: ``""`` and the
+    paper rotor's one row, or ``"<bearing>."`` and its row on a description."""
+    if case.stations is None:
+        return [("", case.ctrl)]
+    names = [a.name for a in case.stations.model.system.auxiliary_bearings]
+    return [(f"{name}.", row) for name, row in zip(names, case.stations.ctrl, strict=True)]
+
+
+def switching_supervisor(case, on, contact_fractions) -> str:
+    """Why a supervisor of ``case``, its orbits on or off as ``on`` says, would switch on a
+    motion whose revolutions see ``contact_fractions`` (one per bearing), or "" if none
+    would: one that is on stops after contact-free revolutions, one that is off starts
+    where a revolution's contact reaches its detection fraction."""
+    for (key, row), running, contact in zip(supervisor_rows(case), on, contact_fractions,
+                                            strict=True):  # fmt: skip
+        if row[L.C_SUP] and (contact == 0.0 if running else contact >= row[L.C_SUP_DETECT_FRAC]):
+            where = f" at {key[:-1]}" if key else ""
+            return (f"the supervisor{where} is on, but its revolutions are free of contact: "
+                    "it would stop" if running else f"the supervisor{where} is off, but its "
+                    "revolutions' contact would start it")  # fmt: skip
+    return ""
+
+
 def supervisors_as_at_end(case, on, deciding: bool = True):
     """``case`` with each supervisor's orbit on or off from t = 0 as ``on`` says (one flag
     per auxiliary bearing; a bearing without a supervisor keeps its row): a supervised
