@@ -74,9 +74,9 @@ def _interpolate(z, q, s, out):
             out[k] = out[k] * s + z[j, k]
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _restart(z, y, f, h):
     """Order 1 from the state y with derivative f: the Nordsieck array [y, h f]."""
-    z[0, :] = y
     for k in range(y.shape[0]):
+        z[0, k] = y[k]
         z[1, k] = h * f[k]

@@ -52,36 +52,26 @@ from auxbear.kernel.accumulate import (
     supervise,
     track,
 )
-from auxbear.kernel.adams import (
-    FIRST_GROWTH,
-    FIRST_STEP,
-    GAP_CHECKS,
-    GROWTH,
-    MAX_CORRECTOR,
-    TOLERANCE_SCALE,
-    _interpolate,
-    _norm,
-    _predict,
-    _rescale,
-    _restart,
-)
+from auxbear.kernel.adams import FIRST_GROWTH, FIRST_STEP, _interpolate, _restart
+from auxbear.kernel.adams_step import adams_step
 from auxbear.kernel.dopri5 import (
-    EVENT_STEP,
-    EXPONENT,
-    MIN_STEP,
+    M_CRATE,
+    M_DSM,
+    M_FAILURES,
+    M_GROWTH,
+    M_H,
+    M_H_NEXT,
+    M_Q,
+    M_WAIT,
+    N_METHOD,
     S_ACCEPTED,
-    S_CONTACT_REJECTED,
-    S_REJECTED,
     S_RHS_CALLS,
-    T_CROSSED,
-    T_CROSSING,
-    T_ERROR,
-    T_FAILED,
+    STEP_ACCEPTED,
+    STEP_LAW_LIMIT,
+    STEP_RETRY,
     dense,
     dense_term,
-    step_end,
-    step_factor,
-    trial,
+    dopri_step,
 )
 from auxbear.kernel.per_bearing import (
     bearing_count,
@@ -103,23 +93,162 @@ from auxbear.kernel.sampling import (
     next_sample_time,
     take_sample,
 )
+from auxbear.kernel.step_control import adams_next
 from auxbear.kernel.systems import (
     PointSystem,
     bearing_views,
-    contact_forces,
-    corrected_gap_mask,
     keep_finals,
     next_sample,
     state_status,
     system_rhs,
     take_controller_samples,
 )
-from auxbear.kernel.tableaux import ADAMS_L, ADAMS_MAX_ORDER, ADAMS_TEST, DOPRI5_C
-from auxbear.kernel.vec import copy_into, copy_rows
+from auxbear.kernel.tableaux import ADAMS_MAX_ORDER, DOPRI5_C
+from auxbear.kernel.vec import copy_into
 from auxbear.kernel.watch import EVERY, report
 
 MODE_DOPRI5, MODE_ADAMS, MODE_AUTO = range(3)
 MODES = {"dopri5": MODE_DOPRI5, "adams": MODE_ADAMS, "auto": MODE_AUTO}
+
+
+# Where the run is, between steps (``marks``): the contact mask the accumulators saw last, the
+# next breakpoint's index, the revolutions completed (supervised runs); and the next
+# revolution boundary [s] (inf: not supervised), digital sample instant and the revolution's
+# period (``instants``). A call inlined takes at most 30 arguments (beyond, Python passes
+# them as *args, which Numba cannot inline).
+K_TRACKED, K_BREAKPOINT, K_REVOLUTION = range(3)
+N_MARKS = 3
+I_REV_END, I_SAMPLE, I_REV_PERIOD = range(3)
+# The step's work vectors (rows of ``vectors``): the new point, the corrector's iterate, its
+# accumulated correction, the inverse error weights, scratch, an interpolated state and the
+# dense output's own term; and each bearing's contact forces (rows of ``forces``) at the
+# current point, at a step's end, at its other stages, and at a sample.
+V_NEW, V_ITERATE, V_CORRECTION, V_WEIGHTS, V_TMP, V_INTERPOLATED, V_DENSE = range(7)
+N_VECTORS = 7
+F_AT, F_NEW, F_STAGES, F_SAMPLE = range(4)
+N_FORCES = 4
+
+
+@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
+def _restart_adams(z, y, f, ms):
+    """Adams from order 1 at ``y`` (slope ``f``), at the step ``ms[M_H]``."""
+    _restart(z, y, f, ms[M_H])
+    ms[M_Q], ms[M_WAIT], ms[M_GROWTH] = 1, 2, FIRST_GROWTH
+
+
+@njit(cache=True, inline="always")  # a call would pass its arrays, every step
+def _dopri_samples(smp, sample_dt, t, t_new, h, y, ynew, K, r5, ys, system, room, fcv_sample,
+                   Pb, acc, revs, memory, out_t, out_y, out_fc):  # fmt: skip
+    """The grid samples inside an accepted Dormand-Prince step of size ``h`` (its end
+    ``t_new`` may be a breakpoint's), from its dense output."""
+    ts = next_sample_time(smp, sample_dt, t_new)
+    if ts < 0.0:
+        return
+    last = K.shape[0] - 1
+    dense_term(K, h, r5)
+    while ts >= 0.0:
+        dense(y, ynew, K[0], K[last], r5, h, (ts - t) / h, ys)
+        take_sample(smp, ts, system, ys, room, fcv_sample, Pb, acc, revs, memory, out_t, out_y,
+                    out_fc)  # fmt: skip
+        ts = next_sample_time(smp, sample_dt, t_new)
+
+
+@njit(cache=True, inline="always")  # a call would pass its arrays, every step
+def _adams_samples(smp, sample_dt, t_new, z, q, h, ys, system, room, fcv_sample, Pb, acc, revs,
+                   memory, out_t, out_y, out_fc):  # fmt: skip
+    """The grid samples inside an accepted Adams step, on its corrected polynomial."""
+    ts = next_sample_time(smp, sample_dt, t_new)
+    while ts >= 0.0:
+        _interpolate(z, q, (ts - t_new) / h, ys)
+        take_sample(smp, ts, system, ys, room, fcv_sample, Pb, acc, revs, memory, out_t, out_y,
+                    out_fc)  # fmt: skip
+        ts = next_sample_time(smp, sample_dt, t_new)
+
+
+@njit(cache=True, inline="always")  # a call would pass its arrays, every step
+def _accepted(
+    system, acc, Pb, room, t, t_new, h, y, ynew, fcv, fcv_new, diag, diag_new, ctrl, tmp, stats,
+    smp, marks, instants, breakpoints, rev_contact, persist, free, until, window, watch, final,
+):  # fmt: skip
+    """An accepted step from ``t`` to ``t_new``: the whole-run quantities at its start, the
+    new point made current, the watch, the rundown, the state's status, and what happens at
+    the new point: a breakpoint, a digital sample, a revolution boundary. Returns
+    ``(status, at_breakpoint)``: the run's status (not OK: it ends, the work done until then
+    kept) and whether the right-hand side jumps here."""
+    nb = fcv.shape[0]
+    marks[K_TRACKED] = _track(system, acc, Pb, room, t, y, fcv, marks[K_TRACKED], diag, h)
+    for b in range(nb):
+        if fcv[b] > 0.0:
+            rev_contact[b] += t_new - t
+    t = t_new
+    copy_into(y, ynew)
+    for b in range(nb):
+        fcv[b] = fcv_new[b]
+    copy_rows_of(diag, diag_new)
+    stats[S_ACCEPTED] += 1
+    set_slot(acc, L.A_STEPS, stats[S_ACCEPTED])
+    if int(stats[S_ACCEPTED]) % EVERY == 0 and report(watch, system, t, y):  # asked to stop
+        status = L.STATUS_INTERRUPTED
+    else:
+        if until and smp[S_STOP] == window[1] and row(acc, 0)[L.A_RUNDOWN] >= 0.0:
+            _until_reached(smp, acc, t, *window)
+        status = state_status(system, y)
+    if status != L.STATUS_OK:
+        set_slot(acc, L.A_STATUS_TIME, t)
+        keep_finals(system, acc, t, y, room, final)  # where it ended: the work done until then
+        return status, False
+    bp = marks[K_BREAKPOINT]
+    at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
+    if at_breakpoint:
+        marks[K_BREAKPOINT] = bp + 1
+    if t >= instants[I_SAMPLE] * (1 - 1e-15):  # a digital controller samples: its hold jumps
+        take_controller_samples(system, instants[I_SAMPLE], y, tmp)
+        instants[I_SAMPLE] = next_sample(system, t)
+        at_breakpoint = True
+    if t >= instants[I_REV_END] * (1 - 1e-15):  # a revolution boundary (supervised only)
+        period = instants[I_REV_PERIOD]
+        switched = _supervise_all(ctrl, acc, t, rev_contact, period, persist, free, nb)
+        marks[K_REVOLUTION] += 1
+        instants[I_REV_END] = (marks[K_REVOLUTION] + 1) * period
+        # a switched orbit is a jump in the right-hand side, handled as a breakpoint's
+        at_breakpoint = at_breakpoint or switched
+    return status, at_breakpoint
+
+
+@njit(cache=True, inline="always")  # a call would pass its arrays, every step
+def _next_step(system, t, y, ctrl, K, fcv, diag, ms, z, acor, ewt, tmp, rk, mode, max_order,
+               at_breakpoint, crossed, fc, mask, stats):  # fmt: skip
+    """After an accepted step: the method and step to go on with. Where the right-hand side
+    jumps (a breakpoint) or contact changed (an Adams step across a boundary) it is evaluated
+    anew; ``auto`` switches to Adams, from order 1, once any bearing is in contact, and back
+    to Dormand-Prince once none is. Returns ``(rk, fc, mask)``: the method and the contact
+    at the current point."""
+    nb = fcv.shape[0]
+    if rk:
+        copy_into(K[0], K[K.shape[0] - 1])  # FSAL: the last stage is f at the new point
+        ms[M_H] = ms[M_H_NEXT]
+        if at_breakpoint:  # the right-hand side jumped
+            fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+            mask = contact_mask(fcv, nb)
+            stats[S_RHS_CALLS] += 1
+        if mode == MODE_AUTO and mask != 0:  # into contact: Adams from order 1
+            rk = False
+            ms[M_H] = min(ms[M_H], FIRST_STEP)
+            _restart_adams(z, y, K[0], ms)
+        return rk, fc, mask
+    if at_breakpoint or crossed:  # the right-hand side is not smooth here: restart
+        fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+        mask = contact_mask(fcv, nb)
+        stats[S_RHS_CALLS] += 1
+        rk = mode == MODE_AUTO and mask == 0
+        if not rk:
+            ms[M_H] = min(ms[M_H], FIRST_STEP)
+            _restart_adams(z, y, K[0], ms)
+        return rk, fc, mask
+    q, wait, h, growth = adams_next(z, int(ms[M_Q]), max_order, acor, ewt, tmp, ms[M_DSM],
+                                    int(ms[M_WAIT]), ms[M_GROWTH], ms[M_H])  # fmt: skip
+    ms[M_Q], ms[M_WAIT], ms[M_H], ms[M_GROWTH] = q, wait, h, growth
+    return rk, fc, mask
 
 
 @njit(cache=True, nogil=True)
@@ -173,27 +302,17 @@ def adaptive_run(
     bearing's point-layout parameters: speed, clearance, steady orbit, early exit) and
     ``acc`` are per-bearing arrays (``per_bearing``), ``out_fc`` is (n_save,) for one
     bearing or (n_save, na); ``final`` receives the state where the run ended. Every
-    ``kernel.watch.EVERY`` accepted steps it reports to ``watch``, and stops if asked."""
+    ``kernel.watch.EVERY`` accepted steps it reports to ``watch``, and stops if asked.
+    Here the arrays are made and the start is checked; ``_loop`` integrates."""
     n = y0.shape[0]
     nb = bearing_count(Pb)
-    maxq = max_order
-    z = np.zeros((maxq + 1, n))  # Nordsieck array; row maxq keeps the last correction
-    z_start = np.empty((maxq + 1, n))  # the array before prediction, to retract exactly
-    last = DOPRI5_C.shape[0] - 1
-    K = np.empty((last + 1, n))  # Dormand-Prince stages; K[0] is f at the current point
+    z = np.zeros((max_order + 1, n))  # Nordsieck array; row max_order keeps the last correction
+    z_start = np.empty((max_order + 1, n))  # the array before prediction, to retract exactly
+    K = np.empty((DOPRI5_C.shape[0], n))  # Dormand-Prince stages; K[0] is f at the current point
     y = y0.copy()
-    ynew = np.empty(n)
-    yi = np.empty(n)  # corrector iterate
-    acor = np.empty(n)  # accumulated correction
-    ewt = np.empty(n)  # inverse error weights
-    tmp = np.empty(n)
-    ys = np.empty(n)
-    r5 = np.empty(n)
+    vectors = np.empty((N_VECTORS, n))  # the step's work vectors (V_* rows)
     ctrl = ctrl_in.copy()
-    fcv = np.empty(nb)  # each bearing's contact force at y, ...
-    fcv_new = np.empty(nb)  # ... at the step's end, ...
-    fcv_scratch = np.empty(nb)  # ... at the other stages ...
-    fcv_sample = np.empty(nb)  # ... and at a sample
+    forces = np.empty((N_FORCES, nb))  # each bearing's contact force (F_* rows)
     diag = rows_like(Pb, L.N_DIAG)
     diag_new = rows_like(Pb, L.N_DIAG)
     scratch = rows_like(Pb, L.N_DIAG)
@@ -212,316 +331,112 @@ def adaptive_run(
     if status != L.STATUS_OK:
         set_slot(acc, L.A_STATUS_TIME, 0.0)
         return status, 0
-    t = 0.0
-    fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+    fc = system_rhs(system, 0.0, y, ctrl, K[0], forces[F_AT], diag)
     stats[S_RHS_CALLS] += 1
     if fc < 0.0:
         set_slot(acc, L.A_STATUS_TIME, 0.0)
         return L.STATUS_CONTACT_LAW_LIMIT, 0
-    mask = contact_mask(fcv, nb)  # the bearings in contact at y
-    full = (1 << nb) - 1
-    take_sample(smp, 0.0, system, y, room, fcv_sample, Pb, acc, revs, memory, out_t, out_y,
-                out_fc)  # fmt: skip
-    tracked = 0  # the contact mask the accumulators saw last
-    bp = 0
-    while bp < breakpoints.shape[0] and breakpoints[bp] <= 0.0:
-        bp += 1
+    take_sample(smp, 0.0, system, y, room, forces[F_SAMPLE], Pb, acc, revs, memory, out_t,
+                out_y, out_fc)  # fmt: skip
+    marks = np.zeros(N_MARKS, dtype=np.int64)  # where the run is (the K_* slots)
+    while marks[K_BREAKPOINT] < breakpoints.shape[0] and breakpoints[marks[K_BREAKPOINT]] <= 0.0:
+        marks[K_BREAKPOINT] += 1
     # the supervisors: revolution boundaries, and each bearing's time in contact in this one
     supervised = False
     for b in range(nb):
         supervised = supervised or row(ctrl, b)[L.C_SUP] != 0.0
     rev_period = 2.0 * math.pi / row(Pb, 0)[L.P_OMEGA]
-    rev = 0
-    rev_end = rev_period if supervised else math.inf
-    rev_contact = np.zeros(nb)
-    persist = np.zeros(nb, dtype=np.int64)
-    free = np.zeros(nb, dtype=np.int64)
+    instants = np.array([rev_period if supervised else math.inf, next_sample(system, 0.0),
+                         rev_period])  # fmt: skip
+    ms = np.empty(N_METHOD)
+    ms[M_H] = ms[M_H_NEXT] = FIRST_STEP
+    ms[M_CRATE], ms[M_FAILURES], ms[M_DSM] = 0.7, 0, 0.0  # LSODE's starting values
+    _restart_adams(z, y, K[0], ms)
+    counters = (ms, marks, instants, np.zeros(nb), np.zeros(nb, dtype=np.int64),
+                np.zeros(nb, dtype=np.int64))  # fmt: skip
+    return _loop(
+        system, y, ctrl, Pb, (sample_dt, n_samples, window_start, window_mid), rtol, atol,
+        breakpoints, out_t, out_y, out_fc, acc, stats, final, mode, max_order, watch, z,
+        z_start, K, vectors, forces, diag, diag_new, scratch, room, memory, revs, smp, counters,
+    )  # fmt: skip
 
-    t_sample = next_sample(system, 0.0)  # a digital controller's next instant (inf: none)
+
+@njit(cache=True, _nrt=False, nogil=True)  # without reference counting: the steps inlined
+def _loop(
+    system, y, ctrl, Pb, grid, rtol, atol, breakpoints, out_t, out_y, out_fc, acc, stats,
+    final, mode, max_order, watch, z, z_start, K, vectors, forces, diag, diag_new, scratch,
+    room, memory, revs, smp, counters,
+):  # fmt: skip
+    """The adaptive driver's loop from t = 0: a step of the method in use
+    (``dopri5.dopri_step`` or ``adams_step.adams_step``), retried until accepted; its
+    samples; the accepted point's bookkeeping (``_accepted``); then the next step
+    (``_next_step``). Each is inlined into this function, compiled without reference
+    counting: as calls they would pass their arrays at every step (measured: 1.7 times the
+    whole loop's time for Figure 4 under auto), and inlined into a reference-counted
+    function each array they take would be counted in and out."""
+    ms, marks, instants, rev_contact, persist, free = counters
+    ynew, yi, acor, ewt = (
+        vectors[V_NEW],
+        vectors[V_ITERATE],
+        vectors[V_CORRECTION],
+        vectors[V_WEIGHTS],
+    )
+    tmp, ys, r5 = vectors[V_TMP], vectors[V_INTERPOLATED], vectors[V_DENSE]
+    fcv, fcv_new = forces[F_AT], forces[F_NEW]
+    fcv_scratch, fcv_sample = forces[F_STAGES], forces[F_SAMPLE]
+    sample_dt = grid[0]
+    nb = fcv.shape[0]
+    full = (1 << nb) - 1
+    mask = contact_mask(fcv, nb)  # the bearings in contact at y
     until = row(Pb, 0)[L.P_UNTIL] != 0.0  # the run ends where the spin falls to P_RUNDOWN_SPEED
     rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and mask == 0)  # Dormand-Prince now
-    h = FIRST_STEP
-    _restart(z, y, K[0], h)
-    q = 1
-    el = ADAMS_L[0]
-    wait = 2  # steps until the next step-size and order decision (LSODE's ialth)
-    growth = FIRST_GROWTH
-    crate = 0.7  # corrector convergence rate estimate
-    failures = 0  # consecutive error-test failures of this step
-    dsm = 0.0
-    h_next = h
-    accepted = 0  # steps, for the watch's reports
+    t = 0.0
+    fc = 0.0
     while t < smp[S_T_END] * (1 - 1e-15):
-        t_break = breakpoints[bp] if bp < breakpoints.shape[0] else math.inf
-        t_break = min(t_break, rev_end, t_sample)
+        t_break = (
+            breakpoints[marks[K_BREAKPOINT]]
+            if marks[K_BREAKPOINT] < breakpoints.shape[0]
+            else math.inf
+        )
+        t_break = min(t_break, instants[I_REV_END], instants[I_SAMPLE])
         limit = min(smp[S_T_END], t_break) - t  # the end moves in when the run ends early
         if rk:
-            # --- a Dormand-Prince step ---------------------------------------------------
-            h = min(h, limit)
-            t_new, t_eval = step_end(t, h, t_break)
-            verdict, err, fc_new = trial(
-                system, t, y, mask, h, t_eval, ctrl, K, ynew, tmp, ys, fcv_new, diag_new,
-                fcv_scratch, scratch, rtol, atol, stats,
+            outcome, t_new, fc_end, crossed = dopri_step(
+                system, t, y, mask, ms, limit, t_break, ctrl, K, ynew, tmp, ys, fcv_new,
+                diag_new, fcv_scratch, scratch, rtol, atol, stats,
             )  # fmt: skip
-            if verdict == T_FAILED:
-                stats[S_REJECTED] += 1
-                if h <= MIN_STEP:
-                    set_slot(acc, L.A_STATUS_TIME, t)
-                    return L.STATUS_CONTACT_LAW_LIMIT, int(smp[S_SAVED])
-                h *= 0.25
-                continue
-            if verdict == T_ERROR:
-                stats[S_REJECTED] += 1
-                h *= max(0.2, 0.9 * err**EXPONENT)
-                continue
-            if verdict == T_CROSSING:
-                stats[S_CONTACT_REJECTED] += 1
-                h = max(0.25 * h, EVENT_STEP)
-                continue
-            ts = next_sample_time(smp, sample_dt, t_new)
-            if ts >= 0.0:
-                dense_term(K, h, r5)
-            while ts >= 0.0:
-                dense(y, ynew, K[0], K[last], r5, h, (ts - t) / h, ys)
-                take_sample(smp, ts, system, ys, room, fcv_sample, Pb, acc, revs, memory, out_t,
-                            out_y, out_fc)  # fmt: skip
-                ts = next_sample_time(smp, sample_dt, t_new)
-            crossed = verdict == T_CROSSED
-            fc_end = fc_new  # the last stage is at ynew
-            h_next = h * step_factor(err)
         else:
-            # --- an Adams step -----------------------------------------------------------
-            if h > limit:
-                _rescale(z, q, limit / h)
-                h = limit
-                wait = q + 1
-            for k in range(n):
-                ewt[k] = 1.0 / (TOLERANCE_SCALE * (atol[k] + rtol * abs(z[0, k])))
-            copy_rows(z_start, z, q + 1)
-            _predict(z, q)
-            t_new, t_eval = step_end(t, h, t_break)
-            converged, law_failed, dcor, m, union, common, crate, fs = _adams_correct(
-                system, t_eval, ctrl, z, el, h, q, ewt, mask, nb, crate, yi, acor, tmp, fcv_new,
-                diag_new, stats,
+            outcome, t_new, fc_end, crossed = adams_step(
+                system, t, y, K[0], mask, full, ms, limit, t_break, ctrl, z, z_start, yi, acor,
+                ewt, tmp, ys, ynew, fcv_new, diag_new, fcv_scratch, scratch, rtol, atol, stats,
             )  # fmt: skip
-            if not converged:  # past the contact law's limit, or no convergence: shrink
-                copy_rows(z, z_start, q + 1)
-                stats[S_REJECTED] += 1
-                if h <= MIN_STEP:
-                    set_slot(acc, L.A_STATUS_TIME, t)
-                    code = L.STATUS_CONTACT_LAW_LIMIT if law_failed else L.STATUS_NONFINITE
-                    return code, int(smp[S_SAVED])
-                _rescale(z, q, 0.25)
-                h *= 0.25
-                growth = 2.0
-                wait = q + 1
-                continue
-            dsm = (dcor if m == 0 else _norm(acor, ewt)) / ADAMS_TEST[q - 1, 1]
-            if dsm > 1.0:  # error test failed: retry smaller, and perhaps at a lower order
-                copy_rows(z, z_start, q + 1)
-                stats[S_REJECTED] += 1
-                failures += 1
-                growth = 2.0
-                if h <= MIN_STEP:
-                    set_slot(acc, L.A_STATUS_TIME, t)
-                    return L.STATUS_NONFINITE, int(smp[S_SAVED])
-                if failures >= 3:  # the history is of no use: order 1, a tenth of the step
-                    h *= 0.1
-                    system_rhs(system, t, y, ctrl, K[0], fcv_scratch, scratch)
-                    stats[S_RHS_CALLS] += 1
-                    _restart(z, y, K[0], h)
-                    q, el, wait = 1, ADAMS_L[0], 5
-                    continue
-                q, h = _retry_after_error(z, q, h, dsm, ewt, failures)
-                el = ADAMS_L[q - 1]
-                wait = q + 1
-                continue
-            # contact onset or separation inside the step?
-            crossing, union, common, end_mask = _crossing_inside(
-                system, z, el, acor, q, ys, union, common, full, h
-            )
-            if crossing:
-                copy_rows(z, z_start, q + 1)
-                stats[S_CONTACT_REJECTED] += 1
-                rh = max(0.25, EVENT_STEP / h)
-                _rescale(z, q, rh)
-                h *= rh
-                wait = q + 1
-                continue
-            for j in range(q + 1):
-                for k in range(n):
-                    z[j, k] += el[j] * acor[k]
-            failures = 0
-            ts = next_sample_time(smp, sample_dt, t_new)
-            while ts >= 0.0:
-                _interpolate(z, q, (ts - t_new) / h, ys)
-                take_sample(smp, ts, system, ys, room, fcv_sample, Pb, acc, revs, memory, out_t,
-                            out_y, out_fc)  # fmt: skip
-                ts = next_sample_time(smp, sample_dt, t_new)
-            crossed = union != common
-            # the forces at the new point: the corrector's last call, within the tolerance
-            if contact_mask(fcv_new, nb) == end_mask:
-                fc_end = fs
-            else:
-                contact_forces(system, z[0], fcv_new)
-                fc_end = 0.0
-                for b in range(nb):
-                    fc_end += fcv_new[b]
-            copy_into(ynew, z[0])
-        # --- accepted, either method -----------------------------------------------------------
-        tracked = _track(system, acc, Pb, room, t, y, fcv, tracked, diag, h)
-        for b in range(nb):
-            if fcv[b] > 0.0:
-                rev_contact[b] += t_new - t
-        t = t_new
-        copy_into(y, ynew)
-        fc = fc_end
-        for b in range(nb):
-            fcv[b] = fcv_new[b]
-        mask = contact_mask(fcv, nb)
-        copy_rows_of(diag, diag_new)
-        stats[S_ACCEPTED] += 1
-        set_slot(acc, L.A_STEPS, stats[S_ACCEPTED])
-        accepted += 1
-        if accepted % EVERY == 0 and report(watch, system, t, y):  # asked to stop
+        if outcome == STEP_RETRY:
+            continue
+        if outcome != STEP_ACCEPTED:
             set_slot(acc, L.A_STATUS_TIME, t)
-            keep_finals(system, acc, t, y, room, final)
-            return L.STATUS_INTERRUPTED, int(smp[S_SAVED])
-        if until and smp[S_STOP] == n_samples and row(acc, 0)[L.A_RUNDOWN] >= 0.0:
-            _until_reached(smp, acc, t, sample_dt, n_samples, window_start, window_mid)
-        status = state_status(system, y)
-        if status != L.STATUS_OK:
-            set_slot(acc, L.A_STATUS_TIME, t)
-            keep_finals(system, acc, t, y, room, final)  # where it failed: the work done until then
-            return status, int(smp[S_SAVED])
-        at_breakpoint = bp < breakpoints.shape[0] and t >= breakpoints[bp] * (1 - 1e-15)
-        if at_breakpoint:
-            bp += 1
-        if t >= t_sample * (1 - 1e-15):  # a digital controller samples: its hold jumps
-            take_controller_samples(system, t_sample, y, tmp)
-            t_sample = next_sample(system, t)
-            at_breakpoint = True
-        if t >= rev_end * (1 - 1e-15):  # a revolution boundary (supervised only)
-            switched = _supervise_all(ctrl, acc, t, rev_contact, rev_period, persist, free, nb)
-            rev += 1
-            rev_end = (rev + 1) * rev_period
-            # a switched orbit is a jump in the right-hand side, handled as a breakpoint's
-            at_breakpoint = at_breakpoint or switched
+            code = L.STATUS_CONTACT_LAW_LIMIT if outcome == STEP_LAW_LIMIT else L.STATUS_NONFINITE
+            return code, int(smp[S_SAVED])
         if rk:
-            copy_into(K[0], K[last])
-            h = h_next
-            if at_breakpoint:  # the right-hand side jumped
-                fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
-                mask = contact_mask(fcv, nb)
-                stats[S_RHS_CALLS] += 1
-            if mode == MODE_AUTO and mask != 0:  # into contact: Adams from order 1
-                rk = False
-                h = min(h, FIRST_STEP)
-                _restart(z, y, K[0], h)
-                q, el, wait, growth = 1, ADAMS_L[0], 2, FIRST_GROWTH
-            continue
-        if at_breakpoint or crossed:  # the right-hand side is not smooth here: restart
-            fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
-            mask = contact_mask(fcv, nb)
-            stats[S_RHS_CALLS] += 1
-            rk = mode == MODE_AUTO and mask == 0
-            if not rk:
-                h = min(h, FIRST_STEP)
-                _restart(z, y, K[0], h)
-                q, el, wait, growth = 1, ADAMS_L[0], 2, FIRST_GROWTH
-            continue
-        # --- next Adams step size and order (STODE) -------------------------------------------
-        q, wait, h, growth = _adams_next(z, q, maxq, acor, ewt, tmp, dsm, wait, growth, h)
-        el = ADAMS_L[q - 1]
-    _track(system, acc, Pb, room, t, y, fcv, tracked, diag, 0.0)
+            _dopri_samples(smp, sample_dt, t, t_new, ms[M_H], y, ynew, K, r5, ys, system, room,
+                           fcv_sample, Pb, acc, revs, memory, out_t, out_y, out_fc)  # fmt: skip
+        else:
+            _adams_samples(smp, sample_dt, t_new, z, int(ms[M_Q]), ms[M_H], ys, system, room,
+                           fcv_sample, Pb, acc, revs, memory, out_t, out_y, out_fc)  # fmt: skip
+        status, at_breakpoint = _accepted(
+            system, acc, Pb, room, t, t_new, ms[M_H], y, ynew, fcv, fcv_new, diag, diag_new,
+            ctrl, tmp, stats, smp, marks, instants, breakpoints, rev_contact, persist, free,
+            until, grid, watch, final,
+        )  # fmt: skip
+        t = t_new
+        fc = fc_end
+        mask = contact_mask(fcv, nb)
+        if status != L.STATUS_OK:
+            return status, int(smp[S_SAVED])
+        rk, fc, mask = _next_step(system, t, y, ctrl, K, fcv, diag, ms, z, acor, ewt, tmp, rk,
+                                  mode, max_order, at_breakpoint, crossed, fc, mask, stats)  # fmt: skip
+    _track(system, acc, Pb, room, t, y, fcv, marks[K_TRACKED], diag, 0.0)
     keep_finals(system, acc, t, y, room, final)
     return L.STATUS_OK, int(smp[S_SAVED])
-
-
-@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
-def _adams_correct(
-    system, t_eval, ctrl, z, el, h, q, ewt, mask, nb, crate, yi, acor, tmp, fcv_new, diag_new,
-    stats,
-):  # fmt: skip
-    """The Adams corrector by functional iteration from the prediction ``z[0]`` at
-    ``t_eval``: ``yi`` the iterate, ``acor`` the accumulated correction. Returns
-    ``(converged, law_failed, dcor, iterations, union, common, crate, fs)``: whether it
-    converged or met the contact law's limit, the last correction's norm, the bearings in
-    contact at any / every iterate (from ``mask`` at the step's start), the convergence
-    rate estimate, and the force sum of the last right-hand side call."""
-    n = yi.shape[0]
-    copy_into(yi, z[0])
-    acor[:] = 0.0
-    union = mask
-    common = mask
-    converged = False
-    law_failed = False
-    dcor = 0.0
-    dcor_prev = 0.0
-    fs = 0.0
-    m = 0
-    while True:
-        fs = system_rhs(system, t_eval, yi, ctrl, tmp, fcv_new, diag_new)
-        stats[S_RHS_CALLS] += 1
-        if fs < 0.0 or not math.isfinite(fs):
-            law_failed = True
-            break
-        union |= contact_mask(fcv_new, nb)
-        common &= contact_mask(fcv_new, nb)
-        dcor = 0.0
-        for k in range(n):
-            corr = h * tmp[k] - z[1, k]
-            dcor += ((corr - acor[k]) * ewt[k]) ** 2
-            yi[k] = z[0, k] + el[0] * corr
-            acor[k] = corr
-        dcor = math.sqrt(dcor / n)
-        if not math.isfinite(dcor):
-            break
-        if m > 0:
-            crate = max(0.2 * crate, dcor / dcor_prev)
-        if dcor * min(1.0, 1.5 * crate) * (q + 2) <= 0.5 * ADAMS_TEST[q - 1, 1]:
-            converged = True
-            break
-        m += 1
-        if m == MAX_CORRECTOR or (m >= 2 and dcor > 2.0 * dcor_prev):
-            break
-        dcor_prev = dcor
-    return converged, law_failed, dcor, m, union, common, crate, fs
-
-
-@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
-def _retry_after_error(z, q, h, dsm, ewt, failures):
-    """After a failed error test (``dsm`` > 1): the smaller step and perhaps lower order to
-    retry at (LSODE's rules); ``z`` rescaled to it. Returns ``(q, h)``."""
-    rh = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
-    if q > 1:
-        rhdn = 1.0 / (1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6)
-        if rhdn > rh:
-            q, rh = q - 1, min(rhdn, 1.0)
-    if failures >= 2:
-        rh = min(rh, 0.2)
-    _rescale(z, q, rh)
-    return q, h * rh
-
-
-@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
-def _crossing_inside(system, z, el, acor, q, ys, union, common, full, h):
-    """Whether a contact onset or separation lies inside the corrected step: a bearing's
-    contact differs between its points, or a bearing apart at every point touches between
-    them (GAP_CHECKS interpolated gaps). Steps at EVENT_STEP, or in contact at every bearing,
-    are accepted. Returns ``(crossing, union, common, end_mask)`` with the step's end."""
-    end_mask = corrected_gap_mask(system, z, el, acor, q, 0.0, ys)
-    union |= end_mask
-    common &= end_mask
-    if common == full or h <= EVENT_STEP:
-        return False, union, common, end_mask
-    if union != common:  # a bearing's contact changed at a point
-        return True, union, common, end_mask
-    for i in range(1, GAP_CHECKS + 1):  # or between them, at a bearing apart at every point
-        s = -i / (GAP_CHECKS + 1)
-        if corrected_gap_mask(system, z, el, acor, q, s, ys) & ~union != 0:
-            return True, union, common, end_mask
-    return False, union, common, end_mask
 
 
 @njit(cache=True, _nrt=False)
@@ -554,42 +469,6 @@ def _supervise_all(ctrl, acc, t, rev_contact, rev_period, persist, free, nb):
         switched = switched or cb[L.C_SUP_ON] != was_on
         rev_contact[b] = 0.0
     return switched
-
-
-@njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
-def _adams_next(z, q, maxq, acor, ewt, tmp, dsm, wait, growth, h):
-    """After an accepted Adams step: count down to the next step-size and order decision,
-    and there choose among orders q - 1, q, q + 1 the one that allows the longest step
-    (LSODE's STODE). Returns ``(q, wait, h, growth)``; ``z`` rescaled to the new step."""
-    n = acor.shape[0]
-    wait -= 1
-    if wait == 1 and q < maxq:
-        copy_into(z[maxq], acor)  # for the order q+1 estimate at the next decision
-    if wait > 0:
-        return q, wait, h, growth
-    rhup = 0.0
-    if q < maxq:
-        for k in range(n):
-            tmp[k] = acor[k] - z[maxq, k]
-        rhup = 1.0 / (1.4 * (_norm(tmp, ewt) / ADAMS_TEST[q - 1, 2]) ** (1.0 / (q + 2)) + 1.4e-6)
-    rhsm = 1.0 / (1.2 * dsm ** (1.0 / (q + 1)) + 1.2e-6)
-    rhdn = 0.0
-    if q > 1:
-        rhdn = 1.0 / (1.3 * (_norm(z[q], ewt) / ADAMS_TEST[q - 1, 0]) ** (1.0 / q) + 1.3e-6)
-    new_q, rh = q, rhsm
-    if rhup > rhsm and rhup > rhdn:
-        new_q, rh = q + 1, rhup
-    elif rhdn > rhsm:
-        new_q, rh = q - 1, rhdn
-    if rh < 1.1:
-        return q, 3, h, growth
-    if new_q == q + 1:
-        for k in range(n):
-            z[q + 1, k] = acor[k] * ADAMS_L[q - 1][q] / (q + 1)
-    q = new_q
-    rh = min(rh, growth)
-    _rescale(z, q, rh)
-    return q, q + 1, h * rh, GROWTH
 
 
 @njit(cache=True, _nrt=False)

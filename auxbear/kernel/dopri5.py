@@ -1,15 +1,9 @@
 """Dormand-Prince 5(4): a trial step (the generic stage loop ``runge_kutta.rk_stages`` over
-the tableau in ``tableaux``, then the error estimate and the contact checks), with its dense
-output; the step loop is ``adaptive.integrate_adaptive``.
-
-- Error control per step: the RMS over the states of the embedded error estimate, in units
-  of ``atol_k + rtol max(|y_k|, |y_new,k|)`` (``atol`` is a vector of per-state absolute
-  tolerances), with the standard 0.9 err^(-1/5) step update, limited to [0.2, 5].
-- Contact onset is never stepped over: a trial step whose start, end, stages or interpolated
-  gap (cubic Hermite, at 1/4, 1/2, 3/4 of the step) disagree about any bearing's contact is
-  rejected (``T_CROSSING``), down to ``EVENT_STEP``.
-- Dense output: Shampine's 4th-order continuous extension (one more combination of the
-  stages; f at both ends is free: FSAL).
+the tableau in ``tableaux``, then its error estimate, ``step_control``, and its contact
+checks, ``events``), the adaptive driver's step (``dopri_step``: accept, or shrink and
+retry), and its dense output: Shampine's 4th-order continuous extension (one more
+combination of the stages; f at both ends is free: FSAL). The step loop is
+``adaptive.adaptive_run``; the outcome and method-state slots here are both methods'.
 """
 
 import math
@@ -17,22 +11,12 @@ import math
 import numpy as np
 from numba import njit
 
-from auxbear.kernel.per_bearing import bearing_count
+from auxbear.kernel.events import EVENT_STEP, rk_crossing
 from auxbear.kernel.runge_kutta import failed, rk_stages
-from auxbear.kernel.systems import gap_mask
-from auxbear.kernel.tableaux import (
-    DOPRI5_C,
-    DOPRI5_DENSE,
-    DOPRI5_E,
-    DOPRI5_ERROR_ORDER,
-    DOPRI5_NODES,
-    DOPRI5_ROWS,
-)
+from auxbear.kernel.step_control import EXPONENT, MIN_STEP, rk_error, step_factor
+from auxbear.kernel.tableaux import DOPRI5_DENSE, DOPRI5_NODES, DOPRI5_ROWS
 from auxbear.kernel.vec import copy_into
 
-EVENT_STEP = 1.0e-6  # [s] a step crossing a contact boundary is accepted at this size
-MIN_STEP = 1.0e-10  # [s] below this a failing step ends the run
-EXPONENT = -1.0 / (DOPRI5_ERROR_ORDER + 1)  # step update: h_new = h * 0.9 err^EXPONENT
 S_ACCEPTED, S_REJECTED, S_CONTACT_REJECTED, S_RHS_CALLS = range(4)
 N_STATS = 4
 # Verdicts of a trial step (``trial``).
@@ -41,19 +25,16 @@ T_CROSSED = 1  # accept; a contact boundary lies inside this event-sized step
 T_ERROR = 2  # reject: error estimate above tolerance
 T_CROSSING = 3  # reject: a contact boundary lies inside; shrink toward EVENT_STEP
 T_FAILED = 4  # reject: a stage past the contact law's limit, or non-finite
-
-
-@njit(cache=True, _nrt=False)
-def hermite(y0, y1, f0, f1, h, theta, out):
-    """Cubic Hermite interpolant on (y, f) at both ends of a step, at fraction ``theta``."""
-    t2 = theta * theta
-    t3 = t2 * theta
-    h00 = 2 * t3 - 3 * t2 + 1
-    h10 = t3 - 2 * t2 + theta
-    h01 = -2 * t3 + 3 * t2
-    h11 = t3 - t2
-    for k in range(y0.shape[0]):
-        out[k] = h00 * y0[k] + h10 * h * f0[k] + h01 * y1[k] + h11 * h * f1[k]
+# Outcomes of a step of either adaptive method (``dopri_step``, ``adams_step.adams_step``).
+STEP_ACCEPTED = 0
+STEP_RETRY = 1  # rejected: try again from the same point, smaller (or at a lower order)
+STEP_LAW_LIMIT = 2  # failed below MIN_STEP: past the contact law's limit
+STEP_NONFINITE = 3  # ... or without a finite result
+# The method's state between steps (``ms``): the step to try, the step after an accepted
+# Dormand-Prince one, and Adams's order, steps to its next decision, largest growth,
+# corrector convergence rate, consecutive error-test failures and last error test value.
+M_H, M_H_NEXT, M_Q, M_WAIT, M_GROWTH, M_CRATE, M_FAILURES, M_DSM = range(8)
+N_METHOD = 8
 
 
 @njit(cache=True, _nrt=False)
@@ -99,8 +80,6 @@ def trial(
     and ``fc_new`` and ``diag_new`` at ``ynew``.
     Returns ``(verdict, err, fc)``: a ``T_*`` code, the scaled error estimate and the total
     contact force at ``ynew``."""
-    n = y.shape[0]
-    stages = DOPRI5_C.shape[0]
     calls, fs, union, common = rk_stages(
         system, t, y, h, DOPRI5_ROWS, DOPRI5_NODES, t_eval, ctrl, K, tmp, fc_new, diag_new,
         fc_scratch, scratch,
@@ -109,37 +88,45 @@ def trial(
     if failed(fs):
         return T_FAILED, math.inf, fs
     copy_into(ynew, tmp)  # the last stage is at the new point (FSAL)
-    union |= mask
-    common &= mask
-    err = 0.0
-    for k in range(n):
-        e = 0.0
-        for j in range(stages):
-            e += DOPRI5_E[j] * K[j, k]
-        sc = atol[k] + rtol * max(abs(y[k]), abs(ynew[k]))
-        err += (h * e / sc) ** 2
-    err = math.sqrt(err / n)
+    err = rk_error(K, y, ynew, h, rtol, atol)
     if not math.isfinite(err):
         return T_FAILED, err, fs
     if err > 1.0:
         return T_ERROR, err, fs
-    if common == (1 << bearing_count(diag_new)) - 1:  # every bearing in contact throughout
-        return T_OK, err, fs
-    crossing = union != common  # a bearing's contact changed at a stage
-    if not crossing:  # or between them, at a bearing apart at every stage
-        for q in range(1, 4):
-            hermite(y, ynew, K[0], K[stages - 1], h, 0.25 * q, ys)
-            if gap_mask(system, ys) & ~union != 0:
-                crossing = True
-                break
-    if not crossing:
+    if not rk_crossing(system, y, ynew, K[0], K[K.shape[0] - 1], h, union | mask,
+                       common & mask, diag_new, ys):  # fmt: skip
         return T_OK, err, fs
     return (T_CROSSING if h > EVENT_STEP else T_CROSSED), err, fs
 
 
-@njit(cache=True)
-def step_factor(err):
-    """The next step over this one after an accepted or error-rejected step."""
-    if err == 0.0:
-        return 5.0
-    return min(5.0, max(0.2, 0.9 * err**EXPONENT))
+@njit(cache=True, inline="always")  # a call would pass its arrays by value, every step
+def dopri_step(
+    system, t, y, mask, ms, limit, t_break, ctrl, K, ynew, tmp, ys, fc_new, diag_new,
+    fc_scratch, scratch, rtol, atol, stats,
+):  # fmt: skip
+    """One Dormand-Prince step of the adaptive driver, at most ``limit`` long and ending at
+    ``t_break`` if it reaches it: tried at ``ms[M_H]``, then accepted (``ms[M_H_NEXT]`` the
+    step to try next) or rejected with ``ms[M_H]`` shrunk. Returns ``(outcome, t_new,
+    fc_new, crossed)``: a ``STEP_*`` code, the new time, the total contact force there, and
+    whether this event-sized step crossed a contact boundary."""
+    h = min(ms[M_H], limit)
+    ms[M_H] = h
+    t_new, t_eval = step_end(t, h, t_break)
+    verdict, err, fc = trial(system, t, y, mask, h, t_eval, ctrl, K, ynew, tmp, ys, fc_new,
+                             diag_new, fc_scratch, scratch, rtol, atol, stats)  # fmt: skip
+    if verdict == T_FAILED:
+        stats[S_REJECTED] += 1
+        if h <= MIN_STEP:
+            return STEP_LAW_LIMIT, t_new, fc, False
+        ms[M_H] = h * 0.25
+        return STEP_RETRY, t_new, fc, False
+    if verdict == T_ERROR:
+        stats[S_REJECTED] += 1
+        ms[M_H] = h * max(0.2, 0.9 * err**EXPONENT)
+        return STEP_RETRY, t_new, fc, False
+    if verdict == T_CROSSING:
+        stats[S_CONTACT_REJECTED] += 1
+        ms[M_H] = max(0.25 * h, EVENT_STEP)
+        return STEP_RETRY, t_new, fc, False
+    ms[M_H_NEXT] = h * step_factor(err)
+    return STEP_ACCEPTED, t_new, fc, verdict == T_CROSSED
