@@ -297,3 +297,27 @@ def test_neimark_sacker_where_the_complex_pair_crosses_the_circle():
     found = [b for b in branch.bifurcations if b["kind"] == "neimark_sacker"]
     assert len(found) == 1 and found[0]["p"] == pytest.approx(2.0, abs=1e-6)
     assert [b["kind"] for b in branch.bifurcations] == ["neimark_sacker"]
+
+
+class _Linear(MapProblem):
+    """x -> 0.5 x + p: the fixed point 2 p, with a stop rule at p >= 0.99 (a condition that
+    first holds at the branch's last point, where it lands on its stop value)."""
+
+    scales = np.array([1.0])
+    p_scale = 1.0
+
+    def evaluate(self, x, p, jacobian=True):
+        return MapPoint(0.5 * x + p, np.array([[0.5]]), np.array([1.0]), {"p": float(p)})
+
+    def stop_reason(self, prev, this):
+        return "the rule holds" if this["p"] >= 0.99 else ""
+
+
+def test_the_stop_rule_is_checked_at_the_point_landed_on_the_stop_value():
+    """The last point, landed on ``p_stop``, is checked by the problem's stop rule as every
+    other point is: the rule's reason, not "reached", where it holds there."""
+    problem = _Linear()
+    branch = continue_branch(problem, np.array([0.0]), 0.0, 1.0, step=0.4, max_step=0.4)
+    assert branch.p[-1] == pytest.approx(1.0) and branch.stop == "the rule holds"
+    assert all(p < 0.99 for p in branch.p[:-1])  # it held nowhere before
+    assert np.allclose(np.concatenate(branch.x), 2 * np.array(branch.p))

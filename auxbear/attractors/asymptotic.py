@@ -41,10 +41,10 @@ import numpy as np
 from auxbear.attractors.floquet import ESCAPE_RADIUS
 from auxbear.attractors.orbit_cache import orbit_near
 from auxbear.attractors.periodic import (
+    bearing_controls,
     periodic_system,
     shifted,
     supervised,
-    supervisor_rows,
     supervisors_as_at_end,
     switching_supervisor,
 )
@@ -165,7 +165,7 @@ def rub_check(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) ->
     if not supervised(case):
         return check_orbit(case, result, periods, max_dt)
     on = supervisors_at_end(case, result.metrics)
-    keys = [key for key, _ in supervisor_rows(case)]
+    keys = [key for key, _ in bearing_controls(case)]
     why = switching_supervisor(case, on, [result.metrics[f"{k}final_contact_fraction"]
                                           for k in keys])  # fmt: skip
     if why:
@@ -177,7 +177,7 @@ def rub_check(case, result, periods: int = 1, max_dt: float = VERDICT_MAX_DT) ->
 
 def supervisors_at_end(case, metrics: dict) -> list[bool]:
     """Whether each auxiliary bearing's supervisor had its orbit on where the run ended."""
-    return [bool(metrics[f"{key}supervisor_on_at_end"]) for key, _ in supervisor_rows(case)]
+    return [bool(metrics[f"{key}supervisor_on_at_end"]) for key, _ in bearing_controls(case)]
 
 
 def continued(case, y: np.ndarray, t0: float, t_end: float):

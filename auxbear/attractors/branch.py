@@ -34,9 +34,9 @@ import numpy as np
 from auxbear.attractors.continuation import MapPoint, MapProblem, continue_branch
 from auxbear.attractors.periodic import (
     DEFAULT_MAX_DT,
+    bearing_controls,
     periodic_system,
     supervised,
-    supervisor_rows,
     supervisors_as_at_end,
     switching_supervisor,
 )
@@ -51,6 +51,7 @@ INFO_KEYS = (
     "sync_phase_lag_deg",
 )
 P_STEP = 1e-7  # finite-difference step in the parameter, relative to its scale
+PARAMETER = "parameter"  # a point's info: the parameter's value there
 
 
 class RotorBranch(MapProblem):
@@ -62,8 +63,7 @@ class RotorBranch(MapProblem):
         self.p_scale = p_scale
         # a supervised rub's: each supervisor's orbit as it stood, no longer deciding
         self.supervisors_on = supervisors_on
-        self._first = None  # the case at the first value (its supervisors' rows)
-        self._systems: dict = {}
+        self._systems: dict = {}  # p -> (the case as resolved there, its periodic system)
         self._failure = ""
         ps = self.system_at(p0)
         self.active = ps.active
@@ -71,6 +71,9 @@ class RotorBranch(MapProblem):
         self.scales = ps.scales[ps.active]
 
     def system_at(self, p: float):
+        return self._at(p)[1]
+
+    def _at(self, p: float):
         if p not in self._systems:
             from auxbear.attractors.periodic import shifted
             from auxbear.study import resolve_case, set_path
@@ -78,13 +81,12 @@ class RotorBranch(MapProblem):
             raw = copy.deepcopy(self.raw)
             set_path(raw, self.path, p)
             case = resolve_case(self.loaded.study, raw, self.loaded.source, self.where, {})
-            if self._first is None:
-                self._first = case
-            if self.supervisors_on is not None:
-                case = supervisors_as_at_end(case, self.supervisors_on, deciding=False)
+            frozen = case
+            if self.supervisors_on is not None:  # phased as each supervisor would phase it at p
+                frozen = supervisors_as_at_end(case, self.supervisors_on, deciding=False)
             if len(self._systems) > 64:
                 self._systems.clear()
-            self._systems[p] = periodic_system(shifted(case, self.t0), t_from=0.0)
+            self._systems[p] = (case, periodic_system(shifted(frozen, self.t0), t_from=0.0))
         return self._systems[p]
 
     def full(self, x_active: np.ndarray) -> np.ndarray:
@@ -118,15 +120,17 @@ class RotorBranch(MapProblem):
             base = ps.flow(y, 0.0, n_steps=nh, dt=ps.period / nh)[0][0]
         act = self.active
         jac_p = (Yp[0, act] - base[act]) / hp
-        return MapPoint(Y[0, act], jac_x, jac_p, orbit_statistics(stats[0], ps))
+        info = {**orbit_statistics(stats[0], ps), PARAMETER: p}
+        return MapPoint(Y[0, act], jac_x, jac_p, info)
 
     def failure(self) -> str:
         return self._failure
 
     def stop_reason(self, prev: dict, this: dict) -> str:
         if self.supervisors_on is not None:  # the branch is the supervised system's only here
-            keys = [key for key, _ in supervisor_rows(self._first)]
-            why = switching_supervisor(self._first, self.supervisors_on,
+            case = self._at(this[PARAMETER])[0]  # the supervisors' settings at this point
+            keys = [key for key, _ in bearing_controls(case)]
+            why = switching_supervisor(case, self.supervisors_on,
                                        [this.get(f"{k}contact_fraction", this["contact_fraction"])
                                         for k in keys])  # fmt: skip
             if why:

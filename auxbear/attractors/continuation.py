@@ -233,7 +233,8 @@ def continue_branch(
             if u_new is not None:
                 add(u_new, pt_new, _tangent(pt_new, s, ps, tangent))
                 _check(problem, branch, branches_t)
-                branch.stop = f"reached {p_stop:g}"
+                reason = problem.stop_reason(branch.info[-2], branch.info[-1])
+                branch.stop = reason or f"reached {p_stop:g}"  # the last point is checked too
                 return branch
         else:
             u_new, pt_new, its = _correct(problem, u_pred, tangent, s, ps)

@@ -185,7 +185,7 @@ def supervised(case) -> bool:
     return bool(np.any(np.asarray(rows)[..., L.C_SUP] != 0.0))
 
 
-def supervisor_rows(case) -> list[tuple[str, np.ndarray]]:
+def bearing_controls(case) -> list[tuple[str, np.ndarray]]:
     """``(metric prefix, control row)`` of each auxiliary bearing of ``case``: ``""`` and the
     paper rotor's one row, or ``"<bearing>."`` and its row on a description."""
     if case.stations is None:
@@ -199,7 +199,7 @@ def switching_supervisor(case, on, contact_fractions) -> str:
     motion whose revolutions see ``contact_fractions`` (one per bearing), or "" if none
     would: one that is on stops after contact-free revolutions, one that is off starts
     where a revolution's contact reaches its detection fraction."""
-    for (key, row), running, contact in zip(supervisor_rows(case), on, contact_fractions,
+    for (key, row), running, contact in zip(bearing_controls(case), on, contact_fractions,
                                             strict=True):  # fmt: skip
         if row[L.C_SUP] and (contact == 0.0 if running else contact >= row[L.C_SUP_DETECT_FRAC]):
             where = f" at {key[:-1]}" if key else ""

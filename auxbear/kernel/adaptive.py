@@ -217,38 +217,38 @@ def _accepted(
 
 @njit(cache=True, inline="always")  # a call would pass its arrays, every step
 def _next_step(system, t, y, ctrl, K, fcv, diag, ms, z, acor, ewt, tmp, rk, mode, max_order,
-               at_breakpoint, crossed, fc, mask, stats):  # fmt: skip
+               at_breakpoint, crossed, mask, stats):  # fmt: skip
     """After an accepted step: the method and step to go on with. Where the right-hand side
     jumps (a breakpoint) or contact changed (an Adams step across a boundary) it is evaluated
     anew; ``auto`` switches to Adams, from order 1, once any bearing is in contact, and back
-    to Dormand-Prince once none is. Returns ``(rk, fc, mask)``: the method and the contact
-    at the current point."""
+    to Dormand-Prince once none is. Returns ``(rk, mask)``: the method and the contact at
+    the current point."""
     nb = fcv.shape[0]
     if rk:
         copy_into(K[0], K[K.shape[0] - 1])  # FSAL: the last stage is f at the new point
         ms[M_H] = ms[M_H_NEXT]
         if at_breakpoint:  # the right-hand side jumped
-            fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+            system_rhs(system, t, y, ctrl, K[0], fcv, diag)
             mask = contact_mask(fcv, nb)
             stats[S_RHS_CALLS] += 1
         if mode == MODE_AUTO and mask != 0:  # into contact: Adams from order 1
             rk = False
             ms[M_H] = min(ms[M_H], FIRST_STEP)
             _restart_adams(z, y, K[0], ms)
-        return rk, fc, mask
+        return rk, mask
     if at_breakpoint or crossed:  # the right-hand side is not smooth here: restart
-        fc = system_rhs(system, t, y, ctrl, K[0], fcv, diag)
+        system_rhs(system, t, y, ctrl, K[0], fcv, diag)
         mask = contact_mask(fcv, nb)
         stats[S_RHS_CALLS] += 1
         rk = mode == MODE_AUTO and mask == 0
         if not rk:
             ms[M_H] = min(ms[M_H], FIRST_STEP)
             _restart_adams(z, y, K[0], ms)
-        return rk, fc, mask
+        return rk, mask
     q, wait, h, growth = adams_next(z, int(ms[M_Q]), max_order, acor, ewt, tmp, ms[M_DSM],
                                     int(ms[M_WAIT]), ms[M_GROWTH], ms[M_H])  # fmt: skip
     ms[M_Q], ms[M_WAIT], ms[M_H], ms[M_GROWTH] = q, wait, h, growth
-    return rk, fc, mask
+    return rk, mask
 
 
 @njit(cache=True, nogil=True)
@@ -391,7 +391,6 @@ def _loop(
     until = row(Pb, 0)[L.P_UNTIL] != 0.0  # the run ends where the spin falls to P_RUNDOWN_SPEED
     rk = mode == MODE_DOPRI5 or (mode == MODE_AUTO and mask == 0)  # Dormand-Prince now
     t = 0.0
-    fc = 0.0
     while t < smp[S_T_END] * (1 - 1e-15):
         t_break = (
             breakpoints[marks[K_BREAKPOINT]]
@@ -401,12 +400,12 @@ def _loop(
         t_break = min(t_break, instants[I_REV_END], instants[I_SAMPLE])
         limit = min(smp[S_T_END], t_break) - t  # the end moves in when the run ends early
         if rk:
-            outcome, t_new, fc_end, crossed = dopri_step(
+            outcome, t_new, _, crossed = dopri_step(
                 system, t, y, mask, ms, limit, t_break, ctrl, K, ynew, tmp, ys, fcv_new,
                 diag_new, fcv_scratch, scratch, rtol, atol, stats,
             )  # fmt: skip
         else:
-            outcome, t_new, fc_end, crossed = adams_step(
+            outcome, t_new, _, crossed = adams_step(
                 system, t, y, K[0], mask, full, ms, limit, t_break, ctrl, z, z_start, yi, acor,
                 ewt, tmp, ys, ynew, fcv_new, diag_new, fcv_scratch, scratch, rtol, atol, stats,
             )  # fmt: skip
@@ -428,12 +427,11 @@ def _loop(
             until, grid, watch, final,
         )  # fmt: skip
         t = t_new
-        fc = fc_end
         mask = contact_mask(fcv, nb)
         if status != L.STATUS_OK:
             return status, int(smp[S_SAVED])
-        rk, fc, mask = _next_step(system, t, y, ctrl, K, fcv, diag, ms, z, acor, ewt, tmp, rk,
-                                  mode, max_order, at_breakpoint, crossed, fc, mask, stats)  # fmt: skip
+        rk, mask = _next_step(system, t, y, ctrl, K, fcv, diag, ms, z, acor, ewt, tmp, rk, mode,
+                              max_order, at_breakpoint, crossed, mask, stats)  # fmt: skip
     _track(system, acc, Pb, room, t, y, fcv, marks[K_TRACKED], diag, 0.0)
     keep_finals(system, acc, t, y, room, final)
     return L.STATUS_OK, int(smp[S_SAVED])

@@ -50,7 +50,7 @@ def pack(off, arrays: dict) -> tuple[np.ndarray, np.ndarray]:
         parts.append(a.ravel())
         at += a.size
     head = np.asarray(off, dtype=np.int64)[: S.N_OFFSETS]
-    F = np.concatenate(parts) if parts else np.zeros(0)
+    F = np.concatenate(parts)
     return np.concatenate([head, directory.ravel()]), F
 
 
@@ -58,12 +58,20 @@ def pack(off, arrays: dict) -> tuple[np.ndarray, np.ndarray]:
 def _view(typingctx, buf, start, shape):
     """The C-contiguous array of ``shape`` at ``buf[start:]``, without checks: the packer
     laid it out so (``numpy.reshape`` of a slice calls a helper, 13 ns a view)."""
+    if not (isinstance(buf, types.Array) and buf.ndim == 1 and buf.layout == "C"
+            and isinstance(start, types.Integer)
+            and all(isinstance(d, types.Integer) for d in shape)):  # fmt: skip
+        return None  # a 1-D C buffer, an integer start and an integer shape only
     nd = len(shape)
     result = types.Array(buf.dtype, nd, "C")
 
     def codegen(context, builder, sig, args):
         source = context.make_array(sig.args[0])(context, builder, args[0])
-        dims = cgutils.unpack_tuple(builder, args[2], nd)
+        dims = [
+            context.cast(builder, d, ty, types.intp)
+            for d, ty in zip(cgutils.unpack_tuple(builder, args[2], nd), shape, strict=True)
+        ]
+        begin = context.cast(builder, args[1], start, types.intp)
         item = context.get_constant(types.intp, context.get_abi_sizeof(
             context.get_data_type(buf.dtype)))  # fmt: skip
         strides, step = [], item
@@ -71,7 +79,7 @@ def _view(typingctx, buf, start, shape):
             strides.insert(0, step)
             step = builder.mul(step, d)
         out = context.make_array(result)(context, builder)
-        populate_array(out, data=builder.gep(source.data, [args[1]]), shape=dims,
+        populate_array(out, data=builder.gep(source.data, [begin]), shape=dims,
                        strides=strides, itemsize=item, meminfo=source.meminfo,
                        parent=source.parent)  # fmt: skip
         value = out._getvalue()
