@@ -8,7 +8,7 @@ from benchmarks import bench
 PARTS = (
     "trajectories", "rhs", "maps", "attractors", "start-up", "memory", "runners", "scale",
     "rotors", "rotors-adaptive", "worker-memory", "map-cost", "rotor-orbits", "cold-compile",
-    "controllers", "drops", "all",
+    "controllers", "drops", "one-model", "all",
 )  # fmt: skip
 
 parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__)
@@ -22,7 +22,8 @@ parser.add_argument(
         "rotor-orbits (orbit checks against trajectories on each rotor), cold-compile "
         "(the first run's compile on a fresh cache) and controllers (a 6-state transfer "
         "function against the PID, a 10 kHz digital controller against the continuous one) "
-        "and drops (a drop to rest and an hour's coast-down, simulated seconds per wall second)"
+        "and drops (a drop to rest and an hour's coast-down, simulated seconds per wall second) "
+        "and one-model (the paper kernel against the one-station description)"
     ),
 )
 parser.add_argument("--t-end", type=float, default=0.2, help="simulated time per trajectory [s]")
@@ -53,6 +54,10 @@ elif args.what == "controllers":
     from benchmarks.controllers import controllers
 
     controllers()
+elif args.what == "one-model":
+    from benchmarks.one_model import one_model
+
+    one_model()
 elif args.what == "drops":
     from benchmarks.drops import drops
 
