@@ -176,3 +176,21 @@ def test_a_supervised_case_whose_supervisor_would_switch_is_not_continued():
     with pytest.raises(StudyError, match="no periodic orbit at magnetic_bearing.w_I = 10.*"
                                          "would start it"):  # fmt: skip
         _branch(yaml.safe_dump(doc))
+
+
+def test_the_point_descriptions_supervised_branch_is_the_papers():
+    """The ``kind: point`` description's supervised rub continued over its magnetic bearing's
+    w_I (a station path) is the paper rotor's branch: the same points (1e-10), multipliers
+    (1e-8) and mean contact forces (1e-9 relative)."""
+    _, paper = _branch(supervised())
+    from auxbear.attractors.branch import continue_case
+
+    problem, described = continue_case(load_study_text(supervised(system=POINT)), None,
+                                       "magnetic_bearings.MB.w_I", 10.0, 9.0, step=0.1,
+                                       max_step=0.3, max_points=6)  # fmt: skip
+    assert problem.supervisors_on == [True] and described.stop == paper.stop == "reached 9"
+    assert np.abs(np.array(described.p) - np.array(paper.p)).max() < 1e-10
+    for mu, nu in zip(described.multipliers, paper.multipliers, strict=True):
+        assert abs(np.abs(mu).max() - np.abs(nu).max()) < 1e-8
+    for a, b in zip(described.info, paper.info, strict=True):
+        assert a["mean_contact_force"] == pytest.approx(b["mean_contact_force"], rel=1e-9)
