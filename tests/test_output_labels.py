@@ -291,6 +291,19 @@ def test_show_names_the_class_of_each_fraction(maps):
     assert f"class fractions: the {ASYMPTOTIC}" in cells
 
 
+def test_show_keeps_each_columns_unit(tmp_path):
+    """``auxbear show``'s headings keep their units: "[s]", "[deg]" and "[mm]" are not read
+    as rich markup (they had been dropped: "last contact", "lag", "|sync|")."""
+    study = tmp_path / "s.yaml"
+    study.write_text("name: s\nintegration: {method: rk4, dt: 2.0e-6, t_end: 0.02, "
+                     "horizon: t_end}\nmetrics: {final_window: 0.01}\n"
+                     "cases:\n  - name: c\n    initial: {V: 0.3, beta_deg: 135}\n")  # fmt: skip
+    cli("run", study, "-o", tmp_path / "s.h5", "-q")
+    text = cli("show", tmp_path / "s.h5")
+    for unit in ("[s]", "[deg]", "[mm]", "[N]"):
+        assert unit in text, unit
+
+
 def test_basin_figure_title_names_the_class_it_draws(maps, monkeypatch):
     from auxbear.report import basin
 

@@ -199,6 +199,9 @@ def test_the_drop_figure_draws_a_descriptions_speeds_and_temperatures(tmp_path):
 
     shown = CliRunner().invoke(app, ["show", str(path)], terminal_width=320)
     assert shown.exit_code == 0 and "drop test" in shown.output and "peak T" in shown.output
+    # too wide for the console as a row per bearing, the drop table turns: a row per quantity,
+    # each heading whole on its line, its unit kept (rich markup would eat "[s]")
+    assert "time to rest [s]" in shown.output and "peak whirl [rad/s]" in shown.output
 
 
 def test_the_thermal_metrics_do_not_depend_on_the_history_kept():

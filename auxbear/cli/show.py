@@ -246,7 +246,7 @@ def _station_table(records, escape, Table):
     table.add_column("case")
     table.add_column("bearing")
     for _, title, _ in _STATION_COLUMNS:
-        table.add_column(title, justify="right")
+        table.add_column(escape(title), justify="right")  # a unit [s] is not markup
     for rec in rows:
         names = rec["auxiliary_bearings"]
         names = json.loads(names) if isinstance(names, str) else names
@@ -256,20 +256,42 @@ def _station_table(records, escape, Table):
     return table
 
 
-def _drop_table(records, escape, Table):
+def _natural_width(table) -> int:
+    """The width ``table`` takes unwrapped (a console measures within its own width)."""
+    import io
+
+    from rich.console import Console
+
+    return Console(width=10_000, file=io.StringIO()).measure(table).maximum
+
+
+def _drop_table(records, escape, Table, console):
+    """The drop-test summary, a row per case and bearing; where that is wider than the
+    console and the transposed table is not (a few drops), a column per case and bearing."""
     from auxbear.analysis.drop_summary import COLUMNS, drop_rows, formatted
 
     rows = drop_rows(records)
     if not rows:
         return None
-    table = Table(title="drop test: per auxiliary bearing (time to rest: to integration.until's "
-                  "speed or rotor.rundown_speed)")  # fmt: skip
+    title = ("drop test: per auxiliary bearing (time to rest: to integration.until's speed or "
+             "rotor.rundown_speed)")  # fmt: skip
+    table = Table(title=title)
     table.add_column("case")
     table.add_column("bearing")
-    for _, title, _ in COLUMNS:
-        table.add_column(title, justify="right")
-    for row in rows:
-        table.add_row(*(escape(v) for v in formatted(row)))
+    for _, heading, _ in COLUMNS:
+        table.add_column(escape(heading), justify="right")
+    cells = [[escape(v) for v in formatted(row)] for row in rows]
+    for line in cells:
+        table.add_row(*line)
+    if _natural_width(table) > console.width:
+        turned = Table(title=title)
+        turned.add_column("")
+        for line in cells:
+            turned.add_column(f"{line[0]} {line[1]}", justify="right")  # escaped cells
+        for k, (_, heading, _) in enumerate(COLUMNS):
+            turned.add_row(escape(heading), *(line[2 + k] for line in cells))
+        if _natural_width(turned) <= console.width:
+            table = turned
     listed = [
         f"{row['case']} {row['bearing']}: {row['episodes']}" for row in rows if row["episodes"]
     ]
@@ -336,7 +358,7 @@ def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     rubs = any(r.get("outcome") in ("persistent_rub", "transient_rub") for r in records)
     columns = _COLUMNS + (_RUB_COLUMNS if rubs else ())
     for _, title, _ in columns:
-        table.add_column(title, justify="right")
+        table.add_column(escape(title), justify="right")  # a unit [s] is not markup
     for rec in records:
         table.add_row(escape(rec["case"]), *(_fmt(rec.get(k), f) for k, _, f in columns))
     console = Console(width=None if Console().is_terminal else 160)
@@ -344,7 +366,7 @@ def show_results(path, as_json: bool = False, cells: bool = False) -> None:
     stations = _station_table(records, escape, Table)
     if stations is not None:
         console.print(stations)
-    drops = _drop_table(records, escape, Table)
+    drops = _drop_table(records, escape, Table, console)
     if drops is not None:
         console.print(drops)
     console.print(
