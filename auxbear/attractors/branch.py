@@ -130,9 +130,9 @@ class RotorBranch(MapProblem):
         if self.supervisors_on is not None:  # the branch is the supervised system's only here
             case = self._at(this[PARAMETER])[0]  # the supervisors' settings at this point
             keys = [key for key, _ in bearing_controls(case)]
-            why = switching_supervisor(case, self.supervisors_on,
-                                       [this.get(f"{k}contact_fraction", this["contact_fraction"])
-                                        for k in keys])  # fmt: skip
+            why = switching_supervisor(
+                case, self.supervisors_on, [this[f"{k}contact_fraction"] for k in keys]
+            )
             if why:
                 return f"on this orbit {why}, so the branch leaves the supervised system"
         a, b = prev["contact_fraction"], this["contact_fraction"]

@@ -2,7 +2,7 @@
 Nordsieck array ``z`` (``adams``): predict, correct by functional iteration, test the error
 (``step_control``), locate contact changes (``events``), and apply the correction.
 
-Its state between steps is in ``ms`` (``dopri5.M_*``): the step, the order q, the steps to
+Its state between steps is in ``ms`` (``step_control.M_*``): the step, the order q, the steps to
 its next decision, the largest growth, the corrector's convergence rate and the consecutive
 error-test failures.
 """
@@ -12,14 +12,16 @@ import math
 from numba import njit
 
 from auxbear.kernel.adams import (
-    FIRST_STEP,
     MAX_CORRECTOR,
     TOLERANCE_SCALE,
     _predict,
     _rescale,
     _restart,
 )
-from auxbear.kernel.dopri5 import (
+from auxbear.kernel.dopri5 import S_CONTACT_REJECTED, S_REJECTED, S_RHS_CALLS, step_end
+from auxbear.kernel.events import EVENT_STEP, adams_crossing
+from auxbear.kernel.per_bearing import contact_mask
+from auxbear.kernel.step_control import (
     M_CRATE,
     M_DSM,
     M_FAILURES,
@@ -27,23 +29,17 @@ from auxbear.kernel.dopri5 import (
     M_H,
     M_Q,
     M_WAIT,
-    S_CONTACT_REJECTED,
-    S_REJECTED,
-    S_RHS_CALLS,
+    MIN_STEP,
     STEP_ACCEPTED,
     STEP_LAW_LIMIT,
     STEP_NONFINITE,
     STEP_RETRY,
-    step_end,
+    adams_error,
+    retry_after_error,
 )
-from auxbear.kernel.events import EVENT_STEP, adams_crossing
-from auxbear.kernel.per_bearing import contact_mask
-from auxbear.kernel.step_control import MIN_STEP, adams_error, retry_after_error
 from auxbear.kernel.systems import contact_forces, system_rhs
 from auxbear.kernel.tableaux import ADAMS_L, ADAMS_TEST
 from auxbear.kernel.vec import copy_into, copy_rows
-
-__all__ = ["FIRST_STEP", "adams_step"]
 
 
 @njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays

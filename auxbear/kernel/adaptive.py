@@ -54,25 +54,7 @@ from auxbear.kernel.accumulate import (
 )
 from auxbear.kernel.adams import FIRST_GROWTH, FIRST_STEP, _interpolate, _restart
 from auxbear.kernel.adams_step import adams_step
-from auxbear.kernel.dopri5 import (
-    M_CRATE,
-    M_DSM,
-    M_FAILURES,
-    M_GROWTH,
-    M_H,
-    M_H_NEXT,
-    M_Q,
-    M_WAIT,
-    N_METHOD,
-    S_ACCEPTED,
-    S_RHS_CALLS,
-    STEP_ACCEPTED,
-    STEP_LAW_LIMIT,
-    STEP_RETRY,
-    dense,
-    dense_term,
-    dopri_step,
-)
+from auxbear.kernel.dopri5 import S_ACCEPTED, S_RHS_CALLS, dense, dense_term, dopri_step
 from auxbear.kernel.per_bearing import (
     bearing_count,
     contact_mask,
@@ -93,7 +75,21 @@ from auxbear.kernel.sampling import (
     next_sample_time,
     take_sample,
 )
-from auxbear.kernel.step_control import adams_next
+from auxbear.kernel.step_control import (
+    M_CRATE,
+    M_DSM,
+    M_FAILURES,
+    M_GROWTH,
+    M_H,
+    M_H_NEXT,
+    M_Q,
+    M_WAIT,
+    N_METHOD,
+    STEP_ACCEPTED,
+    STEP_LAW_LIMIT,
+    STEP_RETRY,
+    adams_next,
+)
 from auxbear.kernel.systems import (
     PointSystem,
     bearing_views,
@@ -131,7 +127,9 @@ N_FORCES = 4
 
 @njit(cache=True, _nrt=False)  # per step: no reference counting of its arrays
 def _restart_adams(z, y, f, ms):
-    """Adams from order 1 at ``y`` (slope ``f``), at the step ``ms[M_H]``."""
+    """Adams from order 1 at ``y`` (slope ``f``), at the step ``ms[M_H]``, at most
+    FIRST_STEP."""
+    ms[M_H] = min(ms[M_H], FIRST_STEP)
     _restart(z, y, f, ms[M_H])
     ms[M_Q], ms[M_WAIT], ms[M_GROWTH] = 1, 2, FIRST_GROWTH
 
@@ -233,7 +231,6 @@ def _next_step(system, t, y, ctrl, K, fcv, diag, ms, z, acor, ewt, tmp, rk, mode
             stats[S_RHS_CALLS] += 1
         if mode == MODE_AUTO and mask != 0:  # into contact: Adams from order 1
             rk = False
-            ms[M_H] = min(ms[M_H], FIRST_STEP)
             _restart_adams(z, y, K[0], ms)
         return rk, mask
     if at_breakpoint or crossed:  # the right-hand side is not smooth here: restart
@@ -242,7 +239,6 @@ def _next_step(system, t, y, ctrl, K, fcv, diag, ms, z, acor, ewt, tmp, rk, mode
         stats[S_RHS_CALLS] += 1
         rk = mode == MODE_AUTO and mask == 0
         if not rk:
-            ms[M_H] = min(ms[M_H], FIRST_STEP)
             _restart_adams(z, y, K[0], ms)
         return rk, mask
     q, wait, h, growth = adams_next(z, int(ms[M_Q]), max_order, acor, ewt, tmp, ms[M_DSM],

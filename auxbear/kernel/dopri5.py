@@ -3,7 +3,7 @@ the tableau in ``tableaux``, then its error estimate, ``step_control``, and its 
 checks, ``events``), the adaptive driver's step (``dopri_step``: accept, or shrink and
 retry), and its dense output: Shampine's 4th-order continuous extension (one more
 combination of the stages; f at both ends is free: FSAL). The step loop is
-``adaptive.adaptive_run``; the outcome and method-state slots here are both methods'.
+``adaptive.adaptive_run``.
 """
 
 import math
@@ -13,7 +13,17 @@ from numba import njit
 
 from auxbear.kernel.events import EVENT_STEP, rk_crossing
 from auxbear.kernel.runge_kutta import failed, rk_stages
-from auxbear.kernel.step_control import EXPONENT, MIN_STEP, rk_error, step_factor
+from auxbear.kernel.step_control import (
+    EXPONENT,
+    M_H,
+    M_H_NEXT,
+    MIN_STEP,
+    STEP_ACCEPTED,
+    STEP_LAW_LIMIT,
+    STEP_RETRY,
+    rk_error,
+    step_factor,
+)
 from auxbear.kernel.tableaux import DOPRI5_DENSE, DOPRI5_NODES, DOPRI5_ROWS
 from auxbear.kernel.vec import copy_into
 
@@ -25,16 +35,6 @@ T_CROSSED = 1  # accept; a contact boundary lies inside this event-sized step
 T_ERROR = 2  # reject: error estimate above tolerance
 T_CROSSING = 3  # reject: a contact boundary lies inside; shrink toward EVENT_STEP
 T_FAILED = 4  # reject: a stage past the contact law's limit, or non-finite
-# Outcomes of a step of either adaptive method (``dopri_step``, ``adams_step.adams_step``).
-STEP_ACCEPTED = 0
-STEP_RETRY = 1  # rejected: try again from the same point, smaller (or at a lower order)
-STEP_LAW_LIMIT = 2  # failed below MIN_STEP: past the contact law's limit
-STEP_NONFINITE = 3  # ... or without a finite result
-# The method's state between steps (``ms``): the step to try, the step after an accepted
-# Dormand-Prince one, and Adams's order, steps to its next decision, largest growth,
-# corrector convergence rate, consecutive error-test failures and last error test value.
-M_H, M_H_NEXT, M_Q, M_WAIT, M_GROWTH, M_CRATE, M_FAILURES, M_DSM = range(8)
-N_METHOD = 8
 
 
 @njit(cache=True, _nrt=False)

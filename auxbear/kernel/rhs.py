@@ -21,9 +21,11 @@ from auxbear.kernel import layout as L
 from auxbear.kernel.forces import hertz_force, magnetic_force
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def mount_at(t, mount):
-    """Row index of the mount schedule in force at time ``t`` (rows sorted by t_from)."""
+    """Row index of the mount schedule in force at time ``t`` (rows sorted by t_from).
+    Inlined: as a call, with the view a description passes, it cost 6 ns of a station
+    right-hand side's 130."""
     row = 0
     for i in range(mount.shape[0]):
         if t >= mount[i, 0]:

@@ -49,7 +49,7 @@ from auxbear.kernel import layout as L
 from auxbear.kernel import station_layout as S
 from auxbear.kernel.forces import hertz_force, magnetic_force_gap
 from auxbear.kernel.packed import unpack
-from auxbear.kernel.rhs import actuator, friction_coefficient
+from auxbear.kernel.rhs import actuator, friction_coefficient, mount_at
 from auxbear.kernel.thermal import N_NODES as NODES
 from auxbear.kernel.thermal import clearance, heat_rates
 
@@ -65,17 +65,6 @@ def station_motion(out, k, y, oq, ov, n):
         vx += out[k, 0, j] * vj
         vz += out[k, 1, j] * vj
     return x, z, vx, vz
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def schedule_row(t, schedules, k):
-    """``rhs.mount_at`` on bearing ``k``'s schedule of ``schedules`` (bearings, rows,
-    slots), inlined: as a call, with its view, it cost 6 ns of a right-hand side's 130."""
-    row = 0
-    for i in range(schedules.shape[1]):
-        if t >= schedules[k, i, 0]:
-            row = i
-    return row
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -148,7 +137,7 @@ def _magnetic(s, t, y, dydt):
     oq, ov, oi, oa = s.off[S.O_Q], s.off[S.O_V], s.off[S.O_I], s.off[S.O_AMP]
     MAG, MBS = s.MAG, s.MBS
     for k in range(nm):
-        mb = schedule_row(t, MBS, k)
+        mb = mount_at(t, MBS[k])
         if MBS[k, mb, L.M_MB_ON] == 0.0:  # failed: no force, and nothing to integrate
             for i in range(2 * nc):
                 dydt[oi + 2 * nc * k + i] = 0.0
@@ -301,7 +290,7 @@ def _contacts(s, t, y, omega, ahx, ahy, ctrl, dydt, fc, diag):
             damper_work += drag_power
         if ot >= 0:  # the bearing's thermal network: friction and drag heat it
             heat_rates(s.THM, b, y, ot + NODES * b, power, drag_power, f > 0.0, dydt)
-        row = schedule_row(t, s.MNT, b)
+        row = mount_at(t, s.MNT[b])
         k_b, c_b, m_b = s.MNT[b, row, L.M_K_B], s.MNT[b, row, L.M_C_B], AUX[b, S.AX_M_B]
         op = off[S.O_P] + S.ACTUATOR_STATE * b
         zb = complex(xb, yb)

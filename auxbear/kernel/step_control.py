@@ -8,6 +8,9 @@ the size (and, for Adams, the order) of the next step or of a retry.
   test constant; after a failed test a smaller step and perhaps a lower order; after
   accepted steps, every q + 1 of them, the order among q - 1, q, q + 1 allowing the longest
   step.
+
+It also names what both methods' steps share with the loop: the outcome of a step and the
+slots of the method's state between steps (``ms``).
 """
 
 import math
@@ -20,6 +23,16 @@ from auxbear.kernel.vec import copy_into
 
 MIN_STEP = 1.0e-10  # [s] below this a failing step ends the run
 EXPONENT = -1.0 / (DOPRI5_ERROR_ORDER + 1)  # step update: h_new = h * 0.9 err^EXPONENT
+# Outcomes of a step of either adaptive method (``dopri5.dopri_step``, ``adams_step.adams_step``).
+STEP_ACCEPTED = 0
+STEP_RETRY = 1  # rejected: try again from the same point, smaller (or at a lower order)
+STEP_LAW_LIMIT = 2  # failed below MIN_STEP: past the contact law's limit
+STEP_NONFINITE = 3  # ... or without a finite result
+# The method's state between steps (``ms``): the step to try, the step after an accepted
+# Dormand-Prince one, and Adams's order, steps to its next decision, largest growth,
+# corrector convergence rate, consecutive error-test failures and last error test value.
+M_H, M_H_NEXT, M_Q, M_WAIT, M_GROWTH, M_CRATE, M_FAILURES, M_DSM = range(8)
+N_METHOD = 8
 
 
 @njit(cache=True, inline="always")
